@@ -1,0 +1,13 @@
+"""Physical limits shared by every reader of measured data (CSV records, the live node, bag tools).
+
+A value beyond these is not a measurement but a unit mistake, a corrupt cell or a sensor fault, and is
+refused (batch readers) or dropped and counted (the live pipeline) rather than propagated into metrics.
+"""
+
+from __future__ import annotations
+
+MAX_ACCELERATION_MPS2 = 1.0e6
+"""Largest acceleration magnitude taken as a measurement, m/s^2 (about 1e5 g; shock sensors top out lower)."""
+
+MAX_SAMPLE_RATE_HZ = 1.0e7
+"""Highest sample rate accepted from stamps or options, Hz (stamps 100 ns apart)."""
