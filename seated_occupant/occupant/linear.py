@@ -23,6 +23,7 @@ import scipy.linalg
 from seated_occupant.errors import SolverError
 from seated_occupant.occupant.equations import N_DOF, element_state, mass_matrix
 from seated_occupant.occupant.model import OccupantModel
+from seated_occupant.occupant.outputs import Segment, centre_of_mass_jacobian
 
 __all__ = ["LinearModel", "Modes", "Output", "linearize", "natural_modes", "frequency_response", "output_row",
            "response_peak"]
@@ -100,7 +101,9 @@ def linearize(model: OccupantModel, q: np.ndarray | None = None) -> LinearModel:
     damping = (grad.T * c_eff) @ grad
     base_stiffness = -(grad.T @ (k_eff * dzb))
     base_damping = -(grad.T @ (c_eff * dzb))
-    # Gravity and element preload (second derivatives of the deflections) terms.
+    # Gravity and element preload terms (second derivatives of the heights and deflections). No other
+    # module states them; test/occupant/test_model_consistency.py keeps K equal to -db/dq of the readable
+    # equations for every contact law, backrest and preload, lift-off included.
     a1, a2, a3, ltr = 0.5 * p.lower_body_length, 0.5 * p.trunk_length, 0.5 * p.head_length, p.trunk_length
     th1, th2, th3 = q_ref[2:]
     g = p.gravity
@@ -134,22 +137,32 @@ def natural_modes(linear: LinearModel) -> Modes:
     return Modes(frequencies_hz=np.sqrt(eigenvalues) / (2 * math.pi), shapes=shapes * signs, mass=linear.mass)
 
 
+#: Where each output comes from: (segment, axis 0 fore-aft / 1 vertical) of a centre of mass, or (None,
+#: index in q) for a coordinate itself.
+_OUTPUT_SOURCES: dict[Output, tuple[Segment | None, int]] = {
+    Output.HEAD_VERTICAL: (Segment.HEAD, 1),
+    Output.HEAD_FORE_AFT: (Segment.HEAD, 0),
+    Output.HEAD_PITCH: (None, 4),
+    Output.TRUNK_VERTICAL: (Segment.TRUNK, 1),
+    Output.TRUNK_FORE_AFT: (Segment.TRUNK, 0),
+    Output.TRUNK_PITCH: (None, 3),
+    Output.HIP_VERTICAL: (None, 1),
+    Output.HIP_FORE_AFT: (None, 0),
+}
+
+
 def output_row(linear: LinearModel, output: Output | str) -> np.ndarray:
-    """Row (5,) mapping small coordinate changes x to the change of ``output`` (m or rad)."""
-    output = Output(output)
-    _, th2, th3 = linear.q_ref[2:]
-    _, ltr, lh = linear.lengths
-    rows = {
-        Output.HEAD_VERTICAL: [0, 1, 0, ltr * math.cos(th2), 0.5 * lh * math.cos(th3)],
-        Output.HEAD_FORE_AFT: [1, 0, 0, -ltr * math.sin(th2), -0.5 * lh * math.sin(th3)],
-        Output.HEAD_PITCH: [0, 0, 0, 0, 1],
-        Output.TRUNK_VERTICAL: [0, 1, 0, 0.5 * ltr * math.cos(th2), 0],
-        Output.TRUNK_FORE_AFT: [1, 0, 0, -0.5 * ltr * math.sin(th2), 0],
-        Output.TRUNK_PITCH: [0, 0, 0, 1, 0],
-        Output.HIP_VERTICAL: [0, 1, 0, 0, 0],
-        Output.HIP_FORE_AFT: [1, 0, 0, 0, 0],
-    }
-    return np.asarray(rows[output], dtype=float)
+    """Row (5,) mapping small coordinate changes x to the change of ``output`` (m or rad).
+
+    Centre-of-mass rows are the velocity Jacobians of :mod:`.outputs` at ``q_ref``: the same kinematics
+    as the simulation's output columns.
+    """
+    segment, index = _OUTPUT_SOURCES[Output(output)]
+    if segment is None:
+        row = np.zeros(N_DOF)
+        row[index] = 1.0
+        return row
+    return centre_of_mass_jacobian(segment, linear.q_ref, linear.lengths)[index].copy()
 
 
 def frequency_response(linear: LinearModel, frequencies_hz: np.ndarray, output: Output | str = Output.HEAD_VERTICAL
@@ -191,7 +204,7 @@ def response_peak(linear: LinearModel, output: Output | str = Output.HEAD_VERTIC
     lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
     if hi <= lo:
         return float(grid[i]), float(gain[i])
-    result = minimize_scalar(lambda f: -abs(frequency_response(linear, [f], output)[0]), bounds=(lo, hi),
+    result = minimize_scalar(lambda f: -abs(frequency_response(linear, np.array([f]), output)[0]), bounds=(lo, hi),
                              method="bounded", options={"xatol": 1e-6})
     if not result.success or -result.fun < gain[i]:
         return float(grid[i]), float(gain[i])
