@@ -51,6 +51,43 @@ OUTPUT_COLUMNS: tuple[str, ...] = (
 )
 N_OUTPUTS = len(OUTPUT_COLUMNS)
 COLUMN = {name: i for i, name in enumerate(OUTPUT_COLUMNS)}
+# Column indices by name, for the kernel: numba reads module-level integers as compile-time constants, so
+# reordering OUTPUT_COLUMNS moves every write with its name. They live in this module on purpose: numba's
+# cache is keyed on this file, so a change here recompiles the kernels that read them.
+COL_HIP_FORE_AFT = OUTPUT_COLUMNS.index("hip_fore_aft")
+COL_HIP_VERTICAL = OUTPUT_COLUMNS.index("hip_vertical")
+COL_LOWER_BODY_ANGLE = OUTPUT_COLUMNS.index("lower_body_angle")
+COL_TRUNK_ANGLE = OUTPUT_COLUMNS.index("trunk_angle")
+COL_HEAD_ANGLE = OUTPUT_COLUMNS.index("head_angle")
+COL_HIP_FORE_AFT_VELOCITY = OUTPUT_COLUMNS.index("hip_fore_aft_velocity")
+COL_HIP_VERTICAL_VELOCITY = OUTPUT_COLUMNS.index("hip_vertical_velocity")
+COL_LOWER_BODY_ANGULAR_VELOCITY = OUTPUT_COLUMNS.index("lower_body_angular_velocity")
+COL_TRUNK_ANGULAR_VELOCITY = OUTPUT_COLUMNS.index("trunk_angular_velocity")
+COL_HEAD_ANGULAR_VELOCITY = OUTPUT_COLUMNS.index("head_angular_velocity")
+COL_HIP_FORE_AFT_ACCEL = OUTPUT_COLUMNS.index("hip_fore_aft_accel")
+COL_HIP_VERTICAL_ACCEL = OUTPUT_COLUMNS.index("hip_vertical_accel")
+COL_LOWER_BODY_ANGULAR_ACCEL = OUTPUT_COLUMNS.index("lower_body_angular_accel")
+COL_TRUNK_ANGULAR_ACCEL = OUTPUT_COLUMNS.index("trunk_angular_accel")
+COL_HEAD_ANGULAR_ACCEL = OUTPUT_COLUMNS.index("head_angular_accel")
+COL_HEAD_FORE_AFT = OUTPUT_COLUMNS.index("head_fore_aft")
+COL_HEAD_VERTICAL = OUTPUT_COLUMNS.index("head_vertical")
+COL_HEAD_FORE_AFT_VELOCITY = OUTPUT_COLUMNS.index("head_fore_aft_velocity")
+COL_HEAD_VERTICAL_VELOCITY = OUTPUT_COLUMNS.index("head_vertical_velocity")
+COL_HEAD_FORE_AFT_ACCEL = OUTPUT_COLUMNS.index("head_fore_aft_accel")
+COL_HEAD_VERTICAL_ACCEL = OUTPUT_COLUMNS.index("head_vertical_accel")
+COL_TRUNK_FORE_AFT = OUTPUT_COLUMNS.index("trunk_fore_aft")
+COL_TRUNK_VERTICAL = OUTPUT_COLUMNS.index("trunk_vertical")
+COL_TRUNK_FORE_AFT_VELOCITY = OUTPUT_COLUMNS.index("trunk_fore_aft_velocity")
+COL_TRUNK_VERTICAL_VELOCITY = OUTPUT_COLUMNS.index("trunk_vertical_velocity")
+COL_TRUNK_FORE_AFT_ACCEL = OUTPUT_COLUMNS.index("trunk_fore_aft_accel")
+COL_TRUNK_VERTICAL_ACCEL = OUTPUT_COLUMNS.index("trunk_vertical_accel")
+COL_SEAT_1_FORCE = OUTPUT_COLUMNS.index("seat_1_force")
+COL_SEAT_2_FORCE = OUTPUT_COLUMNS.index("seat_2_force")
+COL_SEAT_1_CONTACT = OUTPUT_COLUMNS.index("seat_1_contact")
+COL_SEAT_2_CONTACT = OUTPUT_COLUMNS.index("seat_2_contact")
+COL_BASE_DISPLACEMENT = OUTPUT_COLUMNS.index("base_displacement")
+COL_BASE_VELOCITY = OUTPUT_COLUMNS.index("base_velocity")
+COL_BASE_ACCEL = OUTPUT_COLUMNS.index("base_accel")
 
 
 def butterworth3_coefficients(highpass_hz: float) -> np.ndarray:
@@ -60,7 +97,8 @@ def butterworth3_coefficients(highpass_hz: float) -> np.ndarray:
 
 
 @njit(cache=True, inline="always")
-def _rhs(y, driver, u, p, hp, dy, seat, qdd):
+def _rhs(y: np.ndarray, driver: int, u: np.ndarray, p: np.ndarray, hp: np.ndarray, dy: np.ndarray, seat: np.ndarray,
+         qdd: np.ndarray) -> int:
     """State derivative ``dy`` (13,) for input ``u`` (2,): (a, unused) or (zb, zb'). Returns status.
 
     ``seat`` (4,) receives the seat-pan forces and contact flags, ``qdd`` (5,) the accelerations.
@@ -85,7 +123,7 @@ def _rhs(y, driver, u, p, hp, dy, seat, qdd):
 
 
 @njit(cache=True, inline="always")
-def _solve_w(w_blocks, a, f, k, r0):
+def _solve_w(w_blocks: np.ndarray, a: float, f: np.ndarray, k: np.ndarray, r0: np.ndarray) -> None:
     """Solve ``(I - a J) k = f`` (13,) with the blocks stored by :func:`_refresh_w_inverse`.
 
     The Jacobian has the structure of a second-order system driven by the base states,
@@ -117,7 +155,7 @@ def _solve_w(w_blocks, a, f, k, r0):
 
 
 @njit(cache=True)
-def _refresh_w_inverse(h, jac, w_blocks, cache):
+def _refresh_w_inverse(h: float, jac: np.ndarray, w_blocks: np.ndarray, cache: np.ndarray) -> None:
     """Store the blocks :func:`_solve_w` needs for step ``h``.
 
     ``cache`` (2,) receives the step length the blocks are for and ``a = gamma h``; the caller refreshes
@@ -141,7 +179,7 @@ def _refresh_w_inverse(h, jac, w_blocks, cache):
 
 
 @njit(cache=True, inline="always")
-def _check_state(y, y_ref, driver, max_translation, max_rotation):
+def _check_state(y: np.ndarray, y_ref: np.ndarray, driver: int, max_translation: float, max_rotation: float) -> int:
     for i in range(N_STATE):
         if not math.isfinite(y[i]):
             return STATUS_NONFINITE
@@ -155,42 +193,66 @@ def _check_state(y, y_ref, driver, max_translation, max_rotation):
 
 
 @njit(cache=True, inline="always")
-def _write_outputs(y, driver, u, dy, qdd, seat, p, table, k):
+def _write_outputs(y: np.ndarray, driver: int, u: np.ndarray, dy: np.ndarray, qdd: np.ndarray, seat: np.ndarray,
+                   p: np.ndarray, table: np.ndarray, k: int) -> None:
     """Fill row ``k`` of the output ``table`` (n, N_OUTPUTS) from state ``y`` (13,), its derivative ``dy``,
-    accelerations ``qdd`` (5,) and seat state ``seat`` (4,) at input ``u`` (2,)."""
-    for i in range(N_DOF):
-        table[k, i] = y[i]
-        table[k, 5 + i] = y[5 + i]
-        table[k, 10 + i] = qdd[i]
+    accelerations ``qdd`` (5,) and seat state ``seat`` (4,) at input ``u`` (2,).
+
+    The centre-of-mass kinematics are :mod:`.outputs` (paper Eq. 1) written out in scalars: calling that
+    readable version from here is not possible in numba without slowing the kernel, so
+    ``test/occupant/test_model_consistency.py`` keeps the two equal, column by column by name.
+    """
+    table[k, COL_HIP_FORE_AFT] = y[0]
+    table[k, COL_HIP_VERTICAL] = y[1]
+    table[k, COL_LOWER_BODY_ANGLE] = y[2]
+    table[k, COL_TRUNK_ANGLE] = y[3]
+    table[k, COL_HEAD_ANGLE] = y[4]
+    table[k, COL_HIP_FORE_AFT_VELOCITY] = y[5]
+    table[k, COL_HIP_VERTICAL_VELOCITY] = y[6]
+    table[k, COL_LOWER_BODY_ANGULAR_VELOCITY] = y[7]
+    table[k, COL_TRUNK_ANGULAR_VELOCITY] = y[8]
+    table[k, COL_HEAD_ANGULAR_VELOCITY] = y[9]
+    table[k, COL_HIP_FORE_AFT_ACCEL] = qdd[0]
+    table[k, COL_HIP_VERTICAL_ACCEL] = qdd[1]
+    table[k, COL_LOWER_BODY_ANGULAR_ACCEL] = qdd[2]
+    table[k, COL_TRUNK_ANGULAR_ACCEL] = qdd[3]
+    table[k, COL_HEAD_ANGULAR_ACCEL] = qdd[4]
     ltr, a2, a3 = p[P_LTR], 0.5 * p[P_LTR], 0.5 * p[P_LH]
     s2, c2, s3, c3 = math.sin(y[3]), math.cos(y[3]), math.sin(y[4]), math.cos(y[4])
     w2, w3, al2, al3 = y[8], y[9], qdd[3], qdd[4]
     # Head centre of mass: hip + trunk + half head (paper Eq. 1).
-    table[k, 15] = y[0] + ltr * c2 + a3 * c3
-    table[k, 16] = y[1] + ltr * s2 + a3 * s3
-    table[k, 17] = y[5] - ltr * s2 * w2 - a3 * s3 * w3
-    table[k, 18] = y[6] + ltr * c2 * w2 + a3 * c3 * w3
-    table[k, 19] = qdd[0] - ltr * (s2 * al2 + c2 * w2 * w2) - a3 * (s3 * al3 + c3 * w3 * w3)
-    table[k, 20] = qdd[1] + ltr * (c2 * al2 - s2 * w2 * w2) + a3 * (c3 * al3 - s3 * w3 * w3)
-    table[k, 21] = y[0] + a2 * c2
-    table[k, 22] = y[1] + a2 * s2
-    table[k, 23] = y[5] - a2 * s2 * w2
-    table[k, 24] = y[6] + a2 * c2 * w2
-    table[k, 25] = qdd[0] - a2 * (s2 * al2 + c2 * w2 * w2)
-    table[k, 26] = qdd[1] + a2 * (c2 * al2 - s2 * w2 * w2)
-    table[k, 27] = -seat[0]  # compression positive: what the cushion pushes with
-    table[k, 28] = -seat[1]
-    table[k, 29] = seat[2]
-    table[k, 30] = seat[3]
+    table[k, COL_HEAD_FORE_AFT] = y[0] + ltr * c2 + a3 * c3
+    table[k, COL_HEAD_VERTICAL] = y[1] + ltr * s2 + a3 * s3
+    table[k, COL_HEAD_FORE_AFT_VELOCITY] = y[5] - ltr * s2 * w2 - a3 * s3 * w3
+    table[k, COL_HEAD_VERTICAL_VELOCITY] = y[6] + ltr * c2 * w2 + a3 * c3 * w3
+    table[k, COL_HEAD_FORE_AFT_ACCEL] = qdd[0] - ltr * (s2 * al2 + c2 * w2 * w2) - a3 * (s3 * al3 + c3 * w3 * w3)
+    table[k, COL_HEAD_VERTICAL_ACCEL] = qdd[1] + ltr * (c2 * al2 - s2 * w2 * w2) + a3 * (c3 * al3 - s3 * w3 * w3)
+    # Trunk centre of mass: hip + half trunk.
+    table[k, COL_TRUNK_FORE_AFT] = y[0] + a2 * c2
+    table[k, COL_TRUNK_VERTICAL] = y[1] + a2 * s2
+    table[k, COL_TRUNK_FORE_AFT_VELOCITY] = y[5] - a2 * s2 * w2
+    table[k, COL_TRUNK_VERTICAL_VELOCITY] = y[6] + a2 * c2 * w2
+    table[k, COL_TRUNK_FORE_AFT_ACCEL] = qdd[0] - a2 * (s2 * al2 + c2 * w2 * w2)
+    table[k, COL_TRUNK_VERTICAL_ACCEL] = qdd[1] + a2 * (c2 * al2 - s2 * w2 * w2)
+    table[k, COL_SEAT_1_FORCE] = -seat[0]  # compression positive: what the cushion pushes with
+    table[k, COL_SEAT_2_FORCE] = -seat[1]
+    table[k, COL_SEAT_1_CONTACT] = seat[2]
+    table[k, COL_SEAT_2_CONTACT] = seat[3]
     if driver == DRIVER_ACCELERATION:
-        table[k, 31], table[k, 32], table[k, 33] = y[11], y[12], dy[12]
+        table[k, COL_BASE_DISPLACEMENT] = y[11]
+        table[k, COL_BASE_VELOCITY] = y[12]
+        table[k, COL_BASE_ACCEL] = dy[12]
     else:
-        table[k, 31], table[k, 32], table[k, 33] = u[0], u[1], math.nan
+        table[k, COL_BASE_DISPLACEMENT] = u[0]
+        table[k, COL_BASE_VELOCITY] = u[1]
+        table[k, COL_BASE_ACCEL] = math.nan
 
 
 @njit(cache=True)
-def run_samples(y, dy, driver, t_prev, u_prev, stamps, inputs, max_step, p, hp, jac, w_inv, cache, y_ref,
-                max_translation, max_rotation, outputs):
+def run_samples(y: np.ndarray, dy: np.ndarray, driver: int, t_prev: float, u_prev: np.ndarray, stamps: np.ndarray,
+                inputs: np.ndarray, max_step: float, p: np.ndarray, hp: np.ndarray, jac: np.ndarray, w_inv: np.ndarray,
+                cache: np.ndarray, y_ref: np.ndarray, max_translation: float, max_rotation: float, outputs: np.ndarray
+                ) -> tuple[int, int]:
     """Advance ``y`` (13,) in place from ``t_prev`` through every sample and write one output row each.
 
     Args:
@@ -262,7 +324,8 @@ def run_samples(y, dy, driver, t_prev, u_prev, stamps, inputs, max_step, p, hp, 
 
 
 @njit(cache=True)
-def outputs_at(y, driver, u, p, hp, row, dy):
+def outputs_at(y: np.ndarray, driver: int, u: np.ndarray, p: np.ndarray, hp: np.ndarray, row: np.ndarray,
+               dy: np.ndarray) -> int:
     """Output row (N_OUTPUTS,) of one state and its derivative ``dy`` (13,) (first sample, references)."""
     seat = np.empty(4)
     qdd = np.empty(N_DOF)
@@ -272,6 +335,6 @@ def outputs_at(y, driver, u, p, hp, row, dy):
 
 
 @njit(cache=True)
-def state_derivative(y, driver, u, p, hp, dy):
+def state_derivative(y: np.ndarray, driver: int, u: np.ndarray, p: np.ndarray, hp: np.ndarray, dy: np.ndarray) -> int:
     """State derivative (13,) for external ODE solvers; returns status."""
     return _rhs(y, driver, u, p, hp, dy, np.empty(4), np.empty(N_DOF))

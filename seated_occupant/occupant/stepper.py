@@ -38,6 +38,7 @@ from seated_occupant.occupant.integration import (
 )
 from seated_occupant.occupant.linear import linearize
 from seated_occupant.occupant.model import OccupantModel
+from seated_occupant.occupant.outputs import COORDINATE_NAMES
 
 __all__ = [
     "InputKind",
@@ -125,12 +126,12 @@ class Response:
     @property
     def q(self) -> np.ndarray:
         """Generalised coordinates (n, 5), m and rad."""
-        return self.table[:, 0:5]
+        return self.table[:, [COLUMN[name] for name in COORDINATE_NAMES]]
 
     @property
     def seat_contact(self) -> np.ndarray:
         """Seat-pan contact flags (n, 2)."""
-        return self.table[:, COLUMN["seat_1_contact"]:COLUMN["seat_2_contact"] + 1] > 0.5
+        return self.table[:, [COLUMN["seat_1_contact"], COLUMN["seat_2_contact"]]] > 0.5
 
     def __len__(self) -> int:
         return int(self.stamps.shape[0])
@@ -259,17 +260,18 @@ class _Integrator:
         if n == 0:
             return out
         start = 0
-        if self.t_prev is None:
+        t_prev = self.t_prev
+        if t_prev is None:
             out[0] = self.first(float(stamps[0]), inputs[0])
-            start = 1
-        previous = np.concatenate(([self.t_prev], stamps[start:-1])) if n > start else np.empty(0)
+            start, t_prev = 1, float(stamps[0])
+        previous = np.concatenate(([t_prev], stamps[start:-1])) if n > start else np.empty(0)
         intervals = stamps[start:] - previous
         bad = np.flatnonzero(~((intervals > 0.0) & (intervals <= self.settings.max_gap_s)))
         if bad.size:
             i = start + int(bad[0])
-            self._interval_error(what, f"{i} ", float(stamps[i]), float(self.t_prev if i == start else stamps[i - 1]))
+            self._interval_error(what, f"{i} ", float(stamps[i]), float(t_prev if i == start else stamps[i - 1]))
         self._check(kernel.run_samples(
-            self.y, self.dy, self.driver, float(self.t_prev), self.u_prev, stamps[start:], inputs[start:],
+            self.y, self.dy, self.driver, float(t_prev), self.u_prev, stamps[start:], inputs[start:],
             self.settings.max_step_s, self.model.packed, self.hp, self.jac, self.w_inv, self.cache, self.y_ref,
             DIVERGENCE_TRANSLATION_M, DIVERGENCE_ROTATION_RAD, out[start:]), stamps, start)
         self.t_prev = float(stamps[-1])
@@ -293,6 +295,7 @@ class OccupantStepper:
 
     @property
     def model(self) -> OccupantModel:
+        """The occupant being simulated."""
         return self._integrator.model
 
     @property
