@@ -26,6 +26,9 @@ import math
 import numpy as np
 from numba import njit
 
+from seated_occupant._jit_cache import flush_if_sources_changed
+from seated_occupant.occupant import equations as _equations
+from seated_occupant.occupant import kernels as _kernels
 from seated_occupant.occupant.equations import N_DOF, P_LH, P_LTR
 from seated_occupant.occupant.kernels import fast_accelerations
 
@@ -338,3 +341,12 @@ def outputs_at(y: np.ndarray, driver: int, u: np.ndarray, p: np.ndarray, hp: np.
 def state_derivative(y: np.ndarray, driver: int, u: np.ndarray, p: np.ndarray, hp: np.ndarray, dy: np.ndarray) -> int:
     """State derivative (13,) for external ODE solvers; returns status."""
     return _rhs(y, driver, u, p, hp, dy, np.empty(4), np.empty(N_DOF))
+
+
+# The kernels above compile in kernels.py and equations.py (functions and constants); numba's cache only
+# watches this file, so a change there must empty the cache here too.
+flush_if_sources_changed(
+    __file__,
+    globals(),
+    depends_on=(_kernels.__file__, _equations.__file__),
+)

@@ -13,6 +13,8 @@ import math
 
 from numba import njit
 
+from seated_occupant._jit_cache import flush_if_sources_changed
+from seated_occupant.occupant import equations as _equations
 from seated_occupant.occupant.equations import (
     CONTACT_CLIPPED,
     CONTACT_GAP,
@@ -148,3 +150,11 @@ def fast_accelerations(q, v, zb, zbd, p, qdd, seat):
     qdd[3] = al2
     qdd[4] = al3
     return True
+
+
+# The kernels above compile in equations.py's constants; numba's cache only watches this file.
+flush_if_sources_changed(
+    __file__,
+    globals(),
+    depends_on=(_equations.__file__,),
+)
