@@ -361,6 +361,7 @@ for node in tree.body:
     if isinstance(node, ast.AnnAssign) and getattr(node.target, "id", "") == "OUTPUT_COLUMNS":
         node.value.elts.reverse()
 module = types.ModuleType("reordered_integration")
+module.__file__ = original.__file__
 exec(compile(tree, original.__file__, "exec"), module.__dict__)
 assert module.OUTPUT_COLUMNS == tuple(reversed(original.OUTPUT_COLUMNS))
 model = build_model()
