@@ -36,7 +36,7 @@ def _record(path: Path, *, fs: float, duration_s: float, jitter: bool, time_head
     x = 0.3 * np.sin(2 * np.pi * 1.3 * t) + noise
     y = 0.2 * np.sin(2 * np.pi * 2.1 * t + 0.5) - noise
     z = 9.80665 + 0.9 * np.sin(2 * np.pi * 4.7 * t + 1.0) + 0.4 * np.sin(2 * np.pi * 11.0 * t) + 2 * noise
-    z[n // 2] += 6.0  # one shock: crest factor and additional methods
+    z[n // 2 : n // 2 + 3] += 60.0  # one shock: crest factor and additional methods
     if time_header is None:
         np.savetxt(path, np.column_stack([x, y, z]), delimiter=",", header="ax,ay,az", comments="", fmt="%.9f")
     else:
