@@ -9,5 +9,9 @@ from __future__ import annotations
 MAX_ACCELERATION_MPS2 = 1.0e6
 """Largest acceleration magnitude taken as a measurement, m/s^2 (about 1e5 g; shock sensors top out lower)."""
 
-MAX_SAMPLE_RATE_HZ = 1.0e7
-"""Highest sample rate accepted from stamps or options, Hz (stamps 100 ns apart)."""
+MAX_SAMPLE_RATE_HZ = 1.0e6
+"""Highest sample rate accepted from stamps or options, Hz (stamps 1 us apart).
+
+Whole-body vibration lies below 100 Hz and vibration data loggers sample at most a few hundred kHz; a
+higher rate is a unit mistake (stamps in us or ns read as s) and would make the weighting filters
+(bilinear poles crowding z = 1) and the 1 s running windows meaningless or huge."""

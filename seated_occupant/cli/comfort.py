@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 
 if TYPE_CHECKING:
     from seated_occupant.comfort.assessment import RecordAssessment
-    from seated_occupant.comfort.records import AccelerationRecord
+    from seated_occupant.io.records import AccelerationRecord
 
 _WEIGHTINGS = ("Wk", "Wd", "Wf", "Wc", "We", "Wb")
 _LOCATIONS = {"seat-floor": "SEAT_FLOOR", "seat-surface": "SEAT_SURFACE", "head": "OCCUPANT_HEAD",
@@ -272,7 +272,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     from seated_occupant.comfort.assessment import Axis, MeasurementLocation, assess_record
     from seated_occupant.comfort.metrics import RunningRmsMethod
-    from seated_occupant.comfort.records import AccelerationUnit, read_acceleration_csv, remove_offsets
+    from seated_occupant.io.records import AccelerationUnit, read_acceleration_csv, remove_offsets
     from seated_occupant.comfort.weighting import parse_weighting
     from seated_occupant.errors import SeatedOccupantError
 

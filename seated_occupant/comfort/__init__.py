@@ -1,44 +1,56 @@
 """ISO 2631-1 comfort metrics and seat-to-head transmissibility, pure numpy/scipy/numba (no ROS).
 
 Modules:
+    axes: the seated basicentric axes x, y, z.
     weighting: ISO 2631-1 / BS 6841 frequency weightings (analog definitions and digital filters).
     metrics: weighted r.m.s., running r.m.s. and MTVV, VDV, MSDV, crest factor, peak; batch and streaming.
     assessment: health (k factors, A(8), EU 2002/44/EC values, Annex B caution zone) and comfort reactions.
     transmissibility: H1, H2 and coherence (Welch), batch and sliding-window streaming.
     resample: time-stamped signals onto a uniform grid.
-    records: CSV acceleration records.
+
+CSV records are read by :mod:`seated_occupant.io.records`. The names below are imported on first use
+(module ``__getattr__``), so importing one light module of this package does not load numba.
 """
 
 from __future__ import annotations
 
-from seated_occupant.comfort.assessment import assess_comfort, assess_health, assess_record, comfort_reactions
-from seated_occupant.comfort.metrics import AxisMetrics, RunningRmsMethod, WeightedMetricsStream, axis_metrics
-from seated_occupant.comfort.resample import StreamingResampler, resample_uniform
-from seated_occupant.comfort.transmissibility import (
-    StreamingTransmissibility,
-    TransmissibilityEstimate,
-    TransmissibilitySettings,
-    estimate_transmissibility,
-)
-from seated_occupant.comfort.weighting import Weighting, analog_response, apply_weighting, design_weighting
+import importlib
+from typing import TYPE_CHECKING, Any
 
-__all__ = [
-    "AxisMetrics",
-    "RunningRmsMethod",
-    "StreamingResampler",
-    "StreamingTransmissibility",
-    "TransmissibilityEstimate",
-    "TransmissibilitySettings",
-    "WeightedMetricsStream",
-    "Weighting",
-    "analog_response",
-    "apply_weighting",
-    "assess_comfort",
-    "assess_health",
-    "assess_record",
-    "axis_metrics",
-    "comfort_reactions",
-    "design_weighting",
-    "estimate_transmissibility",
-    "resample_uniform",
-]
+if TYPE_CHECKING:
+    from seated_occupant.comfort.assessment import assess_comfort, assess_health, assess_record, comfort_reactions
+    from seated_occupant.comfort.axes import Axis
+    from seated_occupant.comfort.metrics import AxisMetrics, RunningRmsMethod, WeightedMetricsStream, axis_metrics
+    from seated_occupant.comfort.resample import StreamingResampler, resample_uniform
+    from seated_occupant.comfort.transmissibility import (
+        StreamingTransmissibility,
+        TransmissibilityEstimate,
+        TransmissibilitySettings,
+        estimate_transmissibility,
+    )
+    from seated_occupant.comfort.weighting import Weighting, analog_response, apply_weighting, design_weighting
+
+_HOMES = {
+    "assessment": ("assess_comfort", "assess_health", "assess_record", "comfort_reactions"),
+    "axes": ("Axis",),
+    "metrics": ("AxisMetrics", "RunningRmsMethod", "WeightedMetricsStream", "axis_metrics"),
+    "resample": ("StreamingResampler", "resample_uniform"),
+    "transmissibility": ("StreamingTransmissibility", "TransmissibilityEstimate", "TransmissibilitySettings",
+                         "estimate_transmissibility"),
+    "weighting": ("Weighting", "analog_response", "apply_weighting", "design_weighting"),
+}
+_MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
+__all__ = sorted(_MODULE_OF)
+
+
+def __getattr__(name: str) -> Any:
+    module = _MODULE_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -28,13 +28,21 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from seated_occupant.comfort.metrics import AxisMetrics, ChannelSpec, RunningRmsMethod, WeightedMetricsStream
-from seated_occupant.comfort.weighting import DEFAULT_START_WINDOW_S, Weighting, _plain
+from seated_occupant import _checks
+from seated_occupant.comfort.axes import Axis
+from seated_occupant.comfort.metrics import (
+    AxisMetrics,
+    ChannelSpec,
+    RunningRmsMethod,
+    WeightedMetricsStream,
+    finite_or_none,
+)
+from seated_occupant.comfort.weighting import DEFAULT_START_WINDOW_S, Weighting
 from seated_occupant.errors import InputSignalError, ParameterError
 
 __all__ = [
@@ -43,16 +51,8 @@ __all__ = [
     "DEFAULT_WEIGHTINGS", "HEALTH_K", "COMFORT_K", "REFERENCE_DURATION_S",
     "EU_A8_ACTION", "EU_A8_LIMIT", "EU_VDV_ACTION", "EU_VDV_LIMIT", "CAUTION_ZONE_RMS_8H", "CAUTION_ZONE_VDV",
     "caution_zone_rms_bounds", "comfort_reactions", "assess_health", "assess_comfort", "rms_ratio",
-    "seat_transmissibility", "assess_record", "total_value_caveat",
+    "seat_transmissibility", "assess_record", "total_value_caveat", "check_settle_time",
 ]
-
-
-class Axis(Enum):
-    """Basicentric seated axes (x fore-aft, y lateral, z vertical; REP-103 body axes)."""
-
-    X = "x"
-    Y = "y"
-    Z = "z"
 
 
 DEFAULT_WEIGHTINGS: Mapping[Axis, Weighting] = {Axis.X: Weighting.WD, Axis.Y: Weighting.WD, Axis.Z: Weighting.WK}
@@ -131,9 +131,8 @@ class ComfortReaction(Enum):
 
 def comfort_reactions(total_value: float) -> tuple[ComfortReaction, ...]:
     """Every comfort band containing ``total_value`` (m/s^2), mildest first."""
-    if not (math.isfinite(total_value) and total_value >= 0):
-        raise ParameterError(f"comfort total value: {_plain(total_value)} m/s^2; it must be finite and >= 0")
-    return tuple(r for r in ComfortReaction if r.band[0] <= total_value < r.band[1])
+    value = _checks.within("comfort total value", total_value, low=0.0, unit="m/s^2")
+    return tuple(r for r in ComfortReaction if r.band[0] <= value < r.band[1])
 
 
 def caution_zone_rms_bounds(exposure_s: float) -> tuple[float, float]:
@@ -143,10 +142,7 @@ def caution_zone_rms_bounds(exposure_s: float) -> tuple[float, float]:
 
 
 def _exposure(exposure_s: float) -> float:
-    if not (math.isfinite(exposure_s) and exposure_s > 0):
-        raise ParameterError(
-            f"daily exposure: {_plain(exposure_s)} s ({_plain(exposure_s / 3600)} h); it must be finite and positive")
-    return float(exposure_s)
+    return _checks.positive("daily exposure", exposure_s, unit="s")
 
 
 @dataclass(frozen=True)
@@ -166,6 +162,25 @@ class HealthAssessment:
     rms_caution_bounds: tuple[float, float]
     rms_caution_zone: CautionZone
     vdv_caution_zone: CautionZone
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready layout (units beside values; a verdict only where its value is finite)."""
+        a8, vdv = finite_or_none(self.a8), finite_or_none(self.daily_vdv)
+        rms_value = finite_or_none(self.k_weighted_rms[self.governing_axis])
+        return {
+            "exposure_h": self.exposure_s / 3600, "k": {a.value: HEALTH_K[a] for a in self.k_weighted_rms},
+            "k_weighted_rms": {a.value: {"value": finite_or_none(v), "unit": "m/s^2"}
+                               for a, v in self.k_weighted_rms.items()},
+            "governing_axis": self.governing_axis.value, "a8": {"value": a8, "unit": "m/s^2"},
+            "a8_eu_2002_44": self.a8_zone.value if a8 is not None else None,
+            "daily_vdv": {"value": vdv, "unit": "m/s^1.75"},
+            "daily_vdv_axis": self.governing_vdv_axis.value,
+            "vdv_eu_2002_44": self.vdv_zone.value if vdv is not None else None,
+            "iso_caution_zone_rms": {"bounds": list(self.rms_caution_bounds), "unit": "m/s^2",
+                                     "zone": self.rms_caution_zone.value if rms_value is not None else None},
+            "iso_caution_zone_vdv": {"bounds": list(CAUTION_ZONE_VDV), "unit": "m/s^1.75",
+                                     "zone": self.vdv_caution_zone.value if vdv is not None else None},
+        }
 
 
 def assess_health(axes: Mapping[Axis, AxisMetrics], *, exposure_s: float = REFERENCE_DURATION_S) -> HealthAssessment:
@@ -196,6 +211,11 @@ class ComfortAssessment:
     total_value: float  # a_v, m/s^2
     k_factors: Mapping[Axis, float]
     reactions: tuple[ComfortReaction, ...]
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready layout: the total value with its unit and the comfort bands containing it."""
+        return {"total_value": {"value": finite_or_none(self.total_value), "unit": "m/s^2"},
+                "reactions": [r.label for r in self.reactions]}
 
 
 def assess_comfort(axes: Mapping[Axis, AxisMetrics]) -> ComfortAssessment:
@@ -243,6 +263,38 @@ class RecordAssessment:
     weighted_rss: float  # sqrt(sum a_w^2) over the axes as weighted (m/s^2); the ISO a_v when comfort is given
     total_value_caveat: str | None  # why weighted_rss is not an ISO total value (None: it is one)
 
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready layout of the whole assessment, the one the command, the node and the bag tools print.
+
+        Keys: ``location``, ``notes``, ``running_rms``, ``axes`` (per axis: weighting, metrics with units,
+        additional-method reasons), then ``total_value`` (an ISO total value, with its k factors) or
+        ``weighted_rss`` (with the reason it is not one), ``motion_sickness``, ``comfort`` and ``health``
+        where assessed. Non-finite values are None, and so is a verdict drawn from one.
+        """
+        weightings = {a.value: m.weighting.label if m.weighting else None for a, m in self.axes.items()}
+        rss = finite_or_none(self.weighted_rss)
+        out: dict[str, Any] = {
+            "location": self.location.value, "notes": list(self.notes),
+            "running_rms": next(iter(self.axes.values())).running_method.value,
+            "axes": {a.value: {"weighting": weightings[a.value], "metrics": m.as_dict(),
+                               "additional_methods": list(m.additional_methods_reasons)}
+                     for a, m in self.axes.items()},
+        }
+        if self.total_value_caveat is None:
+            out["total_value"] = {"value": rss, "unit": "m/s^2", "k": {a.value: COMFORT_K[a] for a in self.axes},
+                                  "weightings": weightings}
+        else:
+            out["weighted_rss"] = {"value": rss, "unit": "m/s^2", "weightings": weightings,
+                                   "iso_total_value": False, "reason": self.total_value_caveat}
+        if self.motion_sickness is not None:
+            out["motion_sickness"] = {"axis": "z", "weighting": Weighting.WF.label,
+                                      "msdv": {"value": finite_or_none(self.motion_sickness.msdv), "unit": "m/s^1.5"}}
+        if self.comfort is not None:
+            out["comfort"] = self.comfort.as_dict()
+        if self.health is not None:
+            out["health"] = self.health.as_dict()
+        return out
+
 
 def total_value_caveat(location: MeasurementLocation, weightings: Mapping[Axis, Weighting]) -> str | None:
     """Why the root-sum-square of these weighted axes is not the ISO 2631-1 total value a_v, or None if it
@@ -253,6 +305,25 @@ def total_value_caveat(location: MeasurementLocation, weightings: Mapping[Axis, 
     if off:
         return (f"non-ISO weightings ({', '.join(off)}): the ISO total value uses Wd on x and y and Wk on z")
     return None
+
+
+def check_settle_time(settle_s: float, n_samples: int, sample_rate_hz: float, *, tau_s: float = 1.0) -> int:
+    """Settle samples ``round(settle_s fs)`` of a record of ``n_samples``; ParameterError unless at least
+    ``tau_s`` of the record is left to measure (MTVV needs one running-r.m.s. window)."""
+    settle = int(round(settle_s * sample_rate_hz))
+    if settle == 0:
+        return 0  # a record shorter than tau: the metrics say so
+    duration = n_samples / sample_rate_hz
+    if settle >= n_samples:
+        relation = "exceeds" if settle > n_samples else "is as long as"
+        raise ParameterError(
+            f"settle time: {settle_s:g} s {relation} the record ({duration:g} s, {n_samples} samples), expected a "
+            f"settle time that leaves at least tau = {tau_s:g} s to measure")
+    if n_samples - settle < max(1, int(round(tau_s * sample_rate_hz))):
+        raise ParameterError(
+            f"settle time: {settle_s:g} s leaves {(n_samples - settle) / sample_rate_hz:g} s of the {duration:g} s "
+            f"record, expected at least tau = {tau_s:g} s after the settle time (MTVV)")
+    return settle
 
 
 def assess_record(acceleration: Mapping[Axis, ArrayLike], sample_rate_hz: float, *,
@@ -275,11 +346,8 @@ def assess_record(acceleration: Mapping[Axis, ArrayLike], sample_rate_hz: float,
     if any(c.ndim != 1 for c in columns) or len({c.shape for c in columns}) != 1 or columns[0].size == 0:
         raise InputSignalError(f"acceleration: axes must be non-empty 1-D arrays of one length, got {lengths}")
     data = np.column_stack(columns)
-    bad = np.argwhere(~np.isfinite(data))
-    if bad.size:
-        row, col = bad[0]
-        raise InputSignalError(
-            f"acceleration {axes[col].value}: sample {int(row)} is {_plain(data[row, col])}; samples must be finite")
+    for axis, column in zip(axes, columns):
+        _checks.finite_samples(f"acceleration {axis.value}", column)
     default = {a: Weighting.WK for a in Axis} if location.is_occupant else DEFAULT_WEIGHTINGS
     chosen = {a: (weightings or {}).get(a, default[a]) for a in axes}
     channels = [ChannelSpec(a.value, i, chosen[a]) for i, a in enumerate(axes)]
@@ -288,10 +356,7 @@ def assess_record(acceleration: Mapping[Axis, ArrayLike], sample_rate_hz: float,
         channels.append(ChannelSpec("z (Wf)", axes.index(Axis.Z), Weighting.WF))
     stream = WeightedMetricsStream(sample_rate_hz, channels, tau_s=tau_s, running_method=running_method,
                                    settle_s=settle_s, start_window_s=start_window_s)
-    if stream.settle_samples >= data.shape[0]:
-        raise ParameterError(
-            f"settle_s: {_plain(settle_s)} s is not shorter than the record "
-            f"({data.shape[0] / stream.sample_rate_hz:g} s, {data.shape[0]} samples)")
+    check_settle_time(settle_s, data.shape[0], stream.sample_rate_hz, tau_s=stream.tau_s)
     stream.update(data, outputs=False)
     stream.flush(outputs=False)
     metrics = stream.metrics()

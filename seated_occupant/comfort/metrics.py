@@ -31,16 +31,16 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from seated_occupant import _checks
 from seated_occupant.comfort import streaming
 from seated_occupant.comfort.weighting import (
     DEFAULT_START_WINDOW_S,
     Weighting,
-    _plain,
     design_weighting,
     start_window_samples,
 )
@@ -62,6 +62,7 @@ __all__ = [
     "MTVV_RATIO_LIMIT",
     "VDV_RATIO_LIMIT",
     "CREST_FACTOR_LIMIT",
+    "finite_or_none",
 ]
 
 MTVV_RATIO_LIMIT = 1.5  # ISO 2631-1 6.3.3, Eq. 7
@@ -151,7 +152,20 @@ class AxisMetrics:
 
     @property
     def additional_methods_apply(self) -> bool:
+        """Whether any ISO 2631-1 6.3 criterion calls for the additional methods."""
         return bool(self.additional_methods_reasons)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The metrics as ``{name: {"value": v, "unit": u}}`` (JSON-ready; a non-finite value is None)."""
+        quantities = (
+            ("rms", self.rms, "m/s^2"), ("mtvv", self.mtvv, "m/s^2"), ("vdv", self.vdv, "m/s^1.75"),
+            ("peak", self.peak, "m/s^2"), ("crest_factor", self.crest_factor, "1"),
+            ("mtvv_ratio", self.mtvv_ratio, "1"), ("vdv_ratio", self.vdv_ratio, "1"),
+            ("unweighted_mean", self.unweighted_mean, "m/s^2"), ("unweighted_rms", self.unweighted_rms, "m/s^2"),
+            ("unweighted_rms_about_mean", self.unweighted_rms_about_mean, "m/s^2"),
+            ("unweighted_peak", self.unweighted_peak, "m/s^2"),
+        )
+        return {name: {"value": finite_or_none(value), "unit": unit} for name, value, unit in quantities}
 
     @property
     def msdv(self) -> float:
@@ -193,11 +207,9 @@ class AxisMetrics:
         )
 
 
-def _rate(sample_rate_hz: float) -> float:
-    fs = float(sample_rate_hz)
-    if not (math.isfinite(fs) and fs > 0):
-        raise ParameterError(f"sample rate: {_plain(sample_rate_hz)} Hz; it must be finite and positive")
-    return fs
+def finite_or_none(value: float) -> float | None:
+    """``value`` as a float, or None where it is not finite (JSON has no NaN and no infinity)."""
+    return float(value) if math.isfinite(value) else None
 
 
 class WeightedMetricsStream:
@@ -224,13 +236,11 @@ class WeightedMetricsStream:
     def __init__(self, sample_rate_hz: float, channels: Sequence[ChannelSpec], *, tau_s: float = 1.0,
                  running_method: RunningRmsMethod = RunningRmsMethod.LINEAR, settle_s: float = 0.0,
                  start_window_s: float = DEFAULT_START_WINDOW_S) -> None:
-        fs = _rate(sample_rate_hz)
+        fs = _checks.sample_rate(sample_rate_hz)
         if not channels:
             raise ParameterError("channels: need at least one channel")
-        if not (math.isfinite(tau_s) and tau_s > 0):
-            raise ParameterError(f"tau_s: {_plain(tau_s)} s; it must be finite and positive")
-        if not (math.isfinite(settle_s) and settle_s >= 0):
-            raise ParameterError(f"settle_s: {_plain(settle_s)} s; it must be finite and >= 0")
+        tau_s = _checks.positive("tau_s", tau_s, unit="s")
+        settle_s = _checks.within("settle_s", settle_s, low=0.0, unit="s")
         names = [c.name for c in channels]
         if len(set(names)) != len(names):
             raise ParameterError(f"channels: names must be unique, got {names}")
@@ -286,9 +296,9 @@ class WeightedMetricsStream:
 
     @staticmethod
     def _raise_bad_row(chunk: NDArray[np.float64], row: int) -> None:
-        values = ", ".join(_plain(v) for v in chunk[row].tolist())
+        values = ", ".join(_checks.describe(v) for v in chunk[row].tolist())
         raise InputSignalError(
-            f"acceleration chunk: row {row} is [{values}]; samples must be finite (chunk rejected, state unchanged)")
+            f"acceleration chunk: row {row} is [{values}], expected finite samples (chunk rejected, state unchanged)")
 
     def _check_arrays(self, chunk: NDArray[np.float64], weighted: NDArray[np.float64],
                       running: NDArray[np.float64], rows: int) -> None:
@@ -414,12 +424,10 @@ class WeightedMetricsStream:
 
 
 def _record(values: ArrayLike, what: str) -> NDArray[np.float64]:
-    x = np.ascontiguousarray(values, dtype=np.float64)
+    x = np.ascontiguousarray(_checks.as_float_array(what, values))
     if x.ndim != 1 or x.size == 0:
-        raise InputSignalError(f"{what}: need a non-empty 1-D array, got shape {x.shape}")
-    bad = np.flatnonzero(~np.isfinite(x))
-    if bad.size:
-        raise InputSignalError(f"{what}: sample {int(bad[0])} is {_plain(x[bad[0]])}; samples must be finite")
+        raise InputSignalError(f"{what}: shape {x.shape}, expected a non-empty 1-D array")
+    _checks.finite_samples(what, x)
     return x
 
 
@@ -475,12 +483,12 @@ def mtvv(weighted: ArrayLike, sample_rate_hz: float, *, tau_s: float = 1.0,
 
 def vibration_dose_value(weighted: ArrayLike, sample_rate_hz: float) -> float:
     """VDV = (sum a_w^4 dt)^(1/4) of an already weighted record (m/s^1.75)."""
-    return (_totals(weighted, sample_rate_hz, "weighted acceleration").sum_4th / _rate(sample_rate_hz)) ** 0.25
+    return (_totals(weighted, sample_rate_hz, "weighted acceleration").sum_4th / _checks.sample_rate(sample_rate_hz)) ** 0.25
 
 
 def motion_sickness_dose_value(wf_weighted: ArrayLike, sample_rate_hz: float) -> float:
     """MSDV = (sum a_w^2 dt)^(1/2) of a Wf-weighted vertical record (m/s^1.5)."""
-    return math.sqrt(_totals(wf_weighted, sample_rate_hz, "Wf-weighted acceleration").sum_sq / _rate(sample_rate_hz))
+    return math.sqrt(_totals(wf_weighted, sample_rate_hz, "Wf-weighted acceleration").sum_sq / _checks.sample_rate(sample_rate_hz))
 
 
 def peak(weighted: ArrayLike) -> float:

@@ -25,7 +25,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from seated_occupant.errors import InputSignalError, ParameterError
+from seated_occupant import _checks
+from seated_occupant.errors import InputSignalError
 
 __all__ = [
     "DEFAULT_MAX_GAP_FACTOR",
@@ -65,79 +66,42 @@ class Gap(NamedTuple):
 
 
 def _checked_stamps(stamps_s: ArrayLike, *, minimum: int, name: str = "stamps") -> NDArray[np.float64]:
-    stamps = np.asarray(stamps_s, dtype=np.float64)
+    stamps = _checks.as_float_array(name, stamps_s)
     if stamps.ndim != 1:
-        raise InputSignalError(f"{name}: expected a 1-D array of times in s, got shape {stamps.shape}")
+        raise InputSignalError(f"{name}: shape {stamps.shape}, expected a 1-D array of times in s")
     if stamps.size < minimum:
-        raise InputSignalError(f"{name}: {stamps.size} sample(s); at least {minimum} are needed")
-    i = _first_non_finite(stamps)
-    if i is not None:
-        raise InputSignalError(f"{name}: stamp {i} is {float(stamps[i])!r}; stamps must be finite")
+        raise InputSignalError(f"{name}: {stamps.size} sample(s), expected at least {minimum}")
+    _checks.finite_samples(name, stamps)
     steps = np.diff(stamps)
     bad = np.flatnonzero(steps <= 0.0)
     if bad.size:
         i = int(bad[0]) + 1
         kind = "duplicate" if steps[i - 1] == 0.0 else "decreasing"
         raise InputSignalError(
-            f"{name}: stamps must be strictly increasing, but stamp {i - 1} is {float(stamps[i - 1])!r} s and "
-            f"stamp {i} is {float(stamps[i])!r} s ({kind})"
+            f"{name}: stamp {i - 1} is {float(stamps[i - 1])!r} s and stamp {i} is {float(stamps[i])!r} s ({kind}), "
+            "expected strictly increasing stamps"
         )
     return stamps
 
 
-def _first_non_finite(array: NDArray[np.float64]) -> int | None:
-    """Flat index of the first NaN or Inf, or None."""
-    # A sum is non-finite if any sample is: a cheap test for the common, clean case.
-    if math.isfinite(float(array.sum())):
-        return None
-    bad = np.flatnonzero(~np.isfinite(array))
-    return int(bad[0]) if bad.size else None
-
-
 def _checked_values(values: ArrayLike, n: int, *, name: str = "values") -> NDArray[np.float64]:
-    array = np.asarray(values, dtype=np.float64)
+    array = _checks.as_float_array(name, values)
     if array.ndim not in (1, 2) or array.shape[0] != n:
-        raise InputSignalError(f"{name}: expected shape ({n},) or ({n}, channels) to match the stamps, got {array.shape}")
-    flat = _first_non_finite(array)
-    if flat is not None:
-        where = tuple(int(i) for i in np.unravel_index(flat, array.shape))
-        label = f"sample {where[0]}" + (f", channel {where[1]}" if array.ndim == 2 else "")
-        raise InputSignalError(f"{name}: {label} is {float(array[where])!r}; samples must be finite")
+        raise InputSignalError(f"{name}: shape {array.shape}, expected ({n},) or ({n}, channels) to match the stamps")
+    _checks.finite_samples(name, array)
     return array
-
-
-def _checked_positive(name: str, value: float) -> float:
-    number = _as_float(value)
-    if number is None or not (math.isfinite(number) and number > 0.0):
-        raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
-    return number
-
-
-def _as_float(value: object) -> float | None:
-    """The value as a float, or None if it is not a real number (bools excluded)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        return None
-    return float(value)
-
-
-def _checked_finite(name: str, value: float) -> float:
-    number = _as_float(value)
-    if number is None or not math.isfinite(number):
-        raise ParameterError(f"{name} must be a finite number, got {value!r}")
-    return number
 
 
 def median_rate_hz(stamps_s: ArrayLike) -> float:
     """Sample rate in Hz from the median interval of strictly increasing stamps (n,) in s, n >= 2."""
     stamps = _checked_stamps(stamps_s, minimum=2)
-    return 1.0 / float(np.median(np.diff(stamps)))
+    return _checks.sample_rate(1.0 / float(np.median(np.diff(stamps))), what="stamps: median sample rate",
+                               error=InputSignalError)
 
 
 def find_gaps(stamps_s: ArrayLike, *, max_gap_factor: float = DEFAULT_MAX_GAP_FACTOR) -> tuple[Gap, ...]:
     """Intervals longer than ``max_gap_factor`` median intervals in strictly increasing stamps (n,) s."""
-    factor = _as_float(max_gap_factor)
-    if factor is None or not (math.isfinite(factor) and factor > 1.0):
-        raise ParameterError(f"max_gap_factor must be a finite number > 1, got {max_gap_factor!r}")
+    factor = _checks.within("max_gap_factor", max_gap_factor, low=1.0, low_inclusive=False)
     stamps = _checked_stamps(stamps_s, minimum=2)
     steps = np.diff(stamps)
     limit = factor * float(np.median(steps))
@@ -184,6 +148,7 @@ def resample_uniform(
         InputSignalError: fewer than 2 samples, non-finite stamp or value (the index is named),
             non-increasing stamps (both stamps named), a gap (the first is named), no grid point in range.
         ParameterError: ``rate_hz``, ``start_s`` or ``max_gap_factor`` out of range.
+        InputSignalError: the median rate of the stamps is above MAX_SAMPLE_RATE_HZ.
     """
     stamps = _checked_stamps(stamps_s, minimum=2)
     array = _checked_values(values, stamps.size)
@@ -196,8 +161,8 @@ def resample_uniform(
             f"{first.stop_index} ({first.stop_s!r} s). Split the record with contiguous_spans() instead of "
             "bridging the gap"
         )
-    rate = 1.0 / float(np.median(np.diff(stamps))) if rate_hz is None else _checked_positive("rate_hz", rate_hz)
-    origin = float(stamps[0]) if start_s is None else _checked_finite("start_s", start_s)
+    rate = median_rate_hz(stamps) if rate_hz is None else _checks.sample_rate(rate_hz, what="rate_hz")
+    origin = float(stamps[0]) if start_s is None else _checks.number("start_s", start_s, unit="s")
     k_lo, k_hi = _grid_indices(origin, rate, float(stamps[0]), float(stamps[-1]))
     if k_hi <= k_lo:
         raise InputSignalError(
@@ -229,9 +194,10 @@ class StreamingResampler:
     """
 
     def __init__(self, *, rate_hz: float, start_s: float | None = None, max_gap_s: float | None = None) -> None:
-        self._rate = _checked_positive("rate_hz", rate_hz)
-        self._max_gap = DEFAULT_MAX_GAP_FACTOR / self._rate if max_gap_s is None else _checked_positive("max_gap_s", max_gap_s)
-        self._start_s = None if start_s is None else _checked_finite("start_s", start_s)
+        self._rate = _checks.sample_rate(rate_hz, what="rate_hz")
+        self._max_gap = (DEFAULT_MAX_GAP_FACTOR / self._rate if max_gap_s is None
+                         else _checks.positive("max_gap_s", max_gap_s, unit="s"))
+        self._start_s = None if start_s is None else _checks.number("start_s", start_s, unit="s")
         self.reset()
 
     @property

@@ -37,6 +37,7 @@ import scipy.signal
 from numpy.lib.stride_tricks import sliding_window_view
 from numpy.typing import ArrayLike, NDArray
 
+from seated_occupant import _checks
 from seated_occupant.errors import InputSignalError, ParameterError
 
 __all__ = [
@@ -85,21 +86,12 @@ class SegmentPlan(NamedTuple):
         return self.sample_rate_hz / self.segment_samples
 
 
-def _real(name: str, value: object) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterError(f"{name} must be a real number, got {value!r}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ParameterError(f"{name} must be finite, got {value!r}")
-    return number
-
-
 def _enum(kind: type[Enum], name: str, value: object) -> Enum:
     try:
         return kind(value)
     except ValueError:
         allowed = ", ".join(repr(member.value) for member in kind)
-        raise ParameterError(f"{name} must be one of {allowed}, got {value!r}") from None
+        raise ParameterError(f"{name}: {_checks.describe(value)}, expected one of {allowed}") from None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -137,27 +129,21 @@ class TransmissibilitySettings:
         for name in ("resolution_hz", "segment_s"):
             value = getattr(self, name)
             if value is not None:
-                if _real(name, value) <= 0.0:
-                    raise ParameterError(f"{name} must be > 0, got {value!r}")
-                object.__setattr__(self, name, float(value))
-        if not 0.0 <= _real("overlap", self.overlap) < 1.0:
-            raise ParameterError(f"overlap must be in [0, 1), got {self.overlap!r}")
-        object.__setattr__(self, "overlap", float(self.overlap))
+                object.__setattr__(self, name, _checks.positive(name, value, unit="Hz" if name == "resolution_hz" else "s"))
+        object.__setattr__(self, "overlap", _checks.within("overlap", self.overlap, low=0.0, high=1.0,
+                                                           high_inclusive=False))
         object.__setattr__(self, "window", _enum(SpectralWindow, "window", self.window))
         object.__setattr__(self, "detrend", _enum(Detrend, "detrend", self.detrend))
         band = tuple(self.band_hz) if isinstance(self.band_hz, (tuple, list)) else ()
         if len(band) != 2:
-            raise ParameterError(f"band_hz must be a (low, high) pair in Hz, got {self.band_hz!r}")
-        low, high = _real("band_hz[0]", band[0]), _real("band_hz[1]", band[1])
+            raise ParameterError(f"band_hz: {_checks.describe(self.band_hz)}, expected a (low, high) pair in Hz")
+        low, high = _checks.number("band_hz[0]", band[0], unit="Hz"), _checks.number("band_hz[1]", band[1], unit="Hz")
         if not 0.0 <= low < high:
-            raise ParameterError(f"band_hz must satisfy 0 <= low < high, got {self.band_hz!r}")
+            raise ParameterError(f"band_hz: {_checks.describe(self.band_hz)}, expected 0 <= low < high")
         object.__setattr__(self, "band_hz", (low, high))
-        if not 0.0 <= _real("coherence_threshold", self.coherence_threshold) <= 1.0:
-            raise ParameterError(f"coherence_threshold must be in [0, 1], got {self.coherence_threshold!r}")
-        object.__setattr__(self, "coherence_threshold", float(self.coherence_threshold))
-        if isinstance(self.min_averages, bool) or not isinstance(self.min_averages, (int, np.integer)) or self.min_averages < 2:
-            raise ParameterError(f"min_averages must be an integer >= 2, got {self.min_averages!r}")
-        object.__setattr__(self, "min_averages", int(self.min_averages))
+        object.__setattr__(self, "coherence_threshold",
+                           _checks.within("coherence_threshold", self.coherence_threshold, low=0.0, high=1.0))
+        object.__setattr__(self, "min_averages", _checks.integer("min_averages", self.min_averages, minimum=2))
 
     def segment_plan(self, sample_rate_hz: float) -> SegmentPlan:
         """Segment, step and minimum record length in samples at ``sample_rate_hz`` (Hz).
@@ -181,10 +167,7 @@ class TransmissibilitySettings:
 
 
 def _positive_rate(sample_rate_hz: float) -> float:
-    rate = _real("sample_rate_hz", sample_rate_hz)
-    if rate <= 0.0:
-        raise ParameterError(f"sample_rate_hz must be > 0, got {sample_rate_hz!r}")
-    return rate
+    return _checks.sample_rate(sample_rate_hz, what="sample_rate_hz")
 
 
 class TransmissibilityPeak(NamedTuple):
@@ -304,16 +287,12 @@ def _estimate_from_sums(
 
 
 def _checked_signal(name: str, values: ArrayLike, *, offset: int = 0, allow_empty: bool = False) -> NDArray[np.float64]:
-    array = np.asarray(values, dtype=np.float64)
+    array = _checks.as_float_array(name, values)
     if array.ndim != 1:
-        raise InputSignalError(f"{name}: expected a 1-D array of samples, got shape {array.shape}")
+        raise InputSignalError(f"{name}: shape {array.shape}, expected a 1-D array of samples")
     if array.size == 0 and not allow_empty:
-        raise InputSignalError(f"{name}: the array is empty")
-    # A sum is non-finite if any sample is: a cheap test for the common, clean case.
-    if not math.isfinite(float(array.sum())) and (bad := np.flatnonzero(~np.isfinite(array))).size:
-        i = int(bad[0])
-        where = f"sample {i}" + (f" (sample {offset + i} of the stream)" if offset else "")
-        raise InputSignalError(f"{name}: {where} is {float(array[i])!r}; samples must be finite")
+        raise InputSignalError(f"{name}: the array is empty, expected samples")
+    _checks.finite_samples(name, array, offset=offset)
     return array
 
 
@@ -394,23 +373,21 @@ class StreamingTransmissibility:
         start_time_s: float = 0.0,
     ) -> None:
         if not isinstance(settings, TransmissibilitySettings):
-            raise ParameterError(f"settings must be a TransmissibilitySettings, got {settings!r}")
+            raise ParameterError(f"settings: {_checks.describe(settings)}, expected a TransmissibilitySettings")
         self._settings = settings
         self._plan = settings.segment_plan(sample_rate_hz)
         plan, rate = self._plan, self._plan.sample_rate_hz
-        window_samples = round(_real("window_s", window_s) * rate)
+        window_samples = round(_checks.number("window_s", window_s, unit="s") * rate)
         capacity = (window_samples - plan.segment_samples) // plan.step_samples + 1 if window_samples >= plan.segment_samples else 0
         if capacity < settings.min_averages:
             raise ParameterError(
                 f"window_s {window_s!r} s holds {capacity} segment(s) of {plan.segment_samples} samples; "
                 f"min_averages {settings.min_averages} needs window_s >= {plan.min_record_samples / rate:.6g} s"
             )
-        interval = _real("update_interval_s", update_interval_s)
-        if interval <= 0.0:
-            raise ParameterError(f"update_interval_s must be > 0, got {update_interval_s!r}")
+        interval = _checks.positive("update_interval_s", update_interval_s, unit="s")
         self._update_every = max(1, math.floor(interval * rate / plan.step_samples + 0.5))  # round half up
         self._capacity = int(capacity)
-        self._start_time_s = _real("start_time_s", start_time_s)
+        self._start_time_s = _checks.number("start_time_s", start_time_s, unit="s")
         self._taper = _taper(settings, plan)
         bins = plan.segment_samples // 2 + 1
         self._seat_power = np.zeros((capacity, bins))

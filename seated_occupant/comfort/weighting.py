@@ -40,7 +40,6 @@ criterion is 2 %). Bands: 0.5-80 Hz, Wf 0.1-0.5 Hz.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 from enum import Enum
 from functools import lru_cache
@@ -49,6 +48,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from seated_occupant import _checks
 from seated_occupant.errors import InputSignalError, ParameterError
 
 __all__ = [
@@ -122,15 +122,6 @@ class Weighting(Enum):
         return "W" + self.name[1].lower()
 
 
-def _plain(value: object) -> str:
-    """A number as a plain int or float (never a ``np.float64(...)`` repr); anything else as its repr."""
-    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
-        return str(int(value))
-    if isinstance(value, numbers.Real) and not isinstance(value, bool):
-        return repr(float(value))
-    return repr(value)
-
-
 def parse_weighting(name: str | Weighting) -> Weighting:
     """Weighting from its conventional name (``"Wk"``, ``"wk"``, ``"k"``) or the enum itself."""
     if isinstance(name, Weighting):
@@ -148,7 +139,7 @@ def _frequencies(f_hz: ArrayLike, what: str) -> NDArray[np.float64]:
     f = np.asarray(f_hz, dtype=np.float64)
     bad = f[~np.isfinite(f)]
     if bad.size:
-        raise ParameterError(f"{what}: frequencies must be finite, got {_plain(bad.flat[0])} Hz")
+        raise ParameterError(f"{what}: frequency {_checks.describe(bad.flat[0])} Hz, expected finite frequencies")
     return f
 
 
@@ -222,14 +213,8 @@ class DigitalWeighting:
 
 
 def _check_rate(weighting: Weighting, sample_rate_hz: float) -> float:
-    fs = float(sample_rate_hz)
-    minimum = weighting.definition.min_sample_rate_hz
-    if not math.isfinite(fs) or fs < minimum:
-        raise ParameterError(
-            f"{weighting.label}: sample rate {_plain(sample_rate_hz)} Hz is not supported; it must be finite "
-            f"and at least {minimum:g} Hz"
-        )
-    return fs
+    return _checks.sample_rate(sample_rate_hz, what=f"{weighting.label} sample rate",
+                               minimum_hz=weighting.definition.min_sample_rate_hz)
 
 
 def design_weighting(weighting: Weighting, sample_rate_hz: float) -> DigitalWeighting:
@@ -305,9 +290,8 @@ DEFAULT_START_WINDOW_S = 1.0
 
 def start_window_samples(start_window_s: float, sample_rate_hz: float) -> int:
     """Samples in the start window: ``round(start_window_s fs)``, at least 1 (0 s: the first sample)."""
-    if not (isinstance(start_window_s, numbers.Real) and math.isfinite(start_window_s) and start_window_s >= 0):
-        raise ParameterError(f"start_window_s: {_plain(start_window_s)} s; it must be a finite number >= 0")
-    return max(1, int(round(float(start_window_s) * sample_rate_hz)))
+    window = _checks.within("start_window_s", start_window_s, low=0.0, unit="s")
+    return max(1, int(round(window * sample_rate_hz)))
 
 
 class WeightingFilter:
@@ -360,13 +344,8 @@ class WeightingFilter:
         x = np.ascontiguousarray(chunk, dtype=np.float64)
         label = self.design.weighting.label
         if x.ndim != 1:
-            raise InputSignalError(f"{label} filter: chunk must be 1-D, got shape {x.shape}")
-        bad = np.flatnonzero(~np.isfinite(x))
-        if bad.size:
-            raise InputSignalError(
-                f"{label} filter input: sample {int(bad[0])} of the chunk is {float(x[bad[0]])!r}; "
-                "samples must be finite (chunk rejected, state unchanged)"
-            )
+            raise InputSignalError(f"{label} filter input chunk: shape {x.shape}, expected a 1-D array")
+        _checks.finite_samples(f"{label} filter input chunk", x, suffix="chunk rejected, state unchanged")
         if self._start is not None:
             taken = self._start.take(x.reshape(-1, 1))
             if self._start.missing:
@@ -395,8 +374,8 @@ def apply_weighting(acceleration: ArrayLike, weighting: Weighting, sample_rate_h
     and, the weightings blocking DC, does not reach the output at all.
     Raises InputSignalError on an empty record or a non-finite sample.
     """
-    x = np.asarray(acceleration, dtype=np.float64)
+    x = _checks.as_float_array("acceleration", acceleration)
     if x.ndim != 1 or x.size == 0:
-        raise InputSignalError(f"acceleration: need a non-empty 1-D array, got shape {x.shape}")
+        raise InputSignalError(f"acceleration: shape {x.shape}, expected a non-empty 1-D array")
     stream = WeightingFilter(weighting, sample_rate_hz, start_window_s=start_window_s)
     return np.concatenate([stream.process(x), stream.flush()])

@@ -13,46 +13,54 @@ Typical use::
     from seated_occupant.occupant import build_model, OccupantStepper, linearize, natural_modes
     model = build_model()                       # the shipped occupant, at its static equilibrium
     print(natural_modes(linearize(model)).frequencies_hz)
+
+The names below are imported on first use (module ``__getattr__``): importing
+``seated_occupant.occupant.parameters`` alone does not load numba.
 """
 
 from __future__ import annotations
 
-from seated_occupant.occupant.linear import Output, frequency_response, linearize, natural_modes, response_peak
-from seated_occupant.occupant.model import OccupantModel, build_model, load_model
-from seated_occupant.occupant.parameters import (
-    Backrest,
-    ContactModel,
-    OccupantParameters,
-    SeatPreload,
-    load_occupant,
-)
-from seated_occupant.occupant.stepper import (
-    InputKind,
-    OccupantStepper,
-    Response,
-    StepperSettings,
-    simulate_base_acceleration,
-    simulate_base_displacement,
-)
+import importlib
+from typing import TYPE_CHECKING, Any
 
-__all__ = [
-    "Backrest",
-    "ContactModel",
-    "InputKind",
-    "OccupantModel",
-    "OccupantParameters",
-    "OccupantStepper",
-    "Output",
-    "Response",
-    "SeatPreload",
-    "StepperSettings",
-    "build_model",
-    "frequency_response",
-    "linearize",
-    "load_model",
-    "load_occupant",
-    "natural_modes",
-    "response_peak",
-    "simulate_base_acceleration",
-    "simulate_base_displacement",
-]
+if TYPE_CHECKING:
+    from seated_occupant.occupant.linear import Output, frequency_response, linearize, natural_modes, response_peak
+    from seated_occupant.occupant.model import OccupantModel, build_model, load_model
+    from seated_occupant.occupant.parameters import (
+        Backrest,
+        ContactModel,
+        OccupantParameters,
+        SeatPreload,
+        load_occupant,
+    )
+    from seated_occupant.occupant.stepper import (
+        InputKind,
+        OccupantStepper,
+        Response,
+        StepperSettings,
+        simulate_base_acceleration,
+        simulate_base_displacement,
+    )
+
+_HOMES = {
+    "linear": ("Output", "frequency_response", "linearize", "natural_modes", "response_peak"),
+    "model": ("OccupantModel", "build_model", "load_model"),
+    "parameters": ("Backrest", "ContactModel", "OccupantParameters", "SeatPreload", "load_occupant"),
+    "stepper": ("InputKind", "OccupantStepper", "Response", "StepperSettings", "simulate_base_acceleration",
+                "simulate_base_displacement"),
+}
+_MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
+__all__ = sorted(_MODULE_OF)
+
+
+def __getattr__(name: str) -> Any:
+    module = _MODULE_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -198,16 +198,16 @@ def test_total_value_only_where_it_is_the_iso_one(location: MeasurementLocation,
 def test_settle_time_must_leave_a_record() -> None:
     fs = 100.0
     signals = {Axis.Z: _sines(fs, 3.0)[Axis.Z]}
-    with pytest.raises(ParameterError, match=r"settle_s: 10.0 s is not shorter than the record \(3 s, 300 samples\)"):
+    with pytest.raises(ParameterError, match=r"settle time: 10 s exceeds the record \(3 s, 300 samples\), expected"):
         assess_record(signals, fs, settle_s=10.0)
-    with pytest.raises(InputSignalError, match=r"settle time 2.5 s leaves 0.5 s"):
+    with pytest.raises(ParameterError, match=r"settle time: 2.5 s leaves 0.5 s of the 3 s record, expected at least"):
         assess_record(signals, fs, settle_s=2.5)
 
 
 def test_messages_have_plain_numbers() -> None:
     with pytest.raises(ParameterError) as caught:
         assess_health({Axis.Z: _metrics(0.5)}, exposure_s=np.float64(-3600.0))
-    assert "daily exposure: -3600.0 s (-1.0 h)" in str(caught.value)
+    assert "daily exposure: -3600.0 s, expected a finite number > 0 s" in str(caught.value)
     with pytest.raises(ParameterError) as caught:
         comfort_reactions(np.float64(-0.5))
     assert "-0.5 m/s^2" in str(caught.value) and "np." not in str(caught.value)

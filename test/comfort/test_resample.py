@@ -74,15 +74,15 @@ def test_a_common_origin_puts_two_records_on_one_grid() -> None:
 @pytest.mark.parametrize(
     ("stamps", "values", "match"),
     [
-        ([], [], r"stamps: 0 sample\(s\); at least 2"),
-        ([1.0], [0.0], r"stamps: 1 sample\(s\); at least 2"),
-        ([0.0, 0.01, float("nan"), 0.03], [0.0] * 4, "stamp 2 is nan; stamps must be finite"),
+        ([], [], r"stamps: 0 sample\(s\), expected at least 2"),
+        ([1.0], [0.0], r"stamps: 1 sample\(s\), expected at least 2"),
+        ([0.0, 0.01, float("nan"), 0.03], [0.0] * 4, "stamps: sample 2 is nan, expected finite samples"),
         ([0.0, 0.01, 0.02, 0.03], [0.0, float("inf"), 0.0, 0.0], "values: sample 1 is inf"),
         ([0.0, 0.01, 0.02], [[0.0, 1.0], [0.0, 1.0], [0.0, float("nan")]], "values: sample 2, channel 1 is nan"),
         ([0.0, 0.01, 0.02, 0.015], [0.0] * 4, r"stamp 2 is 0.02 s and stamp 3 is 0.015 s \(decreasing\)"),
         ([0.0, 0.01, 0.01, 0.02], [0.0] * 4, r"stamp 1 is 0.01 s and stamp 2 is 0.01 s \(duplicate\)"),
-        ([0.0, 0.01, 0.02], [0.0, 1.0], r"values: expected shape \(3,\)"),
-        ([[0.0, 0.01]], [0.0, 1.0], "stamps: expected a 1-D array"),
+        ([0.0, 0.01, 0.02], [0.0, 1.0], r"values: shape \(2,\), expected \(3,\)"),
+        ([[0.0, 0.01]], [0.0, 1.0], r"stamps: shape \(1, 2\), expected a 1-D array"),
     ],
 )
 def test_bad_records_raise_input_signal_error(stamps, values, match: str) -> None:
@@ -93,10 +93,10 @@ def test_bad_records_raise_input_signal_error(stamps, values, match: str) -> Non
 @pytest.mark.parametrize(
     ("options", "match"),
     [
-        (dict(rate_hz=0.0), "rate_hz must be a finite number > 0, got 0.0"),
-        (dict(rate_hz=float("nan")), "rate_hz must be a finite number > 0, got nan"),
-        (dict(max_gap_factor=1.0), "max_gap_factor must be a finite number > 1, got 1.0"),
-        (dict(start_s=float("inf")), "start_s must be a finite number, got inf"),
+        (dict(rate_hz=0.0), r"rate_hz: 0.0 Hz, expected a finite number in \(0, 1e\+06\] Hz"),
+        (dict(rate_hz=float("nan")), "rate_hz: nan Hz, expected a finite number"),
+        (dict(max_gap_factor=1.0), "max_gap_factor: 1.0, expected a finite number > 1"),
+        (dict(start_s=float("inf")), "start_s: inf s, expected a finite number"),
     ],
 )
 def test_bad_options_raise_parameter_error(options: dict, match: str) -> None:

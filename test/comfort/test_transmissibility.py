@@ -202,7 +202,7 @@ def test_result_arrays_are_read_only() -> None:
         (np.r_[np.ones(5000), np.nan, np.ones(10)], np.ones(5011), r"seat acceleration: sample 5000 is nan"),
         (np.ones(5000), np.r_[np.ones(17), np.inf, np.ones(4982)], r"head acceleration: sample 17 is inf"),
         (np.ones(5000), np.ones(4999), "same length, got 5000 and 4999"),
-        (np.ones((2, 5000)), np.ones((2, 5000)), r"1-D array .* shape \(2, 5000\)"),
+        (np.ones((2, 5000)), np.ones((2, 5000)), r"shape \(2, 5000\), expected a 1-D array"),
     ],
 )
 def test_bad_signals_raise_input_signal_error(seat, head, match: str) -> None:
@@ -228,15 +228,15 @@ def test_settings_take_enum_names_as_strings() -> None:
     ("options", "match"),
     [
         (dict(resolution_hz=0.25, segment_s=4.0), "not both"),
-        (dict(resolution_hz=-1.0), "resolution_hz must be > 0, got -1.0"),
-        (dict(segment_s=float("nan")), "segment_s must be finite, got nan"),
-        (dict(overlap=1.0), r"overlap must be in \[0, 1\), got 1.0"),
-        (dict(window="kaiser"), "window must be one of .*got 'kaiser'"),
-        (dict(detrend="quadratic"), "detrend must be one of .*got 'quadratic'"),
-        (dict(band_hz=(20.0, 0.5)), r"band_hz must satisfy 0 <= low < high, got \(20.0, 0.5\)"),
-        (dict(band_hz=(1.0,)), "band_hz must be a .*pair"),
-        (dict(coherence_threshold=1.5), r"coherence_threshold must be in \[0, 1\], got 1.5"),
-        (dict(min_averages=1), "min_averages must be an integer >= 2, got 1"),
+        (dict(resolution_hz=-1.0), "resolution_hz: -1.0 Hz, expected a finite number > 0 Hz"),
+        (dict(segment_s=float("nan")), "segment_s: nan s, expected a finite number"),
+        (dict(overlap=1.0), r"overlap: 1.0, expected a finite number in \[0, 1\)"),
+        (dict(window="kaiser"), "window: 'kaiser', expected one of"),
+        (dict(detrend="quadratic"), "detrend: 'quadratic', expected one of"),
+        (dict(band_hz=(20.0, 0.5)), r"band_hz: \(20.0, 0.5\), expected 0 <= low < high"),
+        (dict(band_hz=(1.0,)), r"band_hz: .*expected a \(low, high\) pair"),
+        (dict(coherence_threshold=1.5), r"coherence_threshold: 1.5, expected a finite number in \[0, 1\]"),
+        (dict(min_averages=1), "min_averages: 1, expected an integer >= 2"),
     ],
 )
 def test_settings_are_validated_on_construction(options: dict, match: str) -> None:
@@ -247,8 +247,8 @@ def test_settings_are_validated_on_construction(options: dict, match: str) -> No
 @pytest.mark.parametrize(
     ("rate_hz", "settings", "match"),
     [
-        (0.0, TransmissibilitySettings(), "sample_rate_hz must be > 0, got 0.0"),
-        (float("inf"), TransmissibilitySettings(), "sample_rate_hz must be finite"),
+        (0.0, TransmissibilitySettings(), "sample_rate_hz: 0.0 Hz, expected a finite number in \\(0, 1e\\+06\\] Hz"),
+        (float("inf"), TransmissibilitySettings(), "sample_rate_hz: inf Hz, expected a finite number"),
         (30.0, TransmissibilitySettings(), r"band_hz \(0.5, 20.0\) reaches above the Nyquist frequency 15 Hz"),
         (30.0, TransmissibilitySettings(resolution_hz=5.0, band_hz=(0.5, 10.0)), "segment of 6 samples at 30 Hz"),
     ],
@@ -346,8 +346,8 @@ def test_streaming_rejects_bad_chunks_without_taking_them_in() -> None:
     ("options", "match"),
     [
         (dict(window_s=10.0), r"window_s 10.0 s holds 4 segment\(s\).*needs window_s >= 18 s"),
-        (dict(update_interval_s=0.0), "update_interval_s must be > 0, got 0.0"),
-        (dict(settings="hann"), "settings must be a TransmissibilitySettings"),
+        (dict(update_interval_s=0.0), "update_interval_s: 0.0 s, expected a finite number > 0 s"),
+        (dict(settings="hann"), "settings: 'hann', expected a TransmissibilitySettings"),
     ],
 )
 def test_streaming_options_are_validated(options: dict, match: str) -> None:

@@ -169,23 +169,23 @@ def test_bad_signals() -> None:
         fresh = WeightingFilter(Weighting.WK, 100)
         first = stream.process(x[:start])
         assert np.array_equal(first, fresh.process(x[:start]))
-        with pytest.raises(InputSignalError, match=r"sample 1 of the chunk is nan.*rejected"):
+        with pytest.raises(InputSignalError, match=r"chunk: sample 1 is nan, expected finite samples \(chunk rejected"):
             stream.process([1.0, np.nan])
         assert stream.pending_samples == fresh.pending_samples
         np.testing.assert_array_equal(stream.process(x[start:]), fresh.process(x[start:]))
-    with pytest.raises(ParameterError, match="start_window_s: -1.0 s"):
+    with pytest.raises(ParameterError, match="start_window_s: -1.0 s, expected a finite number >= 0 s"):
         WeightingFilter(Weighting.WK, 100, start_window_s=-1.0)
-    with pytest.raises(ParameterError, match=r"start_window_s: nan s"):
+    with pytest.raises(ParameterError, match=r"start_window_s: nan s, expected a finite number"):
         WeightingFilter(Weighting.WK, 100, start_window_s=np.float64("nan"))
 
 
 def test_messages_have_plain_numbers() -> None:
     with pytest.raises(ParameterError) as caught:
         design_weighting(Weighting.WK, np.float64(20.0))
-    assert "sample rate 20.0 Hz" in str(caught.value) and "np." not in str(caught.value)
+    assert "Wk sample rate: 20.0 Hz, expected a finite number in [50, 1e+06] Hz" in str(caught.value) and "np." not in str(caught.value)
     with pytest.raises(ParameterError) as caught:
         analog_response(Weighting.WK, np.array([1.0, np.inf]))
-    assert "got inf Hz" in str(caught.value)
+    assert "frequency inf Hz, expected finite" in str(caught.value)
 
 
 # --- start of the filters: steady state of the mean of the first start window ----------------------------

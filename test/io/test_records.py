@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from seated_occupant.comfort.assessment import Axis
-from seated_occupant.comfort.records import (
+from seated_occupant.io.records import (
     STANDARD_GRAVITY,
     AccelerationUnit,
     TimeUnit,

@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from seated_occupant.comfort.assessment import Axis
+from seated_occupant.comfort.axes import Axis
 from seated_occupant.comfort.resample import find_gaps, resample_uniform
 from seated_occupant.errors import ParameterError, RecordFormatError
 

@@ -1,0 +1,134 @@
+"""Argument checks shared by every module, with one message style: ``"what: value unit, expected ..."``.
+
+A bool is never a number here (``True`` is an ``int`` to Python, never a sample rate to a person);
+numpy scalars are numbers. Values in messages are plain (``0.5``, not ``np.float64(0.5)``) and
+anything unbounded (a long string, a huge integer, a nested structure) is cut to a readable length
+with its full length stated, so a message is always one short line.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from seated_occupant.errors import InputSignalError, ParameterError
+from seated_occupant.limits import MAX_SAMPLE_RATE_HZ
+
+__all__ = ["as_float_array", "describe", "finite_samples", "integer", "number", "positive", "sample_rate", "within"]
+
+_MAX_SHOWN = 60  # characters of a value shown in a message
+
+
+def describe(value: object, *, limit: int = _MAX_SHOWN) -> str:
+    """``value`` for a message: a plain number, or its repr cut to ``limit`` characters (length stated)."""
+    if isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
+        value = int(value)
+        if value.bit_length() > 64:  # str() of a 400-digit int is fine, but unreadable
+            return f"an integer of {len(str(abs(value)))} digits"
+        return str(value)
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
+        return repr(float(value))
+    text = repr(value)
+    if len(text) > limit:
+        return f"{text[:limit]}... ({len(text)} characters)"
+    return text
+
+
+def _reject(what: str, value: object, unit: str, expected: str, error: type[Exception]) -> Exception:
+    shown = describe(value)
+    if isinstance(value, (bool, np.bool_)):
+        shown += " (a bool)"
+    elif not isinstance(value, numbers.Real):
+        shown += f" (a {type(value).__name__})"
+    elif unit:
+        shown += f" {unit}"
+    return error(f"{what}: {shown}, expected {expected}")
+
+
+def number(what: str, value: object, *, unit: str = "", error: type[Exception] = ParameterError) -> float:
+    """``value`` as a finite float; bools, non-numbers and NaN/inf raise ``error``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise _reject(what, value, unit, f"a finite number{_in(unit)}", error)
+    try:
+        result = float(value)
+    except OverflowError:  # an int beyond the float range
+        result = math.inf
+    if not math.isfinite(result):
+        raise _reject(what, value, unit, f"a finite number{_in(unit)}", error)
+    return result
+
+
+def positive(what: str, value: object, *, unit: str = "", error: type[Exception] = ParameterError) -> float:
+    """``value`` as a finite float > 0."""
+    return within(what, value, low=0.0, low_inclusive=False, unit=unit, error=error)
+
+
+def within(what: str, value: object, *, low: float = -math.inf, high: float = math.inf, low_inclusive: bool = True,
+           high_inclusive: bool = True, unit: str = "", error: type[Exception] = ParameterError) -> float:
+    """``value`` as a finite float in the interval from ``low`` to ``high`` (each end open or closed)."""
+    result = number(what, value, unit=unit, error=error)
+    low_ok = result >= low if low_inclusive else result > low
+    high_ok = result <= high if high_inclusive else result < high
+    if not (low_ok and high_ok):
+        raise _reject(what, value, unit, f"a finite number {_interval(low, high, low_inclusive, high_inclusive, unit)}",
+                      error)
+    return result
+
+
+def integer(what: str, value: object, *, minimum: int, error: type[Exception] = ParameterError) -> int:
+    """``value`` as an int >= ``minimum`` (bools and floats refused)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or int(value) < minimum:
+        raise _reject(what, value, "", f"an integer >= {minimum}", error)
+    return int(value)
+
+
+def sample_rate(value: object, *, what: str = "sample rate", minimum_hz: float = 0.0,
+                error: type[Exception] = ParameterError) -> float:
+    """A sample rate in Hz: finite, above ``minimum_hz`` (inclusive when it is not 0), at most
+    :data:`~seated_occupant.limits.MAX_SAMPLE_RATE_HZ`."""
+    return within(what, value, low=minimum_hz, low_inclusive=minimum_hz > 0, high=MAX_SAMPLE_RATE_HZ, unit="Hz",
+                  error=error)
+
+
+def finite_samples(what: str, samples: NDArray[np.float64], *, offset: int = 0, suffix: str = "") -> None:
+    """Raise :class:`InputSignalError` naming the first NaN/inf sample of ``samples`` (any shape).
+
+    ``offset``: index of the first sample in a stream (named too); ``suffix``: what happens to the data.
+    """
+    # A sum is non-finite if any sample is: a cheap test for the common, clean case.
+    if samples.size == 0 or math.isfinite(float(np.sum(samples))):
+        return
+    bad = np.flatnonzero(~np.isfinite(samples))
+    if not bad.size:  # the sum overflowed, the samples are finite
+        return
+    where = tuple(int(i) for i in np.unravel_index(int(bad[0]), samples.shape))
+    label = f"sample {where[0]}" + (f" (sample {offset + where[0]} of the stream)" if offset else "")
+    if samples.ndim == 2:
+        label += f", channel {where[1]}"
+    tail = f" ({suffix})" if suffix else ""
+    raise InputSignalError(f"{what}: {label} is {describe(samples[where])}, expected finite samples{tail}")
+
+
+def _in(unit: str) -> str:
+    return f" in {unit}" if unit else ""
+
+
+def _interval(low: float, high: float, low_inclusive: bool, high_inclusive: bool, unit: str) -> str:
+    suffix = f" {unit}" if unit else ""
+    if high == math.inf:
+        return f"{'>=' if low_inclusive else '>'} {low:g}{suffix}"
+    if low == -math.inf:
+        return f"{'<=' if high_inclusive else '<'} {high:g}{suffix}"
+    return f"in {'[' if low_inclusive else '('}{low:g}, {high:g}{']' if high_inclusive else ')'}{suffix}"
+
+
+def as_float_array(what: str, values: Any, *, error: type[Exception] = InputSignalError) -> NDArray[np.float64]:
+    """``values`` as a float64 array; anything that is not numbers raises ``error`` naming ``what``."""
+    try:
+        return np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise error(f"{what}: {describe(values)} (a {type(values).__name__}), expected numbers") from None
