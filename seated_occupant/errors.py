@@ -8,7 +8,15 @@ from __future__ import annotations
 
 
 class SeatedOccupantError(Exception):
-    """Base class of every error raised on purpose by this package."""
+    """Base class of every error raised on purpose by this package.
+
+    ``parameters``: names of the library arguments that would fix the problem (e.g. ``time_column``),
+    so that a command can name its own options for them; the message itself never names options.
+    """
+
+    def __init__(self, *args: object, parameters: tuple[str, ...] = ()) -> None:
+        super().__init__(*args)
+        self.parameters = parameters
 
 
 class ParameterError(SeatedOccupantError, ValueError):

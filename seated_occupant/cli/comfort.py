@@ -17,46 +17,47 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import Any
 
-if TYPE_CHECKING:
-    from seated_occupant.comfort.assessment import RecordAssessment
-    from seated_occupant.io.records import AccelerationRecord
+from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, run, with_options
+from seated_occupant.errors import ParameterError
+from seated_occupant.limits import MAX_SAMPLE_RATE_HZ
 
+# The weighting names and location spellings of this command; checked against the library by a test.
 _WEIGHTINGS = ("Wk", "Wd", "Wf", "Wc", "We", "Wb")
 _LOCATIONS = {"seat-floor": "SEAT_FLOOR", "seat-surface": "SEAT_SURFACE", "head": "OCCUPANT_HEAD",
               "trunk": "OCCUPANT_TRUNK"}
+# The library arguments named in an error, as this command's options.
+_OPTIONS = {"time_column": "--time-column", "sample_rate_hz": "--rate", "axis_columns": "--x/--y/--z",
+            "unit": "--unit", "settle_s": "--settle"}
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (exit code 2), like every other error of the command."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
-
-
-def _number(*, unit: str, what: str, minimum: float, inclusive: bool) -> Callable[[str], float]:
+def _number(*, unit: str, what: str, minimum: float, inclusive: bool,
+            maximum: float = math.inf) -> Callable[[str], float]:
     """argparse type: a finite float above (or at) ``minimum``; the error names the value and its unit."""
-    suffix = f" {unit}" if unit else ""
-    bound = f"{'>=' if inclusive else '>'} {minimum:g}{suffix}"
 
     def parse(text: str) -> float:
+        from seated_occupant import _checks  # numpy: not imported for --help
+
         try:
             value = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number ({what}{suffix})") from None
-        if not (math.isfinite(value) and (value >= minimum if inclusive else value > minimum)):
-            raise argparse.ArgumentTypeError(f"{value:g}{suffix}: {what} must be finite and {bound}")
-        return value
+            raise argparse.ArgumentTypeError(f"{what}: {_checks.describe(text)}, expected a number") from None
+        try:
+            return _checks.within(what, value, low=minimum, low_inclusive=inclusive, high=maximum, unit=unit)
+        except ParameterError as error:
+            if math.isinf(value) and text.strip().lstrip("+-").lower() not in ("inf", "infinity"):
+                raise argparse.ArgumentTypeError(
+                    f"{what}: {_checks.describe(text)}, beyond the float range") from None
+            raise argparse.ArgumentTypeError(str(error)) from None
 
     return parse
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(
+    parser = Parser(
         prog="comfort",
         description="ISO 2631-1 whole-body vibration metrics (a_w, MTVV, VDV, MSDV, crest factor, health and "
                     "comfort assessment) of an acceleration record in a CSV file with a header line.",
@@ -75,17 +76,19 @@ def _parser() -> argparse.ArgumentParser:
                "5 x the median) are rejected, never bridged.",
     )
     parser.add_argument("file", metavar="FILE", help="CSV file: a header line, a time column in s or ms "
-                        "(or --rate) and one to three acceleration columns")
+                        "(or --rate) and one to three acceleration columns; - reads the CSV from stdin")
     source = parser.add_argument_group("reading the file")
-    source.add_argument("--rate", type=_number(unit="Hz", what="the sample rate", minimum=0.0, inclusive=False),
-                        metavar="HZ", help="fixed sample rate; no time column needed")
+    source.add_argument("--rate", type=_number(unit="Hz", what="sample rate", minimum=0.0, inclusive=False,
+                                               maximum=MAX_SAMPLE_RATE_HZ),
+                        metavar="HZ", help=f"fixed sample rate, at most {MAX_SAMPLE_RATE_HZ:g} Hz; no time column "
+                                           "needed")
     source.add_argument("--time-column", metavar="NAME", help="name of the time column (s, or ms with a [ms] unit)")
     for axis in "xyz":
         source.add_argument(f"--{axis}", metavar="COLUMN", help=f"column holding the {axis} acceleration")
     source.add_argument("--unit", default=None, choices=("m/s^2", "g"),
                         help="unit of acceleration columns whose header names none (default m/s^2); it must "
                              "agree with any unit the header names")
-    source.add_argument("--stamp-tolerance", type=_number(unit="", what="the stamp tolerance", minimum=0.0,
+    source.add_argument("--stamp-tolerance", type=_number(unit="", what="stamp tolerance", minimum=0.0,
                                                           inclusive=True),
                         default=0.01, metavar="FRACTION",
                         help="stamp spacing deviation beyond which the record is resampled (default 0.01)")
@@ -99,11 +102,11 @@ def _parser() -> argparse.ArgumentParser:
                                 help=f"weighting of {axis}: {', '.join(_WEIGHTINGS)}")
     evaluation.add_argument("--location", default="seat-floor", choices=tuple(_LOCATIONS),
                             help="where the signal was measured (default seat-floor: reported as floor values)")
-    evaluation.add_argument("--exposure-hours", type=_number(unit="h", what="the daily exposure", minimum=0.0,
+    evaluation.add_argument("--exposure-hours", type=_number(unit="h", what="daily exposure", minimum=0.0,
                                                              inclusive=False),
                             default=8.0, metavar="H",
                             help="daily exposure the record represents, for A(8) and daily VDV (default 8)")
-    evaluation.add_argument("--settle", type=_number(unit="s", what="the settle time", minimum=0.0, inclusive=True),
+    evaluation.add_argument("--settle", type=_number(unit="s", what="settle time", minimum=0.0, inclusive=True),
                             default=0.0, metavar="SECONDS",
                             help="leading seconds weighted but left out of the metrics (default 0: whole record); "
                                  "must leave at least 1 s")
@@ -130,91 +133,29 @@ def _offsets(items: list[str]) -> dict[str, float]:
     return offsets
 
 
-def _check_settle(record: AccelerationRecord, settle_s: float) -> None:
-    """--settle must leave at least tau = 1 s of the record (same sample arithmetic as the metrics)."""
-    from seated_occupant.errors import ParameterError
-
-    fs, n = record.sample_rate_hz, record.n_samples
-    settle = int(round(settle_s * fs))
-    if settle == 0:
-        return  # a record shorter than tau: the metrics say so
-    if settle >= n:
-        relation = "exceeds" if settle > n else "is as long as"
-        raise ParameterError(f"{record.source}: --settle {settle_s:g} s: the settle time {relation} the record "
-                             f"({record.duration_s:g} s); nothing would be left to measure")
-    if n - settle < max(1, int(round(fs))):
-        raise ParameterError(f"{record.source}: --settle {settle_s:g} s leaves {(n - settle) / fs:g} s of the "
-                             f"{record.duration_s:g} s record; MTVV needs at least 1 s (tau) after the settle time")
-
-
-def _value(value: float) -> float | None:
-    return None if not math.isfinite(value) else float(value)
-
-
-def _report(record: AccelerationRecord, result: RecordAssessment, gravity: Any) -> dict[str, Any]:
-    axes = {}
-    for axis, m in result.axes.items():
-        quantities = {
-            "rms": (m.rms, "m/s^2"), "mtvv": (m.mtvv, "m/s^2"), "vdv": (m.vdv, "m/s^1.75"),
-            "peak": (m.peak, "m/s^2"), "crest_factor": (m.crest_factor, "1"), "mtvv_ratio": (m.mtvv_ratio, "1"),
-            "vdv_ratio": (m.vdv_ratio, "1"), "unweighted_mean": (m.unweighted_mean, "m/s^2"),
-            "unweighted_rms": (m.unweighted_rms, "m/s^2"),
-            "unweighted_rms_about_mean": (m.unweighted_rms_about_mean, "m/s^2"),
-            "unweighted_peak": (m.unweighted_peak, "m/s^2"),
-        }
-        axes[axis.value] = {
-            "column": record.columns[axis], "weighting": m.weighting.label if m.weighting else None,
-            "unit_in_file": record.units[axis].value, "unit_from_header": record.units_from_header[axis],
-            "metrics": {k: {"value": _value(v), "unit": u} for k, (v, u) in quantities.items()},
-            "additional_methods": list(m.additional_methods_reasons),
-        }
-    weightings = {a.value: m.weighting.label if m.weighting else None for a, m in result.axes.items()}
-    common_unit = record.unit
-    report: dict[str, Any] = {
-        "file": str(record.source), "location": result.location.value, "notes": list(result.notes),
-        "sample_rate_hz": record.sample_rate_hz, "n_samples": record.n_samples, "duration_s": record.duration_s,
-        "unit_in_file": common_unit.value if common_unit else {a.value: u.value for a, u in record.units.items()},
-        "time_column": record.time_column, "time_unit": record.time_unit.value if record.time_unit else None,
-        "resampled": record.resampled,
-        "stamp_spread": record.stamp_spread, "largest_gap_s": record.largest_gap_s, "gravity_removal": gravity,
-        "running_rms": result.axes[next(iter(result.axes))].running_method.value, "axes": axes,
-    }
-    if result.total_value_caveat is None:
-        report["total_value"] = {"value": result.weighted_rss, "unit": "m/s^2",
-                                 "k": {a.value: 1.0 for a in result.axes}, "weightings": weightings}
-    else:
-        report["weighted_rss"] = {"value": result.weighted_rss, "unit": "m/s^2", "weightings": weightings,
-                                  "iso_total_value": False, "reason": result.total_value_caveat}
-    if result.motion_sickness is not None:
-        report["motion_sickness"] = {"axis": "z", "weighting": "Wf",
-                                     "msdv": {"value": result.motion_sickness.msdv, "unit": "m/s^1.5"}}
-    if result.comfort is not None:
-        report["comfort"] = {"total_value": {"value": result.comfort.total_value, "unit": "m/s^2"},
-                             "reactions": [r.label for r in result.comfort.reactions]}
-    if result.health is not None:
-        h = result.health
-        report["health"] = {
-            "exposure_h": h.exposure_s / 3600, "k": {a.value: k for a, k in _health_k(result).items()},
-            "k_weighted_rms": {a.value: {"value": v, "unit": "m/s^2"} for a, v in h.k_weighted_rms.items()},
-            "governing_axis": h.governing_axis.value, "a8": {"value": h.a8, "unit": "m/s^2"},
-            "a8_eu_2002_44": h.a8_zone.value, "daily_vdv": {"value": h.daily_vdv, "unit": "m/s^1.75"},
-            "daily_vdv_axis": h.governing_vdv_axis.value, "vdv_eu_2002_44": h.vdv_zone.value,
-            "iso_caution_zone_rms": {"bounds": list(h.rms_caution_bounds), "unit": "m/s^2",
-                                     "zone": h.rms_caution_zone.value},
-            "iso_caution_zone_vdv": {"bounds": [8.5, 17.0], "unit": "m/s^1.75", "zone": h.vdv_caution_zone.value},
-        }
+def _report(record: Any, result: Any, gravity: Any) -> dict[str, Any]:
+    """The record's description and the assessment's layout, merged in the order the command prints."""
+    source, assessment = record.as_dict(), result.as_dict()
+    axes = {axis: {"column": entry["column"], "weighting": assessment["axes"][axis]["weighting"],
+                   "unit_in_file": entry["unit_in_file"], "unit_from_header": entry["unit_from_header"],
+                   "metrics": assessment["axes"][axis]["metrics"],
+                   "additional_methods": assessment["axes"][axis]["additional_methods"]}
+            for axis, entry in source["axes"].items()}
+    report = {"file": source["file"], "location": assessment["location"], "notes": assessment["notes"]}
+    report.update({k: v for k, v in source.items() if k not in ("file", "axes")})
+    report.update({"gravity_removal": gravity, "running_rms": assessment["running_rms"], "axes": axes})
+    report.update({k: v for k, v in assessment.items() if k not in ("location", "notes", "running_rms", "axes")})
     return report
 
 
-def _health_k(result: RecordAssessment) -> dict[Any, float]:
-    from seated_occupant.comfort.assessment import HEALTH_K
-
-    return {a: HEALTH_K[a] for a in result.axes}
-
-
 def _table(report: dict[str, Any]) -> str:
+    from seated_occupant.comfort import assessment as iso
+
     def fmt(value: float | None, digits: int = 4) -> str:
         return "-" if value is None else f"{value:.{digits}g}"
+
+    def zone(verdict: str | None) -> str:
+        return verdict if verdict is not None else "no verdict (value not finite)"
 
     units = report["unit_in_file"]
     unit_text = units if isinstance(units, str) else ", ".join(f"{a} {u}" for a, u in units.items())
@@ -259,30 +200,45 @@ def _table(report: dict[str, Any]) -> str:
         low, high = h["iso_caution_zone_rms"]["bounds"]
         k_text = ", ".join(f"{a} {k:g}" for a, k in h["k"].items())
         out.append(f"health (k = {k_text}; exposure {h['exposure_h']:g} h): governing axis {h['governing_axis']}")
-        out.append(f"  A(8) {fmt(h['a8']['value'])} m/s^2: {h['a8_eu_2002_44']} (EU 2002/44/EC: 0.5 / 1.15)")
+        vdv_low, vdv_high = h["iso_caution_zone_vdv"]["bounds"]
+        out.append(f"  A(8) {fmt(h['a8']['value'])} m/s^2: {zone(h['a8_eu_2002_44'])} "
+                   f"(EU 2002/44/EC: {iso.EU_A8_ACTION:g} / {iso.EU_A8_LIMIT:g})")
         out.append(f"  daily VDV {fmt(h['daily_vdv']['value'])} m/s^1.75 ({h['daily_vdv_axis']}): "
-                   f"{h['vdv_eu_2002_44']} (EU: 9.1 / 21)")
-        out.append(f"  ISO 2631-1 Annex B: r.m.s. {h['iso_caution_zone_rms']['zone']} ({low:.3g}-{high:.3g} m/s^2 "
-                   f"at {h['exposure_h']:g} h); VDV {h['iso_caution_zone_vdv']['zone']} (8.5-17 m/s^1.75)")
+                   f"{zone(h['vdv_eu_2002_44'])} (EU: {iso.EU_VDV_ACTION:g} / {iso.EU_VDV_LIMIT:g})")
+        out.append(f"  ISO 2631-1 Annex B: r.m.s. {zone(h['iso_caution_zone_rms']['zone'])} ({low:.3g}-{high:.3g} "
+                   f"m/s^2 at {h['exposure_h']:g} h); VDV {zone(h['iso_caution_zone_vdv']['zone'])} "
+                   f"({vdv_low:g}-{vdv_high:g} m/s^1.75)")
     return "\n".join(out)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit code (0 success, 2 unusable input)."""
+    """Entry point; returns the exit code (0 success, 1 output not written, 2 unusable input, 130 SIGINT)."""
     args = _parser().parse_args(argv)
+    return run("comfort", lambda: _main(args))
+
+
+def _main(args: argparse.Namespace) -> int:
     from seated_occupant.comfort.assessment import Axis, MeasurementLocation, assess_record
     from seated_occupant.comfort.metrics import RunningRmsMethod
-    from seated_occupant.io.records import AccelerationUnit, read_acceleration_csv, remove_offsets
     from seated_occupant.comfort.weighting import parse_weighting
     from seated_occupant.errors import SeatedOccupantError
+    from seated_occupant.io.records import (
+        AccelerationUnit,
+        parse_acceleration_csv,
+        read_acceleration_csv,
+        remove_offsets,
+    )
 
     try:
         unit = AccelerationUnit.parse(args.unit) if args.unit is not None else None
         offsets = _offsets(args.subtract)
         mapping = {Axis(a): getattr(args, a) for a in "xyz" if getattr(args, a)}
-        record = read_acceleration_csv(args.file, sample_rate_hz=args.rate, time_column=args.time_column,
-                                       axis_columns=mapping or None, unit=unit, stamp_tolerance=args.stamp_tolerance)
-        _check_settle(record, args.settle)
+        options = dict(sample_rate_hz=args.rate, time_column=args.time_column, axis_columns=mapping or None,
+                       unit=unit, stamp_tolerance=args.stamp_tolerance)
+        if args.file == "-":
+            record = parse_acceleration_csv(sys.stdin.buffer.read(), source="<stdin>", **options)
+        else:
+            record = read_acceleration_csv(args.file, **options)
         offsets = {a: v * record.units.get(Axis(a), AccelerationUnit.MPS2).to_mps2 for a, v in offsets.items()}
         if args.remove_gravity or offsets:
             record = remove_offsets(record, mean=args.remove_gravity,
@@ -299,16 +255,13 @@ def main(argv: list[str] | None = None) -> int:
                                    exposure_s=args.exposure_hours * 3600.0,
                                    running_method=RunningRmsMethod(args.running), settle_s=args.settle)
         except SeatedOccupantError as error:
-            raise type(error)(f"{record.source}: {error}") from None
+            raise type(error)(f"{record.source}: {error}", parameters=error.parameters) from None
         report = _report(record, result, gravity)
+        text = json.dumps(report, indent=2, allow_nan=False) if args.json else _table(report)
     except SeatedOccupantError as error:
-        print(f"comfort: error: {error}", file=sys.stderr)
-        return 2
-    try:
-        print(json.dumps(report, indent=2) if args.json else _table(report), flush=True)
-    except BrokenPipeError:  # e.g. piped into `head`: not an error; silence the flush at exit
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-    return 0
+        print(f"comfort: error: {with_options(str(error), error.parameters, _OPTIONS)}", file=sys.stderr)
+        return EXIT_USAGE
+    return emit("comfort", text)
 
 
 if __name__ == "__main__":

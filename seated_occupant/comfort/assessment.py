@@ -318,11 +318,11 @@ def check_settle_time(settle_s: float, n_samples: int, sample_rate_hz: float, *,
         relation = "exceeds" if settle > n_samples else "is as long as"
         raise ParameterError(
             f"settle time: {settle_s:g} s {relation} the record ({duration:g} s, {n_samples} samples), expected a "
-            f"settle time that leaves at least tau = {tau_s:g} s to measure")
+            f"settle time that leaves at least tau = {tau_s:g} s to measure", parameters=("settle_s",))
     if n_samples - settle < max(1, int(round(tau_s * sample_rate_hz))):
         raise ParameterError(
             f"settle time: {settle_s:g} s leaves {(n_samples - settle) / sample_rate_hz:g} s of the {duration:g} s "
-            f"record, expected at least tau = {tau_s:g} s after the settle time (MTVV)")
+            f"record, expected at least tau = {tau_s:g} s after the settle time (MTVV)", parameters=("settle_s",))
     return settle
 
 

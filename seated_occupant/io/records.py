@@ -41,16 +41,19 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.comfort.resample import find_gaps, resample_uniform
+from seated_occupant import _checks
 from seated_occupant.errors import ParameterError, RecordFormatError
+from seated_occupant.limits import MAX_ACCELERATION_MPS2, MAX_SAMPLE_RATE_HZ
 
-__all__ = ["AccelerationUnit", "TimeUnit", "AccelerationRecord", "read_acceleration_csv", "remove_offsets",
-           "STANDARD_GRAVITY"]
+__all__ = ["AccelerationUnit", "TimeUnit", "AccelerationRecord", "read_acceleration_csv", "parse_acceleration_csv",
+           "decode_text", "remove_offsets", "STANDARD_GRAVITY"]
 
 STANDARD_GRAVITY = 9.80665  # m/s^2 per g
 _TIME_NAMES = {"t", "time", "time_s", "times", "timestamp", "stamp", "seconds", "sec", "secs"}
@@ -143,6 +146,22 @@ class AccelerationRecord:
         units = set(self.units.values())
         return units.pop() if len(units) == 1 else None
 
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready description of the record (no samples): where it came from and how it was read.
+
+        ``axes`` maps each axis to its column, its unit in the file and whether the header named it.
+        """
+        common = self.unit
+        return {
+            "file": str(self.source), "sample_rate_hz": self.sample_rate_hz, "n_samples": self.n_samples,
+            "duration_s": self.duration_s,
+            "unit_in_file": common.value if common else {a.value: u.value for a, u in self.units.items()},
+            "time_column": self.time_column, "time_unit": self.time_unit.value if self.time_unit else None,
+            "resampled": self.resampled, "stamp_spread": self.stamp_spread, "largest_gap_s": self.largest_gap_s,
+            "axes": {a.value: {"column": self.columns[a], "unit_in_file": self.units[a].value,
+                               "unit_from_header": self.units_from_header[a]} for a in self.axes},
+        }
+
 
 _UNIT_SUFFIX = re.compile(r"^(.*?)\s*(?:\[([^\]]*)\]|\(([^)]*)\))\s*$")
 _TIME_NAME_UNIT = re.compile(r"^.*?[_.\-\s](s|ms|us|µs|ns|sec|msec|usec|nsec)$")
@@ -198,7 +217,7 @@ def _acceleration_unit(path: Path, line: int, header: list[str], index: int,
     if given is not None and unit is not given:
         raise RecordFormatError(
             f"{path}:{line}: column {name!r} (field {index + 1}): the header says {unit.value}, but the unit "
-            f"{given.value} was given explicitly (--unit); drop one of them")
+            f"{given.value} was given explicitly; drop one of them", parameters=("unit",))
     return unit, True
 
 
@@ -219,7 +238,7 @@ def _find_column(header: list[str], name: str, path: Path, line: int, what: str)
     for i, field in enumerate(header):
         if field.strip() == name:
             return i
-    raise RecordFormatError(f"{path}:{line}: no column {name!r} for {what}; the header has {header}")
+    raise RecordFormatError(f"{path}:{line}: no column {name!r} for {what}; the header has {_cut(header)}")
 
 
 def _columns(header: list[str], path: Path, line: int, time_column: str | None, want_time: bool,
@@ -231,12 +250,13 @@ def _columns(header: list[str], path: Path, line: int, time_column: str | None, 
         found = [i for i, f in enumerate(header) if _is_time_name(f)]
         if len(found) > 1 and want_time:
             raise RecordFormatError(
-                f"{path}:{line}: several time columns {[header[i] for i in found]}; choose one (--time-column)")
+                f"{path}:{line}: several time columns {[header[i] for i in found]}; name the one to use",
+                parameters=("time_column",))
         time_index = found[0] if found else None
         if want_time and time_index is None:
             raise RecordFormatError(
-                f"{path}:{line}: no time column (looked for {sorted(_TIME_NAMES)}) in header {header}; "
-                "name it (--time-column) or give the sample rate (--rate)")
+                f"{path}:{line}: no time column (looked for {sorted(_TIME_NAMES)}) in header {_cut(header)}; "
+                "name the time column or give the sample rate", parameters=("time_column", "sample_rate_hz"))
     if axis_columns:
         return time_index, {a: _find_column(header, n, path, line, f"axis {a.value}") for a, n in axis_columns.items()}
     axes: dict[Axis, list[int]] = {}
@@ -246,47 +266,130 @@ def _columns(header: list[str], path: Path, line: int, time_column: str | None, 
             axes.setdefault(Axis(match.group(1)), []).append(i)
     ambiguous = {a.value: [header[i] for i in idx] for a, idx in axes.items() if len(idx) > 1}
     if ambiguous:
-        raise RecordFormatError(f"{path}:{line}: ambiguous axis columns {ambiguous}; map them (--x/--y/--z)")
+        raise RecordFormatError(f"{path}:{line}: ambiguous axis columns {_cut(ambiguous)}; map columns to axes",
+                                parameters=("axis_columns",))
     if not axes:
         raise RecordFormatError(
-            f"{path}:{line}: no axis column recognised in header {header}; map columns to axes (--x/--y/--z NAME)")
+            f"{path}:{line}: no axis column recognised in header {_cut(header)}; map columns to axes",
+            parameters=("axis_columns",))
     return time_index, {a: idx[0] for a, idx in sorted(axes.items(), key=lambda kv: kv[1][0])}
 
 
-def _scan(path: Path, text: str, header_line: int, delimiter: str | None, width: int,
-          wanted: dict[int, str]) -> tuple[NDArray[np.float64], list[int]]:
-    """Slow exact pass: parse every wanted cell, raising on the first bad one; also row -> line numbers."""
-    values: list[list[float]] = []
-    line_numbers: list[int] = []
-    for number, raw in enumerate(io.StringIO(text), start=1):
+def _data_lines(text: str, header_line: int) -> list[tuple[int, str]]:
+    """(1-based line number, stripped text) of every data line: after the header, not blank, not a comment."""
+    lines = []
+    for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
-        if number <= header_line + 1 or not line or line.startswith("#"):
-            continue
-        fields = _split(line, delimiter)
-        if len(fields) != width:
-            raise RecordFormatError(f"{path}:{number}: {len(fields)} fields; the header has {width}")
-        row = []
-        for index, name in wanted.items():
-            cell = fields[index].strip()
-            try:
-                value = float(cell)
-            except ValueError:
-                raise RecordFormatError(
-                    f"{path}:{number}: column {name!r} (field {index + 1}): {cell!r} is not a number") from None
-            if not math.isfinite(value):
-                raise RecordFormatError(
-                    f"{path}:{number}: column {name!r} (field {index + 1}): {cell!r}; values must be finite")
-            row.append(value)
-        values.append(row)
-        line_numbers.append(number)
-    return np.array(values, dtype=np.float64).reshape(-1, len(wanted)), line_numbers
+        if number > header_line + 1 and line and not line.startswith("#"):
+            lines.append((number, line))
+    return lines
+
+
+def _parse_line(path: Path, number: int, line: str, delimiter: str | None, width: int,
+                wanted: dict[int, str]) -> list[float]:
+    """The wanted cells of one data line as floats, or RecordFormatError naming the line and column."""
+    fields = _split(line, delimiter)
+    if len(fields) != width:
+        raise RecordFormatError(f"{path}:{number}: {len(fields)} fields, expected {width} as in the header")
+    row = []
+    for index, name in wanted.items():
+        cell = fields[index].strip()
+        try:
+            value = float(cell)
+        except ValueError:
+            raise RecordFormatError(
+                f"{path}:{number}: column {name!r} (field {index + 1}): {_checks.describe(cell)} is not a number, "
+                "expected a number") from None
+        if not math.isfinite(value):
+            raise RecordFormatError(
+                f"{path}:{number}: column {name!r} (field {index + 1}): {cell!r}, expected a finite number")
+        row.append(value)
+    return row
+
+
+def _scan(path: Path, lines: list[tuple[int, str]], delimiter: str | None, width: int,
+          wanted: dict[int, str]) -> NDArray[np.float64]:
+    """Slow exact pass: parse every wanted cell, raising on the first bad one."""
+    values = [_parse_line(path, number, line, delimiter, width, wanted) for number, line in lines]
+    return np.array(values, dtype=np.float64).reshape(-1, len(wanted))
+
+
+_LOADTXT_ROW = re.compile(r"\bat row (\d+)")
+
+
+def _load(path: Path, text: str, header_line: int, delimiter: str | None, width: int,
+          wanted: dict[int, str]) -> tuple[NDArray[np.float64], list[tuple[int, str]] | None]:
+    """The wanted columns (rows, len(wanted)) of every data line, and the data lines if they were split.
+
+    numpy's C parser reads the file (it checks the field count of each row). Where it stops, the line
+    it names (its row count, give or take one) is checked exactly and reported; text in an ignored
+    column is read again with only the wanted columns. The exact Python scan runs only where neither
+    finds the problem, so one bad cell in a long file costs a second, not the slow path.
+    """
+    try:
+        data = _loadtxt(text, header_line, delimiter, None)
+    except ValueError as error:
+        lines = _data_lines(text, header_line)
+        hint = _LOADTXT_ROW.search(str(error))
+        if hint:
+            row = int(hint.group(1))
+            for candidate in (row - 1, row, row + 1, row - 2):
+                if 0 <= candidate < len(lines):
+                    _parse_line(path, *lines[candidate], delimiter, width, wanted)
+        try:  # maybe text in a column that is not read
+            data = _loadtxt(text, header_line, delimiter, list(wanted))
+        except ValueError:
+            return _scan(path, lines, delimiter, width, wanted), lines
+        if data.shape[0] != len(lines):
+            return _scan(path, lines, delimiter, width, wanted), lines
+        counts = [len(_split(line, delimiter)) for _, line in lines] if delimiter is None else [
+            line.count(delimiter) + 1 for _, line in lines]
+        for k in np.flatnonzero(np.asarray(counts) != width):  # count was naive (quotes): check exactly
+            _parse_line(path, *lines[int(k)], delimiter, width, wanted)
+        return data, lines
+    if data.shape[1] != width:  # a file of one data row, or a header wider than the rows
+        lines = _data_lines(text, header_line)
+        return _scan(path, lines, delimiter, width, wanted), lines
+    return data[:, list(wanted)], None
+
+
+def _loadtxt(text: str, header_line: int, delimiter: str | None, usecols: list[int] | None) -> NDArray[np.float64]:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "input contained no data": the caller reports it
+        return np.loadtxt(io.StringIO(text), delimiter=delimiter, skiprows=header_line + 1, comments="#", ndmin=2,
+                          dtype=np.float64, quotechar='"' if delimiter else None, usecols=usecols)
+
+
+def _check_cells(path: Path, data: NDArray[np.float64], lines: list[tuple[int, str]] | None, text: str,
+                 header_line: int, wanted: dict[int, str], scale: dict[int, float]) -> list[tuple[int, str]] | None:
+    """Refuse a non-finite cell and an acceleration beyond MAX_ACCELERATION_MPS2, naming line and column."""
+    limits = np.array([MAX_ACCELERATION_MPS2 / scale[i] if i in scale else np.inf for i in wanted])
+    bad = ~np.isfinite(data) | (np.abs(data) > limits)
+    if not bad.any():
+        return lines
+    row, col = (int(i) for i in np.argwhere(bad)[0])
+    lines = lines if lines is not None else _data_lines(text, header_line)
+    index, name = list(wanted.items())[col]
+    number, line = lines[row]
+    cell = data[row, col]
+    if not math.isfinite(cell):
+        raise RecordFormatError(f"{path}:{number}: column {name!r} (field {index + 1}): {_checks.describe(cell)}, "
+                                "expected a finite number")
+    raise RecordFormatError(
+        f"{path}:{number}: column {name!r} (field {index + 1}): {_checks.describe(cell * scale[index])} m/s^2, "
+        f"expected at most {MAX_ACCELERATION_MPS2:g} m/s^2 in magnitude (a unit mistake or a corrupt cell)")
 
 
 def _header(path: Path, text: str) -> tuple[int, str]:
     """(0-based index, text) of the first line that is neither blank nor a comment."""
-    for index, raw in enumerate(io.StringIO(text)):
-        if raw.strip() and not raw.lstrip().startswith("#"):
-            return index, raw.strip()
+    start, index = 0, 0
+    while start < len(text):  # line by line without copying the text (it may be a 1 GB file)
+        end = text.find("\n", start)
+        end = len(text) if end < 0 else end
+        line = text[start:end].strip()
+        if line and not line.startswith("#"):
+            return index, line
+        start, index = end + 1, index + 1
     raise RecordFormatError(f"{path}:1: no header line; expected a line naming the columns")
 
 
@@ -295,22 +398,22 @@ def _plain(value: object) -> str:
     return repr(float(value))  # type: ignore[arg-type]
 
 
-def _read_text(path: Path) -> str:
-    try:
-        data = path.read_bytes()
-    except OSError as error:
-        reason = error.strerror or type(error).__name__
-        raise RecordFormatError(f"{path}: cannot read the file: {reason}") from None
+def _cut(value: object) -> str:
+    return _checks.describe(value, limit=200)
+
+
+def decode_text(data: bytes, source: str | Path) -> str:
+    """``data`` as UTF-8 text (a BOM allowed), or RecordFormatError saying what it is instead."""
     nul = data.find(b"\x00")
     if nul >= 0:
         raise RecordFormatError(
-            f"{path}: not a UTF-8 text file (a NUL byte at offset {nul}: binary data, or UTF-16 text); expected a CSV "
-            "text file")
+            f"{source}: not a UTF-8 text file (a NUL byte at offset {nul}: binary data, or UTF-16 text); expected a "
+            "CSV text file")
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
         raise RecordFormatError(
-            f"{path}: not UTF-8 text (byte 0x{data[error.start]:02x} at offset {error.start}); expected a CSV text "
+            f"{source}: not UTF-8 text (byte 0x{data[error.start]:02x} at offset {error.start}); expected a CSV text "
             "file in UTF-8 (or ASCII)") from None
 
 
@@ -324,14 +427,34 @@ def read_acceleration_csv(path: str | Path, *, sample_rate_hz: float | None = No
     a unit given here is an error.
     """
     path = Path(path)
+    _check_options(sample_rate_hz, stamp_tolerance, max_gap_factor)
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        raise RecordFormatError(f"{path}: cannot read the file: {reason}") from None
+    return parse_acceleration_csv(data, source=path, sample_rate_hz=sample_rate_hz, time_column=time_column,
+                                  axis_columns=axis_columns, unit=unit, stamp_tolerance=stamp_tolerance,
+                                  max_gap_factor=max_gap_factor)
+
+
+def _check_options(sample_rate_hz: float | None, stamp_tolerance: float, max_gap_factor: float) -> None:
+    if sample_rate_hz is not None:
+        _checks.sample_rate(sample_rate_hz)
+    _checks.within("stamp tolerance", stamp_tolerance, low=0.0)
+    _checks.within("max gap factor", max_gap_factor, low=1.0, low_inclusive=False)
+
+
+def parse_acceleration_csv(data: bytes | str, *, source: str | Path, sample_rate_hz: float | None = None,
+                           time_column: str | None = None, axis_columns: Mapping[Axis, str] | None = None,
+                           unit: AccelerationUnit | str | None = None, stamp_tolerance: float = 0.01,
+                           max_gap_factor: float = 5.0) -> AccelerationRecord:
+    """:func:`read_acceleration_csv` of CSV text already in memory (e.g. read from stdin); ``source``
+    names it in messages and in the record."""
+    path = Path(source)
     given = AccelerationUnit.parse(unit) if unit is not None else None
-    if sample_rate_hz is not None and not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
-        raise ParameterError(f"sample rate: {_plain(sample_rate_hz)} Hz; it must be finite and positive")
-    if not (math.isfinite(stamp_tolerance) and stamp_tolerance >= 0):
-        raise ParameterError(f"stamp tolerance: {_plain(stamp_tolerance)}; it must be a finite fraction >= 0")
-    if not (math.isfinite(max_gap_factor) and max_gap_factor > 1):
-        raise ParameterError(f"max gap factor: {_plain(max_gap_factor)}; it must be finite and > 1")
-    text = _read_text(path)
+    _check_options(sample_rate_hz, stamp_tolerance, max_gap_factor)
+    text = decode_text(data, path) if isinstance(data, bytes) else data
     header_line, header_text = _header(path, text)
     delimiter = _delimiter(header_text)
     header = [h.strip() for h in _split(header_text, delimiter)]
@@ -340,43 +463,51 @@ def read_acceleration_csv(path: str | Path, *, sample_rate_hz: float | None = No
         raise RecordFormatError(f"{path}:{line}: the first line is numbers, not a header naming the columns")
     time_index, axis_index = _columns(header, path, line, time_column, sample_rate_hz is None, axis_columns)
     wanted = ({time_index: header[time_index]} if sample_rate_hz is None and time_index is not None else {})
+    _check_mapping(path, line, header, time_index if time_index in wanted else None, axis_index)
     wanted.update({i: header[i] for i in axis_index.values()})
     time_unit = _time_unit(path, line, header, time_index) if time_index in wanted else None
     axis_units = {a: _acceleration_unit(path, line, header, i, given) for a, i in axis_index.items()}
 
-    data = _fast_parse(text, header_line, delimiter, len(header), list(wanted))
-    line_numbers: list[int] | None = None
-    if data is None:  # malformed somewhere (or text in an ignored column): the exact scan names it
-        data, line_numbers = _scan(path, text, header_line, delimiter, len(header), wanted)
-    if data.shape[0] < 2:
-        raise RecordFormatError(f"{path}:{line}: {data.shape[0]} data rows; a record needs at least 2")
-    columns = dict(zip(wanted, data.T))
+    table, lines = _load(path, text, header_line, delimiter, len(header), wanted)
+    lines = _check_cells(path, table, lines, text, header_line, wanted,
+                         {i: axis_units[a][0].to_mps2 for a, i in axis_index.items()})
+    if table.shape[0] < 2:
+        raise RecordFormatError(f"{path}:{line}: {table.shape[0]} data rows, expected at least 2")
+    columns = dict(zip(wanted, table.T))
     values = {a: columns[i] * axis_units[a][0].to_mps2 for a, i in axis_index.items()}
     spread, gap, resampled = 0.0, 0.0, False
     if sample_rate_hz is None:
-        assert time_unit is not None
+        assert time_unit is not None and time_index is not None
         stamps = columns[time_index] * time_unit.to_s
         steps = np.diff(stamps)
+        name = header[time_index]
+
+        def line_of(row: int) -> int:
+            nonlocal lines
+            lines = lines if lines is not None else _data_lines(text, header_line)
+            return lines[row][0]
+
         bad = np.flatnonzero(~(steps > 0))
         if bad.size:
-            if line_numbers is None:
-                _, line_numbers = _scan(path, text, header_line, delimiter, len(header), wanted)
             row = int(bad[0]) + 1
             raise RecordFormatError(
-                f"{path}:{line_numbers[row]}: column {header[time_index]!r}: time {_plain(stamps[row])} s does not "
-                f"increase (previous {_plain(stamps[row - 1])} s); stamps must be strictly increasing")
+                f"{path}:{line_of(row)}: column {name!r}: time {_plain(stamps[row])} s does not increase (previous "
+                f"{_plain(stamps[row - 1])} s), expected strictly increasing stamps")
         median = float(np.median(steps))
+        if not 1.0 / median <= MAX_SAMPLE_RATE_HZ:
+            raise RecordFormatError(
+                f"{path}: column {name!r}: stamps {median:.3g} s apart (a sample rate of {1.0 / median:.3g} Hz), "
+                f"expected at most {MAX_SAMPLE_RATE_HZ:g} Hz; are the stamps in another unit than "
+                f"{time_unit.value}?")
         spread = float(np.max(np.abs(steps - median)) / median)
         gap = float(np.max(steps))
         gaps = find_gaps(stamps, max_gap_factor=max_gap_factor)
         if gaps:
-            if line_numbers is None:
-                _, line_numbers = _scan(path, text, header_line, delimiter, len(header), wanted)
             row = gaps[0].stop_index
             raise RecordFormatError(
-                f"{path}:{line_numbers[row]}: column {header[time_index]!r}: gap of {steps[row - 1]:.6g} s before "
-                f"time {_plain(stamps[row])} s, over {max_gap_factor:g} x the median spacing {median:.6g} s; "
-                "drop-outs are not interpolated, cut the record there")
+                f"{path}:{line_of(row)}: column {name!r}: gap of {steps[row - 1]:.6g} s before time "
+                f"{_plain(stamps[row])} s, over {max_gap_factor:g} x the median spacing {median:.6g} s; drop-outs are "
+                "not interpolated, cut the record there")
         if spread > stamp_tolerance:
             axes_order = list(values)
             uniform = resample_uniform(stamps, np.column_stack([values[a] for a in axes_order]),
@@ -390,11 +521,28 @@ def read_acceleration_csv(path: str | Path, *, sample_rate_hz: float | None = No
     return AccelerationRecord(
         source=path, sample_rate_hz=float(sample_rate_hz), axes=values,
         columns={a: header[i] for a, i in axis_index.items()},
-        time_column=header[time_index] if wanted.get(time_index) else None,
+        time_column=header[time_index] if time_index is not None and wanted.get(time_index) else None,
         units={a: u for a, (u, _) in axis_units.items()}, units_from_header={a: h for a, (_, h) in axis_units.items()},
-        time_unit=time_unit, n_rows=data.shape[0],
+        time_unit=time_unit, n_rows=table.shape[0],
         resampled=resampled, stamp_spread=spread, largest_gap_s=gap,
     )
+
+
+def _check_mapping(path: Path, line: int, header: list[str], time_index: int | None,
+                   axis_index: Mapping[Axis, int]) -> None:
+    """One column per axis, and never the time column as an axis."""
+    by_column: dict[int, list[str]] = {}
+    for axis, index in axis_index.items():
+        by_column.setdefault(index, []).append(axis.value)
+    for index, axes in by_column.items():
+        if len(axes) > 1:
+            raise RecordFormatError(
+                f"{path}:{line}: column {header[index]!r} is given for axes {', '.join(axes)}, expected one column "
+                "per axis", parameters=("axis_columns",))
+        if index == time_index:
+            raise RecordFormatError(
+                f"{path}:{line}: column {header[index]!r} is the time column and axis {axes[0]}, expected an "
+                "acceleration column for the axis", parameters=("axis_columns", "time_column"))
 
 
 def _is_number(text: str) -> bool:
@@ -403,22 +551,6 @@ def _is_number(text: str) -> bool:
     except ValueError:
         return False
     return True
-
-
-def _fast_parse(text: str, header_line: int, delimiter: str | None, width: int,
-                wanted: list[int]) -> NDArray[np.float64] | None:
-    """numpy's C parser on every column (it checks the field count of each row); the wanted columns, or
-    None if anything is off, including text in an ignored column (then the exact scan decides)."""
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # "input contained no data": the caller reports it
-            data = np.loadtxt(io.StringIO(text), delimiter=delimiter, skiprows=header_line + 1, comments="#",
-                              ndmin=2, dtype=np.float64, quotechar='"' if delimiter else None)
-    except (ValueError, IndexError):
-        return None
-    if data.shape[1] != width or not np.all(np.isfinite(data[:, wanted])):
-        return None
-    return data[:, wanted]
 
 
 def remove_offsets(record: AccelerationRecord, *, mean: bool = False,

@@ -19,12 +19,12 @@ frequency f reaches the model scaled by sinc^2(f / sample rate), 0.88 at 20 Hz f
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
 
+from seated_occupant import _checks
 from seated_occupant.errors import DivergenceError, InputSignalError, ParameterError
 from seated_occupant.occupant import integration as kernel
 from seated_occupant.occupant.integration import (
@@ -89,11 +89,8 @@ class StepperSettings:
         checks = (("highpass_hz", self.highpass_hz, 0.0, 0.45), ("max_step_s", self.max_step_s, 1e-5, 5e-3),
                   ("max_gap_s", self.max_gap_s, 1e-4, 3600.0))
         for name, value, low, high in checks:
-            ok = (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-                  and low <= value <= high)
-            if not ok or (name != "highpass_hz" and value <= 0):
-                msg = f"stepper setting {name!r}: value {value!r} out of range [{low:g}, {high:g}]"
-                raise ParameterError(msg)
+            object.__setattr__(self, name, _checks.within(f"stepper setting {name!r}", value, low=low, high=high,
+                                                          unit=name.rsplit("_", 1)[1]))
 
 
 @dataclass(frozen=True)
@@ -156,19 +153,11 @@ def _jacobian(model: OccupantModel, driver: int, hp: np.ndarray) -> np.ndarray:
 
 
 def _as_float_array(name: str, values: object) -> np.ndarray:
-    try:
-        arr = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        msg = f"{name}: expected numbers, got {type(values).__name__} {values!r:.60}"
-        raise InputSignalError(msg) from None
+    arr = _checks.as_float_array(name, values)
     if arr.ndim != 1:
-        msg = f"{name}: expected a one-dimensional array of samples, got shape {arr.shape}"
+        msg = f"{name}: shape {arr.shape}, expected a one-dimensional array of samples"
         raise InputSignalError(msg)
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        i = int(bad[0])
-        msg = f"{name}: sample {i} is {float(arr[i])!r}; samples must be finite"
-        raise InputSignalError(msg)
+    _checks.finite_samples(name, arr)
     return arr
 
 
@@ -311,16 +300,9 @@ class OccupantStepper:
 
     def push(self, stamp_s: float, vertical: float) -> np.ndarray:
         """Take one sample; return its output row (N_OUTPUTS,), see :data:`OUTPUT_COLUMNS`."""
-        for name, value in (("stamp", stamp_s), ("vertical acceleration", vertical)):
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-                msg = f"floor sample: {name} {value!r} is a {type(value).__name__}; expected a number"
-                raise InputSignalError(msg)
-        if not math.isfinite(vertical):
-            msg = f"floor vertical acceleration: sample at {stamp_s!r} s is {vertical!r}; samples must be finite"
-            raise InputSignalError(msg)
-        if not math.isfinite(stamp_s):
-            msg = f"floor acceleration stamps: stamp {stamp_s!r} is not finite"
-            raise InputSignalError(msg)
+        stamp_s = _checks.number("floor acceleration stamp", stamp_s, unit="s", error=InputSignalError)
+        vertical = _checks.number(f"floor vertical acceleration at {stamp_s!r} s", vertical, unit="m/s^2",
+                                  error=InputSignalError)
         return self._integrator.run_one(float(stamp_s), float(vertical) - self._gravity, "floor acceleration")
 
     def push_many(self, stamps_s: np.ndarray, vertical: np.ndarray) -> Response:

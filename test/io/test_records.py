@@ -99,7 +99,7 @@ def test_missing_and_unrecognised_columns(tmp_path: Path) -> None:
     missing = _error(path, axis_columns={Axis.Z: "az"})
     assert "no column 'az'" in missing and "axis z" in missing
     no_time = _error(_write(tmp_path, "x,z\n1,2\n1,2\n", "notime.csv"))
-    assert "no time column" in no_time and "--rate" in no_time
+    assert "no time column" in no_time and "give the sample rate" in no_time and "--" not in no_time
     ambiguous = _error(_write(tmp_path, "t,seat_z,floor_z\n0,1,2\n0.01,1,2\n", "two.csv"))
     assert "ambiguous" in ambiguous
 
@@ -270,3 +270,77 @@ def test_bad_numeric_options(tmp_path: Path, kwargs: dict[str, float], message: 
     with pytest.raises(ParameterError) as caught:
         read_acceleration_csv(_write(tmp_path, _uniform()), **kwargs)  # type: ignore[arg-type]
     assert message in str(caught.value) and "np." not in str(caught.value)
+
+
+# --- values and mappings that make no sense ----------------------------------------------------------------
+
+@pytest.mark.parametrize(("cell", "fragment"), [
+    ("1e80", "1e+80 m/s^2, expected at most 1e+06 m/s^2"),
+    ("1e155", "1e+155 m/s^2, expected at most 1e+06 m/s^2"),
+    ("-2e6", "-2000000.0 m/s^2, expected at most 1e+06 m/s^2"),
+])
+def test_acceleration_beyond_the_physical_limit_names_the_cell(tmp_path: Path, cell: str, fragment: str) -> None:
+    message = _error(_write(tmp_path, f"t,x,z\n0,1,1\n0.01,1,{cell}\n0.02,1,1\n"))
+    assert ":3:" in message and "column 'z' (field 3)" in message and fragment in message
+
+
+def test_the_limit_applies_in_m_s2_whatever_the_file_unit(tmp_path: Path) -> None:
+    path = _write(tmp_path, "t,z [g]\n0,1\n0.01,2e5\n0.02,1\n")  # 2e5 g is about 2e6 m/s^2
+    assert ":3:" in _error(path) and "m/s^2, expected at most" in _error(path)
+    read_acceleration_csv(_write(tmp_path, "t,z [g]\n0,1\n0.01,1e4\n0.02,1\n", "ok.csv"))
+
+
+@pytest.mark.parametrize(("mapping", "fragment"), [
+    ({Axis.X: "az", Axis.Y: "az", Axis.Z: "az"}, "column 'az' is given for axes x, y, z, expected one column per axis"),
+    ({Axis.X: "ax", Axis.Z: "ax"}, "column 'ax' is given for axes x, z"),
+    ({Axis.Z: "time"}, "column 'time' is the time column and axis z"),
+])
+def test_nonsense_column_mappings_are_refused(tmp_path: Path, mapping: dict[Axis, str], fragment: str) -> None:
+    path = _write(tmp_path, "time,ax,az\n0,1,2\n0.01,1,2\n0.02,1,2\n")
+    with pytest.raises(RecordFormatError, match=fragment) as caught:
+        read_acceleration_csv(path, axis_columns=mapping)
+    assert "axis_columns" in caught.value.parameters
+
+
+@pytest.mark.parametrize(("step", "unit"), [(1e-9, "s"), (1e-8, "s"), (1e-6, "ms")])
+def test_stamps_too_close_for_a_measurement_are_refused(tmp_path: Path, step: float, unit: str) -> None:
+    header = "t [ms]" if unit == "ms" else "t"
+    rows = "".join(f"{i * step!r},1\n" for i in range(20))
+    message = _error(_write(tmp_path, f"{header},z\n{rows}"))
+    assert "apart (a sample rate of" in message and "expected at most 1e+06 Hz" in message
+
+
+def test_one_bad_cell_deep_in_a_file_is_found_on_the_fast_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from seated_occupant.io import records
+
+    def no_slow_scan(*args: object) -> None:
+        raise AssertionError("the exact Python scan ran")
+
+    monkeypatch.setattr(records, "_scan", no_slow_scan)
+    n = 20_000
+    lines = [f"{i / 1000:.3f},{i % 7},{i % 5}" for i in range(n)]
+    lines[12_345] = "12.345,1,oops"
+    lines.insert(500, "# a comment")
+    lines.insert(9000, "")
+    message = _error(_write(tmp_path, "t,x,z\n" + "\n".join(lines) + "\n"))
+    assert message.endswith(":12349: column 'z' (field 3): 'oops' is not a number, expected a number"), message
+    lines[12_346] = "12.345,1,2,3"  # now the field count goes wrong first
+    message = _error(_write(tmp_path, "t,x,z\n" + "\n".join(lines) + "\n", "wide.csv"))
+    assert ":12348:" in message and "4 fields, expected 3" in message
+
+
+def test_text_in_an_ignored_column_deep_in_the_file(tmp_path: Path) -> None:
+    rows = [f"{i / 100:.2f},{i},{'a' if i == 300 else i}" for i in range(500)]
+    record = read_acceleration_csv(_write(tmp_path, "t,z,note\n" + "\n".join(rows) + "\n"))
+    assert record.n_samples == 500
+    rows[400] = "4.00,400"
+    assert "2 fields, expected 3" in _error(_write(tmp_path, "t,z,note\n" + "\n".join(rows) + "\n", "short.csv"))
+
+
+def test_parse_from_memory_names_the_source() -> None:
+    from seated_occupant.io.records import parse_acceleration_csv
+
+    record = parse_acceleration_csv(b"t,z\n0,1\n0.01,2\n0.02,3\n", source="<stdin>")
+    assert str(record.source) == "<stdin>" and record.n_samples == 3
+    with pytest.raises(RecordFormatError, match="^<stdin>:3: column 'z'"):
+        parse_acceleration_csv("t,z\n0,1\n0.01,x\n", source="<stdin>")

@@ -315,13 +315,13 @@ def test_non_finite_sample_is_an_input_error_naming_the_sample(model: OccupantMo
     with pytest.raises(InputSignalError, match=r"sample 7\b"):
         stepper.push_many(np.arange(10) * 0.01, values)
     stepper.push(0.0, 0.0)
-    with pytest.raises(InputSignalError, match=r"sample at 0\.01 s"):
+    with pytest.raises(InputSignalError, match=r"vertical acceleration at 0\.01 s: (nan|inf|-inf) m/s\^2, expected a finite number"):
         stepper.push(0.01, bad)
     stamps = np.arange(10) * 0.01
     stamps[4] = bad
     with pytest.raises(InputSignalError, match=r"sample 4\b"):
         OccupantStepper(model).push_many(stamps, np.zeros(10))
-    with pytest.raises(InputSignalError, match="not finite"):
+    with pytest.raises(InputSignalError, match="floor acceleration stamp: .* s, expected a finite number in s"):
         stepper.push(bad, 0.0)
 
 
@@ -467,7 +467,7 @@ def test_settings_accept_their_documented_ranges() -> None:
 @pytest.mark.parametrize(("stamp", "value"), [("0.1", 0.0), (0.1, True), (0.1, None)])
 def test_push_rejects_non_numbers(model: OccupantModel, stamp: object, value: object) -> None:
     stepper = OccupantStepper(model)
-    with pytest.raises(InputSignalError, match="expected a number"):
+    with pytest.raises(InputSignalError, match=r"\(a (str|bool|NoneType)\), expected a finite number"):
         stepper.push(stamp, value)  # type: ignore[arg-type]
 
 
