@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 import math
+import signal as signal_module
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -285,3 +287,83 @@ def test_unusable_files_give_one_line(tmp_path: Path, capsys: pytest.CaptureFixt
     code, out, err = _run([str(readable)], capsys)
     _one_line_error(code, out, err)
     assert err == f"comfort: error: {readable}: cannot read the file: Permission denied\n"
+
+
+# --- new-user inputs that once gave tracebacks or wrong answers ----------------------------------------------
+
+def test_stdin_is_read_with_a_dash(tmp_path: Path) -> None:
+    text = _sine_csv(tmp_path).read_text()
+    result = subprocess.run([sys.executable, "-m", "seated_occupant.cli.comfort", "-", "--json"], cwd=REPO,
+                            input=text, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["file"] == "<stdin>"
+    bad = subprocess.run([sys.executable, "-m", "seated_occupant.cli.comfort", "-"], cwd=REPO, input="t,z\n0,x\n",
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and bad.stderr.startswith("comfort: error: <stdin>:2: column 'z'"), bad.stderr
+
+
+def test_sigint_exits_130_with_one_line() -> None:
+    process = subprocess.Popen([sys.executable, "-m", "seated_occupant.cli.comfort", "-"], cwd=REPO,
+                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(3.0)  # imported and blocked reading stdin
+        process.send_signal(signal_module.SIGINT)
+        out, err = process.communicate(timeout=60)
+    finally:
+        process.kill()
+    assert process.returncode == 130 and out == "" and err == "comfort: interrupted\n", err
+
+
+def test_stdout_that_cannot_be_written_is_one_line(tmp_path: Path) -> None:
+    path = _sine_csv(tmp_path)
+    with open("/dev/full", "w") as full:
+        result = subprocess.run([sys.executable, "-m", "seated_occupant.cli.comfort", str(path), "--json"], cwd=REPO,
+                                stdout=full, stderr=subprocess.PIPE, text=True, timeout=120)
+    assert result.returncode == 1 and result.stderr == (
+        "comfort: error: cannot write the output to stdout: No space left on device\n"), result.stderr
+
+
+@pytest.mark.parametrize(("argv", "fragment"), [
+    (["--rate", "1e8"], "sample rate: 100000000.0 Hz, expected a finite number in (0, 1e+06] Hz"),
+    (["--rate", "1" * 400], "beyond the float range"),
+    (["--rate", "1e400"], "beyond the float range"),
+    (["--exposure-hours", "9" * 400], "beyond the float range"),
+])
+def test_huge_option_values_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
+                                         fragment: str) -> None:
+    code, out, err = _run([str(_sine_csv(tmp_path)), *argv], capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1 and fragment in err, err
+    assert len(err) < 300
+
+
+@pytest.mark.parametrize(("cell", "fragment"), [("1e80", "1e+80 m/s^2, expected at most 1e+06"),
+                                                ("1e155", "1e+155 m/s^2, expected at most 1e+06")])
+def test_a_cell_beyond_the_physical_limit_is_refused_naming_it(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                               cell: str, fragment: str) -> None:
+    rows = "".join(f"{i / 100:.2f},0.1,{cell if i == 150 else '9.81'}\n" for i in range(400))
+    path = tmp_path / "spike.csv"
+    path.write_text("time,ax,az\n" + rows)
+    for extra in ([], ["--json"]):
+        code, out, err = _run([str(path), *extra], capsys)
+        _one_line_error(code, out, err)
+        assert f"{path}:152: column 'az' (field 3)" in err and fragment in err, err
+        assert "nan" not in err.lower()
+
+
+@pytest.mark.parametrize(("argv", "fragment"), [
+    (["--x", "acc_z", "--y", "acc_z", "--z", "acc_z"], "column 'acc_z' is given for axes x, y, z, expected one column"),
+    (["--z", "time"], "column 'time' is the time column and axis z"),
+])
+def test_nonsense_mappings_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
+                                       fragment: str) -> None:
+    code, out, err = _run([str(_sine_csv(tmp_path)), *argv], capsys)
+    _one_line_error(code, out, err)
+    assert fragment in err and "(option" in err, err
+
+
+def test_stamps_one_nanosecond_apart_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "ns.csv"
+    path.write_text("time,az\n" + "".join(f"{i * 1e-9!r},{9.81 + (i % 3)}\n" for i in range(3000)))
+    code, out, err = _run([str(path)], capsys)
+    _one_line_error(code, out, err)
+    assert "apart (a sample rate of 1e+09 Hz), expected at most 1e+06 Hz" in err, err

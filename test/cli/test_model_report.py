@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -16,7 +18,7 @@ TABLE_2_HZ = (4.20, 7.50, 9.99, 19.70, 21.35)
 @pytest.fixture(scope="module")
 def report_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("report")
-    assert main(["--output", str(out)]) == 0
+    assert main(["--out", str(out)]) == 0
     return out
 
 
@@ -25,7 +27,7 @@ def test_writes_text_json_and_plots(report_dir: Path) -> None:
         assert (report_dir / name).is_file(), name
     for name in ("sth.png", "modes.png"):
         assert (report_dir / name).read_bytes()[:8] == PNG_MAGIC
-    assert not list(report_dir.glob(".*partial*"))
+    assert not list(report_dir.parent.glob(".*partial*")) and (report_dir / ".seated_occupant_report").is_file()
 
 
 def test_json_holds_the_paper_numbers(report_dir: Path) -> None:
@@ -46,10 +48,58 @@ def test_text_report_names_the_occupant_and_modes(report_dir: Path) -> None:
     assert "bae_kang_2018" in text and "Natural frequencies" in text and "hip vertical" in text
 
 
-def test_no_plots_removes_stale_plots(tmp_path: Path) -> None:
-    (tmp_path / "sth.png").write_bytes(b"old")
-    assert main(["--output", str(tmp_path), "--no-plots"]) == 0
-    assert not (tmp_path / "sth.png").exists() and (tmp_path / "report.json").is_file()
+def test_no_plots_leaves_no_plot_of_an_earlier_run(tmp_path: Path) -> None:
+    out = tmp_path / "report"
+    assert main(["--out", str(out)]) == 0 and (out / "sth.png").is_file()
+    assert main(["--output", str(out), "--no-plots"]) == 0  # --output is the old name of --out
+    assert not (out / "sth.png").exists() and (out / "report.json").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # no temporary folder left
+
+
+def test_a_folder_it_did_not_make_is_refused_without_force(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep me")
+    (mine / "sth.png").write_bytes(b"my own plot")
+    assert main(["--out", str(mine), "--no-plots"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "did not make" in err and "--force" in err
+    assert sorted(p.name for p in mine.iterdir()) == ["notes.txt", "sth.png"]
+    assert main(["--out", str(mine), "--no-plots", "--force"]) == 0
+    assert (mine / "notes.txt").read_text() == "keep me" and (mine / "report.json").is_file()
+    assert not (mine / "sth.png").exists()  # a report file name: replaced (here: removed with --no-plots)
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["--out", str(empty), "--no-plots"]) == 0 and (empty / ".seated_occupant_report").is_file()
+
+
+def test_interrupted_run_keeps_the_last_report_whole(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    from seated_occupant.analysis import plots
+
+    out = tmp_path / "report"
+    assert main(["--out", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    capsys.readouterr()
+
+    def interrupted(*args: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plots, "plot_modes", interrupted)
+    assert main(["--out", str(out), "--backrest", "fixed"]) == 130
+    assert capsys.readouterr().err == "model_report: interrupted\n"
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+
+
+def test_stdout_that_cannot_be_written_is_one_line(tmp_path: Path) -> None:
+    with open("/dev/full", "w") as full:
+        result = subprocess.run([sys.executable, "-m", "seated_occupant.cli.model_report", "--out",
+                                 str(tmp_path / "r"), "--no-plots", "--json"], stdout=full, stderr=subprocess.PIPE,
+                                text=True, timeout=120)
+    assert result.returncode == 1 and result.stderr.count("\n") == 1, result.stderr
+    assert "cannot write the output to stdout: No space left on device" in result.stderr
+    assert (tmp_path / "r" / "report.json").is_file()
 
 
 @pytest.mark.parametrize("content", ["trunk_mass: [1\n", "trunk_mass: -3\n"])
@@ -66,10 +116,10 @@ def test_bad_occupant_file_exits_2_naming_the_file(tmp_path: Path, capsys: pytes
 def test_output_that_is_a_file_or_unwritable(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     target = tmp_path / "file"
     target.write_text("keep me")
-    assert main(["--output", str(target), "--no-plots"]) == 2
+    assert main(["--out", str(target), "--no-plots"]) == 2
     assert target.read_text() == "keep me"
     blocked = tmp_path / "blocked"
     (blocked / "report.txt").mkdir(parents=True)
-    assert main(["--output", str(blocked), "--no-plots"]) == 2
+    assert main(["--out", str(blocked), "--no-plots", "--force"]) == 1
     assert "report.txt" in capsys.readouterr().err
-    assert not list(blocked.glob(".*partial*"))
+    assert (blocked / "report.txt").is_dir() and sorted(p.name for p in tmp_path.iterdir()) == ["blocked", "file"]
