@@ -44,7 +44,7 @@ def _reject(what: str, value: object, unit: str, expected: str, error: type[Exce
         shown += " (a bool)"
     elif not isinstance(value, numbers.Real):
         shown += f" (a {type(value).__name__})"
-    elif unit:
+    elif unit and not shown.startswith("an integer of"):
         shown += f" {unit}"
     return error(f"{what}: {shown}, expected {expected}")
 
@@ -70,12 +70,16 @@ def positive(what: str, value: object, *, unit: str = "", error: type[Exception]
 def within(what: str, value: object, *, low: float = -math.inf, high: float = math.inf, low_inclusive: bool = True,
            high_inclusive: bool = True, unit: str = "", error: type[Exception] = ParameterError) -> float:
     """``value`` as a finite float in the interval from ``low`` to ``high`` (each end open or closed)."""
-    result = number(what, value, unit=unit, error=error)
+    interval = _interval(low, high, low_inclusive, high_inclusive, unit)
+    expected = f"a finite number {interval}" if interval else "a finite number"
+    try:
+        result = number(what, value, unit=unit, error=error)
+    except error:
+        raise _reject(what, value, unit, expected, error) from None
     low_ok = result >= low if low_inclusive else result > low
     high_ok = result <= high if high_inclusive else result < high
     if not (low_ok and high_ok):
-        raise _reject(what, value, unit, f"a finite number {_interval(low, high, low_inclusive, high_inclusive, unit)}",
-                      error)
+        raise _reject(what, value, unit, expected, error)
     return result
 
 
@@ -119,6 +123,8 @@ def _in(unit: str) -> str:
 
 def _interval(low: float, high: float, low_inclusive: bool, high_inclusive: bool, unit: str) -> str:
     suffix = f" {unit}" if unit else ""
+    if high == math.inf and low == -math.inf:
+        return f"in {unit}" if unit else ""
     if high == math.inf:
         return f"{'>=' if low_inclusive else '>'} {low:g}{suffix}"
     if low == -math.inf:

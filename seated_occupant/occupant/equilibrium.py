@@ -30,7 +30,7 @@ from seated_occupant.occupant.equations import (
     generalized_forces,
     pack_parameters,
 )
-from seated_occupant.occupant.parameters import OccupantParameters, SeatPreload
+from seated_occupant.occupant.parameters import ELEMENT_STIFFNESS_FIELDS, OccupantParameters, SeatPreload
 
 __all__ = ["StaticEquilibrium", "free_lengths", "paper_posture", "solve_equilibrium"]
 
@@ -124,10 +124,12 @@ def free_lengths(params: OccupantParameters) -> np.ndarray:
     except np.linalg.LinAlgError:
         msg = (f"occupant {params.name!r}: the posture cannot be a static equilibrium with equal seat compression "
                "(backrest or torsional stiffness zero); use seat_preload 'unstressed_at_posture'")
-        raise ParameterError(msg) from None
+        raise ParameterError(msg, parameters=("seat_preload",)) from None
     if not unknowns[0] < 0.0:
-        msg = f"occupant {params.name!r}: equal-compression preload gives seat deflection {unknowns[0]:g} m (not compressed)"
-        raise ParameterError(msg)
+        msg = (f"occupant {params.name!r}: equal-compression preload gives seat deflection {unknowns[0]:g} m (not "
+               f"compressed; gravity {params.gravity:g} m/s^2), expected the seat compressed under the occupant's "
+               "weight; use seat_preload 'unstressed_at_posture' for a weightless occupant")
+        raise ParameterError(msg, parameters=("gravity", "seat_preload"))
     wanted = np.array([unknowns[0], unknowns[0], *unknowns[1:]])
     return geometric - wanted
 
@@ -170,7 +172,7 @@ def solve_equilibrium(params: OccupantParameters, offsets: np.ndarray | None = N
         msg = (f"occupant {params.name!r}: implausible static equilibrium (seat compression {compression * 1e3:.1f} mm, "
                f"hip moved {shift[0] * 1e3:.1f} mm fore-aft and {shift[1] * 1e3:.1f} mm vertically, angles by "
                f"{np.degrees(shift[2:]).round(1).tolist()} deg); check the stiffness values and their units (N/m)")
-        raise ParameterError(msg)
+        raise ParameterError(msg, parameters=ELEMENT_STIFFNESS_FIELDS)
     return StaticEquilibrium(q=q, offsets=np.asarray(offsets, dtype=float).copy(), deflections=delta,
                              element_forces=force, seat_contact=contact, residual=res)
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from seated_occupant.errors import SeatedOccupantError
 from seated_occupant.occupant.equations import pack_parameters
 from seated_occupant.occupant.equilibrium import StaticEquilibrium, free_lengths, solve_equilibrium
 from seated_occupant.occupant.parameters import OccupantParameters, default_occupant_file, load_occupant
@@ -29,8 +30,14 @@ class OccupantModel:
 def build_model(params: OccupantParameters | None = None) -> OccupantModel:
     """Solve the free lengths and the static equilibrium of ``params`` (default: the paper's subject)."""
     params = OccupantParameters() if params is None else params
-    offsets = free_lengths(params)
-    equilibrium = solve_equilibrium(params, offsets)
+    try:
+        offsets = free_lengths(params)
+        equilibrium = solve_equilibrium(params, offsets)
+    except SeatedOccupantError as error:
+        if params.source is None:
+            raise
+        # Found only now, but caused by values of a file: name the file and the line of the key.
+        raise type(error)(f"{params.source.where(error.parameters)}: {error}", parameters=error.parameters) from None
     return OccupantModel(params=params, packed=pack_parameters(params, offsets), equilibrium=equilibrium)
 
 

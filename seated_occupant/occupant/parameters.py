@@ -10,12 +10,16 @@ Angles are in radians inside and in the file (the paper's degrees are noted in t
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
-from typing import Any, Mapping, NamedTuple
+from collections.abc import Mapping
+from dataclasses import field
+from typing import Any, NamedTuple
 
+from seated_occupant import _checks
 from seated_occupant.errors import ConfigFileError, ParameterError
 
 __all__ = [
@@ -25,6 +29,7 @@ __all__ = [
     "ContactModel",
     "OccupantParameters",
     "PARAMETER_TABLE",
+    "ParameterSource",
     "ParameterSpec",
     "SeatPreload",
     "default_occupant_file",
@@ -76,23 +81,18 @@ class ParameterSpec(NamedTuple):
 
     def check(self, value: object) -> float:
         """Return ``value`` as a float or raise :class:`ParameterError` naming the key and the range."""
+        what = f"occupant parameter {self.name!r}"
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            msg = f"occupant parameter {self.name!r}: value {value!r} is a {type(value).__name__}; expected a number in {self.unit}"
-            raise ParameterError(msg)
-        number = float(value)
-        low_ok = number >= self.minimum if self.minimum_inclusive else number > self.minimum
-        if not math.isfinite(number) or not low_ok or number > self.maximum:
-            bracket = "[" if self.minimum_inclusive else "("
-            degrees = ""
-            if self.unit == "rad":
-                # Someone who typed degrees needs to see the range in degrees too.
-                degrees = f" ({math.degrees(self.minimum):g} to {math.degrees(self.maximum):g} deg; angles are in radians)"
-            msg = (
-                f"occupant parameter {self.name!r}: value {value!r} is out of range; allowed "
-                f"{bracket}{self.minimum:g}, {self.maximum:g}] {self.unit}{degrees}"
-            )
-            raise ParameterError(msg)
-        return number
+            msg = f"{what}: {_checks.describe(value)} (a {type(value).__name__}), expected a number in {self.unit}"
+            raise ParameterError(msg, parameters=(self.name,))
+        try:
+            return _checks.within(what, value, low=self.minimum, low_inclusive=self.minimum_inclusive,
+                                  high=self.maximum, unit=self.unit)
+        except ParameterError as error:
+            # Someone who typed degrees needs to see the range in degrees too.
+            degrees = (f" ({math.degrees(self.minimum):g} to {math.degrees(self.maximum):g} deg; angles are in "
+                       "radians)") if self.unit == "rad" else ""
+            raise ParameterError(f"{error}{degrees}", parameters=(self.name,)) from None
 
 
 _DEG = math.pi / 180.0
@@ -197,6 +197,8 @@ class OccupantParameters:
     contact_model: ContactModel = ContactModel.CLIPPED_FORCE
     backrest: Backrest = Backrest.MOVING
     seat_preload: SeatPreload = SeatPreload.EQUAL_COMPRESSION
+    #: Where the values were read (file and key lines), for messages; not a parameter (never compared).
+    source: ParameterSource | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         for spec in PARAMETER_TABLE:
@@ -204,23 +206,25 @@ class OccupantParameters:
         for key, enum_type in _ENUM_KEYS.items():
             object.__setattr__(self, key, _as_enum(key, getattr(self, key), enum_type))
         if not isinstance(self.name, str) or not self.name:
-            msg = f"occupant parameter 'name': value {self.name!r} must be a non-empty string"
-            raise ParameterError(msg)
+            msg = f"occupant parameter 'name': {_checks.describe(self.name)}, expected a non-empty string"
+            raise ParameterError(msg, parameters=("name",))
         if self.seat_spring_1_position >= self.lower_body_length or self.seat_spring_2_position > self.lower_body_length:
             msg = (
                 f"occupant parameters: seat springs at {self.seat_spring_1_position:g} m and "
                 f"{self.seat_spring_2_position:g} m must lie on the lower body (length {self.lower_body_length:g} m)"
             )
-            raise ParameterError(msg)
+            off = ("seat_spring_1_position" if self.seat_spring_1_position >= self.lower_body_length
+                   else "seat_spring_2_position")
+            raise ParameterError(msg, parameters=(off, "lower_body_length"))
         if self.seat_spring_1_position == self.seat_spring_2_position:
             msg = f"occupant parameters: seat springs 1 and 2 are both at {self.seat_spring_1_position:g} m; they must differ"
-            raise ParameterError(msg)
+            raise ParameterError(msg, parameters=("seat_spring_1_position", "seat_spring_2_position"))
         if self.backrest_spring_3_position == self.backrest_spring_4_position:
             msg = (
                 f"occupant parameters: backrest springs 3 and 4 are both at {self.backrest_spring_3_position:g} m; "
                 "they must differ so that the backrest can carry a couple"
             )
-            raise ParameterError(msg)
+            raise ParameterError(msg, parameters=("backrest_spring_3_position", "backrest_spring_4_position"))
 
     # Short aliases used by the equations, named as in the paper.
     @property
@@ -266,34 +270,58 @@ def _as_enum(key: str, value: object, enum_type: type[Enum]) -> Any:
     try:
         return enum_type(value)
     except ValueError:
-        msg = f"occupant parameter {key!r}: value {value!r} is not allowed; expected one of {allowed}"
-        raise ParameterError(msg) from None
+        msg = f"occupant parameter {key!r}: {_checks.describe(value)}, expected one of {allowed}"
+        raise ParameterError(msg, parameters=(key,)) from None
 
 
-def occupant_from_mapping(data: Mapping[str, Any], *, source: str = "occupant mapping") -> OccupantParameters:
+@dataclass(frozen=True)
+class ParameterSource:
+    """Where a parameter set was read: the file and the line of each key (1-based)."""
+
+    file: str
+    lines: Mapping[str, int]
+    first_line: int = 1
+
+    def where(self, keys: tuple[str, ...] = ()) -> str:
+        """``occupant file 'F' line N`` for the first of ``keys`` in the file (else the mapping's first line)."""
+        known = [self.lines[k] for k in keys if k in self.lines]
+        return f"occupant file {self.file!r} line {known[0] if known else self.first_line}"
+
+
+def occupant_from_mapping(data: Mapping[str, Any], *, source: str | ParameterSource = "occupant mapping",
+                          ) -> OccupantParameters:
     """Build validated parameters from a mapping; every key of :data:`PARAMETER_TABLE` is required.
+
+    ``source``: a name for messages, or the :class:`ParameterSource` of a file (messages then name the
+    file and the line of the key concerned).
 
     Raises:
         ParameterError: a missing or unknown key, a wrong type or a value out of range; the message names
             ``source``, the key, the value and what is allowed.
     """
+    def where(*keys: str) -> str:
+        return source.where(keys) if isinstance(source, ParameterSource) else source
+
     if not isinstance(data, Mapping):
-        msg = f"{source}: expected a mapping of parameter names to values, got {type(data).__name__}"
+        msg = f"{where()}: {type(data).__name__}, expected a mapping of parameter names to values"
         raise ParameterError(msg)
     known = {spec.name for spec in PARAMETER_TABLE} | set(_ENUM_KEYS) | set(_TEXT_KEYS)
-    unknown = sorted(str(k) for k in data if k not in known)
+    unknown = [k for k in data if k not in known]
     if unknown:
-        msg = f"{source}: unknown parameter {unknown[0]!r}; known parameters are {', '.join(sorted(known))}"
-        raise ParameterError(msg)
+        key = unknown[0]
+        close = difflib.get_close_matches(str(key), sorted(known), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else f"; known parameters are {', '.join(sorted(known))}"
+        msg = f"{where(key)}: unknown parameter {_checks.describe(key)}{hint}"
+        raise ParameterError(msg, parameters=(str(key),))
     missing = ([k for k in _TEXT_KEYS if k not in data] + [spec.name for spec in PARAMETER_TABLE if spec.name not in data]
                + [k for k in _ENUM_KEYS if k not in data])
     if missing:
-        msg = f"{source}: missing parameter {missing[0]!r} ({_describe(missing[0])})"
-        raise ParameterError(msg)
+        msg = f"{where()}: missing parameter {missing[0]!r} ({_describe(missing[0])})"
+        raise ParameterError(msg, parameters=(missing[0],))
     try:
-        return OccupantParameters(**dict(data))
+        return OccupantParameters(**dict(data), source=source if isinstance(source, ParameterSource) else None)
     except ParameterError as exc:
-        raise ParameterError(f"{source}: {exc}") from None
+        raise ParameterError(f"{where(*exc.parameters)}: {exc}", parameters=exc.parameters) from None
 
 
 def _describe(key: str) -> str:
@@ -307,61 +335,17 @@ def _describe(key: str) -> str:
 
 
 def load_occupant(path: str | Path) -> OccupantParameters:
-    """Load and validate one occupant YAML file (a flat mapping, SI units).
+    """Load and validate one occupant YAML file (a flat mapping, SI units, read by YAML 1.2 rules).
 
     Raises:
-        ConfigFileError: the file cannot be read or is not valid YAML (message names file and line).
-        ParameterError: a key or value is wrong (message names the file, key, value and allowed range).
+        ConfigFileError: the file cannot be read or is not a flat YAML mapping (message names file and line).
+        ParameterError: a key or value is wrong (message names the file, line, key, value and allowed range).
     """
-    import yaml  # local: keeps `--help` of the command-line tools fast
+    from seated_occupant.io.yaml12 import read_flat_mapping
 
-    file = Path(path)
-    try:
-        text = file.read_text(encoding="utf-8")
-    except OSError as exc:
-        msg = f"occupant file {str(file)!r}: cannot be read ({exc.strerror or exc})"
-        raise ConfigFileError(msg) from None
-    except UnicodeDecodeError as exc:
-        msg = f"occupant file {str(file)!r}: not a UTF-8 text file (byte {exc.start})"
-        raise ConfigFileError(msg) from None
-    try:
-        data = yaml.load(text, Loader=_unique_key_loader())  # noqa: S506 - a SafeLoader subclass
-    except _DuplicateKeyError as exc:
-        msg = f"occupant file {str(file)!r} line {exc.line}: key {exc.key!r} is given twice"
-        raise ConfigFileError(msg) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        msg = f"occupant file {str(file)!r}{where}: not valid YAML ({problem})"
-        raise ConfigFileError(msg) from None
-    if not isinstance(data, Mapping):
-        msg = f"occupant file {str(file)!r}: expected a mapping of parameter names to values, got {type(data).__name__}"
-        raise ConfigFileError(msg)
-    return occupant_from_mapping(data, source=f"occupant file {str(file)!r}")
-
-
-class _DuplicateKeyError(Exception):
-    def __init__(self, key: object, line: int) -> None:
-        super().__init__(key, line)
-        self.key, self.line = key, line
-
-
-def _unique_key_loader() -> type:
-    """A yaml SafeLoader that refuses a key given twice (plain YAML keeps the last one silently)."""
-    import yaml
-
-    class UniqueKeyLoader(yaml.SafeLoader):
-        def construct_mapping(self, node, deep=False):  # type: ignore[no-untyped-def]
-            seen: set[object] = set()
-            for key_node, _ in node.value:
-                key = self.construct_object(key_node, deep=deep)
-                if key in seen:
-                    raise _DuplicateKeyError(key, key_node.start_mark.line + 1)
-                seen.add(key)
-            return super().construct_mapping(node, deep=deep)
-
-    return UniqueKeyLoader
+    mapping = read_flat_mapping(path, what="occupant file")
+    source = ParameterSource(file=str(Path(path)), lines=mapping.lines, first_line=mapping.first_line)
+    return occupant_from_mapping(mapping.values, source=source)
 
 
 def default_occupant_file() -> Path:

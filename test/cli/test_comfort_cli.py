@@ -367,3 +367,11 @@ def test_stamps_one_nanosecond_apart_are_one_line(tmp_path: Path, capsys: pytest
     code, out, err = _run([str(path)], capsys)
     _one_line_error(code, out, err)
     assert "apart (a sample rate of 1e+09 Hz), expected at most 1e+06 Hz" in err, err
+
+
+def test_option_vocabulary_matches_the_library() -> None:
+    from seated_occupant.cli import comfort as command
+    from seated_occupant.comfort.assessment import MeasurementLocation
+
+    assert set(command._WEIGHTINGS) == {w.label for w in Weighting}
+    assert {MeasurementLocation[name] for name in command._LOCATIONS.values()} == set(MeasurementLocation)
