@@ -118,7 +118,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def _offsets(items: list[str]) -> dict[str, float]:
     """``--subtract`` values by axis, in the file's unit of that axis (scaled once the file is read)."""
-    from seated_occupant.errors import ParameterError
+    from seated_occupant import _checks
 
     offsets = {}
     for item in items:
@@ -128,7 +128,8 @@ def _offsets(items: list[str]) -> dict[str, float]:
         except ValueError:
             number = math.nan
         if axis.strip().lower() not in ("x", "y", "z") or not math.isfinite(number):
-            raise ParameterError(f"--subtract: {item!r}; expected AXIS=VALUE with AXIS x, y or z and a finite number")
+            raise ParameterError(f"--subtract: {_checks.describe(item)}, expected AXIS=VALUE with AXIS x, y or z and a "
+                                 "finite number")
         offsets[axis.strip().lower()] = number
     return offsets
 

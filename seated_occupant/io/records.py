@@ -238,7 +238,7 @@ def _find_column(header: list[str], name: str, path: Path, line: int, what: str)
     for i, field in enumerate(header):
         if field.strip() == name:
             return i
-    raise RecordFormatError(f"{path}:{line}: no column {name!r} for {what}; the header has {_cut(header)}")
+    raise RecordFormatError(f"{path}:{line}: no column {_cut(name)} for {what}; the header has {_cut(header)}")
 
 
 def _columns(header: list[str], path: Path, line: int, time_column: str | None, want_time: bool,

@@ -215,3 +215,19 @@ def test_messages_have_plain_numbers() -> None:
     bad[7] = np.inf
     with pytest.raises(InputSignalError, match="z: sample 7 is inf"):
         assess_record({Axis.Z: bad}, 100.0)
+
+
+def test_as_dict_never_holds_a_non_finite_number_or_a_verdict_from_one() -> None:
+    import json
+
+    fs = 100.0
+    t = np.arange(int(20 * fs)) / fs
+    z = np.sin(2 * np.pi * 5 * t)
+    z[500] = 1e150  # finite, but its 4th power (VDV) overflows
+    document = assess_record({Axis.Z: z}, fs).as_dict()
+    json.dumps(document, allow_nan=False)  # raises on NaN or infinity
+    health = document["health"]
+    assert health["daily_vdv"]["value"] is None and health["vdv_eu_2002_44"] is None
+    assert health["iso_caution_zone_vdv"]["zone"] is None
+    assert document["axes"]["z"]["metrics"]["vdv"]["value"] is None
+    assert health["a8"]["value"] is not None and health["a8_eu_2002_44"] is not None
