@@ -21,7 +21,6 @@ import numpy as np
 import scipy.signal
 
 from benchmarks.timing import best_time
-
 from seated_occupant.comfort.metrics import ChannelSpec, WeightedMetricsStream
 from seated_occupant.comfort.weighting import Weighting, design_weighting
 
@@ -54,7 +53,7 @@ def main() -> None:
         WeightedMetricsStream(fs, CHANNELS).update(data)
 
     def scipy_batch() -> None:
-        for c, s in zip(CHANNELS, sos):
+        for c, s in zip(CHANNELS, sos, strict=True):
             scipy.signal.sosfilt(s, data[:, c.input_column])
 
     duration = n / fs
@@ -77,7 +76,7 @@ def main() -> None:
         chunks = [np.ascontiguousarray(part[i:i + chunk]) for i in starts]
         used = len(chunks) * chunk
 
-        def ours_update() -> None:
+        def ours_update(chunks: list[np.ndarray] = chunks) -> None:
             stream = WeightedMetricsStream(fs, CHANNELS)
             for block in chunks:
                 stream.update(block)
@@ -87,15 +86,16 @@ def main() -> None:
         weighted = np.empty((rows, len(CHANNELS)))
         running = np.empty_like(weighted)
 
-        def ours_update_into() -> None:
+        def ours_update_into(chunks: list[np.ndarray] = chunks, weighted: np.ndarray = weighted,
+                             running: np.ndarray = running) -> None:
             stream = WeightedMetricsStream(fs, CHANNELS)
             for block in chunks:
                 stream.update_into(block, weighted, running)
 
-        def scipy_chunks() -> None:
+        def scipy_chunks(chunks: list[np.ndarray] = chunks) -> None:
             states = [np.zeros((s.shape[0], 2)) for s in sos]
             for block in chunks:
-                for c, s, zi in zip(CHANNELS, sos, states):
+                for c, s, zi in zip(CHANNELS, sos, states, strict=True):
                     _, zi[:] = scipy.signal.sosfilt(s, block[:, c.input_column], zi=zi)
 
         repeats = args.repeats if chunk == 100 else 1

@@ -340,7 +340,8 @@ def main() -> None:
             print(f"{name}: no tolerance in the grid reaches the fast path's error {fast_err_tune:.2e}")
             continue
         _, rtol, atol = min(candidates)
-        spent, head = best_time(lambda: solve(stamps[:ns], rtol, atol), max(1, args.repeats - 1))
+        spent, head = best_time(lambda solve=solve, rtol=rtol, atol=atol: solve(stamps[:ns], rtol, atol),
+                                max(1, args.repeats - 1))
         lsoda_rows.append((name, rtol, atol, spent, rel_rms(head, reference)))
 
     # (5) streaming cost per sample.
@@ -350,7 +351,7 @@ def main() -> None:
     def push_each() -> None:
         stepper = OccupantStepper(model)
         stepper.push(0.0, float(accel[0]))
-        for t, a in zip(s_stamps, s_accel):
+        for t, a in zip(s_stamps, s_accel, strict=True):
             stepper.push(t, a)
 
     def push_chunks(chunk: int) -> Callable[[], None]:

@@ -1,6 +1,7 @@
 """Speed of the transmissibility estimators against a scipy.signal baseline run in the same process.
 
-Run from the repository root: PYTHONPATH=. .venv/bin/python benchmarks/bench_transmissibility.py [--rate-hz 200] [--stream-s 600]
+Run from the repository root:
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_transmissibility.py [--rate-hz 200] [--stream-s 600]
 
 Prints best-of-N wall times and ratios (baseline / ours; > 1 means ours is faster):
   batch      estimate_transmissibility on one window vs scipy csd + 2 x welch on the same window;
@@ -16,10 +17,11 @@ import numpy as np
 import scipy.signal
 
 from benchmarks.timing import best_time
-
-from seated_occupant.comfort.transmissibility import StreamingTransmissibility, TransmissibilitySettings, estimate_transmissibility
-
-
+from seated_occupant.comfort.transmissibility import (
+    StreamingTransmissibility,
+    TransmissibilitySettings,
+    estimate_transmissibility,
+)
 
 
 def scipy_h1(seat: np.ndarray, head: np.ndarray, rate_hz: float, segment: int) -> np.ndarray:
@@ -50,7 +52,9 @@ def main() -> None:
     head = scipy.signal.lfilter(b, a, seat) + 0.1 * rng.standard_normal(n)
 
     window = int(args.window_s * rate)
-    ours = best_time(lambda: estimate_transmissibility(seat[:window], head[:window], rate, settings=settings), args.repeats)
+    ours = best_time(
+        lambda: estimate_transmissibility(seat[:window], head[:window], rate, settings=settings), args.repeats
+    )
     base = best_time(lambda: scipy_h1(seat[:window], head[:window], rate, segment), args.repeats)
     print(f"batch     {args.window_s:g} s at {rate:g} Hz, {segment}-sample segments: "
           f"ours {ours * 1e3:.3f} ms, scipy {base * 1e3:.3f} ms, ratio {base / ours:.2f}")
@@ -58,7 +62,9 @@ def main() -> None:
     chunk = args.chunk_samples
 
     def run_stream() -> list[tuple[int, int]]:
-        stream = StreamingTransmissibility(rate, settings=settings, window_s=args.window_s, update_interval_s=args.update_s)
+        stream = StreamingTransmissibility(
+            rate, settings=settings, window_s=args.window_s, update_interval_s=args.update_s
+        )
         windows = []
         for i in range(0, n, chunk):
             update = stream.push(seat[i : i + chunk], head[i : i + chunk])

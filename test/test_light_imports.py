@@ -63,3 +63,11 @@ def test_the_lazy_package_names_still_resolve() -> None:
             "else:\n    raise SystemExit('no AttributeError')\n")
     result = _run(code)
     assert result.returncode == 0, result.stderr
+
+
+def test_lazy_tables_list_every_public_name_once() -> None:
+    import seated_occupant.comfort as comfort
+    import seated_occupant.occupant as occupant
+
+    for package in (comfort, occupant):
+        assert sorted(package._MODULE_OF) == package.__all__  # the literal list and the table agree

@@ -112,8 +112,8 @@ class Derivation:
         masses, inertias, angles = (m1, m2, m3), (J1, J2, J3), (th1, th2, th3)
 
         # Eq. (2): kinetic energy.
-        T = sum(m * (xi.diff(t) ** 2 + zi.diff(t) ** 2) / 2 for m, xi, zi in zip(masses, x, z))
-        T += sum(J * th.diff(t) ** 2 / 2 for J, th in zip(inertias, angles))
+        T = sum(m * (xi.diff(t) ** 2 + zi.diff(t) ** 2) / 2 for m, xi, zi in zip(masses, x, z, strict=True))
+        T += sum(J * th.diff(t) ** 2 / 2 for J, th in zip(inertias, angles, strict=True))
 
         # Appendix A.2: deflections. A moving backrest carries its attachment points up with the floor.
         lift = zb_t if moving_backrest else sp.Integer(0)
@@ -129,14 +129,14 @@ class Derivation:
             th3 - th2 - dt20,
         )
         # Eq. (3): potential (gravity: heights of the centres of mass) and Eq. (4): Rayleigh dissipation.
-        V = sum(m * g * zi for m, zi in zip(masses, z))
-        V += sum(k * d ** 2 for k, d in zip(STIFFNESS, delta)) / 2
-        D = sum(c * d.diff(t) ** 2 for c, d in zip(DAMPING, delta)) / 2
+        V = sum(m * g * zi for m, zi in zip(masses, z, strict=True))
+        V += sum(k * d ** 2 for k, d in zip(STIFFNESS, delta, strict=True)) / 2
+        D = sum(c * d.diff(t) ** 2 for c, d in zip(DAMPING, delta, strict=True)) / 2
 
         # Functions of time -> plain symbols (q, q', zb, zb'), on the energies. The time derivatives in T
         # and D (of the positions, the deflections and zb(t)) were taken above by sympy on the functions.
-        to_sym_map = {zb_t.diff(t): ZBD, **{qi.diff(t): vi for qi, vi in zip(q_t, V_SYM)}}
-        to_sym_map2 = {zb_t: ZB, **dict(zip(q_t, Q_SYM))}
+        to_sym_map = {zb_t.diff(t): ZBD, **{qi.diff(t): vi for qi, vi in zip(q_t, V_SYM, strict=True)}}
+        to_sym_map2 = {zb_t: ZB, **dict(zip(q_t, Q_SYM, strict=True))}
         to_sym = lambda e: sp.expand(e).xreplace(to_sym_map).xreplace(to_sym_map2)  # noqa: E731
         T_s, V_s, D_s = to_sym(T), to_sym(V), to_sym(D)
         for e in (T_s, V_s, D_s):
@@ -145,9 +145,9 @@ class Derivation:
         # Lagrange's equations d/dt dT/dq' - dT/dq + dV/dq + dD/dq' = 0. The total time derivative of
         # dT/dq'_j(q, q') is sum_k (d/dq_k) q'_k + (d/dq'_k) q''_k (T does not depend on zb).
         eom = []
-        for qj, vj in zip(Q_SYM, V_SYM):
+        for qj, vj in zip(Q_SYM, V_SYM, strict=True):
             p_j = T_s.diff(vj)
-            dp_dt = sum(p_j.diff(qk) * vk + p_j.diff(vk) * ak for qk, vk, ak in zip(Q_SYM, V_SYM, A_SYM))
+            dp_dt = sum(p_j.diff(qk) * vk + p_j.diff(vk) * ak for qk, vk, ak in zip(Q_SYM, V_SYM, A_SYM, strict=True))
             eom.append(sp.expand(dp_dt - T_s.diff(qj) + V_s.diff(qj) + D_s.diff(vj)))
         eom_s = sp.Matrix(eom)
 
@@ -160,7 +160,7 @@ class Derivation:
         self.T, self.V, self.D = T_s, V_s, D_s
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def derive(moving_backrest: bool) -> Derivation:
     """Derive A(q) and b(q, q', zb, zb') (cached)."""
     return Derivation(bool(moving_backrest))
@@ -190,7 +190,7 @@ def parameter_values(params: Any, **overrides: float) -> np.ndarray:
     return np.array(values)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def lambdified_equations(moving_backrest: bool) -> tuple[Callable[..., np.ndarray], Callable[..., np.ndarray]]:
     """Numeric (numpy) callables of the symbolic equations, for a fixed or moving backrest.
 
@@ -223,7 +223,7 @@ def lambdified_equations(moving_backrest: bool) -> tuple[Callable[..., np.ndarra
 
 # ---------------------------------------------------------------------------------------------------------
 # Linearisation at the paper posture (Appendix B).
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def linearised_matrices(moving_backrest: bool) -> dict[str, sp.Matrix]:
     """M, C, K, Cb, Kb of ``M x'' + C x' + K x = Cb zb' + Kb zb`` at the paper posture, springs unstressed.
 
@@ -231,10 +231,10 @@ def linearised_matrices(moving_backrest: bool) -> dict[str, sp.Matrix]:
     offsets are the geometric deflections at ``q0 = (0, 0, theta10, theta20, theta30)``, ``zb = 0``.
     """
     der = derive(moving_backrest)
-    q0 = dict(zip(Q_SYM, (0, 0, th10, th20, th30)))
+    q0 = dict(zip(Q_SYM, (0, 0, th10, th20, th30), strict=True))
     at_rest = {**q0, **{v: 0 for v in V_SYM}, ZB: 0, ZBD: 0}
     # delta_e = geometric_e - offset_e: the offset that makes delta_e(q0, zb=0) zero.
-    unstressed = {off: (d + off).subs({**q0, ZB: 0}) for off, d in zip(OFFSET_SYMBOLS, der.delta)}
+    unstressed = {off: (d + off).subs({**q0, ZB: 0}) for off, d in zip(OFFSET_SYMBOLS, der.delta, strict=True)}
     b = der.b.subs(unstressed)
     simp = lambda m: m.subs(at_rest).applyfunc(sp.expand)  # noqa: E731
     return {
@@ -395,8 +395,10 @@ def main(argv: list[str] | None = None) -> int:
                         help="backrest attachment moves vertically with the floor zb (default: fixed, as the paper)")
     args = parser.parse_args(argv)
     der = derive(args.moving_backrest)
-    print(f"Equations of motion A(q) q'' = b(q, q', zb, zb'), backrest {'MOVING' if args.moving_backrest else 'FIXED'}, "
-          "all elements linear (bilateral)")
+    print(
+        f"Equations of motion A(q) q'' = b(q, q', zb, zb'), backrest {'MOVING' if args.moving_backrest else 'FIXED'}, "
+        "all elements linear (bilateral)"
+    )
     print("q = (x_h, z_h, theta1, theta2, theta3); xd/thetad = velocities\n")
     print("Element deflections (Appendix A.2; d' is the total time derivative):")
     for e in range(6):
@@ -428,7 +430,7 @@ def main(argv: list[str] | None = None) -> int:
     except ImportError:
         pass
     else:
-        values = dict(zip(PARAM_SYMBOLS, parameter_values(OccupantParameters())))
+        values = dict(zip(PARAM_SYMBOLS, parameter_values(OccupantParameters()), strict=True))
         m_num = np.array(lin["M"].subs(values), dtype=float)
         k_num = np.array(lin["K"].subs(values), dtype=float)
         freqs = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(m_num, k_num)).real)) / (2 * np.pi)

@@ -39,7 +39,10 @@ def main() -> None:
         print("  amplitude   zh peak up/down (Hz)   theta3 peak up/down (Hz)   zh peak amplitude (mm/mm)")
         for amp in AMPLITUDES_M:
             r = stepped_sine(model, amp, frequencies, dwell_s=args.dwell, measure_s=min(2.0, args.dwell / 2))
-            zh_up, zh_down = r.peak_frequency("hip_vertical", direction=1), r.peak_frequency("hip_vertical", direction=-1)
+            zh_up, zh_down = (
+                r.peak_frequency("hip_vertical", direction=1),
+                r.peak_frequency("hip_vertical", direction=-1),
+            )
             th_up, th_down = r.peak_frequency("head_angle", direction=1), r.peak_frequency("head_angle", direction=-1)
             gain = r.amplitudes["hip_vertical"].max() / amp
             print(f"  {amp * 1e3:5.0f} mm   {zh_up:6.1f} / {zh_down:<6.1f}          {th_up:6.1f} / {th_down:<6.1f}"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -14,7 +15,7 @@ __all__ = ["plot_sth", "plot_modes"]
 _NOTES_STH = ((1, 1.0595), (2, 1.2731), (3, 1.8311), (4, 3.0860), (5, 1.9572), (6, 0.9781), (8, 0.3854), (10, 0.1853))
 
 
-def _pyplot():
+def _pyplot() -> Any:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -30,7 +31,7 @@ def plot_sth(report: ModelReport, path: Path) -> Path:
     for backrest, curve in report.sth.items():
         ax_gain.plot(report.frequencies_hz, np.abs(curve), label=f"linear model, {backrest.value} backrest")
         ax_phase.plot(report.frequencies_hz, np.degrees(np.unwrap(np.angle(curve))), label=backrest.value)
-    fx, gx = zip(*_NOTES_STH)
+    fx, gx = zip(*_NOTES_STH, strict=True)
     ax_gain.plot(fx, gx, "k.", label="reference (paper model, fixed backrest)")
     ax_gain.set_ylabel("|head z / floor z|")
     ax_gain.set_title(f"Seat-to-head vertical transmissibility, occupant {report.model.params.name}")

@@ -40,7 +40,27 @@ _HOMES = {
     "weighting": ("Weighting", "analog_response", "apply_weighting", "design_weighting"),
 }
 _MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
-__all__ = sorted(_MODULE_OF)
+__all__ = [
+    "Axis",
+    "AxisMetrics",
+    "RunningRmsMethod",
+    "StreamingResampler",
+    "StreamingTransmissibility",
+    "TransmissibilityEstimate",
+    "TransmissibilitySettings",
+    "WeightedMetricsStream",
+    "Weighting",
+    "analog_response",
+    "apply_weighting",
+    "assess_comfort",
+    "assess_health",
+    "assess_record",
+    "axis_metrics",
+    "comfort_reactions",
+    "design_weighting",
+    "estimate_transmissibility",
+    "resample_uniform",
+]
 
 
 def __getattr__(name: str) -> Any:

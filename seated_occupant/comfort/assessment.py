@@ -66,6 +66,7 @@ CAUTION_ZONE_VDV = (8.5, 17.0)  # m/s^1.75, ISO 2631-1 Annex B
 
 
 class MeasurementLocation(Enum):
+    """Where a signal was measured: it decides the weightings, the labels and which verdicts apply."""
     SEAT_SURFACE = "seat surface"
     SEAT_FLOOR = "seat floor"
     OCCUPANT_HEAD = "occupant head"
@@ -73,10 +74,12 @@ class MeasurementLocation(Enum):
 
     @property
     def is_occupant(self) -> bool:
+        """Whether the signal is the occupant's own motion (head, trunk) rather than the seat's."""
         return self in (MeasurementLocation.OCCUPANT_HEAD, MeasurementLocation.OCCUPANT_TRUNK)
 
     @property
     def note(self) -> str:
+        """One line saying what values measured here mean."""
         if self is MeasurementLocation.SEAT_SURFACE:
             return "seat-surface values: the location at which ISO 2631-1 defines seated values"
         if self is MeasurementLocation.SEAT_FLOOR:
@@ -95,6 +98,7 @@ class ExposureZone(Enum):
 
     @classmethod
     def of(cls, value: float, action: float, limit: float) -> ExposureZone:
+        """The zone of ``value`` against the ``action`` and ``limit`` values."""
         return cls.BELOW_ACTION if value < action else cls.ABOVE_ACTION if value < limit else cls.ABOVE_LIMIT
 
 
@@ -107,6 +111,7 @@ class CautionZone(Enum):
 
     @classmethod
     def of(cls, value: float, bounds: tuple[float, float]) -> CautionZone:
+        """The zone of ``value`` against the caution zone ``bounds`` (lower, upper)."""
         return cls.BELOW if value < bounds[0] else cls.WITHIN if value <= bounds[1] else cls.ABOVE
 
 
@@ -122,10 +127,12 @@ class ComfortReaction(Enum):
 
     @property
     def label(self) -> str:
+        """The reaction as ISO 2631-1 words it."""
         return self.value[0]
 
     @property
     def band(self) -> tuple[float, float]:
+        """(low, high) bounds of the band in m/s^2; low inclusive, high exclusive."""
         return self.value[1], self.value[2]
 
 
@@ -208,6 +215,7 @@ def assess_health(axes: Mapping[Axis, AxisMetrics], *, exposure_s: float = REFER
 
 @dataclass(frozen=True)
 class ComfortAssessment:
+    """Comfort assessment: the total value a_v (m/s^2), the k factors used and the reactions it falls in."""
     total_value: float  # a_v, m/s^2
     k_factors: Mapping[Axis, float]
     reactions: tuple[ComfortReaction, ...]
@@ -254,6 +262,7 @@ def seat_transmissibility(seat_surface: AxisMetrics, floor: AxisMetrics) -> floa
 
 @dataclass(frozen=True)
 class RecordAssessment:
+    """Everything assessed about one record: per-axis metrics, motion sickness, health, comfort and notes."""
     location: MeasurementLocation
     axes: Mapping[Axis, AxisMetrics]
     motion_sickness: AxisMetrics | None  # vertical, Wf (MSDV); seat locations with a z axis only
@@ -342,11 +351,11 @@ def assess_record(acceleration: Mapping[Axis, ArrayLike], sample_rate_hz: float,
         raise InputSignalError("acceleration: need at least one axis")
     axes = [a for a in Axis if a in acceleration]
     columns = [np.asarray(acceleration[a], dtype=np.float64) for a in axes]
-    lengths = {a.value: c.shape for a, c in zip(axes, columns)}
+    lengths = {a.value: c.shape for a, c in zip(axes, columns, strict=True)}
     if any(c.ndim != 1 for c in columns) or len({c.shape for c in columns}) != 1 or columns[0].size == 0:
         raise InputSignalError(f"acceleration: axes must be non-empty 1-D arrays of one length, got {lengths}")
     data = np.column_stack(columns)
-    for axis, column in zip(axes, columns):
+    for axis, column in zip(axes, columns, strict=True):
         _checks.finite_samples(f"acceleration {axis.value}", column)
     default = {a: Weighting.WK for a in Axis} if location.is_occupant else DEFAULT_WEIGHTINGS
     chosen = {a: (weightings or {}).get(a, default[a]) for a in axes}

@@ -410,7 +410,10 @@ class WeightedMetricsStream:
     @property
     def latest_running_rms(self) -> dict[str, float]:
         """Running r.m.s. (chosen method) after the last sample fed, per channel (m/s^2)."""
-        return {spec.name: t.running for spec, t in zip(self.channels, streaming.totals(self._measured_state()))}
+        return {
+            spec.name: t.running
+            for spec, t in zip(self.channels, streaming.totals(self._measured_state()), strict=True)
+        }
 
     def metrics(self) -> dict[str, AxisMetrics]:
         """Metrics of every channel so far, keyed by channel name (InputSignalError before tau_s of data)."""
@@ -419,7 +422,7 @@ class WeightedMetricsStream:
                 totals, name=spec.name, weighting=spec.weighting, sample_rate_hz=self.sample_rate_hz,
                 tau_s=self.tau_s, running_method=self.running_method,
             )
-            for spec, totals in zip(self.channels, streaming.totals(self._measured_state()))
+            for spec, totals in zip(self.channels, streaming.totals(self._measured_state()), strict=True)
         }
 
 
@@ -483,12 +486,16 @@ def mtvv(weighted: ArrayLike, sample_rate_hz: float, *, tau_s: float = 1.0,
 
 def vibration_dose_value(weighted: ArrayLike, sample_rate_hz: float) -> float:
     """VDV = (sum a_w^4 dt)^(1/4) of an already weighted record (m/s^1.75)."""
-    return (_totals(weighted, sample_rate_hz, "weighted acceleration").sum_4th / _checks.sample_rate(sample_rate_hz)) ** 0.25
+    return (
+        _totals(weighted, sample_rate_hz, "weighted acceleration").sum_4th / _checks.sample_rate(sample_rate_hz)
+    ) ** 0.25
 
 
 def motion_sickness_dose_value(wf_weighted: ArrayLike, sample_rate_hz: float) -> float:
     """MSDV = (sum a_w^2 dt)^(1/2) of a Wf-weighted vertical record (m/s^1.5)."""
-    return math.sqrt(_totals(wf_weighted, sample_rate_hz, "Wf-weighted acceleration").sum_sq / _checks.sample_rate(sample_rate_hz))
+    return math.sqrt(
+        _totals(wf_weighted, sample_rate_hz, "Wf-weighted acceleration").sum_sq / _checks.sample_rate(sample_rate_hz)
+    )
 
 
 def peak(weighted: ArrayLike) -> float:

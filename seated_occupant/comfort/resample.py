@@ -62,6 +62,7 @@ class Gap(NamedTuple):
 
     @property
     def duration_s(self) -> float:
+        """Length of the drop-out, s."""
         return self.stop_s - self.start_s
 
 
@@ -112,7 +113,7 @@ def contiguous_spans(stamps_s: ArrayLike, *, max_gap_factor: float = DEFAULT_MAX
     """Index slices of the gap-free pieces of a record, in order; one slice if it has no gap."""
     gaps = find_gaps(stamps_s, max_gap_factor=max_gap_factor)
     edges = [0, *(gap.stop_index for gap in gaps), len(np.asarray(stamps_s))]
-    return tuple(slice(a, b) for a, b in zip(edges[:-1], edges[1:]))
+    return tuple(slice(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True))
 
 
 def _grid_indices(origin_s: float, rate_hz: float, first_s: float, last_s: float) -> tuple[int, int]:
@@ -166,13 +167,16 @@ def resample_uniform(
     k_lo, k_hi = _grid_indices(origin, rate, float(stamps[0]), float(stamps[-1]))
     if k_hi <= k_lo:
         raise InputSignalError(
-            f"stamps: no point of the grid {origin!r} s + k / {rate:g} Hz lies in [{float(stamps[0])!r}, {float(stamps[-1])!r}] s"
+            f"stamps: no point of the grid {origin!r} s + k / {rate:g} Hz lies in "
+            f"[{float(stamps[0])!r}, {float(stamps[-1])!r}] s"
         )
     grid = origin + np.arange(k_lo, k_hi, dtype=np.float64) / rate
     return UniformSignal(grid, _interpolate(grid, stamps, array), rate)
 
 
-def _interpolate(grid: NDArray[np.float64], stamps: NDArray[np.float64], values: NDArray[np.float64]) -> NDArray[np.float64]:
+def _interpolate(
+    grid: NDArray[np.float64], stamps: NDArray[np.float64], values: NDArray[np.float64]
+) -> NDArray[np.float64]:
     if values.ndim == 1:
         return np.interp(grid, stamps, values)
     return np.stack([np.interp(grid, stamps, column) for column in values.T], axis=1)
@@ -202,6 +206,7 @@ class StreamingResampler:
 
     @property
     def rate_hz(self) -> float:
+        """Output rate, Hz."""
         return self._rate
 
     def reset(self) -> None:
@@ -225,7 +230,8 @@ class StreamingResampler:
                 )
             if stamps[0] <= last_stamp:
                 raise InputSignalError(
-                    f"chunk stamps: stamp 0 is {float(stamps[0])!r} s, not after the previous chunk's last stamp {last_stamp!r} s"
+                    f"chunk stamps: stamp 0 is {float(stamps[0])!r} s, not after the previous chunk's last stamp "
+                    f"{last_stamp!r} s"
                 )
             stamps = np.concatenate(([last_stamp], stamps))
             array = np.concatenate((last_value[np.newaxis], array))

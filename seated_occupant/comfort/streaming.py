@@ -52,7 +52,7 @@ BAD_SHAPE = -2  # metrics_chunk: the arrays do not fit (see there)
 
 
 @njit(cache=True)
-def sos_filter_chunk(x, sos, state, out) -> int:  # type: ignore[no-untyped-def]
+def sos_filter_chunk(x, sos, state, out) -> int:
     """Transposed-direct-form-II cascade over one chunk ``x`` (n,), written to ``out`` (n,).
 
     ``sos`` (S, 6) scipy layout; ``state`` (S, 2) is updated (the caller sets its start, see
@@ -92,7 +92,7 @@ def _compensated_add(total: float, compensation: float, value: float) -> tuple[f
 
 
 @njit(cache=True)
-def metrics_chunk(x, counters, coefficients, acc, window, params,  # type: ignore[no-untyped-def]
+def metrics_chunk(x, counters, coefficients, acc, window, params,
                   out_weighted, out_running) -> int:
     """Weight and accumulate every channel over one chunk.
 
@@ -282,6 +282,7 @@ class StartWindow:
 
     @property
     def capacity(self) -> int:
+        """Rows the window holds."""
         return self._buffer.shape[0]
 
     @property

@@ -83,6 +83,7 @@ class SegmentPlan(NamedTuple):
 
     @property
     def resolution_hz(self) -> float:
+        """Frequency bin spacing, Hz."""
         return self.sample_rate_hz / self.segment_samples
 
 
@@ -129,7 +130,9 @@ class TransmissibilitySettings:
         for name in ("resolution_hz", "segment_s"):
             value = getattr(self, name)
             if value is not None:
-                object.__setattr__(self, name, _checks.positive(name, value, unit="Hz" if name == "resolution_hz" else "s"))
+                object.__setattr__(
+                    self, name, _checks.positive(name, value, unit="Hz" if name == "resolution_hz" else "s")
+                )
         object.__setattr__(self, "overlap", _checks.within("overlap", self.overlap, low=0.0, high=1.0,
                                                            high_inclusive=False))
         object.__setattr__(self, "window", _enum(SpectralWindow, "window", self.window))
@@ -158,10 +161,13 @@ class TransmissibilitySettings:
             segment, asked = round(rate / resolution), f"resolution_hz {resolution!r}"
         if segment < MIN_SEGMENT_SAMPLES:
             raise ParameterError(
-                f"{asked} gives a segment of {segment} samples at {rate:g} Hz; at least {MIN_SEGMENT_SAMPLES} are needed"
+                f"{asked} gives a segment of {segment} samples at {rate:g} Hz; at least {MIN_SEGMENT_SAMPLES} "
+                "are needed"
             )
         if self.band_hz[1] > rate / 2.0:
-            raise ParameterError(f"band_hz {self.band_hz!r} reaches above the Nyquist frequency {rate / 2.0:g} Hz of {rate:g} Hz")
+            raise ParameterError(
+                f"band_hz {self.band_hz!r} reaches above the Nyquist frequency {rate / 2.0:g} Hz of {rate:g} Hz"
+            )
         step = segment - int(self.overlap * segment)
         return SegmentPlan(int(segment), int(step), int(segment + (self.min_averages - 1) * step), rate)
 
@@ -210,25 +216,38 @@ class TransmissibilityEstimate:
         """Samples covered by the averaged segments."""
         return self.segment_samples + (self.n_averages - 1) * self.step_samples
 
-    def coherent_mask(self, *, band_hz: tuple[float, float] | None = None, coherence_threshold: float | None = None) -> NDArray[np.bool_]:
+    def coherent_mask(
+        self, *, band_hz: tuple[float, float] | None = None, coherence_threshold: float | None = None
+    ) -> NDArray[np.bool_]:
         """(F,) bins inside the band (inclusive) whose coherence is above the threshold (settings by default)."""
         low, high = self.settings.band_hz if band_hz is None else band_hz
         threshold = self.settings.coherence_threshold if coherence_threshold is None else coherence_threshold
         with np.errstate(invalid="ignore"):
-            return (self.frequencies_hz >= low) & (self.frequencies_hz <= high) & (self.coherence > threshold) & np.isfinite(self.h1)
+            return (
+                (self.frequencies_hz >= low)
+                & (self.frequencies_hz <= high)
+                & (self.coherence > threshold)
+                & np.isfinite(self.h1)
+            )
 
-    def masked_h1(self, *, band_hz: tuple[float, float] | None = None, coherence_threshold: float | None = None) -> NDArray[np.complex128]:
+    def masked_h1(
+        self, *, band_hz: tuple[float, float] | None = None, coherence_threshold: float | None = None
+    ) -> NDArray[np.complex128]:
         """(F,) H1 with NaN on every bin outside `coherent_mask` (for publishing only trustworthy bins)."""
         return np.where(self.coherent_mask(band_hz=band_hz, coherence_threshold=coherence_threshold), self.h1, np.nan)
 
-    def peak(self, *, band_hz: tuple[float, float] | None = None, coherence_threshold: float | None = None) -> TransmissibilityPeak | None:
+    def peak(
+        self, *, band_hz: tuple[float, float] | None = None, coherence_threshold: float | None = None
+    ) -> TransmissibilityPeak | None:
         """Peak of |H1| over the coherent bins of the band, or None if no bin qualifies (documented, not raised)."""
         candidates = np.flatnonzero(self.coherent_mask(band_hz=band_hz, coherence_threshold=coherence_threshold))
         if candidates.size == 0:
             return None
         i = int(candidates[np.argmax(np.abs(self.h1[candidates]))])
         value = complex(self.h1[i])
-        return TransmissibilityPeak(float(self.frequencies_hz[i]), abs(value), math.atan2(value.imag, value.real), float(self.coherence[i]))
+        return TransmissibilityPeak(
+            float(self.frequencies_hz[i]), abs(value), math.atan2(value.imag, value.real), float(self.coherence[i])
+        )
 
 
 class _SpectraSums(NamedTuple):
@@ -255,7 +274,11 @@ def _taper(settings: TransmissibilitySettings, plan: SegmentPlan) -> NDArray[np.
 
 
 def _estimate_from_sums(
-    sums: _SpectraSums, n_averages: int, plan: SegmentPlan, taper: NDArray[np.float64], settings: TransmissibilitySettings
+    sums: _SpectraSums,
+    n_averages: int,
+    plan: SegmentPlan,
+    taper: NDArray[np.float64],
+    settings: TransmissibilitySettings,
 ) -> TransmissibilityEstimate:
     # One-sided density scaling as scipy.signal.csd: 1 / (fs sum w^2), doubled except DC and Nyquist.
     scale = np.full(sums.seat_power.shape, 2.0 / (plan.sample_rate_hz * float(np.sum(taper**2)) * n_averages))
@@ -297,7 +320,11 @@ def _checked_signal(name: str, values: ArrayLike, *, offset: int = 0, allow_empt
 
 
 def estimate_transmissibility(
-    seat: ArrayLike, head: ArrayLike, sample_rate_hz: float, *, settings: TransmissibilitySettings = TransmissibilitySettings()
+    seat: ArrayLike,
+    head: ArrayLike,
+    sample_rate_hz: float,
+    *,
+    settings: TransmissibilitySettings = TransmissibilitySettings(),
 ) -> TransmissibilityEstimate:
     """H1, H2 and coherence of ``head`` over ``seat`` by Welch averaging.
 
@@ -316,7 +343,9 @@ def estimate_transmissibility(
     x = _checked_signal("seat acceleration", seat)
     y = _checked_signal("head acceleration", head)
     if x.size != y.size:
-        raise InputSignalError(f"seat and head acceleration must have the same length, got {x.size} and {y.size} samples")
+        raise InputSignalError(
+            f"seat and head acceleration must have the same length, got {x.size} and {y.size} samples"
+        )
     if x.size < plan.min_record_samples:
         rate = plan.sample_rate_hz
         raise InputSignalError(
@@ -326,7 +355,9 @@ def estimate_transmissibility(
             f"({plan.min_record_samples / rate:.6g} s); use a longer record, a coarser resolution or fewer min_averages"
         )
     n_segments = (x.size - plan.segment_samples) // plan.step_samples + 1
-    segments = sliding_window_view(np.stack((x, y)), plan.segment_samples, axis=-1)[:, :: plan.step_samples][:, :n_segments]
+    segments = sliding_window_view(np.stack((x, y)), plan.segment_samples, axis=-1)[:, :: plan.step_samples][
+        :, :n_segments
+    ]
     taper = _taper(settings, plan)
     seat_power, head_power, cross = _segment_spectra(segments, taper, settings.detrend)
     sums = _SpectraSums(seat_power.sum(axis=0), head_power.sum(axis=0), cross.sum(axis=0))
@@ -378,7 +409,11 @@ class StreamingTransmissibility:
         self._plan = settings.segment_plan(sample_rate_hz)
         plan, rate = self._plan, self._plan.sample_rate_hz
         window_samples = round(_checks.number("window_s", window_s, unit="s") * rate)
-        capacity = (window_samples - plan.segment_samples) // plan.step_samples + 1 if window_samples >= plan.segment_samples else 0
+        capacity = (
+            (window_samples - plan.segment_samples) // plan.step_samples + 1
+            if window_samples >= plan.segment_samples
+            else 0
+        )
         if capacity < settings.min_averages:
             raise ParameterError(
                 f"window_s {window_s!r} s holds {capacity} segment(s) of {plan.segment_samples} samples; "
@@ -397,10 +432,12 @@ class StreamingTransmissibility:
 
     @property
     def settings(self) -> TransmissibilitySettings:
+        """The Welch settings of every window."""
         return self._settings
 
     @property
     def plan(self) -> SegmentPlan:
+        """Segmentation at this stream's sample rate."""
         return self._plan
 
     @property
@@ -415,6 +452,7 @@ class StreamingTransmissibility:
 
     @property
     def samples_received(self) -> int:
+        """Samples fed since construction or the last reset."""
         return self._samples_received
 
     @property
@@ -448,7 +486,9 @@ class StreamingTransmissibility:
         seat = _checked_signal("seat chunk", seat_chunk, offset=offset, allow_empty=True)
         head = _checked_signal("head chunk", head_chunk, offset=offset, allow_empty=True)
         if seat.size != head.size:
-            raise InputSignalError(f"seat and head chunks must have the same length, got {seat.size} and {head.size} samples")
+            raise InputSignalError(
+                f"seat and head chunks must have the same length, got {seat.size} and {head.size} samples"
+            )
         plan = self._plan
         filled = self._fill + seat.size
         if filled > self._buffer.shape[1]:
@@ -461,7 +501,9 @@ class StreamingTransmissibility:
         if available:
             # Segments that would leave the window within this same chunk are not transformed at all.
             new = np.arange(max(0, available - self._capacity), available)
-            segments = sliding_window_view(self._buffer[:, :filled], plan.segment_samples, axis=-1)[:, new * plan.step_samples]
+            segments = sliding_window_view(self._buffer[:, :filled], plan.segment_samples, axis=-1)[
+                :, new * plan.step_samples
+            ]
             seat_power, head_power, cross = _segment_spectra(segments, self._taper, self._settings.detrend)
             slots = (self._segments_done + new) % self._capacity
             self._seat_power[slots], self._head_power[slots], self._cross[slots] = seat_power, head_power, cross
@@ -489,9 +531,13 @@ class StreamingTransmissibility:
         if count < self._settings.min_averages:
             return None
         rows = slice(None) if count == self._capacity else slice(0, count)
-        sums = _SpectraSums(self._seat_power[rows].sum(axis=0), self._head_power[rows].sum(axis=0), self._cross[rows].sum(axis=0))
+        sums = _SpectraSums(
+            self._seat_power[rows].sum(axis=0), self._head_power[rows].sum(axis=0), self._cross[rows].sum(axis=0)
+        )
         estimate = _estimate_from_sums(sums, count, self._plan, self._taper, self._settings)
         start = (self._segments_done - count) * self._plan.step_samples
         stop = (self._segments_done - 1) * self._plan.step_samples + self._plan.segment_samples
         rate = self._plan.sample_rate_hz
-        return WindowedEstimate(estimate, start, stop, self._start_time_s + start / rate, self._start_time_s + stop / rate)
+        return WindowedEstimate(
+            estimate, start, stop, self._start_time_s + start / rate, self._start_time_s + stop / rate
+        )

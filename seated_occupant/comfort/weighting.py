@@ -114,6 +114,7 @@ class Weighting(Enum):
 
     @property
     def definition(self) -> WeightingDefinition:
+        """Corner frequencies and gains of the weighting (ISO 2631-1 Table 3, BS 6841)."""
         return self.value
 
     @property

@@ -46,9 +46,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from seated_occupant import _checks
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.comfort.resample import find_gaps, resample_uniform
-from seated_occupant import _checks
 from seated_occupant.errors import ParameterError, RecordFormatError
 from seated_occupant.limits import MAX_ACCELERATION_MPS2, MAX_SAMPLE_RATE_HZ
 
@@ -68,11 +68,13 @@ _G_SPELLINGS = {"g", "g0", "gn", "g_n"}
 
 
 class AccelerationUnit(Enum):
+    """Unit of an acceleration column: m/s^2 or standard gravities."""
     MPS2 = "m/s^2"
     G = "g"
 
     @property
     def to_mps2(self) -> float:
+        """Factor to m/s^2 (9.80665 for g)."""
         return STANDARD_GRAVITY if self is AccelerationUnit.G else 1.0
 
     @classmethod
@@ -87,6 +89,7 @@ class AccelerationUnit(Enum):
 
     @classmethod
     def parse(cls, text: str | AccelerationUnit) -> AccelerationUnit:
+        """The unit ``text`` names (or the unit itself); ParameterError for any other text."""
         if isinstance(text, AccelerationUnit):
             return text
         unit = cls.recognise(text)
@@ -103,10 +106,12 @@ class TimeUnit(Enum):
 
     @property
     def to_s(self) -> float:
+        """Factor to s (1e-3 for ms)."""
         return 1e-3 if self is TimeUnit.MS else 1.0
 
     @classmethod
     def recognise(cls, text: str) -> TimeUnit | None:
+        """The time unit ``text`` names (case and spaces ignored), or None."""
         key = str(text).strip().lower().replace(" ", "")
         if key in ("s", "sec", "secs", "second", "seconds"):
             return cls.S
@@ -134,10 +139,12 @@ class AccelerationRecord:
 
     @property
     def n_samples(self) -> int:
+        """Samples per axis after reading (and resampling)."""
         return next(iter(self.axes.values())).size
 
     @property
     def duration_s(self) -> float:
+        """Record length n / rate, s."""
         return self.n_samples / self.sample_rate_hz
 
     @property
@@ -473,7 +480,7 @@ def parse_acceleration_csv(data: bytes | str, *, source: str | Path, sample_rate
                          {i: axis_units[a][0].to_mps2 for a, i in axis_index.items()})
     if table.shape[0] < 2:
         raise RecordFormatError(f"{path}:{line}: {table.shape[0]} data rows, expected at least 2")
-    columns = dict(zip(wanted, table.T))
+    columns = dict(zip(wanted, table.T, strict=True))
     values = {a: columns[i] * axis_units[a][0].to_mps2 for a, i in axis_index.items()}
     spread, gap, resampled = 0.0, 0.0, False
     if sample_rate_hz is None:

@@ -50,7 +50,27 @@ _HOMES = {
                 "simulate_base_displacement"),
 }
 _MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
-__all__ = sorted(_MODULE_OF)
+__all__ = [
+    "Backrest",
+    "ContactModel",
+    "InputKind",
+    "OccupantModel",
+    "OccupantParameters",
+    "OccupantStepper",
+    "Output",
+    "Response",
+    "SeatPreload",
+    "StepperSettings",
+    "build_model",
+    "frequency_response",
+    "linearize",
+    "load_model",
+    "load_occupant",
+    "natural_modes",
+    "response_peak",
+    "simulate_base_acceleration",
+    "simulate_base_displacement",
+]
 
 
 def __getattr__(name: str) -> Any:

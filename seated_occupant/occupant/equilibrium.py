@@ -16,6 +16,7 @@ Coordinates as in :mod:`seated_occupant.occupant.equations`; the seat floor is a
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,9 +24,9 @@ import numpy as np
 from seated_occupant.errors import ParameterError, SolverError
 from seated_occupant.occupant.equations import (
     ELEMENT_NAMES,
+    N_DOF,
     P_C0,
     P_K0,
-    N_DOF,
     element_state,
     generalized_forces,
     pack_parameters,
@@ -93,7 +94,7 @@ class StaticEquilibrium:
             "q": self.q.tolist(),
             "seat_compression_m": self.seat_compression_m.tolist(),
             "seat_contact": [bool(c) for c in self.seat_contact],
-            "element_forces": dict(zip(ELEMENT_NAMES, self.element_forces.tolist())),
+            "element_forces": dict(zip(ELEMENT_NAMES, self.element_forces.tolist(), strict=True)),
             "residual": self.residual,
         }
 
@@ -169,15 +170,23 @@ def solve_equilibrium(params: OccupantParameters, offsets: np.ndarray | None = N
     compression = float(np.max(-delta[:2]))
     if (np.max(np.abs(shift[:2])) > MAX_POSTURE_SHIFT_M or np.max(np.abs(shift[2:])) > MAX_POSTURE_SHIFT_RAD
             or compression > MAX_SEAT_COMPRESSION_M):
-        msg = (f"occupant {params.name!r}: implausible static equilibrium (seat compression {compression * 1e3:.1f} mm, "
-               f"hip moved {shift[0] * 1e3:.1f} mm fore-aft and {shift[1] * 1e3:.1f} mm vertically, angles by "
-               f"{np.degrees(shift[2:]).round(1).tolist()} deg); check the stiffness values and their units (N/m)")
+        msg = (
+            f"occupant {params.name!r}: implausible static equilibrium (seat compression {compression * 1e3:.1f} mm, "
+            f"hip moved {shift[0] * 1e3:.1f} mm fore-aft and {shift[1] * 1e3:.1f} mm vertically, angles by "
+            f"{np.degrees(shift[2:]).round(1).tolist()} deg); check the stiffness values and their units (N/m)"
+        )
         raise ParameterError(msg, parameters=ELEMENT_STIFFNESS_FIELDS)
     return StaticEquilibrium(q=q, offsets=np.asarray(offsets, dtype=float).copy(), deflections=delta,
                              element_forces=force, seat_contact=contact, residual=res)
 
 
-def _newton(residual, q_start: np.ndarray, params: OccupantParameters, *, max_iter: int = 100) -> np.ndarray:
+def _newton(
+    residual: Callable[[np.ndarray], np.ndarray],
+    q_start: np.ndarray,
+    params: OccupantParameters,
+    *,
+    max_iter: int = 100,
+) -> np.ndarray:
     """Damped Newton on the piecewise-smooth static residual, with a finite-difference Jacobian."""
     q = q_start.copy()
     scale = np.array([1e-6, 1e-6, 1e-6, 1e-6, 1e-6])

@@ -191,7 +191,7 @@ def response_peak(linear: LinearModel, output: Output | str = Output.HEAD_VERTIC
     lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
     if hi <= lo:
         return float(grid[i]), float(gain[i])
-    result = minimize_scalar(lambda f: -abs(frequency_response(linear, [f], output)[0]), bounds=(lo, hi),
+    result = minimize_scalar(lambda f: -abs(frequency_response(linear, np.array([f]), output)[0]), bounds=(lo, hi),
                              method="bounded", options={"xatol": 1e-6})
     if not result.success or -result.fun < gain[i]:
         return float(grid[i]), float(gain[i])

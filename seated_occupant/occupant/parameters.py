@@ -12,11 +12,10 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
-from collections.abc import Mapping
-from dataclasses import field
 from typing import Any, NamedTuple
 
 from seated_occupant import _checks
@@ -108,33 +107,53 @@ PARAMETER_TABLE: tuple[ParameterSpec, ...] = (
     _spec("lower_body_mass", "kg", "m1", "kg", 0.0, 500.0, description="mass of thighs and pelvis"),
     _spec("trunk_mass", "kg", "m2", "kg", 0.0, 500.0, description="mass of the trunk"),
     _spec("head_mass", "kg", "m3", "kg", 0.0, 100.0, description="mass of head and neck"),
-    _spec("lower_body_inertia", "kg m^2", "J1", "kg m^2", 0.0, 50.0, description="lower-body moment of inertia about its centre of mass"),
-    _spec("trunk_inertia", "kg m^2", "J2", "kg m^2", 0.0, 50.0, description="trunk moment of inertia about its centre of mass"),
-    _spec("head_inertia", "kg m^2", "J3", "kg m^2", 0.0, 10.0, description="head moment of inertia about its centre of mass"),
+    _spec("lower_body_inertia", "kg m^2", "J1", "kg m^2", 0.0, 50.0,
+          description="lower-body moment of inertia about its centre of mass"),
+    _spec("trunk_inertia", "kg m^2", "J2", "kg m^2", 0.0, 50.0,
+          description="trunk moment of inertia about its centre of mass"),
+    _spec("head_inertia", "kg m^2", "J3", "kg m^2", 0.0, 10.0,
+          description="head moment of inertia about its centre of mass"),
     _spec("lower_body_length", "m", "Lth", "mm", 0.0, 2.0, description="hip joint to knee end of the lower body"),
     _spec("trunk_length", "m", "Ltr", "mm", 0.0, 2.0, description="hip joint to neck joint"),
     _spec("head_length", "m", "Lh", "mm", 0.0, 1.0, description="neck joint to top of the head"),
-    _spec("seat_spring_1_position", "m", "L1", "mm", 0.0, 2.0, closed=True, description="hip joint to seat-pan element 1 (rear), along the lower body"),
-    _spec("seat_spring_2_position", "m", "L2", "mm", 0.0, 2.0, closed=True, description="hip joint to seat-pan element 2 (front), along the lower body"),
-    _spec("backrest_spring_3_position", "m", "L3", "mm", 0.0, 2.0, closed=True, description="hip joint to backrest element 3 (lower), along the trunk"),
-    _spec("backrest_spring_4_position", "m", "L4", "mm", 0.0, 2.0, closed=True, description="hip joint to backrest element 4 (upper), along the trunk"),
-    _spec("lower_body_thickness", "m", "Lt1", "mm", 0.0, 1.0, description="thickness of the lower body (contact points lie half of it below the axis)"),
-    _spec("trunk_thickness", "m", "Lt2", "mm", 0.0, 1.0, description="thickness of the trunk (contact points lie half of it behind the axis)"),
+    _spec("seat_spring_1_position", "m", "L1", "mm", 0.0, 2.0, closed=True,
+          description="hip joint to seat-pan element 1 (rear), along the lower body"),
+    _spec("seat_spring_2_position", "m", "L2", "mm", 0.0, 2.0, closed=True,
+          description="hip joint to seat-pan element 2 (front), along the lower body"),
+    _spec("backrest_spring_3_position", "m", "L3", "mm", 0.0, 2.0, closed=True,
+          description="hip joint to backrest element 3 (lower), along the trunk"),
+    _spec("backrest_spring_4_position", "m", "L4", "mm", 0.0, 2.0, closed=True,
+          description="hip joint to backrest element 4 (upper), along the trunk"),
+    _spec("lower_body_thickness", "m", "Lt1", "mm", 0.0, 1.0,
+          description="thickness of the lower body (contact points lie half of it below the axis)"),
+    _spec("trunk_thickness", "m", "Lt2", "mm", 0.0, 1.0,
+          description="thickness of the trunk (contact points lie half of it behind the axis)"),
     _spec("seat_spring_1_stiffness", "N/m", "k1", "kN/m", 0.0, 1e7, description="seat-pan element 1 stiffness"),
     _spec("seat_spring_2_stiffness", "N/m", "k2", "kN/m", 0.0, 1e7, description="seat-pan element 2 stiffness"),
-    _spec("backrest_spring_3_stiffness", "N/m", "k3", "kN/m", 0.0, 1e7, closed=True, description="backrest element 3 stiffness"),
-    _spec("backrest_spring_4_stiffness", "N/m", "k4", "kN/m", 0.0, 1e7, closed=True, description="backrest element 4 stiffness"),
-    _spec("hip_torsional_stiffness", "N m/rad", "kt1", "kN m/rad", 0.0, 1e6, description="torsional spring between lower body and trunk"),
-    _spec("neck_torsional_stiffness", "N m/rad", "kt2", "kN m/rad", 0.0, 1e6, description="torsional spring between trunk and head"),
+    _spec("backrest_spring_3_stiffness", "N/m", "k3", "kN/m", 0.0, 1e7, closed=True,
+          description="backrest element 3 stiffness"),
+    _spec("backrest_spring_4_stiffness", "N/m", "k4", "kN/m", 0.0, 1e7, closed=True,
+          description="backrest element 4 stiffness"),
+    _spec("hip_torsional_stiffness", "N m/rad", "kt1", "kN m/rad", 0.0, 1e6,
+          description="torsional spring between lower body and trunk"),
+    _spec("neck_torsional_stiffness", "N m/rad", "kt2", "kN m/rad", 0.0, 1e6,
+          description="torsional spring between trunk and head"),
     _spec("seat_damper_1", "N s/m", "c1", "kN s/m", 0.0, 1e6, closed=True, description="seat-pan element 1 damping"),
     _spec("seat_damper_2", "N s/m", "c2", "kN s/m", 0.0, 1e6, closed=True, description="seat-pan element 2 damping"),
-    _spec("backrest_damper_3", "N s/m", "c3", "kN s/m", 0.0, 1e6, closed=True, description="backrest element 3 damping"),
-    _spec("backrest_damper_4", "N s/m", "c4", "kN s/m", 0.0, 1e6, closed=True, description="backrest element 4 damping"),
-    _spec("hip_torsional_damper", "N m s/rad", "ct1", "kN m s/rad", 0.0, 1e5, closed=True, description="torsional damper between lower body and trunk"),
-    _spec("neck_torsional_damper", "N m s/rad", "ct2", "kN m s/rad", 0.0, 1e5, closed=True, description="torsional damper between trunk and head"),
-    _spec("seat_pan_angle", "rad", "theta10", "deg", -30 * _DEG, 45 * _DEG, closed=True, description="lower-body angle from the horizontal, forward positive"),
-    _spec("backrest_angle", "rad", "theta20", "deg", 60 * _DEG, 160 * _DEG, closed=True, description="trunk/backrest angle from the horizontal (90 deg is upright)"),
-    _spec("head_angle", "rad", "theta30", "deg", 45 * _DEG, 150 * _DEG, closed=True, description="head angle from the horizontal"),
+    _spec("backrest_damper_3", "N s/m", "c3", "kN s/m", 0.0, 1e6, closed=True,
+          description="backrest element 3 damping"),
+    _spec("backrest_damper_4", "N s/m", "c4", "kN s/m", 0.0, 1e6, closed=True,
+          description="backrest element 4 damping"),
+    _spec("hip_torsional_damper", "N m s/rad", "ct1", "kN m s/rad", 0.0, 1e5, closed=True,
+          description="torsional damper between lower body and trunk"),
+    _spec("neck_torsional_damper", "N m s/rad", "ct2", "kN m s/rad", 0.0, 1e5, closed=True,
+          description="torsional damper between trunk and head"),
+    _spec("seat_pan_angle", "rad", "theta10", "deg", -30 * _DEG, 45 * _DEG, closed=True,
+          description="lower-body angle from the horizontal, forward positive"),
+    _spec("backrest_angle", "rad", "theta20", "deg", 60 * _DEG, 160 * _DEG, closed=True,
+          description="trunk/backrest angle from the horizontal (90 deg is upright)"),
+    _spec("head_angle", "rad", "theta30", "deg", 45 * _DEG, 150 * _DEG, closed=True,
+          description="head angle from the horizontal"),
     _spec("gravity", "m/s^2", "g", "m/s^2", 0.0, 30.0, closed=True, description="gravitational acceleration"),
 )
 
@@ -208,7 +227,10 @@ class OccupantParameters:
         if not isinstance(self.name, str) or not self.name:
             msg = f"occupant parameter 'name': {_checks.describe(self.name)}, expected a non-empty string"
             raise ParameterError(msg, parameters=("name",))
-        if self.seat_spring_1_position >= self.lower_body_length or self.seat_spring_2_position > self.lower_body_length:
+        if (
+            self.seat_spring_1_position >= self.lower_body_length
+            or self.seat_spring_2_position > self.lower_body_length
+        ):
             msg = (
                 f"occupant parameters: seat springs at {self.seat_spring_1_position:g} m and "
                 f"{self.seat_spring_2_position:g} m must lie on the lower body (length {self.lower_body_length:g} m)"
@@ -217,7 +239,8 @@ class OccupantParameters:
                    else "seat_spring_2_position")
             raise ParameterError(msg, parameters=(off, "lower_body_length"))
         if self.seat_spring_1_position == self.seat_spring_2_position:
-            msg = f"occupant parameters: seat springs 1 and 2 are both at {self.seat_spring_1_position:g} m; they must differ"
+            msg = (f"occupant parameters: seat springs 1 and 2 are both at {self.seat_spring_1_position:g} m; they "
+                   "must differ")
             raise ParameterError(msg, parameters=("seat_spring_1_position", "seat_spring_2_position"))
         if self.backrest_spring_3_position == self.backrest_spring_4_position:
             msg = (
@@ -266,7 +289,7 @@ class OccupantParameters:
 def _as_enum(key: str, value: object, enum_type: type[Enum]) -> Any:
     if isinstance(value, enum_type):
         return value
-    allowed = ", ".join(repr(m.value) for m in enum_type)  # type: ignore[attr-defined]
+    allowed = ", ".join(repr(m.value) for m in enum_type)
     try:
         return enum_type(value)
     except ValueError:
@@ -313,8 +336,11 @@ def occupant_from_mapping(data: Mapping[str, Any], *, source: str | ParameterSou
         hint = f"; did you mean {close[0]!r}?" if close else f"; known parameters are {', '.join(sorted(known))}"
         msg = f"{where(key)}: unknown parameter {_checks.describe(key)}{hint}"
         raise ParameterError(msg, parameters=(str(key),))
-    missing = ([k for k in _TEXT_KEYS if k not in data] + [spec.name for spec in PARAMETER_TABLE if spec.name not in data]
-               + [k for k in _ENUM_KEYS if k not in data])
+    missing = (
+        [k for k in _TEXT_KEYS if k not in data]
+        + [spec.name for spec in PARAMETER_TABLE if spec.name not in data]
+        + [k for k in _ENUM_KEYS if k not in data]
+    )
     if missing:
         msg = f"{where()}: missing parameter {missing[0]!r} ({_describe(missing[0])})"
         raise ParameterError(msg, parameters=(missing[0],))
@@ -331,7 +357,7 @@ def _describe(key: str) -> str:
         if spec.name == key:
             return f"{spec.description}, in {spec.unit}"
     enum_type = _ENUM_KEYS[key]
-    return "one of " + ", ".join(repr(m.value) for m in enum_type)  # type: ignore[attr-defined]
+    return "one of " + ", ".join(repr(m.value) for m in enum_type)
 
 
 def load_occupant(path: str | Path) -> OccupantParameters:

@@ -2,10 +2,13 @@
 
 They integrate exactly the state equation of :mod:`.integration` (same base conditioning, same
 first-order hold of the input between samples) with ``scipy.integrate.solve_ivp``, one sample interval
-at a time (the input is linear inside an interval and kinks at the samples). A solver failure raises :class:`~seated_occupant.errors.SolverError`.
+at a time (the input is linear inside an interval and kinks at the samples). A solver failure raises
+:class:`~seated_occupant.errors.SolverError`.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -30,7 +33,7 @@ def _solve(model: OccupantModel, driver: int, stamps: np.ndarray, inputs: np.nda
     # The input is linear within a sample interval and has a kink at every sample, so each interval is a
     # separate smooth initial-value problem: restarting there is far cheaper than making one adaptive
     # solve step across kinks at tight tolerance.
-    segment = {"t0": 0.0, "dt": 1.0, "u0": np.zeros(2), "du": np.zeros(2)}
+    segment: dict[str, Any] = {"t0": 0.0, "dt": 1.0, "u0": np.zeros(2), "du": np.zeros(2)}
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         fraction = (t - segment["t0"]) / segment["dt"]

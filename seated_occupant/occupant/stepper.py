@@ -251,7 +251,8 @@ class _Integrator:
         if self.t_prev is None:
             out[0] = self.first(float(stamps[0]), inputs[0])
             start = 1
-        previous = np.concatenate(([self.t_prev], stamps[start:-1])) if n > start else np.empty(0)
+        assert self.t_prev is not None  # set by first()
+        previous = np.concatenate((np.array([self.t_prev]), stamps[start:-1])) if n > start else np.empty(0)
         intervals = stamps[start:] - previous
         bad = np.flatnonzero(~((intervals > 0.0) & (intervals <= self.settings.max_gap_s)))
         if bad.size:
@@ -282,6 +283,7 @@ class OccupantStepper:
 
     @property
     def model(self) -> OccupantModel:
+        """The occupant model being integrated."""
         return self._integrator.model
 
     @property

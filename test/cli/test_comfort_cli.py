@@ -43,7 +43,9 @@ def _one_line_error(code: int, out: str, err: str) -> None:
     assert err.count("\n") == 1 and err.startswith("comfort: error:") and "Traceback" not in err, err
 
 
-def test_json_has_every_metric_with_units_and_analytic_values(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_json_has_every_metric_with_units_and_analytic_values(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     code, out, _ = _run([str(_sine_csv(tmp_path)), "--json", "--settle", "10"], capsys)
     assert code == 0
     report = json.loads(out)
@@ -55,8 +57,9 @@ def test_json_has_every_metric_with_units_and_analytic_values(tmp_path: Path, ca
     expected_z = 0.8 * abs(analog_response(Weighting.WK, 5.0)) / math.sqrt(2)
     expected_x = 0.4 * abs(analog_response(Weighting.WD, 1.0)) / math.sqrt(2)
     assert z["metrics"]["rms"]["value"] == pytest.approx(expected_z, rel=0.02)
-    assert z["metrics"]["vdv"]["value"] == pytest.approx(0.8 * abs(analog_response(Weighting.WK, 5.0)) * (3 * 30 / 8) ** 0.25,
-                                                         rel=0.02)
+    assert z["metrics"]["vdv"]["value"] == pytest.approx(
+        0.8 * abs(analog_response(Weighting.WK, 5.0)) * (3 * 30 / 8) ** 0.25, rel=0.02
+    )
     assert z["metrics"]["crest_factor"]["value"] == pytest.approx(math.sqrt(2), rel=0.01)
     assert report["total_value"]["value"] == pytest.approx(math.hypot(expected_x, expected_z), rel=0.02)
     assert report["total_value"]["unit"] == "m/s^2"
@@ -68,8 +71,23 @@ def test_json_has_every_metric_with_units_and_analytic_values(tmp_path: Path, ca
 
 def test_table_and_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = _sine_csv(tmp_path, unit_scale=9.80665)  # the file is in g
-    code, out, _ = _run([str(path), "--unit", "g", "--remove-gravity", "--weighting-z", "wb", "--location", "seat-surface",
-                         "--running", "exponential", "--exposure-hours", "4"], capsys)
+    code, out, _ = _run(
+        [
+            str(path),
+            "--unit",
+            "g",
+            "--remove-gravity",
+            "--weighting-z",
+            "wb",
+            "--location",
+            "seat-surface",
+            "--running",
+            "exponential",
+            "--exposure-hours",
+            "4",
+        ],
+        capsys,
+    )
     assert code == 0
     lines = out.splitlines()
     z_row = next(line for line in lines if line.startswith("z "))

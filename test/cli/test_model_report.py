@@ -33,7 +33,7 @@ def test_writes_text_json_and_plots(report_dir: Path) -> None:
 def test_json_holds_the_paper_numbers(report_dir: Path) -> None:
     document = json.loads((report_dir / "report.json").read_text())
     frequencies = document["natural_frequencies_hz"]
-    for ours, paper, tolerance in zip(frequencies, TABLE_2_HZ, (0.01, 0.01, 0.01, 0.01, 0.03)):
+    for ours, paper, tolerance in zip(frequencies, TABLE_2_HZ, (0.01, 0.01, 0.01, 0.01, 0.03), strict=True):
         assert ours == pytest.approx(paper, rel=tolerance)
     fixed = document["sth"]["fixed"]
     assert fixed["peak_gain"] == pytest.approx(3.163, rel=0.003)  # NOTES.md

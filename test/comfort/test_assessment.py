@@ -137,8 +137,11 @@ def test_assess_record_seat_floor_with_default_weightings() -> None:
     assert result.location is MeasurementLocation.SEAT_FLOOR and "floor values" in result.notes[0]
     assert {a: m.weighting for a, m in result.axes.items()} == {Axis.X: Weighting.WD, Axis.Y: Weighting.WD,
                                                                Axis.Z: Weighting.WK}
-    expected = {Axis.X: 0.5 * abs(analog_response(Weighting.WD, 1.0)), Axis.Y: 0.3 * abs(analog_response(Weighting.WD, 2.0)),
-                Axis.Z: 1.0 * abs(analog_response(Weighting.WK, 5.0))}
+    expected = {
+        Axis.X: 0.5 * abs(analog_response(Weighting.WD, 1.0)),
+        Axis.Y: 0.3 * abs(analog_response(Weighting.WD, 2.0)),
+        Axis.Z: 1.0 * abs(analog_response(Weighting.WK, 5.0)),
+    }
     for axis, amplitude in expected.items():
         assert result.axes[axis].rms == pytest.approx(amplitude / math.sqrt(2), rel=0.02)
     total = math.sqrt(sum((a / math.sqrt(2)) ** 2 for a in expected.values()))

@@ -108,7 +108,9 @@ def test_gaps_are_reported_never_bridged() -> None:
     stamps = np.concatenate((0.01 * np.arange(100), 2.0 + 0.01 * np.arange(100), 3.5 + 0.01 * np.arange(50)))
     assert find_gaps(stamps) == (Gap(100, 0.99, 2.0), Gap(200, 2.99, 3.5))
     assert find_gaps(stamps)[0].duration_s == pytest.approx(1.01)
-    with pytest.raises(InputSignalError, match=r"2 gap\(s\).*1.01 s between stamp 99 \(0.99 s\) and stamp 100 \(2.0 s\)"):
+    with pytest.raises(
+        InputSignalError, match=r"2 gap\(s\).*1.01 s between stamp 99 \(0.99 s\) and stamp 100 \(2.0 s\)"
+    ):
         resample_uniform(stamps, np.zeros_like(stamps))
     spans = contiguous_spans(stamps)
     assert spans == (slice(0, 100), slice(100, 200), slice(200, 250))

@@ -29,7 +29,12 @@ def base_excitation_filter(natural_hz: float, damping_ratio: float) -> tuple[NDA
     return np.asarray(b), np.asarray(a)
 
 
-def filter_response(b: NDArray[np.float64], a: NDArray[np.float64]) -> Callable[[NDArray[np.float64]], NDArray[np.complex128]]:
+DEFAULT_SETTINGS = TransmissibilitySettings()
+
+
+def filter_response(
+    b: NDArray[np.float64], a: NDArray[np.float64]
+) -> Callable[[NDArray[np.float64]], NDArray[np.complex128]]:
     """(frequencies Hz -> complex response) of a digital filter at RATE_HZ, the independent reference."""
     return lambda frequencies_hz: scipy.signal.freqz(b, a, worN=frequencies_hz, fs=RATE_HZ)[1]
 
@@ -40,7 +45,7 @@ def check_h1_recovers_response(
     head: NDArray[np.float64],
     sample_rate_hz: float,
     *,
-    settings: TransmissibilitySettings = TransmissibilitySettings(),
+    settings: TransmissibilitySettings = DEFAULT_SETTINGS,
     rel_tol: float = 0.02,
     min_coherence: float = 0.95,
     min_bins: int = 10,
@@ -116,7 +121,9 @@ def test_spectra_match_scipy_welch(settings: TransmissibilitySettings) -> None:
 
 def test_resolution_and_segment_length_are_two_spellings_of_one_setting() -> None:
     seat, head, _ = noise_record(30.0, 2, output_noise=0.1)
-    by_resolution = estimate_transmissibility(seat, head, RATE_HZ, settings=TransmissibilitySettings(resolution_hz=0.25))
+    by_resolution = estimate_transmissibility(
+        seat, head, RATE_HZ, settings=TransmissibilitySettings(resolution_hz=0.25)
+    )
     by_length = estimate_transmissibility(seat, head, RATE_HZ, settings=TransmissibilitySettings(segment_s=4.0))
     default = estimate_transmissibility(seat, head, RATE_HZ)
     for other in (by_length, default):
@@ -275,10 +282,15 @@ def stream_in_chunks(stream: StreamingTransmissibility, seat, head, seed: int, m
     return updates
 
 
-@pytest.mark.parametrize("settings", [TransmissibilitySettings(), TransmissibilitySettings(segment_s=3.0, overlap=0.6, detrend=Detrend.LINEAR)])
+@pytest.mark.parametrize(
+    "settings",
+    [TransmissibilitySettings(), TransmissibilitySettings(segment_s=3.0, overlap=0.6, detrend=Detrend.LINEAR)],
+)
 def test_streaming_equals_batch_over_the_same_window(settings: TransmissibilitySettings) -> None:
     seat, head, _ = noise_record(150.0, 10, output_noise=0.3)
-    stream = StreamingTransmissibility(RATE_HZ, settings=settings, window_s=30.0, update_interval_s=5.0, start_time_s=100.0)
+    stream = StreamingTransmissibility(
+        RATE_HZ, settings=settings, window_s=30.0, update_interval_s=5.0, start_time_s=100.0
+    )
     updates = stream_in_chunks(stream, seat, head, seed=11)
     assert len(updates) >= 10
     assert updates[-1] is stream.latest
@@ -336,7 +348,9 @@ def test_streaming_rejects_bad_chunks_without_taking_them_in() -> None:
     assert stream.samples_received == 1000
     update = stream.push(seat[1000:], head[1000:])
     assert update is not None
-    batch = estimate_transmissibility(seat[update.start_sample : update.stop_sample], head[update.start_sample : update.stop_sample], RATE_HZ)
+    batch = estimate_transmissibility(
+        seat[update.start_sample : update.stop_sample], head[update.start_sample : update.stop_sample], RATE_HZ
+    )
     np.testing.assert_allclose(update.estimate.h1, batch.h1, rtol=1e-9)
     stream.reset()
     assert stream.samples_received == 0 and stream.latest is None and stream.current() is None

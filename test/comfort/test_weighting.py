@@ -28,8 +28,8 @@ RATES = [50, 64, 100, 200, 240, 500, 1000, 5000, 20000]  # 240: the 100 Hz low-p
 
 
 def _table_points() -> list[tuple[Weighting, float, float]]:
-    points = [(w, f, v / 1000) for w, values in TABLE.items() for f, v in zip(TABLE_HZ, values)]
-    return points + [(Weighting.WF, f, v / 1000) for f, v in zip(WF_TABLE_HZ, WF_TABLE)]
+    points = [(w, f, v / 1000) for w, values in TABLE.items() for f, v in zip(TABLE_HZ, values, strict=True)]
+    return points + [(Weighting.WF, f, v / 1000) for f, v in zip(WF_TABLE_HZ, WF_TABLE, strict=True)]
 
 
 @pytest.mark.parametrize(("weighting", "f_hz", "factor"), _table_points())
@@ -43,7 +43,9 @@ def test_wd_at_10_hz_is_the_known_table_discrepancy() -> None:
     assert abs(analog_response(Weighting.WD, 10.0)) / 0.212 - 1 < -0.04
 
 
-@pytest.mark.parametrize(("weighting", "gain"), [(Weighting.WK, 0.7718), (Weighting.WD, 0.1261), (Weighting.WC, 0.5145)])
+@pytest.mark.parametrize(
+    ("weighting", "gain"), [(Weighting.WK, 0.7718), (Weighting.WD, 0.1261), (Weighting.WC, 0.5145)]
+)
 def test_analog_gain_at_100_rad_per_s(weighting: Weighting, gain: float) -> None:
     assert abs(analog_response(weighting, 100 / (2 * np.pi))) == pytest.approx(gain, abs=6e-5)
 
@@ -182,7 +184,9 @@ def test_bad_signals() -> None:
 def test_messages_have_plain_numbers() -> None:
     with pytest.raises(ParameterError) as caught:
         design_weighting(Weighting.WK, np.float64(20.0))
-    assert "Wk sample rate: 20.0 Hz, expected a finite number in [50, 1e+06] Hz" in str(caught.value) and "np." not in str(caught.value)
+    assert "Wk sample rate: 20.0 Hz, expected a finite number in [50, 1e+06] Hz" in str(
+        caught.value
+    ) and "np." not in str(caught.value)
     with pytest.raises(ParameterError) as caught:
         analog_response(Weighting.WK, np.array([1.0, np.inf]))
     assert "frequency inf Hz, expected finite" in str(caught.value)

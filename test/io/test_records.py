@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from seated_occupant.comfort.assessment import Axis
+from seated_occupant.errors import ParameterError, RecordFormatError
 from seated_occupant.io.records import (
     STANDARD_GRAVITY,
     AccelerationUnit,
@@ -15,7 +16,6 @@ from seated_occupant.io.records import (
     read_acceleration_csv,
     remove_offsets,
 )
-from seated_occupant.errors import ParameterError, RecordFormatError
 
 
 def _write(tmp_path: Path, text: str, name: str = "ride.csv") -> Path:

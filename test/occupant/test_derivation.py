@@ -139,7 +139,7 @@ def test_clipped_contact_releases_a_pulling_seat_element(backrest: Backrest) -> 
             continue
         seen[pulling] = seen.get(pulling, 0) + 1
         removed = {}
-        for e, pull in zip((1, 2), pulling):
+        for e, pull in zip((1, 2), pulling, strict=True):
             if pull:
                 removed.update({f"seat_spring_{e}_stiffness": 0.0, f"seat_damper_{e}": 0.0})
         b_ref = sym_b(q, v, zb, zbd, derive_equations.parameter_values(params, **removed), offsets)

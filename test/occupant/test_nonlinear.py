@@ -41,10 +41,10 @@ def _energy(model, q: np.ndarray, v: np.ndarray) -> float:
         (dx - ltr * math.sin(t2) * w2 - a3 * math.sin(t3) * w3, dz + ltr * math.cos(t2) * w2 + a3 * math.cos(t3) * w3),
     )
     masses = (p.lower_body_mass, p.trunk_mass, p.head_mass)
-    kinetic = sum(0.5 * m * (vx * vx + vz * vz) for m, (vx, vz) in zip(masses, velocities))
+    kinetic = sum(0.5 * m * (vx * vx + vz * vz) for m, (vx, vz) in zip(masses, velocities, strict=True))
     kinetic += 0.5 * (p.lower_body_inertia * w1 ** 2 + p.trunk_inertia * w2 ** 2 + p.head_inertia * w3 ** 2)
     heights = (zh + a1 * math.sin(t1), zh + a2 * math.sin(t2), zh + ltr * math.sin(t2) + a3 * math.sin(t3))
-    gravity = p.gravity * sum(m * h for m, h in zip(masses, heights))
+    gravity = p.gravity * sum(m * h for m, h in zip(masses, heights, strict=True))
     delta = _deflections(p, q) - model.equilibrium.offsets
     k = np.array([p.seat_spring_1_stiffness, p.seat_spring_2_stiffness, p.backrest_spring_3_stiffness,
                   p.backrest_spring_4_stiffness, p.hip_torsional_stiffness, p.neck_torsional_stiffness])
@@ -82,8 +82,8 @@ def test_gravity_alone_settles_at_the_static_equilibrium(preload: SeatPreload) -
     stamps = np.arange(0, 8.0, 1e-3)
     zeros = np.zeros_like(stamps)
     # simulate from 'start': shift the equilibrium reference by integrating from the disturbed state.
-    from seated_occupant.occupant.stepper import StepperSettings, _Integrator
     from seated_occupant.occupant.integration import DRIVER_DISPLACEMENT
+    from seated_occupant.occupant.stepper import StepperSettings, _Integrator
 
     integrator = _Integrator(model, DRIVER_DISPLACEMENT, StepperSettings())
     integrator.y[0:5] = start
@@ -177,7 +177,9 @@ def test_seat_contact_laws_at_large_amplitude(contact: ContactModel) -> None:
         assert np.all(force >= 0.0)  # the cushion never pulls
     else:
         # Gap law: in contact exactly while the spring is compressed (deflections recomputed independently).
-        delta = np.array([_deflections(p, q, z)[:2] for q, z in zip(r.q, zb)]) - model.equilibrium.offsets[:2]
+        delta = (
+            np.array([_deflections(p, q, z)[:2] for q, z in zip(r.q, zb, strict=True)]) - model.equilibrium.offsets[:2]
+        )
         assert np.array_equal(contact_flags, delta < 0.0)
 
 

@@ -25,7 +25,9 @@ def test_shipped_file_is_the_paper_subject_in_si_units() -> None:
     assert (p.lower_body_mass, p.trunk_mass, p.head_mass) == (10.49, 33.98, 6.67)
     assert (p.lower_body_inertia, p.trunk_inertia, p.head_inertia) == (0.23, 2.05, 0.03)
     assert p.trunk_length == pytest.approx(598.60e-3) and p.lower_body_length == pytest.approx(571.70e-3)
-    assert p.seat_spring_2_position == pytest.approx(459.80e-3) and p.backrest_spring_4_position == pytest.approx(478.9e-3)
+    assert p.seat_spring_2_position == pytest.approx(459.80e-3) and p.backrest_spring_4_position == pytest.approx(
+        478.9e-3
+    )
     assert p.seat_spring_1_stiffness == 66.60e3 and p.backrest_spring_3_stiffness == 95.54e3
     assert p.hip_torsional_stiffness == 1.42e3 and p.neck_torsional_stiffness == 1.12e3
     assert p.seat_damper_1 == 0.89e3 and p.backrest_damper_4 == 0.94e3

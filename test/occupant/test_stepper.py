@@ -134,7 +134,7 @@ def test_specific_force_input_subtracts_gravity(model: OccupantModel) -> None:
                                   simulate_base_acceleration(model, stamps, exact).table)
     # The streaming path too, with the setting given as its string value.
     stepper = OccupantStepper(model, settings=StepperSettings(input_kind="specific_force"))
-    rows = np.array([stepper.push(float(t), float(a)) for t, a in zip(stamps, g + accel)])
+    rows = np.array([stepper.push(float(t), float(a)) for t, a in zip(stamps, g + accel, strict=True)])
     assert_columns_equal(Response(stamps=stamps, table=rows), plain, 1e-10, "push of specific force")
 
 
@@ -266,14 +266,14 @@ def test_offline_push_and_chunks_give_the_same_response(model: OccupantModel, ra
     offline = simulate_base_acceleration(model, stamps, accel)
 
     single = OccupantStepper(model)
-    rows = np.array([single.push(float(t), float(a)) for t, a in zip(stamps, accel)])
+    rows = np.array([single.push(float(t), float(a)) for t, a in zip(stamps, accel, strict=True)])
     assert_columns_equal(Response(stamps=stamps, table=rows), offline, SAME_KERNEL_RTOL, "push vs offline")
 
     chunked = OccupantStepper(model)
     rng = np.random.default_rng(6)
     cuts = np.cumsum(rng.integers(1, 30, size=stamps.size))
     cuts = np.concatenate(([0], cuts[cuts < stamps.size], [stamps.size]))
-    parts = [chunked.push_many(stamps[i:j], accel[i:j]) for i, j in zip(cuts[:-1], cuts[1:])]
+    parts = [chunked.push_many(stamps[i:j], accel[i:j]) for i, j in zip(cuts[:-1], cuts[1:], strict=True)]
     table = np.concatenate([p.table for p in parts])
     assert len(parts) > 5
     assert_columns_equal(Response(stamps=stamps, table=table), offline, SAME_KERNEL_RTOL, "push_many vs offline")
@@ -315,7 +315,9 @@ def test_non_finite_sample_is_an_input_error_naming_the_sample(model: OccupantMo
     with pytest.raises(InputSignalError, match=r"sample 7\b"):
         stepper.push_many(np.arange(10) * 0.01, values)
     stepper.push(0.0, 0.0)
-    with pytest.raises(InputSignalError, match=r"vertical acceleration at 0\.01 s: (nan|inf|-inf) m/s\^2, expected a finite number"):
+    with pytest.raises(
+        InputSignalError, match=r"vertical acceleration at 0\.01 s: (nan|inf|-inf) m/s\^2, expected a finite number"
+    ):
         stepper.push(0.01, bad)
     stamps = np.arange(10) * 0.01
     stamps[4] = bad
@@ -360,7 +362,7 @@ def test_huge_input_is_a_divergence_error_not_nan(model: OccupantModel, value: f
     stepper = OccupantStepper(model)
     rows = []
     with pytest.raises(DivergenceError):
-        for t, a in zip(stamps, values):
+        for t, a in zip(stamps, values, strict=True):
             rows.append(stepper.push(float(t), float(a)))
     assert np.all(np.isfinite(np.array(rows))), "no NaN may be returned before the error"
     assert np.all(np.isfinite(stepper.state))
@@ -430,7 +432,7 @@ def test_failed_single_push_leaves_the_stepper_unchanged(model: OccupantModel) -
         after_state, after_stamp = _snapshot(stepper)
         assert after_stamp == before_stamp
         np.testing.assert_array_equal(after_state, before_state)
-    rows = np.array([stepper.push(float(t), float(a)) for t, a in zip(stamps[50:], accel[50:])])
+    rows = np.array([stepper.push(float(t), float(a)) for t, a in zip(stamps[50:], accel[50:], strict=True)])
     assert_columns_equal(Response(stamps=stamps[50:], table=rows),
                          Response(stamps=stamps[50:], table=expected.table[50:]), SAME_KERNEL_RTOL, "after errors")
 
