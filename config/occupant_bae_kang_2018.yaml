@@ -42,6 +42,7 @@ gravity:                       9.80665                # m/s^2      paper g = sta
 contact_model: clipped_force
 # Backrest: moving (with the seat floor, a vehicle seat; default here) or fixed (the paper's model).
 backrest: moving
-# Free lengths, which the paper does not give (NOTES.md): equal_compression (the posture above is the static
-# equilibrium with both seat-pan springs equally compressed, default) or unstressed_at_posture.
+# Free lengths, which the paper does not give (docs/model.md section 2): equal_compression (the posture
+# above is the static equilibrium with both seat-pan springs equally compressed, default) or
+# unstressed_at_posture.
 seat_preload: equal_compression

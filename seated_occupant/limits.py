@@ -6,6 +6,9 @@ refused (batch readers) or dropped and counted (the live pipeline) rather than p
 
 from __future__ import annotations
 
+STANDARD_GRAVITY_MPS2 = 9.80665
+"""Standard acceleration of gravity g_n, m/s^2 (the value of 1 g in files, and the default occupant gravity)."""
+
 MAX_ACCELERATION_MPS2 = 1.0e6
 """Largest acceleration magnitude taken as a measurement, m/s^2 (about 1e5 g; shock sensors top out lower)."""
 

@@ -17,7 +17,7 @@ The derivation follows the paper, Section 2.2 and Appendix A:
 
 Run as a script it prints A and b readably, then compares them with the paper's printed Appendix A and
 the linearisation at the paper posture with the printed Appendix B, and lists every printed entry that
-the derivation does not confirm (the typos of NOTES.md section 1).
+the derivation does not confirm (the misprints of docs/model.md section 1).
 
 For the numeric callables, the per-element constant of each deflection is one offset (the package's
 convention, ``delta_e = geometric_e(q, zb) - offset_e``): ``offset_e = delta_e0`` for the seat and torsional
@@ -435,7 +435,8 @@ def main(argv: list[str] | None = None) -> int:
         k_num = np.array(lin["K"].subs(values), dtype=float)
         freqs = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(m_num, k_num)).real)) / (2 * np.pi)
         print("  undamped natural frequencies with the default (paper) parameters, Hz: "
-              + ", ".join(f"{f:.3f}" for f in freqs) + " (NOTES.md: 4.198, 7.491, 9.985, 19.715, 20.778)")
+              + ", ".join(f"{f:.3f}" for f in freqs)
+              + " (docs/model.md section 3: 4.198, 7.491, 9.985, 19.715, 20.778)")
     print("\nPrinted entries of the paper (Appendices A and B, as printed) that the derivation does not confirm:")
     findings = compare_with_paper(args.moving_backrest)
     for f in findings:
@@ -446,7 +447,7 @@ def main(argv: list[str] | None = None) -> int:
         print("  (with a moving backrest the base also drives elements 3, 4: the extra Cb/Kb entries are the "
               "moving-backrest terms, not typos; run without --moving-backrest for the paper's model)")
     else:
-        print("\nKnown typos (NOTES.md section 1) confirmed:")
+        print("\nKnown misprints (docs/model.md section 1) confirmed:")
         keys = {f.split(":")[0] for f in findings}
         checks = [
             ("A15", "A15 has no theta3'' factor: A15 = -(1/2) m3 Lh sin(theta3)"),

@@ -3,7 +3,7 @@
     python tools/stepped_sine_study.py [--output DIR] [--dwell 6]
 
 Base displacement amplitudes 3, 6, 9, 12 mm, 0.1-5 Hz in 0.1 Hz steps up then down (the paper's protocol,
-with a shorter dwell than its 50 s by default), for both free-length choices of NOTES.md, fixed backrest.
+with a shorter dwell than its 50 s by default), for both free-length choices of docs/model.md section 2, fixed backrest.
 """
 
 from __future__ import annotations

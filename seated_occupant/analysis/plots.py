@@ -11,8 +11,9 @@ from seated_occupant.analysis.report import ModelReport, segment_points
 
 __all__ = ["plot_sth", "plot_modes"]
 
-#: NOTES.md reference points of the paper's linear STH (fixed backrest).
-_NOTES_STH = ((1, 1.0595), (2, 1.2731), (3, 1.8311), (4, 3.0860), (5, 1.9572), (6, 0.9781), (8, 0.3854), (10, 0.1853))
+#: docs/model.md section 3: reference points of the paper's linear STH (fixed backrest).
+_REFERENCE_STH = ((1, 1.0595), (2, 1.2731), (3, 1.8311), (4, 3.0860), (5, 1.9572), (6, 0.9781), (8, 0.3854),
+                  (10, 0.1853))
 
 
 def _pyplot() -> Any:
@@ -25,13 +26,14 @@ def _pyplot() -> Any:
 
 
 def plot_sth(report: ModelReport, path: Path) -> Path:
-    """Seat-to-head transmissibility (gain and phase) for both backrest options, with the NOTES.md points."""
+    """Seat-to-head transmissibility (gain and phase) for both backrest options, with the reference points of
+    docs/model.md section 3."""
     plt = _pyplot()
     fig, (ax_gain, ax_phase) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
     for backrest, curve in report.sth.items():
         ax_gain.plot(report.frequencies_hz, np.abs(curve), label=f"linear model, {backrest.value} backrest")
         ax_phase.plot(report.frequencies_hz, np.degrees(np.unwrap(np.angle(curve))), label=backrest.value)
-    fx, gx = zip(*_NOTES_STH, strict=True)
+    fx, gx = zip(*_REFERENCE_STH, strict=True)
     ax_gain.plot(fx, gx, "k.", label="reference (paper model, fixed backrest)")
     ax_gain.set_ylabel("|head z / floor z|")
     ax_gain.set_title(f"Seat-to-head vertical transmissibility, occupant {report.model.params.name}")

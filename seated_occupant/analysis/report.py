@@ -38,7 +38,6 @@ class ModelReport:
     frequencies_hz: np.ndarray
     sth: dict[Backrest, np.ndarray]
     peaks: dict[Backrest, tuple[float, float]]
-    pitch: np.ndarray
 
     def sth_peak(self, backrest: Backrest) -> tuple[float, float]:
         """(frequency Hz, gain) of the STH maximum for ``backrest`` (refined, not the plot grid's)."""
@@ -107,8 +106,7 @@ def make_report(model: OccupantModel) -> ModelReport:
         variant_linear = linear if same else linearize(build_model(model.params.replace(backrest=backrest)))
         sth[backrest] = frequency_response(variant_linear, f, Output.HEAD_VERTICAL)
         peaks[backrest] = response_peak(variant_linear, Output.HEAD_VERTICAL)
-    pitch = frequency_response(linear, f, Output.HEAD_PITCH)
-    return ModelReport(model=model, linear=linear, modes=modes, frequencies_hz=f, sth=sth, peaks=peaks, pitch=pitch)
+    return ModelReport(model=model, linear=linear, modes=modes, frequencies_hz=f, sth=sth, peaks=peaks)
 
 
 def segment_points(q: np.ndarray, lengths: tuple[float, float, float]) -> np.ndarray:

@@ -1,6 +1,6 @@
 """ISO 2631-1 metrics of weighted acceleration, in a streaming and a batch form.
 
-Definitions (ISO 2631-1:1997 clause 6, NOTES.md section 2), ``a_w`` the weighted acceleration (m/s^2),
+Definitions (ISO 2631-1:1997 clause 6, docs/model.md section 6), ``a_w`` the weighted acceleration (m/s^2),
 ``T`` the record duration (s), ``tau`` = 1 s:
 
 * ``rms`` a_w = sqrt(mean(a_w^2)) (m/s^2);

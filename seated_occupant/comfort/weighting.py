@@ -97,7 +97,7 @@ class WeightingDefinition(NamedTuple):
 
 
 class Weighting(Enum):
-    """The frequency weightings, each with its analog definition (NOTES.md section 2)."""
+    """The frequency weightings, each with its analog definition (docs/model.md section 5)."""
 
     WK = WeightingDefinition(0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91, 1.0, 0.5, 80.0, 50.0,
                              "vertical (z) seat, health and comfort")

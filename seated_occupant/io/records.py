@@ -50,12 +50,12 @@ from seated_occupant import _checks
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.comfort.resample import find_gaps, resample_uniform
 from seated_occupant.errors import ParameterError, RecordFormatError
-from seated_occupant.limits import MAX_ACCELERATION_MPS2, MAX_SAMPLE_RATE_HZ
+from seated_occupant.limits import MAX_ACCELERATION_MPS2, MAX_SAMPLE_RATE_HZ, STANDARD_GRAVITY_MPS2
 
 __all__ = ["AccelerationUnit", "TimeUnit", "AccelerationRecord", "read_acceleration_csv", "parse_acceleration_csv",
            "decode_text", "remove_offsets", "STANDARD_GRAVITY"]
 
-STANDARD_GRAVITY = 9.80665  # m/s^2 per g
+STANDARD_GRAVITY = STANDARD_GRAVITY_MPS2  # m/s^2 per g
 _TIME_NAMES = {"t", "time", "time_s", "times", "timestamp", "stamp", "seconds", "sec", "secs"}
 _AXIS_PATTERN = re.compile(r"(?:.*[_.\s\-/])?(?:a|acc|accel|acceleration)?[_.\s\-]?([xyz])")
 # Names that end in x/y/z but are not linear acceleration (IMU logs carry them beside it).

@@ -1,7 +1,7 @@
 """Free lengths of the elements and the static equilibrium under gravity.
 
 The paper gives neither the springs' free lengths nor the backrest attachment points, and the split of the
-weight between the two seat-pan springs is statically indeterminate (NOTES.md, section 1). Both are fixed
+weight between the two seat-pan springs is statically indeterminate (docs/model.md section 2). Both are fixed
 by :class:`~seated_occupant.occupant.parameters.SeatPreload`:
 
 * ``EQUAL_COMPRESSION`` (a): the paper posture is the static equilibrium, both seat-pan springs equally

@@ -8,7 +8,7 @@ The linearisation is exact for this package's nonlinear equations (not the print
 so that ``M x'' + C x' + K x = Cb zb' + Kb zb`` for small ``x = q - q_ref`` (paper Eq. 7). ``K`` includes
 the gravity terms and the preload terms ``F_e d2(delta_e)/dq2`` of elements loaded at the reference; seat
 elements out of contact there contribute nothing. At the paper posture with unstressed springs this is
-the corrected Appendix B (NOTES.md).
+the corrected Appendix B (docs/model.md section 1).
 """
 
 from __future__ import annotations

@@ -20,6 +20,7 @@ from typing import Any, NamedTuple
 
 from seated_occupant import _checks
 from seated_occupant.errors import ConfigFileError, ParameterError
+from seated_occupant.limits import STANDARD_GRAVITY_MPS2
 
 __all__ = [
     "ELEMENT_DAMPER_FIELDS",
@@ -58,7 +59,7 @@ class Backrest(str, Enum):
 
 
 class SeatPreload(str, Enum):
-    """How the unknown free lengths of the springs are chosen (NOTES.md section 1, choices (a) and (b))."""
+    """How the unknown free lengths of the springs are chosen (docs/model.md section 2)."""
 
     #: (a) The paper posture is the static equilibrium, both seat-pan springs equally compressed.
     EQUAL_COMPRESSION = "equal_compression"
@@ -212,7 +213,7 @@ class OccupantParameters:
     seat_pan_angle: float = math.radians(12.0)
     backrest_angle: float = math.radians(111.0)
     head_angle: float = math.radians(100.0)
-    gravity: float = 9.80665
+    gravity: float = STANDARD_GRAVITY_MPS2
     contact_model: ContactModel = ContactModel.CLIPPED_FORCE
     backrest: Backrest = Backrest.MOVING
     seat_preload: SeatPreload = SeatPreload.EQUAL_COMPRESSION

@@ -36,7 +36,7 @@ def test_json_holds_the_paper_numbers(report_dir: Path) -> None:
     for ours, paper, tolerance in zip(frequencies, TABLE_2_HZ, (0.01, 0.01, 0.01, 0.01, 0.03), strict=True):
         assert ours == pytest.approx(paper, rel=tolerance)
     fixed = document["sth"]["fixed"]
-    assert fixed["peak_gain"] == pytest.approx(3.163, rel=0.003)  # NOTES.md
+    assert fixed["peak_gain"] == pytest.approx(3.163, rel=0.003)  # docs/model.md section 3
     assert fixed["peak_hz"] == pytest.approx(4.16, abs=0.01)
     assert document["sth"]["moving"]["peak_gain"] < fixed["peak_gain"]
     assert sum(document["equilibrium"]["element_forces"][k] for k in ("seat_1", "seat_2")) == pytest.approx(

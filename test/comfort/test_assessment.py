@@ -1,4 +1,4 @@
-"""Health and comfort assessment against ISO 2631-1 / EU 2002/44/EC numbers (NOTES.md section 2)."""
+"""Health and comfort assessment against ISO 2631-1 / EU 2002/44/EC numbers (docs/model.md section 6)."""
 
 from __future__ import annotations
 

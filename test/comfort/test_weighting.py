@@ -1,4 +1,4 @@
-"""Frequency weightings against the ISO 8041 / ISO 2631-1 definitions and tabulated factors (NOTES.md s. 2)."""
+"""Frequency weightings against the ISO 8041 / ISO 2631-1 definitions and tabulated factors (docs/model.md s. 5)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from seated_occupant.comfort.weighting import (
 )
 from seated_occupant.errors import InputSignalError, ParameterError
 
-# Tabulated factors (x1000) at nominal one-third-octave centres, NOTES.md section 2 (ISO 2631-1 Table 3).
+# Tabulated factors (x1000) at nominal one-third-octave centres, docs/model.md section 5 (ISO 2631-1 Table 3).
 TABLE_HZ = [0.5, 1, 2, 4, 5, 6.3, 8, 16, 31.5, 63, 80]
 TABLE = {
     Weighting.WK: [418, 482, 531, 967, 1039, 1054, 1036, 768, 405, 186, 132],
@@ -83,7 +83,7 @@ def test_digital_against_iso_table(fs: float) -> None:
         design = design_weighting(weighting, fs)
         if f_hz <= design.criterion_band_hz[1]:
             assert abs(design.frequency_response(f_hz)) == pytest.approx(factor, rel=0.02), (weighting, f_hz)
-    # Wd at 10 Hz: against the formula value, the table being 5 % off (NOTES.md).
+    # Wd at 10 Hz: against the formula value, the table being 5 % off (docs/model.md section 5).
     assert abs(design_weighting(Weighting.WD, fs).frequency_response(10.0)) == pytest.approx(0.2017, rel=0.02)
 
 

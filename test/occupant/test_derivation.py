@@ -161,7 +161,7 @@ def test_clipped_contact_releases_a_pulling_seat_element(backrest: Backrest) -> 
 
 
 def test_paper_typos_confirmed() -> None:
-    """The derivation confirms exactly the printed typos of NOTES.md section 1 (and the Cb/Kb sign)."""
+    """The derivation confirms exactly the printed misprints of docs/model.md section 1 (and the Cb/Kb sign)."""
     findings = derive_equations.compare_with_paper(False)
     keys = sorted(f.split(":")[0] for f in findings)
     assert keys == sorted(["A15", "B4", "C14", "C24", "K14", "K24", "Cb2", "Cb3", "Kb2", "Kb3"]), findings

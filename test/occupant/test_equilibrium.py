@@ -1,4 +1,4 @@
-"""Static equilibrium against the statics in NOTES.md, worked out here from force and moment balance."""
+"""Static equilibrium against the statics of docs/model.md section 2, worked out here from force and moment balance."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ def test_seat_pan_carries_the_weight_and_the_backrest_only_a_couple(preload: Sea
     f = eq.element_forces
     # Vertical balance: only the seat springs act vertically once the backrest's normal force is zero.
     assert -(f[0] + f[1]) == pytest.approx(_weight(p), rel=1e-9)
-    assert _weight(p) == pytest.approx(501.5, abs=0.5)  # NOTES.md: about 502 N
+    assert _weight(p) == pytest.approx(501.5, abs=0.5)  # docs/model.md section 2: 501.5 N
     # Fore-aft balance: the backrest elements are the only fore-aft forces, so they cancel (a couple).
     assert f[2] + f[3] == pytest.approx(0.0, abs=1e-6)
     assert eq.residual < 1e-6

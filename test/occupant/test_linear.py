@@ -15,8 +15,9 @@ from seated_occupant.occupant.parameters import Backrest, ContactModel, Occupant
 
 #: Paper Table 2, Hz.
 TABLE_2_HZ = (4.20, 7.50, 9.99, 19.70, 21.35)
-#: NOTES.md: linear STH of the corrected Appendix B model, fixed backrest.
-NOTES_STH = {1.0: 1.0595, 2.0: 1.2731, 3.0: 1.8311, 4.0: 3.0860, 5.0: 1.9572, 6.0: 0.9781, 8.0: 0.3854, 10.0: 0.1853}
+#: docs/model.md section 3: linear STH of the corrected Appendix B model, fixed backrest.
+REFERENCE_STH = {1.0: 1.0595, 2.0: 1.2731, 3.0: 1.8311, 4.0: 3.0860, 5.0: 1.9572, 6.0: 0.9781, 8.0: 0.3854,
+                 10.0: 0.1853}
 
 
 def _paper_assumptions() -> OccupantParameters:
@@ -26,7 +27,8 @@ def _paper_assumptions() -> OccupantParameters:
 
 
 def _appendix_b(p: OccupantParameters) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Appendix B of the paper with the NOTES.md corrections (L4 in C14/C24/K14/K24; Cb/Kb on the right side)."""
+    """Appendix B of the paper with the corrections of docs/model.md section 1 (L4 in C14/C24/K14/K24; Cb/Kb on
+    the right side)."""
     m1, m2, m3, j1, j2, j3 = (p.lower_body_mass, p.trunk_mass, p.head_mass, p.lower_body_inertia, p.trunk_inertia,
                               p.head_inertia)
     lth, ltr, lh = p.lower_body_length, p.trunk_length, p.head_length
@@ -146,9 +148,9 @@ def test_sth_matches_notes(params: OccupantParameters) -> None:
     model = build_model(params)
     q = paper_posture(params) if params.seat_preload is SeatPreload.UNSTRESSED_AT_POSTURE else None
     linear = linearize(model, q)
-    frequencies = np.array(sorted(NOTES_STH))
+    frequencies = np.array(sorted(REFERENCE_STH))
     sth = np.abs(frequency_response(linear, frequencies, Output.HEAD_VERTICAL))
-    assert np.allclose(sth, [NOTES_STH[f] for f in frequencies], rtol=0.003)
+    assert np.allclose(sth, [REFERENCE_STH[f] for f in frequencies], rtol=0.003)
     fine = np.arange(3.5, 5.0, 0.001)
     curve = np.abs(frequency_response(linear, fine))
     assert curve.max() == pytest.approx(3.163, rel=0.003)

@@ -92,7 +92,7 @@ def test_gravity_alone_settles_at_the_static_equilibrium(preload: SeatPreload) -
     assert np.max(np.abs(final_q - model.equilibrium.q)) < 1e-6
     assert np.max(np.abs(table[-1, 5:10])) < 1e-5
     if preload is SeatPreload.EQUAL_COMPRESSION:
-        # The posture itself is the equilibrium by construction of the free lengths (NOTES.md choice (a)).
+        # The posture is the equilibrium by construction of the free lengths (docs/model.md section 2).
         assert np.max(np.abs(final_q - paper_posture(model.params))) < 1e-6
     else:
         # Settled state: the seat carries the weight (an independent force balance), front element lifted off.
