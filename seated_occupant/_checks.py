@@ -104,7 +104,9 @@ def finite_samples(what: str, samples: NDArray[np.float64], *, offset: int = 0, 
     ``offset``: index of the first sample in a stream (named too); ``suffix``: what happens to the data.
     """
     # A sum is non-finite if any sample is: a cheap test for the common, clean case.
-    if samples.size == 0 or math.isfinite(float(np.sum(samples))):
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = float(np.sum(samples)) if samples.size else 0.0
+    if math.isfinite(total):
         return
     bad = np.flatnonzero(~np.isfinite(samples))
     if not bad.size:  # the sum overflowed, the samples are finite
