@@ -9,6 +9,6 @@ venv=${VENV:-$repo/.venv}
 out=${OUT:-$repo/out/model_report}
 bash "$repo/scripts/setup_env.sh" "$venv"
 
-echo "report: $venv/bin/model_report --output $out $*"
-"$venv/bin/model_report" --output "$out" "$@"
+echo "report: $venv/bin/model_report --out $out $*"
+"$venv/bin/model_report" --out "$out" "$@"
 echo "report: written to $out"

@@ -37,7 +37,7 @@ import io
 import math
 import re
 import warnings
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
@@ -284,12 +284,31 @@ def _columns(header: list[str], path: Path, line: int, time_column: str | None, 
 
 def _data_lines(text: str, header_line: int) -> list[tuple[int, str]]:
     """(1-based line number, stripped text) of every data line: after the header, not blank, not a comment."""
-    lines = []
-    for number, raw in enumerate(text.splitlines(), start=1):
-        line = raw.strip()
-        if number > header_line + 1 and line and not line.startswith("#"):
-            lines.append((number, line))
-    return lines
+    return list(_iter_data_lines(text, header_line))
+
+
+def _iter_data_lines(text: str, header_line: int) -> Iterator[tuple[int, str]]:
+    """:func:`_data_lines` one at a time, without splitting the whole text (it may be a 1 GB file)."""
+    start, number = 0, 0
+    while start < len(text):
+        end = text.find("\n", start)
+        end = len(text) if end < 0 else end
+        number += 1
+        if number > header_line + 1:
+            line = text[start:end].strip()
+            if line and not line.startswith("#"):
+                yield number, line
+        start = end + 1
+
+
+def _nth_data_line(text: str, header_line: int, lines: list[tuple[int, str]] | None, row: int) -> tuple[int, str]:
+    """(line number, text) of data row ``row`` (0-based), from ``lines`` if the file was split already."""
+    if lines is not None:
+        return lines[row]
+    for index, found in enumerate(_iter_data_lines(text, header_line)):
+        if index == row:
+            return found
+    raise IndexError(row)
 
 
 def _parse_line(path: Path, number: int, line: str, delimiter: str | None, width: int,
@@ -336,13 +355,15 @@ def _load(path: Path, text: str, header_line: int, delimiter: str | None, width:
     try:
         data = _loadtxt(text, header_line, delimiter, None)
     except ValueError as error:
-        lines = _data_lines(text, header_line)
         hint = _LOADTXT_ROW.search(str(error))
-        if hint:
+        if hint:  # numpy's row count, give or take one: check those lines exactly, reading no further
             row = int(hint.group(1))
-            for candidate in (row - 1, row, row + 1, row - 2):
-                if 0 <= candidate < len(lines):
-                    _parse_line(path, *lines[candidate], delimiter, width, wanted)
+            for index, (number, line) in enumerate(_iter_data_lines(text, header_line)):
+                if index >= row - 2:
+                    _parse_line(path, number, line, delimiter, width, wanted)
+                if index >= row + 1:
+                    break
+        lines = _data_lines(text, header_line)
         try:  # maybe text in a column that is not read
             data = _loadtxt(text, header_line, delimiter, list(wanted))
         except ValueError:
@@ -368,16 +389,15 @@ def _loadtxt(text: str, header_line: int, delimiter: str | None, usecols: list[i
 
 
 def _check_cells(path: Path, data: NDArray[np.float64], lines: list[tuple[int, str]] | None, text: str,
-                 header_line: int, wanted: dict[int, str], scale: dict[int, float]) -> list[tuple[int, str]] | None:
+                 header_line: int, wanted: dict[int, str], scale: dict[int, float]) -> None:
     """Refuse a non-finite cell and an acceleration beyond MAX_ACCELERATION_MPS2, naming line and column."""
     limits = np.array([MAX_ACCELERATION_MPS2 / scale[i] if i in scale else np.inf for i in wanted])
     bad = ~np.isfinite(data) | (np.abs(data) > limits)
     if not bad.any():
-        return lines
+        return
     row, col = (int(i) for i in np.argwhere(bad)[0])
-    lines = lines if lines is not None else _data_lines(text, header_line)
     index, name = list(wanted.items())[col]
-    number, line = lines[row]
+    number, _ = _nth_data_line(text, header_line, lines, row)
     cell = data[row, col]
     if not math.isfinite(cell):
         raise RecordFormatError(f"{path}:{number}: column {name!r} (field {index + 1}): {_checks.describe(cell)}, "
@@ -476,7 +496,7 @@ def parse_acceleration_csv(data: bytes | str, *, source: str | Path, sample_rate
     axis_units = {a: _acceleration_unit(path, line, header, i, given) for a, i in axis_index.items()}
 
     table, lines = _load(path, text, header_line, delimiter, len(header), wanted)
-    lines = _check_cells(path, table, lines, text, header_line, wanted,
+    _check_cells(path, table, lines, text, header_line, wanted,
                          {i: axis_units[a][0].to_mps2 for a, i in axis_index.items()})
     if table.shape[0] < 2:
         raise RecordFormatError(f"{path}:{line}: {table.shape[0]} data rows, expected at least 2")
@@ -490,9 +510,7 @@ def parse_acceleration_csv(data: bytes | str, *, source: str | Path, sample_rate
         name = header[time_index]
 
         def line_of(row: int) -> int:
-            nonlocal lines
-            lines = lines if lines is not None else _data_lines(text, header_line)
-            return lines[row][0]
+            return _nth_data_line(text, header_line, lines, row)[0]
 
         bad = np.flatnonzero(~(steps > 0))
         if bad.size:

@@ -23,7 +23,8 @@ REPO = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent  # not resolved: a venv's python is a symlink to the base one
 
 # Never part of a source copy: local venvs, colcon output, caches, build metadata, generated reports.
-_EXCLUDED_DIRS = {".git", "build", "install", "log", "out", "__pycache__", ".pytest_cache"}
+_EXCLUDED_DIRS = {".git", "build", "install", "log", "out", "__pycache__", ".pytest_cache", ".mypy_cache",
+                  ".ruff_cache"}
 
 HOW_TO_GET_ROS = (
     "they come from ../shared/tools/ros2cli/install.sh, which scripts/setup_env.sh runs when ../shared is "
