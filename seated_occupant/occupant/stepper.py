@@ -248,18 +248,18 @@ class _Integrator:
         if n == 0:
             return out
         start = 0
-        if self.t_prev is None:
+        t_prev = self.t_prev
+        if t_prev is None:
             out[0] = self.first(float(stamps[0]), inputs[0])
-            start = 1
-        assert self.t_prev is not None  # set by first()
-        previous = np.concatenate((np.array([self.t_prev]), stamps[start:-1])) if n > start else np.empty(0)
+            start, t_prev = 1, float(stamps[0])
+        previous = np.concatenate(([t_prev], stamps[start:-1])) if n > start else np.empty(0)
         intervals = stamps[start:] - previous
         bad = np.flatnonzero(~((intervals > 0.0) & (intervals <= self.settings.max_gap_s)))
         if bad.size:
             i = start + int(bad[0])
-            self._interval_error(what, f"{i} ", float(stamps[i]), float(self.t_prev if i == start else stamps[i - 1]))
+            self._interval_error(what, f"{i} ", float(stamps[i]), float(t_prev if i == start else stamps[i - 1]))
         self._check(kernel.run_samples(
-            self.y, self.dy, self.driver, float(self.t_prev), self.u_prev, stamps[start:], inputs[start:],
+            self.y, self.dy, self.driver, float(t_prev), self.u_prev, stamps[start:], inputs[start:],
             self.settings.max_step_s, self.model.packed, self.hp, self.jac, self.w_inv, self.cache, self.y_ref,
             DIVERGENCE_TRANSLATION_M, DIVERGENCE_ROTATION_RAD, out[start:]), stamps, start)
         self.t_prev = float(stamps[-1])
@@ -283,7 +283,7 @@ class OccupantStepper:
 
     @property
     def model(self) -> OccupantModel:
-        """The occupant model being integrated."""
+        """The occupant being simulated."""
         return self._integrator.model
 
     @property
