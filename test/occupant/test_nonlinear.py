@@ -177,9 +177,8 @@ def test_seat_contact_laws_at_large_amplitude(contact: ContactModel) -> None:
         assert np.all(force >= 0.0)  # the cushion never pulls
     else:
         # Gap law: in contact exactly while the spring is compressed (deflections recomputed independently).
-        delta = (
-            np.array([_deflections(p, q, z)[:2] for q, z in zip(r.q, zb, strict=True)]) - model.equilibrium.offsets[:2]
-        )
+        geometric = np.array([_deflections(p, q, z)[:2] for q, z in zip(r.q, zb, strict=True)])
+        delta = geometric - model.equilibrium.offsets[:2]
         assert np.array_equal(contact_flags, delta < 0.0)
 
 
