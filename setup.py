@@ -39,7 +39,7 @@ setup(
         *_share_tree("bags"),
     ],
     package_data={PACKAGE: ["py.typed"]},
-    install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "ruamel.yaml>=0.17",
+    install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "ruamel.yaml>=0.17",
                       "matplotlib>=3.6"],
     # ruff and mypy are pinned: test/test_style.py runs them, and a new release must not break CI.
     extras_require={"test": ["pytest", "sympy", "ruff==0.17.5", "mypy==2.4.1"]},

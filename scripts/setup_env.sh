@@ -6,7 +6,7 @@
 # 1. ROS 2 Jazzy in the venv: ../shared/tools/ros2cli/install.sh VENV (rclpy and message wheels from PyPI,
 #    colcon with colcon-ros, the real `ros2` CLI). Where that script is missing, a plain venv gets the
 #    rclpy wheels and colcon from PyPI only; without the ros2 CLI the `ros2 run` tests then skip, saying why.
-# 2. `pip install -e .[test]`: the package (numpy, scipy, numba, ruamel.yaml, matplotlib) plus pytest, sympy, ruff and mypy.
+# 2. `pip install -e .[test]`: the package (numpy, scipy, numba, pyyaml, ruamel.yaml, matplotlib) plus pytest, sympy, ruff and mypy.
 #
 # Idempotent: a stamp in the venv holds a hash of everything the set-up depends on; when it matches and
 # the package imports, the script returns at once. PYTHON picks the interpreter for a new venv (python3).

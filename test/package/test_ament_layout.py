@@ -31,6 +31,7 @@ ROSDEP_KEY_OF_REQUIREMENT = {
     "numpy": "python3-numpy",
     "scipy": "python3-scipy",
     "numba": "python3-numba",
+    "pyyaml": "python3-yaml",
     "ruamel.yaml": "python3-ruamel.yaml",
     "matplotlib": "python3-matplotlib",
 }
