@@ -6,10 +6,12 @@ Kept free of heavy imports so that ``--help`` stays fast and loads no numba.
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
 import sys
 from collections.abc import Callable, Mapping
-from typing import NoReturn
+from typing import Any, NoReturn
 
 EXIT_OK, EXIT_OUTPUT, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -36,6 +38,21 @@ def with_options(message: str, parameters: tuple[str, ...], options: Mapping[str
     """``message`` followed by the command's options for the library ``parameters`` that would fix it."""
     flags = [options[p] for p in parameters if p in options]
     return f"{message} (option{'s' if len(flags) > 1 else ''} {', '.join(flags)})" if flags else message
+
+
+def to_json(document: Any) -> str:
+    """``document`` as indented JSON; a non-finite number becomes null (JSON has no NaN), never ``NaN``."""
+
+    def finite(value: Any) -> Any:
+        if isinstance(value, float) and not math.isfinite(value):
+            return None
+        if isinstance(value, dict):
+            return {key: finite(item) for key, item in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [finite(item) for item in value]
+        return value
+
+    return json.dumps(finite(document), indent=2, allow_nan=False)
 
 
 def emit(prog: str, text: str) -> int:

@@ -15,13 +15,12 @@ weighted r.m.s. is printed labelled "not an ISO total value" with the reason (``
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from collections.abc import Callable
 from typing import Any
 
-from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, run, with_options
+from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, run, to_json, with_options
 from seated_occupant.errors import ParameterError
 from seated_occupant.limits import MAX_SAMPLE_RATE_HZ
 
@@ -258,7 +257,7 @@ def _main(args: argparse.Namespace) -> int:
         except SeatedOccupantError as error:
             raise type(error)(f"{record.source}: {error}", parameters=error.parameters) from None
         report = _report(record, result, gravity)
-        text = json.dumps(report, indent=2, allow_nan=False) if args.json else _table(report)
+        text = to_json(report) if args.json else _table(report)
     except SeatedOccupantError as error:
         print(f"comfort: error: {with_options(str(error), error.parameters, _OPTIONS)}", file=sys.stderr)
         return EXIT_USAGE

@@ -19,7 +19,7 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from seated_occupant.cli._common import EXIT_OUTPUT, EXIT_USAGE, Parser, emit, run
+from seated_occupant.cli._common import EXIT_OUTPUT, EXIT_USAGE, Parser, emit, run, to_json
 
 MARKER = ".seated_occupant_report"
 REPORT_FILES = ("report.txt", "report.json", "sth.png", "modes.png")
@@ -72,7 +72,7 @@ def _main(args: argparse.Namespace) -> int:
         print(f"model_report: {exc}", file=sys.stderr)
         return EXIT_USAGE
     text = report.text()
-    document = json.dumps(report.as_dict(), indent=2, allow_nan=False)
+    document = to_json(report.as_dict())
     writers: dict[str, Callable[[Path], object]] = {
         "report.txt": lambda path: path.write_text(text + "\n", encoding="utf-8"),
         "report.json": lambda path: path.write_text(document + "\n", encoding="utf-8"),

@@ -31,8 +31,8 @@ from seated_occupant.errors import ParameterError
 __all__ = ["ChannelTotals", "MetricsState", "StartWindow", "copy_state", "new_metrics_state", "run_chunk",
            "metrics_chunk", "sos_filter_chunk", "start_level", "start_metrics_state", "totals"]
 
-# The kernel takes few, packed arrays: numba's dispatch costs about 0.1 us per array argument and more
-# per Python scalar, which is what a chunk of one sample pays.
+# The kernel takes few, packed arrays: numba's dispatch costs time per array argument and more per Python
+# scalar, which is what a chunk of one sample pays (benchmarks/README.md has the streaming costs).
 SECTIONS = 4  # every weighting has at most four second-order sections; shorter ones are padded
 # MetricsState.coefficients[c, s]: scipy sos row b0 b1 b2 1 a1 a2, then the unit steady state zi0 zi1.
 ZI = 6

@@ -48,7 +48,7 @@ from numpy.typing import NDArray
 
 from seated_occupant import _checks
 from seated_occupant.comfort.axes import Axis
-from seated_occupant.comfort.resample import find_gaps, resample_uniform
+from seated_occupant.comfort.resample import DEFAULT_MAX_GAP_FACTOR, find_gaps, resample_uniform
 from seated_occupant.errors import ParameterError, RecordFormatError
 from seated_occupant.limits import MAX_ACCELERATION_MPS2, MAX_SAMPLE_RATE_HZ, STANDARD_GRAVITY_MPS2
 
@@ -56,6 +56,7 @@ __all__ = ["AccelerationUnit", "TimeUnit", "AccelerationRecord", "read_accelerat
            "decode_text", "remove_offsets", "STANDARD_GRAVITY"]
 
 STANDARD_GRAVITY = STANDARD_GRAVITY_MPS2  # m/s^2 per g
+DEFAULT_STAMP_TOLERANCE = 0.01  # stamp spacing deviation (fraction of the median) beyond which a record is resampled
 _TIME_NAMES = {"t", "time", "time_s", "times", "timestamp", "stamp", "seconds", "sec", "secs"}
 _AXIS_PATTERN = re.compile(r"(?:.*[_.\s\-/])?(?:a|acc|accel|acceleration)?[_.\s\-]?([xyz])")
 # Names that end in x/y/z but are not linear acceleration (IMU logs carry them beside it).
@@ -447,7 +448,8 @@ def decode_text(data: bytes, source: str | Path) -> str:
 def read_acceleration_csv(path: str | Path, *, sample_rate_hz: float | None = None, time_column: str | None = None,
                           axis_columns: Mapping[Axis, str] | None = None,
                           unit: AccelerationUnit | str | None = None,
-                          stamp_tolerance: float = 0.01, max_gap_factor: float = 5.0) -> AccelerationRecord:
+                          stamp_tolerance: float = DEFAULT_STAMP_TOLERANCE,
+                          max_gap_factor: float = DEFAULT_MAX_GAP_FACTOR) -> AccelerationRecord:
     """Read a CSV acceleration record (see the module docstring for the format and the rules).
 
     ``unit``: unit of axis columns whose header gives none (None: m/s^2); a header unit that differs from
@@ -474,8 +476,9 @@ def _check_options(sample_rate_hz: float | None, stamp_tolerance: float, max_gap
 
 def parse_acceleration_csv(data: bytes | str, *, source: str | Path, sample_rate_hz: float | None = None,
                            time_column: str | None = None, axis_columns: Mapping[Axis, str] | None = None,
-                           unit: AccelerationUnit | str | None = None, stamp_tolerance: float = 0.01,
-                           max_gap_factor: float = 5.0) -> AccelerationRecord:
+                           unit: AccelerationUnit | str | None = None,
+                           stamp_tolerance: float = DEFAULT_STAMP_TOLERANCE,
+                           max_gap_factor: float = DEFAULT_MAX_GAP_FACTOR) -> AccelerationRecord:
     """:func:`read_acceleration_csv` of CSV text already in memory (e.g. read from stdin); ``source``
     names it in messages and in the record."""
     path = Path(source)

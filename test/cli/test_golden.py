@@ -103,3 +103,10 @@ def test_model_report_json_is_unchanged(backrest: str, tmp_path: Path, capsys: p
     written = json.loads((tmp_path / "report" / "report.json").read_text(encoding="utf-8"))
     _compare(written, printed)
     _check(f"model_report_{backrest}", printed)
+
+
+def test_json_output_never_holds_nan() -> None:
+    from seated_occupant.cli._common import to_json
+
+    text = to_json({"a": float("nan"), "b": [1.0, float("inf")], "c": {"d": -float("inf"), "e": "nan"}})
+    assert json.loads(text) == {"a": None, "b": [1.0, None], "c": {"d": None, "e": "nan"}}
