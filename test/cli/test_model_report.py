@@ -102,8 +102,9 @@ def test_stdout_that_cannot_be_written_is_one_line(tmp_path: Path) -> None:
     assert (tmp_path / "r" / "report.json").is_file()
 
 
-@pytest.mark.parametrize("content", ["trunk_mass: [1\n", "trunk_mass: -3\n", "[1, 2]: 3\n", f"trunk_mass: {'9' * 400}\n",
-                                     "a: &a [x, x]\nb: &b [*a, *a]\nc: [*b, *b]\n", "trunk_mass: 1:30\n"])
+@pytest.mark.parametrize("content", ["trunk_mass: [1\n", "trunk_mass: -3\n", "[1, 2]: 3\n",
+                                     f"trunk_mass: {'9' * 400}\n", "a: &a [x, x]\nb: &b [*a, *a]\nc: [*b, *b]\n",
+                                     "trunk_mass: 1:30\n"])
 def test_bad_occupant_file_exits_2_naming_the_file(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                    content: str) -> None:
     bad = tmp_path / "bad.yaml"
