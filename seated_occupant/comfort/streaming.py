@@ -31,8 +31,8 @@ from seated_occupant.errors import ParameterError
 __all__ = ["ChannelTotals", "MetricsState", "StartWindow", "copy_state", "new_metrics_state", "run_chunk",
            "metrics_chunk", "sos_filter_chunk", "start_level", "start_metrics_state", "totals"]
 
-# The kernel takes few, packed arrays: numba's dispatch costs about 0.1 us per array argument and more
-# per Python scalar, which is what a chunk of one sample pays.
+# The kernel takes few, packed arrays: numba's dispatch costs time per array argument and more per Python
+# scalar, which is what a chunk of one sample pays (benchmarks/README.md has the streaming costs).
 SECTIONS = 4  # every weighting has at most four second-order sections; shorter ones are padded
 # MetricsState.coefficients[c, s]: scipy sos row b0 b1 b2 1 a1 a2, then the unit steady state zi0 zi1.
 ZI = 6
@@ -52,7 +52,7 @@ BAD_SHAPE = -2  # metrics_chunk: the arrays do not fit (see there)
 
 
 @njit(cache=True)
-def sos_filter_chunk(x, sos, state, out) -> int:  # type: ignore[no-untyped-def]
+def sos_filter_chunk(x, sos, state, out) -> int:
     """Transposed-direct-form-II cascade over one chunk ``x`` (n,), written to ``out`` (n,).
 
     ``sos`` (S, 6) scipy layout; ``state`` (S, 2) is updated (the caller sets its start, see
@@ -92,7 +92,7 @@ def _compensated_add(total: float, compensation: float, value: float) -> tuple[f
 
 
 @njit(cache=True)
-def metrics_chunk(x, counters, coefficients, acc, window, params,  # type: ignore[no-untyped-def]
+def metrics_chunk(x, counters, coefficients, acc, window, params,
                   out_weighted, out_running) -> int:
     """Weight and accumulate every channel over one chunk.
 
@@ -282,6 +282,7 @@ class StartWindow:
 
     @property
     def capacity(self) -> int:
+        """Rows the window holds."""
         return self._buffer.shape[0]
 
     @property

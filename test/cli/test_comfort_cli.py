@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 import math
+import signal as signal_module
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +43,9 @@ def _one_line_error(code: int, out: str, err: str) -> None:
     assert err.count("\n") == 1 and err.startswith("comfort: error:") and "Traceback" not in err, err
 
 
-def test_json_has_every_metric_with_units_and_analytic_values(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_json_has_every_metric_with_units_and_analytic_values(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     code, out, _ = _run([str(_sine_csv(tmp_path)), "--json", "--settle", "10"], capsys)
     assert code == 0
     report = json.loads(out)
@@ -53,8 +57,9 @@ def test_json_has_every_metric_with_units_and_analytic_values(tmp_path: Path, ca
     expected_z = 0.8 * abs(analog_response(Weighting.WK, 5.0)) / math.sqrt(2)
     expected_x = 0.4 * abs(analog_response(Weighting.WD, 1.0)) / math.sqrt(2)
     assert z["metrics"]["rms"]["value"] == pytest.approx(expected_z, rel=0.02)
-    assert z["metrics"]["vdv"]["value"] == pytest.approx(0.8 * abs(analog_response(Weighting.WK, 5.0)) * (3 * 30 / 8) ** 0.25,
-                                                         rel=0.02)
+    assert z["metrics"]["vdv"]["value"] == pytest.approx(
+        0.8 * abs(analog_response(Weighting.WK, 5.0)) * (3 * 30 / 8) ** 0.25, rel=0.02
+    )
     assert z["metrics"]["crest_factor"]["value"] == pytest.approx(math.sqrt(2), rel=0.01)
     assert report["total_value"]["value"] == pytest.approx(math.hypot(expected_x, expected_z), rel=0.02)
     assert report["total_value"]["unit"] == "m/s^2"
@@ -66,8 +71,23 @@ def test_json_has_every_metric_with_units_and_analytic_values(tmp_path: Path, ca
 
 def test_table_and_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = _sine_csv(tmp_path, unit_scale=9.80665)  # the file is in g
-    code, out, _ = _run([str(path), "--unit", "g", "--remove-gravity", "--weighting-z", "wb", "--location", "seat-surface",
-                         "--running", "exponential", "--exposure-hours", "4"], capsys)
+    code, out, _ = _run(
+        [
+            str(path),
+            "--unit",
+            "g",
+            "--remove-gravity",
+            "--weighting-z",
+            "wb",
+            "--location",
+            "seat-surface",
+            "--running",
+            "exponential",
+            "--exposure-hours",
+            "4",
+        ],
+        capsys,
+    )
     assert code == 0
     lines = out.splitlines()
     z_row = next(line for line in lines if line.startswith("z "))
@@ -100,7 +120,7 @@ def test_head_location_reports_no_health_verdict(tmp_path: Path, capsys: pytest.
      [":3:", "'z'", "'abc'"]),
     ("t,z\n0,1\n0.01,1\n", ["--z", "az"], ["no column 'az'"]),
     ("t,z\n" + "".join(f"{i / 100:.2f},1\n" for i in range(50)), [], ["too short"]),
-    ("t,z\n" + "".join(f"{i / 20:.2f},1\n" for i in range(200)), [], ["sample rate", "50 Hz"]),
+    ("t,z\n" + "".join(f"{i / 20:.2f},1\n" for i in range(200)), [], ["sample rate: 20.0 Hz", "[50, 1e+06] Hz"]),
     ("t,z\n0,1\n", ["--subtract", "q=3"], ["--subtract"]),
 ])
 def test_errors_are_one_line_with_exit_code_2(tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str,
@@ -200,12 +220,12 @@ def test_header_unit_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str], 
 @pytest.mark.parametrize(("argv", "fragments"), [
     (["--stamp-tolerance", "-1"], ["--stamp-tolerance", "-1"]),
     (["--stamp-tolerance", "nan"], ["--stamp-tolerance", "nan"]),
-    (["--exposure-hours", "-1"], ["--exposure-hours", "-1 h"]),
-    (["--exposure-hours", "0"], ["--exposure-hours", "0 h"]),
-    (["--settle", "-1"], ["--settle", "-1 s"]),
+    (["--exposure-hours", "-1"], ["--exposure-hours", "-1.0 h, expected a finite number > 0 h"]),
+    (["--exposure-hours", "0"], ["--exposure-hours", "0.0 h"]),
+    (["--settle", "-1"], ["--settle", "-1.0 s, expected a finite number >= 0 s"]),
     (["--settle", "inf"], ["--settle", "inf s"]),
-    (["--settle", "10"], ["--settle 10 s", "exceeds the record (3 s)"]),
-    (["--settle", "2.5"], ["--settle 2.5 s", "leaves 0.5 s of the 3 s record"]),
+    (["--settle", "10"], ["settle time: 10 s exceeds the record (3 s, 600 samples)", "(option --settle)"]),
+    (["--settle", "2.5"], ["settle time: 2.5 s leaves 0.5 s of the 3 s record", "(option --settle)"]),
     (["--rate", "0"], ["--rate", "0 Hz"]),
     (["--rate", "fast"], ["--rate", "'fast'"]),
     (["--weighting-z", "Wq"], ["--weighting-z", "'Wq'"]),
@@ -285,3 +305,91 @@ def test_unusable_files_give_one_line(tmp_path: Path, capsys: pytest.CaptureFixt
     code, out, err = _run([str(readable)], capsys)
     _one_line_error(code, out, err)
     assert err == f"comfort: error: {readable}: cannot read the file: Permission denied\n"
+
+
+# --- new-user inputs that once gave tracebacks or wrong answers ----------------------------------------------
+
+def test_stdin_is_read_with_a_dash(tmp_path: Path) -> None:
+    text = _sine_csv(tmp_path).read_text()
+    result = subprocess.run([sys.executable, "-m", "seated_occupant.cli.comfort", "-", "--json"], cwd=REPO,
+                            input=text, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["file"] == "<stdin>"
+    bad = subprocess.run([sys.executable, "-m", "seated_occupant.cli.comfort", "-"], cwd=REPO, input="t,z\n0,x\n",
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and bad.stderr.startswith("comfort: error: <stdin>:2: column 'z'"), bad.stderr
+
+
+def test_sigint_exits_130_with_one_line() -> None:
+    process = subprocess.Popen([sys.executable, "-m", "seated_occupant.cli.comfort", "-"], cwd=REPO,
+                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(3.0)  # imported and blocked reading stdin
+        process.send_signal(signal_module.SIGINT)
+        out, err = process.communicate(timeout=60)
+    finally:
+        process.kill()
+    assert process.returncode == 130 and out == "" and err == "comfort: interrupted\n", err
+
+
+def test_stdout_that_cannot_be_written_is_one_line(tmp_path: Path) -> None:
+    path = _sine_csv(tmp_path)
+    with open("/dev/full", "w") as full:
+        result = subprocess.run([sys.executable, "-m", "seated_occupant.cli.comfort", str(path), "--json"], cwd=REPO,
+                                stdout=full, stderr=subprocess.PIPE, text=True, timeout=120)
+    assert result.returncode == 1 and result.stderr == (
+        "comfort: error: cannot write the output to stdout: No space left on device\n"), result.stderr
+
+
+@pytest.mark.parametrize(("argv", "fragment"), [
+    (["--rate", "1e8"], "sample rate: 100000000.0 Hz, expected a finite number in (0, 1e+06] Hz"),
+    (["--rate", "1" * 400], "beyond the float range"),
+    (["--rate", "1e400"], "beyond the float range"),
+    (["--exposure-hours", "9" * 400], "beyond the float range"),
+])
+def test_huge_option_values_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
+                                         fragment: str) -> None:
+    code, out, err = _run([str(_sine_csv(tmp_path)), *argv], capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1 and fragment in err, err
+    assert len(err) < 300
+
+
+@pytest.mark.parametrize(("cell", "fragment"), [("1e80", "1e+80 m/s^2, expected at most 1e+06"),
+                                                ("1e155", "1e+155 m/s^2, expected at most 1e+06")])
+def test_a_cell_beyond_the_physical_limit_is_refused_naming_it(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                               cell: str, fragment: str) -> None:
+    rows = "".join(f"{i / 100:.2f},0.1,{cell if i == 150 else '9.81'}\n" for i in range(400))
+    path = tmp_path / "spike.csv"
+    path.write_text("time,ax,az\n" + rows)
+    for extra in ([], ["--json"]):
+        code, out, err = _run([str(path), *extra], capsys)
+        _one_line_error(code, out, err)
+        assert f"{path}:152: column 'az' (field 3)" in err and fragment in err, err
+        assert "nan" not in err.lower()
+
+
+@pytest.mark.parametrize(("argv", "fragment"), [
+    (["--x", "acc_z", "--y", "acc_z", "--z", "acc_z"], "column 'acc_z' is given for axes x, y, z, expected one column"),
+    (["--z", "time"], "column 'time' is the time column and axis z"),
+])
+def test_nonsense_mappings_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
+                                       fragment: str) -> None:
+    code, out, err = _run([str(_sine_csv(tmp_path)), *argv], capsys)
+    _one_line_error(code, out, err)
+    assert fragment in err and "(option" in err, err
+
+
+def test_stamps_one_nanosecond_apart_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "ns.csv"
+    path.write_text("time,az\n" + "".join(f"{i * 1e-9!r},{9.81 + (i % 3)}\n" for i in range(3000)))
+    code, out, err = _run([str(path)], capsys)
+    _one_line_error(code, out, err)
+    assert "apart (a sample rate of 1e+09 Hz), expected at most 1e+06 Hz" in err, err
+
+
+def test_option_vocabulary_matches_the_library() -> None:
+    from seated_occupant.cli import comfort as command
+    from seated_occupant.comfort.assessment import MeasurementLocation
+
+    assert set(command._WEIGHTINGS) == {w.label for w in Weighting}
+    assert {MeasurementLocation[name] for name in command._LOCATIONS.values()} == set(MeasurementLocation)

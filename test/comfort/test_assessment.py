@@ -1,4 +1,4 @@
-"""Health and comfort assessment against ISO 2631-1 / EU 2002/44/EC numbers (NOTES.md section 2)."""
+"""Health and comfort assessment against ISO 2631-1 / EU 2002/44/EC numbers (docs/model.md section 6)."""
 
 from __future__ import annotations
 
@@ -137,8 +137,11 @@ def test_assess_record_seat_floor_with_default_weightings() -> None:
     assert result.location is MeasurementLocation.SEAT_FLOOR and "floor values" in result.notes[0]
     assert {a: m.weighting for a, m in result.axes.items()} == {Axis.X: Weighting.WD, Axis.Y: Weighting.WD,
                                                                Axis.Z: Weighting.WK}
-    expected = {Axis.X: 0.5 * abs(analog_response(Weighting.WD, 1.0)), Axis.Y: 0.3 * abs(analog_response(Weighting.WD, 2.0)),
-                Axis.Z: 1.0 * abs(analog_response(Weighting.WK, 5.0))}
+    expected = {
+        Axis.X: 0.5 * abs(analog_response(Weighting.WD, 1.0)),
+        Axis.Y: 0.3 * abs(analog_response(Weighting.WD, 2.0)),
+        Axis.Z: 1.0 * abs(analog_response(Weighting.WK, 5.0)),
+    }
     for axis, amplitude in expected.items():
         assert result.axes[axis].rms == pytest.approx(amplitude / math.sqrt(2), rel=0.02)
     total = math.sqrt(sum((a / math.sqrt(2)) ** 2 for a in expected.values()))
@@ -198,16 +201,16 @@ def test_total_value_only_where_it_is_the_iso_one(location: MeasurementLocation,
 def test_settle_time_must_leave_a_record() -> None:
     fs = 100.0
     signals = {Axis.Z: _sines(fs, 3.0)[Axis.Z]}
-    with pytest.raises(ParameterError, match=r"settle_s: 10.0 s is not shorter than the record \(3 s, 300 samples\)"):
+    with pytest.raises(ParameterError, match=r"settle time: 10 s exceeds the record \(3 s, 300 samples\), expected"):
         assess_record(signals, fs, settle_s=10.0)
-    with pytest.raises(InputSignalError, match=r"settle time 2.5 s leaves 0.5 s"):
+    with pytest.raises(ParameterError, match=r"settle time: 2.5 s leaves 0.5 s of the 3 s record, expected at least"):
         assess_record(signals, fs, settle_s=2.5)
 
 
 def test_messages_have_plain_numbers() -> None:
     with pytest.raises(ParameterError) as caught:
         assess_health({Axis.Z: _metrics(0.5)}, exposure_s=np.float64(-3600.0))
-    assert "daily exposure: -3600.0 s (-1.0 h)" in str(caught.value)
+    assert "daily exposure: -3600.0 s, expected a finite number > 0 s" in str(caught.value)
     with pytest.raises(ParameterError) as caught:
         comfort_reactions(np.float64(-0.5))
     assert "-0.5 m/s^2" in str(caught.value) and "np." not in str(caught.value)
@@ -215,3 +218,19 @@ def test_messages_have_plain_numbers() -> None:
     bad[7] = np.inf
     with pytest.raises(InputSignalError, match="z: sample 7 is inf"):
         assess_record({Axis.Z: bad}, 100.0)
+
+
+def test_as_dict_never_holds_a_non_finite_number_or_a_verdict_from_one() -> None:
+    import json
+
+    fs = 100.0
+    t = np.arange(int(20 * fs)) / fs
+    z = np.sin(2 * np.pi * 5 * t)
+    z[500] = 1e150  # finite, but its 4th power (VDV) overflows
+    document = assess_record({Axis.Z: z}, fs).as_dict()
+    json.dumps(document, allow_nan=False)  # raises on NaN or infinity
+    health = document["health"]
+    assert health["daily_vdv"]["value"] is None and health["vdv_eu_2002_44"] is None
+    assert health["iso_caution_zone_vdv"]["zone"] is None
+    assert document["axes"]["z"]["metrics"]["vdv"]["value"] is None
+    assert health["a8"]["value"] is not None and health["a8_eu_2002_44"] is not None

@@ -1,4 +1,4 @@
-"""Frequency weightings against the ISO 8041 / ISO 2631-1 definitions and tabulated factors (NOTES.md s. 2)."""
+"""Frequency weightings against the ISO 8041 / ISO 2631-1 definitions and tabulated factors (docs/model.md s. 5)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from seated_occupant.comfort.weighting import (
 )
 from seated_occupant.errors import InputSignalError, ParameterError
 
-# Tabulated factors (x1000) at nominal one-third-octave centres, NOTES.md section 2 (ISO 2631-1 Table 3).
+# Tabulated factors (x1000) at nominal one-third-octave centres, docs/model.md section 5 (ISO 2631-1 Table 3).
 TABLE_HZ = [0.5, 1, 2, 4, 5, 6.3, 8, 16, 31.5, 63, 80]
 TABLE = {
     Weighting.WK: [418, 482, 531, 967, 1039, 1054, 1036, 768, 405, 186, 132],
@@ -28,8 +28,8 @@ RATES = [50, 64, 100, 200, 240, 500, 1000, 5000, 20000]  # 240: the 100 Hz low-p
 
 
 def _table_points() -> list[tuple[Weighting, float, float]]:
-    points = [(w, f, v / 1000) for w, values in TABLE.items() for f, v in zip(TABLE_HZ, values)]
-    return points + [(Weighting.WF, f, v / 1000) for f, v in zip(WF_TABLE_HZ, WF_TABLE)]
+    points = [(w, f, v / 1000) for w, values in TABLE.items() for f, v in zip(TABLE_HZ, values, strict=True)]
+    return points + [(Weighting.WF, f, v / 1000) for f, v in zip(WF_TABLE_HZ, WF_TABLE, strict=True)]
 
 
 @pytest.mark.parametrize(("weighting", "f_hz", "factor"), _table_points())
@@ -43,7 +43,9 @@ def test_wd_at_10_hz_is_the_known_table_discrepancy() -> None:
     assert abs(analog_response(Weighting.WD, 10.0)) / 0.212 - 1 < -0.04
 
 
-@pytest.mark.parametrize(("weighting", "gain"), [(Weighting.WK, 0.7718), (Weighting.WD, 0.1261), (Weighting.WC, 0.5145)])
+@pytest.mark.parametrize(
+    ("weighting", "gain"), [(Weighting.WK, 0.7718), (Weighting.WD, 0.1261), (Weighting.WC, 0.5145)]
+)
 def test_analog_gain_at_100_rad_per_s(weighting: Weighting, gain: float) -> None:
     assert abs(analog_response(weighting, 100 / (2 * np.pi))) == pytest.approx(gain, abs=6e-5)
 
@@ -81,7 +83,7 @@ def test_digital_against_iso_table(fs: float) -> None:
         design = design_weighting(weighting, fs)
         if f_hz <= design.criterion_band_hz[1]:
             assert abs(design.frequency_response(f_hz)) == pytest.approx(factor, rel=0.02), (weighting, f_hz)
-    # Wd at 10 Hz: against the formula value, the table being 5 % off (NOTES.md).
+    # Wd at 10 Hz: against the formula value, the table being 5 % off (docs/model.md section 5).
     assert abs(design_weighting(Weighting.WD, fs).frequency_response(10.0)) == pytest.approx(0.2017, rel=0.02)
 
 
@@ -169,23 +171,25 @@ def test_bad_signals() -> None:
         fresh = WeightingFilter(Weighting.WK, 100)
         first = stream.process(x[:start])
         assert np.array_equal(first, fresh.process(x[:start]))
-        with pytest.raises(InputSignalError, match=r"sample 1 of the chunk is nan.*rejected"):
+        with pytest.raises(InputSignalError, match=r"chunk: sample 1 is nan, expected finite samples \(chunk rejected"):
             stream.process([1.0, np.nan])
         assert stream.pending_samples == fresh.pending_samples
         np.testing.assert_array_equal(stream.process(x[start:]), fresh.process(x[start:]))
-    with pytest.raises(ParameterError, match="start_window_s: -1.0 s"):
+    with pytest.raises(ParameterError, match="start_window_s: -1.0 s, expected a finite number >= 0 s"):
         WeightingFilter(Weighting.WK, 100, start_window_s=-1.0)
-    with pytest.raises(ParameterError, match=r"start_window_s: nan s"):
+    with pytest.raises(ParameterError, match=r"start_window_s: nan s, expected a finite number"):
         WeightingFilter(Weighting.WK, 100, start_window_s=np.float64("nan"))
 
 
 def test_messages_have_plain_numbers() -> None:
     with pytest.raises(ParameterError) as caught:
         design_weighting(Weighting.WK, np.float64(20.0))
-    assert "sample rate 20.0 Hz" in str(caught.value) and "np." not in str(caught.value)
+    assert "Wk sample rate: 20.0 Hz, expected a finite number in [50, 1e+06] Hz" in str(
+        caught.value
+    ) and "np." not in str(caught.value)
     with pytest.raises(ParameterError) as caught:
         analog_response(Weighting.WK, np.array([1.0, np.inf]))
-    assert "got inf Hz" in str(caught.value)
+    assert "frequency inf Hz, expected finite" in str(caught.value)
 
 
 # --- start of the filters: steady state of the mean of the first start window ----------------------------

@@ -139,7 +139,7 @@ def test_clipped_contact_releases_a_pulling_seat_element(backrest: Backrest) -> 
             continue
         seen[pulling] = seen.get(pulling, 0) + 1
         removed = {}
-        for e, pull in zip((1, 2), pulling):
+        for e, pull in zip((1, 2), pulling, strict=True):
             if pull:
                 removed.update({f"seat_spring_{e}_stiffness": 0.0, f"seat_damper_{e}": 0.0})
         b_ref = sym_b(q, v, zb, zbd, derive_equations.parameter_values(params, **removed), offsets)
@@ -161,7 +161,7 @@ def test_clipped_contact_releases_a_pulling_seat_element(backrest: Backrest) -> 
 
 
 def test_paper_typos_confirmed() -> None:
-    """The derivation confirms exactly the printed typos of NOTES.md section 1 (and the Cb/Kb sign)."""
+    """The derivation confirms exactly the printed misprints of docs/model.md section 1 (and the Cb/Kb sign)."""
     findings = derive_equations.compare_with_paper(False)
     keys = sorted(f.split(":")[0] for f in findings)
     assert keys == sorted(["A15", "B4", "C14", "C24", "K14", "K24", "Cb2", "Cb3", "Kb2", "Kb3"]), findings
