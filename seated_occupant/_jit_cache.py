@@ -43,8 +43,9 @@ def flush_if_sources_changed(module_file: str, namespace: Mapping[str, Any], *, 
     by_folder: dict[Path, list[Any]] = {}
     for value in tuple(namespace.values()):
         cache = getattr(value, "_cache", None) if hasattr(value, "py_func") else None
-        if getattr(cache, "cache_path", None) is not None:
-            by_folder.setdefault(Path(cache.cache_path), []).append(cache)
+        cache_path = getattr(cache, "cache_path", None)
+        if cache_path is not None:
+            by_folder.setdefault(Path(cache_path), []).append(cache)
     flushed = False
     for folder, caches in by_folder.items():
         stamp = folder / f"{Path(module_file).stem}.sources.sha256"
