@@ -33,3 +33,7 @@ class SolverError(SeatedOccupantError, RuntimeError):
 
 class DivergenceError(SolverError):
     """A simulated state left the physically meaningful region or became non-finite."""
+
+
+class OutputFolderError(SeatedOccupantError, OSError):
+    """An output folder cannot be written, or holds files this package did not make (refused without force)."""

@@ -1,0 +1,111 @@
+"""Modal analysis of the linear occupant (paper Section 2.3, Table 2 and Figure 3).
+
+Undamped modes from ``K v = w^2 M v``; damping from the complex poles of the damped first-order system,
+each paired with the undamped mode its shape resembles most (mass-weighted MAC), plus the classical
+modal approximation ``zeta = v^T C v / (2 w)`` for comparison.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from seated_occupant.analysis.report import COORDINATE_NAMES, PAPER_TABLE_2_HZ
+from seated_occupant.occupant.linear import LinearModel, Modes, linearize, natural_modes
+from seated_occupant.occupant.model import OccupantModel
+
+__all__ = ["ModalAnalysis", "modal_analysis", "damped_poles"]
+
+
+@dataclass(frozen=True)
+class ModalAnalysis:
+    """Modes of one occupant: undamped frequencies (5,) Hz, shapes (5, 5), damping of each mode.
+
+    ``damped_frequencies_hz`` and ``damping_ratios`` come from the complex pole paired with each mode
+    (NaN where the paired pole is real, an overdamped mode); ``modal_damping_ratios`` is the
+    proportional-damping approximation.
+    """
+
+    linear: LinearModel
+    modes: Modes
+    damped_frequencies_hz: np.ndarray
+    damping_ratios: np.ndarray
+    modal_damping_ratios: np.ndarray
+    pairing_mac: np.ndarray
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Undamped natural frequencies (5,), Hz."""
+        return self.modes.frequencies_hz
+
+    def dominant_coordinates(self) -> list[str]:
+        """Name of the coordinate with the largest kinetic-energy share, per mode."""
+        share = self.modes.kinetic_energy_share
+        return [COORDINATE_NAMES[int(np.argmax(share[:, i]))] for i in range(share.shape[1])]
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready (Hz, unit-free ratios; shapes in m or rad per sqrt(kg))."""
+        f = self.frequencies_hz
+        return {
+            "coordinates": list(COORDINATE_NAMES),
+            "natural_frequencies_hz": f.tolist(),
+            "paper_table_2_hz": list(PAPER_TABLE_2_HZ),
+            "difference_from_paper_percent": [100 * (a - b) / b for a, b in zip(f, PAPER_TABLE_2_HZ, strict=True)],
+            "damped_frequencies_hz": _nan_to_none(self.damped_frequencies_hz),
+            "damping_ratios": _nan_to_none(self.damping_ratios),
+            "modal_damping_ratios": self.modal_damping_ratios.tolist(),
+            "pole_pairing_mac": self.pairing_mac.tolist(),
+            "kinetic_energy_share": self.modes.kinetic_energy_share.tolist(),
+            "dominant_coordinate": self.dominant_coordinates(),
+            "mode_shapes": self.modes.shapes.tolist(),
+            "equilibrium_q": self.linear.q_ref.tolist(),
+        }
+
+
+def _nan_to_none(values: np.ndarray) -> list[float | None]:
+    return [None if not math.isfinite(v) else float(v) for v in values]
+
+
+def damped_poles(linear: LinearModel) -> tuple[np.ndarray, np.ndarray]:
+    """Poles (10,) in 1/s of the damped system and their position eigenvectors (5, 10), complex."""
+    a, _ = linear.state_space()
+    poles, vectors = np.linalg.eig(a)
+    return poles, vectors[: linear.mass.shape[0]]
+
+
+def modal_analysis(model: OccupantModel) -> ModalAnalysis:
+    """Undamped modes, damped poles paired to them, and modal damping of ``model`` at its equilibrium."""
+    linear = linearize(model)
+    modes = natural_modes(linear)
+    n = modes.shapes.shape[1]
+    omega = 2 * math.pi * modes.frequencies_hz
+    modal_zeta = np.einsum("im,ij,jm->m", modes.shapes, linear.damping, modes.shapes) / (2 * omega)
+    poles, vectors = damped_poles(linear)
+    upper = np.flatnonzero(poles.imag > 1e-9 * np.abs(poles))
+    m = linear.mass
+    # MAC between each oscillatory pole's shape and each undamped shape, mass-weighted.
+    mac = np.zeros((upper.size, n))
+    for row, k in enumerate(upper):
+        psi = vectors[:, k]
+        for j in range(n):
+            phi = modes.shapes[:, j]
+            mac[row, j] = abs(phi @ m @ psi) ** 2 / ((phi @ m @ phi) * np.real(np.conj(psi) @ m @ psi))
+    damped_f = np.full(n, np.nan)
+    zeta = np.full(n, np.nan)
+    paired_mac = np.zeros(n)
+    taken: set[int] = set()
+    # Greedy pairing, best match first.
+    for flat in np.argsort(-mac, axis=None):
+        row, j = divmod(int(flat), n)
+        if row in taken or math.isfinite(zeta[j]):
+            continue
+        pole = poles[upper[row]]
+        damped_f[j] = abs(pole.imag) / (2 * math.pi)
+        zeta[j] = -pole.real / abs(pole)
+        paired_mac[j] = mac[row, j]
+        taken.add(row)
+    return ModalAnalysis(linear=linear, modes=modes, damped_frequencies_hz=damped_f, damping_ratios=zeta,
+                         modal_damping_ratios=modal_zeta, pairing_mac=paired_mac)

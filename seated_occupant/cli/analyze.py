@@ -1,0 +1,173 @@
+"""``analyze SUBCOMMAND``: the paper's analyses of the occupant model, as PNG figures and JSON.
+
+    ros2 run seated_occupant analyze modes|frf|sweep|posture|stiffness|veering|identify [options]
+
+Each subcommand writes ``<subcommand>.json`` (numbers and provenance) and its PNG figures into
+``--out DIR`` (default ``out/analyze/<subcommand>``), replacing that folder only if this package wrote it
+(or it is empty; anything else needs ``--force``), and prints a summary, or the JSON with ``--json``.
+The default occupant is the paper's model: the shipped occupant file with a fixed backrest.
+
+Exit codes: 0 done; 1 a solver or fit failed (nothing written); 2 bad input or output folder (one line
+naming the thing and its value); 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, NoReturn
+
+_SUBCOMMANDS = ("modes", "frf", "sweep", "posture", "stiffness", "veering", "identify")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _number_list(*, unit: str, what: str, positive: bool = True) -> Callable[[str], list[float]]:
+    """argparse type: comma-separated finite numbers (positive unless told), error naming the value."""
+    def parse(text: str) -> list[float]:
+        try:
+            values = [float(v) for v in text.split(",") if v.strip()]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers ({what}, {unit})"
+                                             ) from None
+        if not values or not all(math.isfinite(v) and (v > 0 or not positive) for v in values):
+            raise argparse.ArgumentTypeError(f"{text!r}: {what} must be finite{' and > 0' if positive else ''} {unit}")
+        return values
+    return parse
+
+
+def _positive(*, unit: str, what: str, integer: bool = False) -> Callable[[str], float]:
+    def parse(text: str) -> float:
+        try:
+            value = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if integer else 'a number'} ({what})"
+                                             ) from None
+        if not (math.isfinite(value) and value > 0):
+            raise argparse.ArgumentTypeError(f"{text!r}: {what} must be finite and > 0 {unit}".rstrip())
+        return value
+    return parse
+
+
+def _parser() -> argparse.ArgumentParser:
+    common = _Parser(add_help=False)
+    common.add_argument("--occupant", type=Path, default=None,
+                        help="occupant YAML file (default: the shipped file with a fixed backrest, the paper's model)")
+    common.add_argument("--backrest", choices=("fixed", "moving"), default=None,
+                        help="override the occupant's backrest option")
+    common.add_argument("--out", type=Path, default=None, help="output folder (default out/analyze/SUBCOMMAND)")
+    common.add_argument("--json", action="store_true", help="print the JSON document instead of the summary")
+    common.add_argument("--force", action="store_true",
+                        help="replace the output folder even if this package did not write it")
+    common.add_argument("--no-plots", action="store_true", help="write the JSON only")
+    parser = _Parser(prog="analyze", description="The analyses of Bae & Kang (2018) on the occupant model, "
+                     "with PNG figures and JSON.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND", parser_class=_Parser)
+    sub.add_parser("modes", parents=[common], help="natural frequencies, damping, energy shares, mode shapes (Fig. 3)")
+    frf = sub.add_parser("frf", parents=[common], help="linear frequency responses, both backrests (Fig. 4)")
+    frf.add_argument("--outputs", default=None, help="comma-separated outputs (default all): head_vertical "
+                     "(STH), head_fore_aft, head_pitch, trunk_vertical, trunk_fore_aft, trunk_pitch, hip_vertical, "
+                     "hip_fore_aft")
+    frf.add_argument("--max-frequency", type=_positive(unit="Hz", what="highest frequency"), default=20.0,
+                     help="highest frequency, Hz (default 20)")
+    sweep = sub.add_parser("sweep", parents=[common], help="nonlinear stepped-sine response up and down (Figs. 9-10)")
+    sweep.add_argument("--amplitudes", type=_number_list(unit="mm", what="floor amplitudes"), default=[3, 6, 9, 12],
+                       help="floor displacement amplitudes, mm (default 3,6,9,12)")
+    sweep.add_argument("--frequencies", type=_number_list(unit="Hz", what="low,high,step"), default=[0.1, 5.0, 0.1],
+                       help="low,high,step in Hz (default 0.1,5,0.1)")
+    sweep.add_argument("--dwell", type=_positive(unit="s", what="dwell per step"), default=50.0,
+                       help="seconds at each frequency step (default 50, the paper's)")
+    sweep.add_argument("--measure", type=_positive(unit="s", what="measurement window"), default=None,
+                       help="seconds at the end of each step the amplitude is fitted over (default dwell/5, >= 2)")
+    sweep.add_argument("--seat-preload", choices=("equal_compression", "unstressed_at_posture"), default=None,
+                       help="free-length choice (default: the occupant's)")
+    sweep.add_argument("--contact-model", choices=("clipped_force", "gap", "bilateral"), default=None,
+                       help="seat-pan contact law (default: the occupant's)")
+    sweep.add_argument("--workers", type=_positive(unit="", what="worker processes", integer=True), default=None,
+                       help="processes (default: one per core, at most one per amplitude)")
+    posture = sub.add_parser("posture", parents=[common], help="natural frequencies against posture angles (Fig. 5)")
+    posture.add_argument("--step", type=_positive(unit="deg", what="angle step"), default=None,
+                         help="angle step, deg (default 1 for the seat pan, 2 for backrest and head)")
+    stiffness = sub.add_parser("stiffness", parents=[common], help="natural frequencies against stiffness (Fig. 6)")
+    stiffness.add_argument("--points", type=_positive(unit="", what="points per stiffness", integer=True), default=61,
+                           help="factors from 1/1000 to 2 per stiffness, logarithmic (default 61)")
+    veering = sub.add_parser("veering", parents=[common],
+                             help="modes 4 and 5 over k2 and kt2, veering index (Figs. 7-8)")
+    veering.add_argument("--points", type=_positive(unit="", what="grid points per axis", integer=True), default=61,
+                         help="grid points per axis, 1/1000 to 2 x baseline, linear (default 61)")
+    _identify_parser(sub, common)
+    return parser
+
+
+def _identify_parser(sub: Any, common: _Parser) -> None:
+    identify = sub.add_parser("identify", parents=[common],
+                              help="fit stiffness and damping to target frequencies and an STH curve (Eqs. 10-13)")
+    identify.add_argument("--occupant-out", default="identified_occupant.yaml",
+                          help="name of the identified occupant file in the output folder")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code (0, 1 solver failure, 2 bad input, 130 interrupted)."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        print("analyze: interrupted; nothing written", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str] | None) -> int:
+    args = _parser().parse_args(argv)
+    from seated_occupant.errors import SeatedOccupantError, SolverError
+
+    out = args.out if args.out is not None else Path("out/analyze") / args.command
+    try:
+        from seated_occupant.io.outdir import check_output_folder
+
+        check_output_folder(out, force=args.force)
+        from seated_occupant.cli import analyze_runs
+
+        run = getattr(analyze_runs, f"run_{args.command}")
+        result = run(args)
+        _write(out, args, result)
+    except SolverError as exc:
+        print(f"analyze {args.command}: {exc}; nothing written", file=sys.stderr)
+        return 1
+    except SeatedOccupantError as exc:
+        print(f"analyze {args.command}: {exc}", file=sys.stderr)
+        return 2
+    try:
+        print(json.dumps(result.document, indent=2, allow_nan=False) if args.json else result.summary)
+        if not args.json:
+            print(f"\nwrote {out}: " + ", ".join(sorted([f"{args.command}.json", *result.extra_files,
+                                                         *([] if args.no_plots else result.figures)])))
+        sys.stdout.flush()
+    except BrokenPipeError:
+        sys.stdout = None  # the reader left early; the files are written
+    return 0
+
+
+def _write(out: Path, args: argparse.Namespace, result: Any) -> None:
+    from seated_occupant import __version__
+    from seated_occupant.io.outdir import OutputFolder
+
+    with OutputFolder(out, tool=f"analyze {args.command}", version=__version__, force=args.force) as tmp:
+        (tmp / f"{args.command}.json").write_text(json.dumps(result.document, indent=2, allow_nan=False) + "\n",
+                                                  encoding="utf-8")
+        for name, write in result.extra_files.items():
+            write(tmp / name)
+        if not args.no_plots:
+            for name, draw in result.figures.items():
+                draw(tmp / name)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

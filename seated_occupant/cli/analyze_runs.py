@@ -1,0 +1,226 @@
+"""The subcommands of ``analyze``: options in, library calls, document, summary and figures out.
+
+Each ``run_<subcommand>(args)`` returns a :class:`Run`; ``cli.analyze`` writes and prints it. The
+analyses themselves live in :mod:`seated_occupant.analysis`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seated_occupant.analysis.provenance import AnalysisOccupant, json_ready, load_analysis_occupant, provenance
+
+__all__ = ["Run", "run_modes", "run_frf", "run_posture", "run_stiffness", "run_veering", "run_sweep", "run_identify"]
+
+_COMMON = ("occupant", "backrest", "out", "json", "force", "no_plots", "command")
+
+
+@dataclass(frozen=True)
+class Run:
+    """What a subcommand produced: the JSON document, a summary for people, figure and extra-file writers."""
+
+    document: dict[str, Any]
+    summary: str
+    figures: dict[str, Callable[[Path], object]] = field(default_factory=dict)
+    extra_files: dict[str, Callable[[Path], object]] = field(default_factory=dict)
+
+
+def _options(args: argparse.Namespace) -> dict[str, Any]:
+    return {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items() if k not in _COMMON or
+            k in ("occupant", "backrest")}
+
+
+def _occupant(args: argparse.Namespace, **overrides: Any) -> AnalysisOccupant:
+    return load_analysis_occupant(args.occupant, backrest=args.backrest, **overrides)
+
+
+def _document(args: argparse.Namespace, occupant: AnalysisOccupant | None, results: dict[str, Any]) -> dict[str, Any]:
+    return json_ready({"provenance": provenance(f"analyze {args.command}", occupant, _options(args)),
+                       "occupant": None if occupant is None else occupant.describe(), "results": results})
+
+
+def run_modes(args: argparse.Namespace) -> Run:
+    """Natural frequencies, damping ratios, kinetic-energy shares and mode shapes."""
+    from seated_occupant.analysis.modes import modal_analysis
+    from seated_occupant.analysis.report import PAPER_TABLE_2_HZ
+    from seated_occupant.occupant.model import build_model
+
+    occupant = _occupant(args)
+    result = modal_analysis(build_model(occupant.params))
+    lines = [occupant.describe(), "",
+             "mode   model Hz   paper Table 2   diff      damped Hz   zeta    modal zeta   mostly (KE share)"]
+    share = result.modes.kinetic_energy_share
+    for i, f in enumerate(result.frequencies_hz):
+        j = int(np.argmax(share[:, i]))
+        damped = result.damped_frequencies_hz[i]
+        zeta = result.damping_ratios[i]
+        damped_text = f"{damped:9.3f}   {zeta:5.3f}" if math.isfinite(zeta) else "overdamped       "
+        paper = PAPER_TABLE_2_HZ[i]
+        lines.append(f"{i + 1:>4}   {f:8.3f}   {paper:13.2f}   {100 * (f / paper - 1):+6.2f} %"
+                     f"   {damped_text}   {result.modal_damping_ratios[i]:10.3f}   "
+                     f"{result.dominant_coordinates()[i]} ({share[j, i]:.2f})")
+    lines.append("zeta: damped pole paired to the mode by mass-weighted MAC; modal zeta: v^T C v / (2 w)")
+
+    def figure(path: Path) -> object:
+        from seated_occupant.analysis.figures import plot_mode_shapes
+
+        return plot_mode_shapes(result, path, title=occupant.params.name)
+
+    return Run(_document(args, occupant, result.as_dict()), "\n".join(lines), {"modes.png": figure})
+
+
+def run_frf(args: argparse.Namespace) -> Run:
+    """Linear responses of the chosen outputs, fixed and moving backrest."""
+    from seated_occupant.analysis.frf import frf_study
+    from seated_occupant.errors import ParameterError
+    from seated_occupant.occupant.linear import Output
+
+    names = [o.value for o in Output] if args.outputs is None else [s.strip() for s in args.outputs.split(",")]
+    known = {o.value for o in Output}
+    for name in names:
+        if name not in known:
+            msg = f"--outputs: {name!r} is not an output; outputs are {', '.join(sorted(known))}"
+            raise ParameterError(msg)
+    occupant = _occupant(args)
+    frequencies = np.round(np.arange(0.1, args.max_frequency + 1e-9, 0.05), 6)
+    study = frf_study(occupant.params, outputs=names, frequencies_hz=frequencies)
+    lines = [occupant.describe(), "", "output            backrest   peak Hz   peak gain"]
+    for backrest, per in study.peaks.items():
+        for output, (fp, gp) in per.items():
+            from seated_occupant.analysis.frf import OUTPUT_UNITS
+
+            lines.append(f"{output.value:<17} {backrest.value:<9} {fp:8.3f}   {gp:8.4f} {OUTPUT_UNITS[output]}")
+
+    def figure(path: Path) -> object:
+        from seated_occupant.analysis.figures import plot_frf
+
+        return plot_frf(study, path, title=occupant.params.name)
+
+    figures: dict[str, Callable[[Path], object]] = {"frf.png": figure}
+    if Output.HEAD_VERTICAL in study.outputs:
+        def sth(path: Path) -> object:
+            from seated_occupant.analysis.figures import plot_sth
+
+            return plot_sth(study, path, title=occupant.params.name)
+
+        figures["sth.png"] = sth
+    return Run(_document(args, occupant, study.as_dict()), "\n".join(lines), figures)
+
+
+def run_posture(args: argparse.Namespace) -> Run:
+    """Natural frequencies against seat-pan, backrest and head angles."""
+    from seated_occupant.analysis.parametric import posture_study
+
+    occupant = _occupant(args)
+    study = posture_study(occupant.params, step_deg=args.step)
+    back = study["backrest_angle"]
+    f80, f130 = back.at(math.radians(80.0))[0], back.at(math.radians(130.0))[0]
+    base = back.baseline_frequencies_hz[0]
+    spread = {name: np.nanmax(np.abs(s.relative_change()), axis=0) for name, s in study.items()}
+    statement = {
+        "paper": "f1 falls by approximately 20 % as the backrest angle increases from 80 to 130 deg; "
+                 "seat-pan and head angles change every frequency by less than 5 %",
+        "model_f1_80_deg_hz": f80, "model_f1_130_deg_hz": f130, "model_f1_baseline_hz": base,
+        "model_f1_change_80_to_130": f130 / f80 - 1, "model_f1_80_vs_baseline": f80 / base - 1,
+        "model_f1_130_vs_baseline": f130 / base - 1,
+        "largest_change_per_angle": {k: v for k, v in spread.items()},
+    }
+    results = {"sweeps": {name: s.as_dict(display_scale=180 / math.pi, display_unit="deg")
+                          for name, s in study.items()},
+               "paper_comparison": statement}
+    lines = [occupant.describe(), "",
+             f"backrest 80 -> 130 deg: f1 {f80:.3f} -> {f130:.3f} Hz ({100 * (f130 / f80 - 1):+.1f} % end to end; "
+             f"{100 * (f80 / base - 1):+.1f} % / {100 * (f130 / base - 1):+.1f} % about the "
+             f"{math.degrees(back.baseline):.0f} deg baseline)",
+             "  paper: f1 falls 'by approximately 20 %' (README explains the difference)"]
+    for name in study:
+        lines.append(f"{name:<15} largest change of f1..f5: " + ", ".join(f"{100 * v:.1f} %" for v in spread[name]))
+
+    def figure(path: Path) -> object:
+        from seated_occupant.analysis.figures import plot_posture
+
+        return plot_posture(study, path, title=occupant.params.name)
+
+    return Run(_document(args, occupant, results), "\n".join(lines), {"posture.png": figure})
+
+
+def run_stiffness(args: argparse.Namespace) -> Run:
+    """Natural frequencies against each stiffness, 1/1000 to 2 x baseline, and the sensitivities."""
+    from seated_occupant.analysis.parametric import log_sensitivity, stiffness_study
+
+    occupant = _occupant(args)
+    factors = np.unique(np.concatenate([np.geomspace(1e-3, 2.0, int(args.points)), [0.5, 1.0, 2.0]]))
+    study = stiffness_study(occupant.params, factors=factors)
+    sensitivity = log_sensitivity(occupant.params, list(study))
+    symbols = [s.symbol for s in study.values()]
+    dominant = [symbols[int(np.argmax(np.abs(sensitivity[:, m])))] for m in range(5)]
+    results = {"sweeps": {name: s.as_dict(display_scale=1 / s.baseline, display_unit="x baseline")
+                          for name, s in study.items()},
+               "log_sensitivity": {"stiffness": symbols, "d_ln_f_d_ln_k": sensitivity,
+                                   "dominant_stiffness_per_mode": dominant},
+               "change_at_half_and_double": {s.symbol: {"x0.5": s.at(0.5 * s.baseline) / s.baseline_frequencies_hz - 1,
+                                                        "x2": s.at(2 * s.baseline) / s.baseline_frequencies_hz - 1}
+                                             for s in study.values()}}
+    lines = [occupant.describe(), "", "d ln f / d ln k at the baseline:",
+             "        " + "".join(f"{f'f{m + 1}':>8}" for m in range(5))]
+    for symbol, row in zip(symbols, sensitivity, strict=True):
+        lines.append(f"{symbol:<8}" + "".join(f"{v:8.3f}" for v in row))
+    lines.append("most sensitive stiffness per mode: " + ", ".join(dominant))
+    for s in study.values():
+        if not np.all(s.stable):
+            lines.append(f"{s.symbol}: statically unstable below {np.max(s.values[~s.stable]) / s.baseline:.3g} x "
+                         "baseline (K not positive definite: the spring cannot hold its segment against gravity)")
+
+    def figure(path: Path) -> object:
+        from seated_occupant.analysis.figures import plot_stiffness
+
+        return plot_stiffness(study, path, title=occupant.params.name)
+
+    return Run(_document(args, occupant, results), "\n".join(lines), {"stiffness.png": figure})
+
+
+def run_veering(args: argparse.Namespace) -> Run:
+    """Loci of modes 4 and 5 over (k2, kt2) and the veering index."""
+    from seated_occupant.analysis.veering import veering_study
+
+    occupant = _occupant(args)
+    grid = np.unique(np.concatenate([np.linspace(1e-3, 2.0, int(args.points)), [1.0]]))
+    study = veering_study(occupant.params, factors_k2=grid, factors_kt2=grid)
+    document = study.as_dict()
+    gap = document["smallest_gap"]
+    peaks = {}
+    for name, vi in study.veering_index.items():
+        where = np.unravel_index(int(np.nanargmax(vi)), vi.shape)
+        peaks[name] = {"veering_index": float(vi[where]), "factor_k2": float(study.factors_k2[where[0]]),
+                       "factor_kt2": float(study.factors_kt2[where[1]])}
+    document["largest_veering_index"] = peaks
+    lines = [occupant.describe(), "",
+             f"closest approach of f4 and f5: {gap['hz']:.3f} Hz at k2 x {gap['factor_k2']:.3f}, "
+             f"kt2 x {gap['factor_kt2']:.3f}"]
+    for name, p in peaks.items():
+        lines.append(f"largest veering index w.r.t. {name}: {p['veering_index']:.3f} at k2 x {p['factor_k2']:.3f}, "
+                     f"kt2 x {p['factor_kt2']:.3f}")
+
+    def figure(path: Path) -> object:
+        from seated_occupant.analysis.figures import plot_veering
+
+        return plot_veering(study, path, title=occupant.params.name)
+
+    return Run(_document(args, occupant, document), "\n".join(lines), {"veering.png": figure})
+
+
+def run_sweep(args: argparse.Namespace) -> Run:
+    """Nonlinear stepped-sine responses up and down at each amplitude."""
+    raise NotImplementedError
+
+
+def run_identify(args: argparse.Namespace) -> Run:
+    """Three-step identification of stiffness and damping."""
+    raise NotImplementedError

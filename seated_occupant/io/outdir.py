@@ -1,0 +1,102 @@
+"""Output folders that a tool replaces only when it made them itself.
+
+A tool writes everything into a temporary folder beside the target (same file system, so the final
+rename is atomic), puts a marker file into it, and only then swaps it into place. An existing target is
+replaced only if it is empty or carries the marker (a folder this package wrote); any other folder, or
+a file, is refused unless ``force`` is given, so that nothing a user made is lost. An interrupted or
+failed run leaves the target as it was and removes its temporary folder.
+
+    check_output_folder(target, force=args.force)     # before the work: refuse early
+    with OutputFolder(target, tool="analyze modes", force=args.force) as tmp:
+        (tmp / "modes.json").write_text(...)          # on normal exit: marker written, folder swapped in
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import tempfile
+from pathlib import Path
+from types import TracebackType
+
+from seated_occupant.errors import OutputFolderError
+
+__all__ = ["MARKER_NAME", "OutputFolder", "check_output_folder", "is_package_output"]
+
+#: Name of the marker file in every output folder this package writes.
+MARKER_NAME = ".seated_occupant_output"
+
+
+def is_package_output(folder: Path) -> bool:
+    """Whether ``folder`` is a folder this package wrote (it holds the marker file)."""
+    return (folder / MARKER_NAME).is_file()
+
+
+def check_output_folder(target: str | Path, *, force: bool = False) -> Path:
+    """Return ``target`` as a Path if a tool may replace it, else raise :class:`OutputFolderError`.
+
+    Allowed: a path that does not exist (its parent is created later), an empty folder, a folder with the
+    marker; with ``force`` also any other folder. A file is never replaced.
+    """
+    path = Path(target)
+    if path.is_symlink() or (path.exists() and not path.is_dir()):
+        msg = f"output {str(path)!r} exists and is not a folder; give a folder path"
+        raise OutputFolderError(msg)
+    if path.is_dir() and not force and not is_package_output(path) and any(path.iterdir()):
+        msg = (f"output folder {str(path)!r} holds files this package did not write (no {MARKER_NAME} marker); "
+               "choose another folder or give --force to replace it")
+        raise OutputFolderError(msg)
+    return path
+
+
+class OutputFolder:
+    """Context manager: a temporary folder swapped into ``target`` on success, removed on any error."""
+
+    def __init__(self, target: str | Path, *, tool: str, version: str, force: bool = False) -> None:
+        self.target = check_output_folder(target, force=force)
+        self.tool = tool
+        self.version = version
+        self.force = force
+        self._tmp: Path | None = None
+
+    def __enter__(self) -> Path:
+        parent = self.target.parent
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+            self._tmp = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.partial-", dir=parent))
+        except OSError as exc:
+            msg = f"output folder {str(self.target)!r}: cannot create it ({exc.strerror or exc})"
+            raise OutputFolderError(msg) from None
+        return self._tmp
+
+    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None,
+                 trace: TracebackType | None) -> None:
+        tmp = self._tmp
+        assert tmp is not None
+        if kind is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+            return
+        try:
+            (tmp / MARKER_NAME).write_text(json.dumps({"tool": self.tool, "package": "seated_occupant",
+                                                       "version": self.version}) + "\n", encoding="utf-8")
+            self._swap(tmp)
+        except OSError as exc:
+            shutil.rmtree(tmp, ignore_errors=True)
+            msg = f"output folder {str(self.target)!r}: cannot write it ({exc.strerror or exc})"
+            raise OutputFolderError(msg) from None
+
+    def _swap(self, tmp: Path) -> None:
+        # Checked again: another process may have put something there while this one was working.
+        check_output_folder(self.target, force=self.force)
+        if not self.target.exists():
+            tmp.rename(self.target)
+            return
+        old = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.old-", dir=self.target.parent))
+        old.rmdir()
+        self.target.rename(old)
+        try:
+            tmp.rename(self.target)
+        except OSError:
+            old.rename(self.target)
+            raise
+        shutil.rmtree(old, ignore_errors=True)
