@@ -218,7 +218,50 @@ def run_veering(args: argparse.Namespace) -> Run:
 
 def run_sweep(args: argparse.Namespace) -> Run:
     """Nonlinear stepped-sine responses up and down at each amplitude."""
-    raise NotImplementedError
+    from seated_occupant.analysis.sweep import MEASURED, SweepSettings, amplitude_sweep
+    from seated_occupant.errors import ParameterError
+    from seated_occupant.occupant.model import build_model
+
+    if len(args.frequencies) != 3:
+        raise ParameterError(f"--frequencies: {args.frequencies!r}; give low,high,step in Hz")
+    low, high, step = args.frequencies
+    settings = SweepSettings(amplitudes_m=tuple(a * 1e-3 for a in args.amplitudes), low_hz=low, high_hz=high,
+                             step_hz=step, dwell_s=args.dwell, measure_s=args.measure)
+    occupant = _occupant(args, seat_preload=args.seat_preload, contact_model=args.contact_model)
+    study = amplitude_sweep(build_model(occupant.params), settings, workers=args.workers)
+    document = study.as_dict()
+    summary = document["summary"]
+    lines = [occupant.describe(), "",
+             f"{len(settings.amplitudes_m)} amplitudes x {settings.frequencies_hz.size} steps of "
+             f"{settings.dwell_s:g} s, up and down ({settings.simulated_s():.0f} s simulated)", "",
+             "coordinate       amplitude   peak up Hz   peak down Hz   softening   up/down differ   linear peak Hz"]
+    for name in MEASURED:
+        c = summary["coordinates"][name]
+        for k, a in enumerate(summary["amplitudes_mm"]):
+            lines.append(f"{name:<16} {a:6.1f} mm   {c['peak_hz_up'][k]:10.3f}   {c['peak_hz_down'][k]:12.3f}   "
+                         f"{100 * c['softening_from_smallest'][k]:+8.1f} %   "
+                         f"{100 * c['largest_up_down_difference'][k]:10.2f} %"
+                         f"{' (jump)' if c['jump'][k] else '       '}   {c['linear_peak_hz']:10.3f}")
+    for entry in summary["contact_loss"]:
+        freqs = entry["frequencies_hz"]
+        where = f"{min(freqs):g}-{max(freqs):g} Hz" if freqs else "never"
+        lines.append(f"contact loss at {entry['amplitude_mm']:g} mm: {where} (up to "
+                     f"{100 * entry['largest_fraction']:.0f} % of the time)")
+    jumps = any(any(c["jump"]) for c in summary["coordinates"].values())
+    lines.append(f"jump (up and down differ by more than 5 % of the peak): {'yes' if jumps else 'none'}; "
+                 "the paper reports one at high amplitude (README explains)")
+
+    def response(path: Path) -> object:
+        from seated_occupant.analysis.figures_sweep import plot_sweep
+
+        return plot_sweep(study, path, title=occupant.params.name)
+
+    def peaks(path: Path) -> object:
+        from seated_occupant.analysis.figures_sweep import plot_sweep_peaks
+
+        return plot_sweep_peaks(study, path, title=occupant.params.name)
+
+    return Run(_document(args, occupant, document), "\n".join(lines), {"sweep.png": response, "sweep_peaks.png": peaks})
 
 
 def run_identify(args: argparse.Namespace) -> Run:

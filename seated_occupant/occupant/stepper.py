@@ -40,6 +40,7 @@ from seated_occupant.occupant.linear import linearize
 from seated_occupant.occupant.model import OccupantModel
 
 __all__ = [
+    "DisplacementStepper",
     "InputKind",
     "OccupantStepper",
     "Response",
@@ -361,3 +362,25 @@ def simulate_base_displacement(model: OccupantModel, stamps_s: np.ndarray, displ
     integrator = _Integrator(model, DRIVER_DISPLACEMENT, settings)
     inputs = np.column_stack([zb, zbd])
     return Response(stamps=stamps, table=integrator.run(stamps, inputs, "floor displacement"))
+
+
+class DisplacementStepper:
+    """Streaming counterpart of :func:`simulate_base_displacement`: the state carries from chunk to chunk.
+
+    Long records (a stepped sine of hours of simulated time) can be integrated piece by piece without
+    holding the whole output table in memory; the result equals one call on the whole record.
+    """
+
+    def __init__(self, model: OccupantModel, *, max_step_s: float = 1e-3) -> None:
+        self._integrator = _Integrator(model, DRIVER_DISPLACEMENT, StepperSettings(max_step_s=max_step_s))
+
+    def push_many(self, stamps_s: np.ndarray, displacement_m: np.ndarray, velocity_m_s: np.ndarray) -> Response:
+        """Advance through floor displacement (n,) m and velocity (n,) m/s samples; their response."""
+        stamps = _as_float_array("floor displacement stamps", stamps_s)
+        zb = _as_float_array("floor displacement", displacement_m)
+        zbd = _as_float_array("floor velocity", velocity_m_s)
+        if not (stamps.shape == zb.shape == zbd.shape):
+            msg = f"floor displacement: {stamps.size} stamps, {zb.size} displacements, {zbd.size} velocities"
+            raise InputSignalError(msg)
+        table = self._integrator.run(stamps, np.column_stack([zb, zbd]), "floor displacement")
+        return Response(stamps=stamps, table=table)
