@@ -111,8 +111,30 @@ def _parser() -> argparse.ArgumentParser:
 def _identify_parser(sub: Any, common: _Parser) -> None:
     identify = sub.add_parser("identify", parents=[common],
                               help="fit stiffness and damping to target frequencies and an STH curve (Eqs. 10-13)")
+    source = identify.add_mutually_exclusive_group()
+    source.add_argument("--target", type=Path, default=None,
+                        help="target STH curve, CSV with frequency (Hz), magnitude and optional phase columns")
+    source.add_argument("--bag", type=Path, default=None,
+                        help="rosbag2 folder with seat-floor and head vertical accelerations (not a seat pad)")
+    identify.add_argument("--floor-topic", default=None, help="seat-floor acceleration topic in --bag")
+    identify.add_argument("--head-topic", default=None, help="head acceleration topic in --bag")
+    identify.add_argument("--resolution", type=_positive(unit="Hz", what="frequency resolution"), default=0.25,
+                          help="frequency resolution of the STH estimated from --bag, Hz (default 0.25)")
+    identify.add_argument("--frequencies", type=_number_list(unit="Hz", what="target natural frequencies"),
+                          default=None, help="target natural frequencies, Hz, ascending (default: the peaks of "
+                          "the target curve, matched to the model's STH peaks)")
+    identify.add_argument("--fit-stiffness", default="seat,backrest,hip,neck",
+                          help="stiffness groups to fit: seat (k1 = k2), backrest (k3 = k4), hip (kt1), neck (kt2), "
+                          "or none (default all four, as the paper)")
+    identify.add_argument("--fit-damping", default="seat,backrest",
+                          help="damper groups to fit (same names; default seat,backrest, as the paper's Table 3)")
+    identify.add_argument("--start", choices=("occupant", "paper-initial"), default="occupant",
+                          help="start the fit from the occupant's values or the paper's Table 3 initial values")
+    identify.add_argument("--band", type=_number_list(unit="Hz", what="band low,high", positive=False),
+                          default=[0.5, 20.0], help="band of the curve fit, Hz (default 0.5,20)")
+    identify.add_argument("--name", default=None, help="name of the identified occupant (default: NAME_identified)")
     identify.add_argument("--occupant-out", default="identified_occupant.yaml",
-                          help="name of the identified occupant file in the output folder")
+                          help="file name of the identified occupant in the output folder")
 
 
 def main(argv: list[str] | None = None) -> int:

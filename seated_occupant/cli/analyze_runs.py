@@ -264,6 +264,79 @@ def run_sweep(args: argparse.Namespace) -> Run:
     return Run(_document(args, occupant, document), "\n".join(lines), {"sweep.png": response, "sweep_peaks.png": peaks})
 
 
+def _groups(option: str, text: str) -> tuple[str, ...]:
+    from seated_occupant.analysis.identify import STIFFNESS_GROUPS
+    from seated_occupant.errors import ParameterError
+
+    names = tuple(t.strip() for t in text.split(",") if t.strip())
+    if names in ((), ("none",)):
+        return ()
+    for name in names:
+        if name not in STIFFNESS_GROUPS:
+            raise ParameterError(f"{option}: {name!r} is not a group; groups are {', '.join(STIFFNESS_GROUPS)} or none")
+    return names
+
+
 def run_identify(args: argparse.Namespace) -> Run:
     """Three-step identification of stiffness and damping."""
-    raise NotImplementedError
+    from seated_occupant.analysis.identify import IdentifySettings, identify_occupant
+    from seated_occupant.errors import ParameterError
+    from seated_occupant.io.occupant_file import write_occupant_yaml
+    from seated_occupant.io.targets import TargetCurve, read_target_csv
+
+    name = Path(args.occupant_out).name
+    if name != args.occupant_out or not name.endswith((".yaml", ".yml")):
+        raise ParameterError(f"--occupant-out: {args.occupant_out!r} must be a file name ending in .yaml")
+    if len(args.band) != 2:
+        raise ParameterError(f"--band: {args.band!r}; give low,high in Hz")
+    curve: TargetCurve | None = None
+    if args.bag is not None:
+        if not args.floor_topic or not args.head_topic:
+            raise ParameterError("--bag needs --floor-topic and --head-topic (the seat-floor and head accelerations)")
+        from seated_occupant.io.bag_sth import bag_transmissibility
+
+        curve = bag_transmissibility(args.bag, floor_topic=args.floor_topic, head_topic=args.head_topic,
+                                     resolution_hz=args.resolution, band_hz=(max(args.band[0], 0.1), args.band[1]))
+    elif args.target is not None:
+        curve = read_target_csv(args.target)
+    if curve is None and args.frequencies is None:
+        raise ParameterError("identify: give --frequencies, --target CSV or --bag (nothing to fit to)")
+    settings = IdentifySettings(stiffness_groups=_groups("--fit-stiffness", args.fit_stiffness),
+                                damping_groups=_groups("--fit-damping", args.fit_damping) if curve is not None else (),
+                                band_hz=(args.band[0], args.band[1]),
+                                start_from_paper_initial=args.start == "paper-initial")
+    occupant = _occupant(args)
+    result = identify_occupant(occupant.params, frequencies_hz=args.frequencies, curve=curve, settings=settings)
+    fitted = result.fitted.replace(name=args.name or f"{occupant.params.name}_identified")
+    document = result.as_dict()
+    document["occupant_file"] = args.occupant_out
+    lines = [occupant.describe(), "",
+             f"target frequencies ({result.frequency_kind.replace('_', ' ')}): "
+             + ", ".join(f"{t:.3f} Hz -> {g:.3f} Hz ({100 * (g / t - 1):+.2f} %)"
+                         for t, g in zip(result.target_frequencies_hz, result.fitted_frequencies_hz, strict=True))]
+    for label, step in (("stiffness", result.stiffness_step), ("damping", result.damping_step)):
+        if step is None:
+            continue
+        for group in step.groups:
+            state = "determined" if step.determined[group] else "NOT determined by the targets (the smallest change that meets them)"
+            lines.append(f"{label} {group:<9} {step.start[group]:12.6g} -> {step.fitted[group]:12.6g}   {state}"
+                         + ("   at a bound" if group in step.at_bound else ""))
+    rms = result.curve_rms_error()
+    if rms is not None:
+        lines.append(f"target STH met within {100 * rms:.2f} % r.m.s. over 1-10 Hz")
+    lines.append(f"identified occupant {fitted.name!r}: {args.occupant_out} (use with --occupant)")
+    provenance_lines = [f"identified by seated_occupant analyze identify from {occupant.source}",
+                        f"targets: {curve.source if curve is not None else 'frequencies only'}; "
+                        f"frequencies {result.target_frequencies_hz}",
+                        "units SI (angles in rad)"]
+
+    def occupant_file(path: Path) -> object:
+        return write_occupant_yaml(fitted, path, comments=provenance_lines)
+
+    def figure(path: Path) -> object:
+        from seated_occupant.analysis.figures_identify import plot_identification
+
+        return plot_identification(result, path, title=fitted.name)
+
+    return Run(_document(args, occupant, document), "\n".join(lines), {"identify.png": figure},
+               {args.occupant_out: occupant_file})

@@ -1,0 +1,126 @@
+"""Seat-to-head transmissibility of a test subject from a rosbag2 recording (read with ``rosbags``).
+
+The bag holds two vertical accelerations: the seat floor (the rail or platform under the cushion, the
+model's input) and the head. Messages may be ``sensor_msgs/msg/Imu`` (``linear_acceleration.z``),
+``geometry_msgs/msg/AccelStamped`` / ``AccelWithCovarianceStamped`` (``accel.linear.z``) or
+``geometry_msgs/msg/Vector3Stamped`` (``vector.z``); times come from the header stamps. Both signals are
+put on one uniform grid at the floor signal's median rate and H1 = G_xy / G_xx is estimated by Welch
+averaging (:mod:`seated_occupant.comfort.transmissibility`); only coherent bins are kept. A constant
+(gravity in an IMU's specific force) is removed per segment, so IMU data needs no preparation.
+
+A seat-pad accelerometer (on the cushion surface, under the buttocks) is refused: it measures the motion
+above the cushion, whose compliance the model's seat springs k1, k2 represent, so an STH from it
+would be fitted with the cushion counted twice. Such a topic or frame is recognised by its name.
+
+This module reads bags directly with ``rosbags``; the package's general bag reader comes later.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seated_occupant.errors import InputSignalError, RecordFormatError
+from seated_occupant.io.targets import MIN_POINTS, TargetCurve
+
+__all__ = ["read_bag_acceleration", "bag_transmissibility", "SEAT_PAD_PATTERN"]
+
+#: Topic or frame names of accelerometers on the cushion surface rather than the seat floor.
+SEAT_PAD_PATTERN = re.compile(r"seat[_\-/]?pad|cushion|seat[_\-/]?surface|sit[_\-]?pad|buttock", re.I)
+_FIELDS = {
+    "sensor_msgs/msg/Imu": ("linear_acceleration",),
+    "geometry_msgs/msg/AccelStamped": ("accel", "linear"),
+    "geometry_msgs/msg/AccelWithCovarianceStamped": ("accel", "accel", "linear"),
+    "geometry_msgs/msg/Vector3Stamped": ("vector",),
+}
+
+
+def _vertical(message: Any, path: tuple[str, ...]) -> float:
+    value = message
+    for name in path:
+        value = getattr(value, name)
+    return float(value.z)
+
+
+def read_bag_acceleration(bag: str | Path, topics: tuple[str, ...]) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
+    """Vertical acceleration of each topic: (stamps s, values m/s^2, frame_id), from header stamps.
+
+    Raises:
+        RecordFormatError: the bag cannot be opened, a topic is missing (the topics present are named),
+            or a topic has a message type without a vertical acceleration.
+    """
+    from rosbags.highlevel import AnyReader
+
+    path = Path(bag)
+    where = f"bag {str(path)!r}"
+    try:
+        reader = AnyReader([path])
+        reader.open()
+    except Exception as exc:  # rosbags raises its own error types for every kind of unreadable bag
+        raise RecordFormatError(f"{where}: cannot be read ({exc})") from None
+    try:
+        present = {c.topic: c.msgtype for c in reader.connections}
+        for topic in topics:
+            if topic not in present:
+                listed = ", ".join(f"{t} ({m})" for t, m in sorted(present.items())) or "none"
+                raise RecordFormatError(f"{where}: no topic {topic!r}; topics in the bag: {listed}")
+            if present[topic] not in _FIELDS:
+                raise RecordFormatError(f"{where}: topic {topic!r} is {present[topic]}; expected one of "
+                                        f"{', '.join(sorted(_FIELDS))}")
+        data: dict[str, tuple[list[float], list[float], str]] = {t: ([], [], "") for t in topics}
+        wanted = [c for c in reader.connections if c.topic in topics]
+        for connection, _, raw in reader.messages(connections=wanted):
+            message = reader.deserialize(raw, connection.msgtype)
+            stamps, values, frame = data[connection.topic]
+            stamps.append(message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec)
+            values.append(_vertical(message, _FIELDS[connection.msgtype]))
+            if not frame:
+                data[connection.topic] = (stamps, values, str(message.header.frame_id))
+    finally:
+        reader.close()
+    return {t: (np.asarray(s, float), np.asarray(v, float), frame) for t, (s, v, frame) in data.items()}
+
+
+def bag_transmissibility(bag: str | Path, *, floor_topic: str, head_topic: str, resolution_hz: float = 0.25,
+                         band_hz: tuple[float, float] = (0.5, 20.0), coherence: float = 0.8) -> TargetCurve:
+    """H1 of head over seat-floor vertical acceleration, on its coherent bins in ``band_hz``, as a target curve.
+
+    Raises:
+        InputSignalError: a seat-pad measurement (with the reason), too few coherent bins, or signals the
+            estimator cannot use (too short, gaps, non-increasing stamps; the message says which).
+        RecordFormatError: see :func:`read_bag_acceleration`.
+    """
+    from seated_occupant.comfort.resample import resample_uniform
+    from seated_occupant.comfort.transmissibility import TransmissibilitySettings, estimate_transmissibility
+
+    signals = read_bag_acceleration(bag, (floor_topic, head_topic))
+    floor_stamps, floor_values, floor_frame = signals[floor_topic]
+    for name in (floor_topic, floor_frame):
+        if SEAT_PAD_PATTERN.search(name):
+            raise InputSignalError(
+                f"bag {str(bag)!r}: floor signal {floor_topic!r} (frame {floor_frame!r}) looks like a seat-pad "
+                "accelerometer; the model's input is the seat floor under the cushion, and a seat-pad signal already "
+                "contains the cushion the seat springs k1, k2 stand for. Record the seat rail or platform instead")
+    head_stamps, head_values, _ = signals[head_topic]
+    for topic, stamps in ((floor_topic, floor_stamps), (head_topic, head_stamps)):
+        if stamps.size < 2:
+            raise InputSignalError(f"bag {str(bag)!r}: topic {topic!r} has {stamps.size} messages; need a record")
+    floor = resample_uniform(floor_stamps, floor_values)
+    start = max(float(floor_stamps[0]), float(head_stamps[0]))
+    head = resample_uniform(head_stamps, head_values, rate_hz=floor.rate_hz, start_s=float(floor.stamps_s[0]))
+    begin, end = max(start, float(head.stamps_s[0])), min(float(floor.stamps_s[-1]), float(head.stamps_s[-1]))
+    x = floor.values[(floor.stamps_s >= begin) & (floor.stamps_s <= end)]
+    y = head.values[(head.stamps_s >= begin) & (head.stamps_s <= end)]
+    n = min(x.size, y.size)
+    settings = TransmissibilitySettings(resolution_hz=resolution_hz, band_hz=band_hz, coherence_threshold=coherence)
+    estimate = estimate_transmissibility(x[:n], y[:n], floor.rate_hz, settings=settings)
+    mask = estimate.coherent_mask()
+    if int(np.sum(mask)) < MIN_POINTS:
+        raise InputSignalError(f"bag {str(bag)!r}: only {int(np.sum(mask))} bins in {band_hz!r} Hz have coherence above "
+                               f"{coherence:g}; need {MIN_POINTS} (longer or broadband excitation)")
+    h1 = estimate.h1[mask]
+    return TargetCurve(frequencies_hz=estimate.frequencies_hz[mask], magnitude=np.abs(h1), phase_rad=np.angle(h1),
+                       source=f"{bag} ({head_topic} / {floor_topic})")
