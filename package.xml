@@ -23,6 +23,9 @@
   <!-- numba compiles the integrator and filter kernels. python3-numba is the rosdistro key (Debian
        package python3-numba); rosdistro defines no pip form of it. Without ROS, pip installs numba. -->
   <exec_depend>python3-numba</exec_depend>
+  <!-- rosbags reads bags without ROS (analyze identify from a bag). rosdistro may have no key python3-rosbags
+       on every platform; where rosdep cannot resolve it, `pip install rosbags` (0.10 or newer). -->
+  <exec_depend>python3-rosbags</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-sympy</test_depend>

@@ -39,7 +39,8 @@ setup(
         *_share_tree("bags"),
     ],
     package_data={PACKAGE: ["py.typed"]},
-    install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "matplotlib>=3.6"],
+    install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "matplotlib>=3.6",
+                      "rosbags>=0.10"],
     extras_require={"test": ["pytest", "sympy"]},
     zip_safe=False,
     maintainer="seated_occupant maintainers",
@@ -51,6 +52,7 @@ setup(
         "console_scripts": [
             f"model_report = {PACKAGE}.cli.model_report:main",
             f"comfort = {PACKAGE}.cli.comfort:main",
+            f"analyze = {PACKAGE}.cli.analyze:main",
         ],
     },
 )

@@ -7,7 +7,9 @@ import sys
 
 MODULES = ["seated_occupant.occupant.stepper", "seated_occupant.occupant.reference", "seated_occupant.comfort",
            "seated_occupant.analysis.report", "seated_occupant.analysis.stepped_sine",
-           "seated_occupant.cli.model_report", "seated_occupant.cli.comfort"]
+           "seated_occupant.cli.model_report", "seated_occupant.cli.comfort", "seated_occupant.cli.analyze",
+           "seated_occupant.cli.analyze_runs", "seated_occupant.analysis.sweep", "seated_occupant.analysis.identify",
+           "seated_occupant.io.bag_sth", "seated_occupant.analysis.figures"]
 
 
 def test_library_imports_no_ros_module() -> None:

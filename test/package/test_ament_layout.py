@@ -33,6 +33,7 @@ ROSDEP_KEY_OF_REQUIREMENT = {
     "numba": "python3-numba",
     "pyyaml": "python3-yaml",
     "matplotlib": "python3-matplotlib",
+    "rosbags": "python3-rosbags",
 }
 NOT_A_ROSDEP_DEPENDENCY = {"setuptools"}  # ament_python's own build tool, as in `ros2 pkg create`'s template
 

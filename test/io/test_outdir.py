@@ -1,0 +1,68 @@
+"""Output folders: replaced only when empty or made by this package; refused otherwise without force."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from seated_occupant.errors import OutputFolderError
+from seated_occupant.io.outdir import MARKER_NAME, OutputFolder, check_output_folder, is_package_output
+
+
+def _write(target: Path, content: str, *, force: bool = False) -> None:
+    with OutputFolder(target, tool="test", version="0", force=force) as tmp:
+        (tmp / "result.txt").write_text(content)
+
+
+def test_new_folder_gets_the_files_and_the_marker(tmp_path: Path) -> None:
+    target = tmp_path / "a" / "out"
+    _write(target, "one")
+    assert (target / "result.txt").read_text() == "one" and is_package_output(target)
+    assert sorted(p.name for p in target.parent.iterdir()) == ["out"]  # no temporary folder left
+
+
+def test_own_folder_is_replaced_whole(tmp_path: Path) -> None:
+    target = tmp_path / "out"
+    _write(target, "one")
+    (target / "stale.png").write_text("old")
+    _write(target, "two")
+    assert sorted(p.name for p in target.iterdir()) == [MARKER_NAME, "result.txt"]
+    assert (target / "result.txt").read_text() == "two"
+
+
+def test_empty_folder_is_used(tmp_path: Path) -> None:
+    (tmp_path / "out").mkdir()
+    _write(tmp_path / "out", "one")
+    assert is_package_output(tmp_path / "out")
+
+
+def test_foreign_folder_is_refused_and_kept_unless_forced(tmp_path: Path) -> None:
+    target = tmp_path / "mine"
+    target.mkdir()
+    (target / "thesis.tex").write_text("precious")
+    with pytest.raises(OutputFolderError, match=r"did not write.*--force"):
+        _write(target, "one")
+    assert (target / "thesis.tex").read_text() == "precious"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
+    _write(target, "one", force=True)
+    assert not (target / "thesis.tex").exists() and is_package_output(target)
+
+
+def test_a_file_is_never_replaced(tmp_path: Path) -> None:
+    target = tmp_path / "file"
+    target.write_text("keep")
+    with pytest.raises(OutputFolderError, match="not a folder"):
+        check_output_folder(target, force=True)
+    assert target.read_text() == "keep"
+
+
+def test_failure_inside_leaves_the_old_output(tmp_path: Path) -> None:
+    target = tmp_path / "out"
+    _write(target, "one")
+    with pytest.raises(KeyboardInterrupt):
+        with OutputFolder(target, tool="test", version="0") as tmp:
+            (tmp / "result.txt").write_text("half")
+            raise KeyboardInterrupt
+    assert (target / "result.txt").read_text() == "one"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
