@@ -278,7 +278,8 @@ def identify_occupant(start: OccupantParameters, *, frequencies_hz: Sequence[flo
         sel = (curve.frequencies_hz >= band[0]) & (curve.frequencies_hz <= band[1])
         targets = curve_peaks(curve.frequencies_hz[sel], curve.magnitude[sel])
         if not targets:
-            raise ParameterError(f"identify: target curve {curve.source!r} has no peak in {band!r} Hz; give --frequencies")
+            raise ParameterError(f"identify: target curve {curve.source!r} has no peak in {band!r} Hz; "
+                                 "give the target frequencies")
         kind = "sth_peak"
     else:
         targets = [float(f) for f in frequencies_hz]

@@ -147,7 +147,10 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _main(argv: list[str] | None) -> int:
-    args = _parser().parse_args(argv)
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exc:  # --help (0) or a usage error (2, one line already printed)
+        return exc.code if isinstance(exc.code, int) else 2
     from seated_occupant.errors import SeatedOccupantError, SolverError
 
     out = args.out if args.out is not None else Path("out/analyze") / args.command

@@ -318,7 +318,8 @@ def run_identify(args: argparse.Namespace) -> Run:
         if step is None:
             continue
         for group in step.groups:
-            state = "determined" if step.determined[group] else "NOT determined by the targets (the smallest change that meets them)"
+            state = ("determined" if step.determined[group]
+                     else "NOT determined by the targets (the smallest change that meets them)")
             lines.append(f"{label} {group:<9} {step.start[group]:12.6g} -> {step.fitted[group]:12.6g}   {state}"
                          + ("   at a bound" if group in step.at_bound else ""))
     rms = result.curve_rms_error()

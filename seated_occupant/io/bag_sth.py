@@ -73,7 +73,7 @@ def read_bag_acceleration(bag: str | Path, topics: tuple[str, ...]) -> dict[str,
         data: dict[str, tuple[list[float], list[float], str]] = {t: ([], [], "") for t in topics}
         wanted = [c for c in reader.connections if c.topic in topics]
         for connection, _, raw in reader.messages(connections=wanted):
-            message = reader.deserialize(raw, connection.msgtype)
+            message: Any = reader.deserialize(raw, connection.msgtype)
             stamps, values, frame = data[connection.topic]
             stamps.append(message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec)
             values.append(_vertical(message, _FIELDS[connection.msgtype]))
@@ -119,8 +119,8 @@ def bag_transmissibility(bag: str | Path, *, floor_topic: str, head_topic: str, 
     estimate = estimate_transmissibility(x[:n], y[:n], floor.rate_hz, settings=settings)
     mask = estimate.coherent_mask()
     if int(np.sum(mask)) < MIN_POINTS:
-        raise InputSignalError(f"bag {str(bag)!r}: only {int(np.sum(mask))} bins in {band_hz!r} Hz have coherence above "
-                               f"{coherence:g}; need {MIN_POINTS} (longer or broadband excitation)")
+        raise InputSignalError(f"bag {str(bag)!r}: only {int(np.sum(mask))} bins in {band_hz!r} Hz have coherence "
+                               f"above {coherence:g}; need {MIN_POINTS} (longer or broadband excitation)")
     h1 = estimate.h1[mask]
     return TargetCurve(frequencies_hz=estimate.frequencies_hz[mask], magnitude=np.abs(h1), phase_rad=np.angle(h1),
                        source=f"{bag} ({head_topic} / {floor_topic})")

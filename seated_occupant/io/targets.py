@@ -87,7 +87,8 @@ def read_target_csv(path: str | Path) -> TargetCurve:
         raise RecordFormatError(f"{where}: cannot be read ({exc.strerror or exc})") from None
     except UnicodeDecodeError as exc:
         raise RecordFormatError(f"{where}: not a UTF-8 text file (byte {exc.start})") from None
-    lines = [(n + 1, line) for n, line in enumerate(text.splitlines()) if line.strip() and not line.lstrip().startswith("#")]
+    lines = [(n + 1, line) for n, line in enumerate(text.splitlines())
+             if line.strip() and not line.lstrip().startswith("#")]
     if not lines:
         raise RecordFormatError(f"{where}: no header line and no data")
     header_no, header = lines[0]
@@ -140,8 +141,8 @@ def read_target_csv(path: str | Path) -> TargetCurve:
         if frequency <= 0:
             raise RecordFormatError(f"{where} line {number}: frequency {frequency!r} Hz must be positive")
         if frequency <= previous:
-            raise RecordFormatError(f"{where} line {number}: frequency {frequency!r} Hz does not follow {previous!r} Hz; "
-                                    "frequencies must increase")
+            raise RecordFormatError(f"{where} line {number}: frequency {frequency!r} Hz does not follow "
+                                    f"{previous!r} Hz; frequencies must increase")
         if magnitude < 0:
             raise RecordFormatError(f"{where} line {number}: magnitude {magnitude!r} must not be negative")
         previous = frequency

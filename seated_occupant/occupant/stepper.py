@@ -294,6 +294,7 @@ class OccupantStepper:
 
     @property
     def model(self) -> OccupantModel:
+        """The occupant being simulated."""
         return self._integrator.model
 
     @property

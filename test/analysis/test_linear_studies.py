@@ -11,7 +11,13 @@ import scipy.linalg
 
 from seated_occupant.analysis.frf import NOTES_STH_POINTS, frequency_responses
 from seated_occupant.analysis.modes import modal_analysis
-from seated_occupant.analysis.parametric import batched_modes, linear_matrices, log_sensitivity, posture_study, stiffness_study
+from seated_occupant.analysis.parametric import (
+    batched_modes,
+    linear_matrices,
+    log_sensitivity,
+    posture_study,
+    stiffness_study,
+)
 from seated_occupant.occupant.linear import Output, frequency_response, linearize
 from seated_occupant.occupant.model import build_model
 from seated_occupant.occupant.parameters import ELEMENT_STIFFNESS_FIELDS, Backrest, OccupantParameters

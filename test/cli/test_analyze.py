@@ -1,0 +1,184 @@
+"""The `analyze` command: JSON numbers against the paper, figures, provenance, output folders, errors."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from seated_occupant import __version__
+from seated_occupant.cli.analyze import main
+from seated_occupant.occupant.parameters import default_occupant_file, load_occupant
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+TABLE_2_HZ = (4.20, 7.50, 9.99, 19.70, 21.35)
+
+
+def _run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_modes_json_holds_table_2_and_provenance(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = _run(capsys, "modes", "--out", str(tmp_path / "m"), "--json")
+    assert code == 0
+    document = json.loads(out)
+    frequencies = document["results"]["natural_frequencies_hz"]
+    for ours, paper, tolerance in zip(frequencies, TABLE_2_HZ, (0.01, 0.01, 0.01, 0.01, 0.03), strict=True):
+        assert ours == pytest.approx(paper, rel=tolerance)
+    provenance = document["provenance"]
+    occupant_file = default_occupant_file()
+    assert provenance["version"] == __version__ and provenance["command"] == "analyze modes"
+    assert provenance["occupant"]["sha256"] == hashlib.sha256(occupant_file.read_bytes()).hexdigest()
+    assert provenance["occupant"]["parameters"]["backrest"] == "fixed"  # the paper's model by default
+    assert "backrest fixed" in document["occupant"]
+    assert json.loads((tmp_path / "m" / "modes.json").read_text()) == document
+    assert (tmp_path / "m" / "modes.png").read_bytes()[:8] == PNG_MAGIC
+
+
+@pytest.mark.parametrize(("argv", "figures"), [
+    (["frf", "--outputs", "head_vertical,head_pitch"], ["frf.png", "sth.png"]),
+    (["posture", "--step", "5"], ["posture.png"]),
+    (["stiffness", "--points", "9"], ["stiffness.png"]),
+    (["veering", "--points", "15"], ["veering.png"]),
+])
+def test_each_linear_study_writes_json_and_figures(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                   argv: list[str], figures: list[str]) -> None:
+    out = tmp_path / argv[0]
+    code, text, err = _run(capsys, *argv, "--out", str(out))
+    assert code == 0, err
+    assert text.startswith("occupant 'bae_kang_2018'") and f"wrote {out}" in text
+    for name in figures:
+        assert (out / name).read_bytes()[:8] == PNG_MAGIC
+    document = json.loads((out / f"{argv[0]}.json").read_text())
+    assert document["provenance"]["options"]
+
+
+def test_posture_reports_the_model_beside_the_paper(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = _run(capsys, "posture", "--out", str(tmp_path), "--json", "--no-plots")
+    comparison = json.loads(out)["results"]["paper_comparison"]
+    # NOTES.md section 5: 5.048 -> 3.054 Hz, +20 % / -27 % about the baseline, -40 % end to end.
+    assert comparison["model_f1_80_deg_hz"] == pytest.approx(5.048, rel=2e-3)
+    assert comparison["model_f1_130_deg_hz"] == pytest.approx(3.054, rel=2e-3)
+    assert comparison["model_f1_change_80_to_130"] == pytest.approx(-0.40, abs=0.01)
+    assert "20 %" in comparison["paper"]
+
+
+def test_sweep_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, err = _run(capsys, "sweep", "--amplitudes", "3,12", "--frequencies", "3,4.6,0.2", "--dwell", "2",
+                          "--out", str(tmp_path / "s"), "--json")
+    assert code == 0, err
+    summary = json.loads(out)["results"]["summary"]
+    head = summary["coordinates"]["head_vertical"]
+    assert head["peak_hz_up"][1] < head["peak_hz_up"][0]
+    assert (tmp_path / "s" / "sweep.png").is_file() and (tmp_path / "s" / "sweep_peaks.png").is_file()
+
+
+def test_identify_from_a_csv_writes_an_occupant_every_command_reads(tmp_path: Path,
+                                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    from seated_occupant.analysis.frf import frequency_responses
+    from seated_occupant.occupant.linear import Output, linearize
+    from seated_occupant.occupant.model import build_model
+
+    true = load_occupant(default_occupant_file()).replace(backrest="fixed", seat_spring_1_stiffness=75e3,
+                                                          seat_spring_2_stiffness=75e3, seat_damper_1=1.2e3,
+                                                          seat_damper_2=1.2e3)
+    f = np.arange(0.5, 20.01, 0.25)
+    gain = np.abs(frequency_responses(linearize(build_model(true)), f, [Output.HEAD_VERTICAL])[0])
+    target = tmp_path / "target.csv"
+    target.write_text("frequency_hz,magnitude\n" + "".join(f"{a},{b}\n" for a, b in zip(f, gain, strict=True)))
+    out = tmp_path / "id"
+    code, text, err = _run(capsys, "identify", "--target", str(target), "--fit-stiffness", "seat", "--out", str(out))
+    assert code == 0, err
+    fitted = load_occupant(out / "identified_occupant.yaml")
+    assert fitted.seat_spring_1_stiffness == pytest.approx(75e3, rel=0.02)
+    assert fitted.name == "bae_kang_2018_identified"
+    code, _, err = _run(capsys, "modes", "--occupant", str(out / "identified_occupant.yaml"), "--out",
+                        str(tmp_path / "m2"), "--no-plots")
+    assert code == 0, err
+    assert (out / "identify.png").read_bytes()[:8] == PNG_MAGIC
+
+
+def test_a_fit_that_does_not_converge_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = _run(capsys, "identify", "--frequencies", "40", "--fit-stiffness", "seat", "--out",
+                        str(tmp_path / "id"))
+    assert code == 1 and "did not converge" in err and "nothing written" in err
+    assert not (tmp_path / "id").exists()
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["sweep", "--amplitudes", "-3"], "'-3': floor amplitudes must be finite and > 0 mm"),
+    (["frf", "--outputs", "knee"], "'knee' is not an output"),
+    (["identify", "--fit-stiffness", "elbow", "--frequencies", "4"], "'elbow' is not a group"),
+    (["identify"], "give --frequencies, --target CSV or --bag"),
+    (["identify", "--bag", "."], "--bag needs --floor-topic and --head-topic"),
+    (["modes", "--occupant", "/nonexistent.yaml"], "/nonexistent.yaml"),
+])
+def test_bad_input_is_one_line_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
+                                      message: str) -> None:
+    code, _, err = _run(capsys, *argv, "--out", str(tmp_path / "out"))
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and message in err
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(("content", "message"), [
+    ("time,az\n" + "1,1\n" * 9, "no frequency column"),
+    ("frequency,magnitude\n1,1\n2,2\n", "at least 8"),
+    ("frequency,magnitude\n" + "".join(f"{f},1\n" for f in (1, 2, 3, 3, 4, 5, 6, 7, 8)), "frequencies must increase"),
+])
+def test_bad_target_file(tmp_path: Path, capsys: pytest.CaptureFixture[str], content: str, message: str) -> None:
+    target = tmp_path / "t.csv"
+    target.write_text(content)
+    code, _, err = _run(capsys, "identify", "--target", str(target), "--out", str(tmp_path / "out"))
+    assert code == 2 and message in err and str(target) in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_bag_without_the_topics(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("rosbags")
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with Writer(tmp_path / "bag", version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        writer.add_connection("other", "std_msgs/msg/String", typestore=store)
+    code, _, err = _run(capsys, "identify", "--bag", str(tmp_path / "bag"), "--floor-topic", "floor", "--head-topic",
+                        "head", "--out", str(tmp_path / "out"))
+    assert code == 2 and "no topic 'floor'" in err and "other (std_msgs/msg/String)" in err
+
+
+def test_output_folders_this_package_did_not_write_are_refused(tmp_path: Path,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    code, _, err = _run(capsys, "modes", "--out", str(mine), "--no-plots")
+    assert code == 2 and "--force" in err and (mine / "notes.txt").read_text() == "keep"
+    assert _run(capsys, "modes", "--out", str(mine), "--no-plots", "--force")[0] == 0
+    assert not (mine / "notes.txt").exists()
+    # Its own folder it replaces without --force.
+    assert _run(capsys, "frf", "--out", str(mine), "--no-plots")[0] == 0
+    assert (mine / "frf.json").is_file() and not (mine / "modes.json").exists()
+
+
+def test_sigint_exits_130_with_one_line_and_writes_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "sweep"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, "-m", "seated_occupant.cli.analyze", "sweep", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    time.sleep(4.0)  # imports done, workers busy with the 50 s steps
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert err.strip().splitlines() == ["analyze: interrupted; nothing written"]
+    assert not out.exists() and list(tmp_path.iterdir()) == []
