@@ -57,7 +57,7 @@ def plot_sweep(study: SweepStudy, path: Path, *, title: str) -> Path:
 def plot_sweep_peaks(study: SweepStudy, path: Path, *, title: str) -> Path:
     """Refined peak frequency against amplitude (up and down), paper's statements, and contact loss."""
     plt = pyplot()
-    fig, (ax, ax_contact) = plt.subplots(1, 2, figsize=(13, 4.6))
+    fig, (ax, ax_contact) = plt.subplots(1, 2, figsize=(15, 6.2), gridspec_kw={"width_ratios": (1, 1.25)})
     amplitudes = np.array(study.settings.amplitudes_m) * 1e3
     peaks = study.refined_peaks()
     for name in ("hip_vertical", "head_angle", "head_vertical"):
@@ -74,16 +74,22 @@ def plot_sweep_peaks(study: SweepStudy, path: Path, *, title: str) -> Path:
     ax.set_ylabel("refined peak frequency, Hz")
     ax.set_title("softening of the first resonance", fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
-    for r in study.results:
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, r in enumerate(study.results):
         up = r.direction == 1
-        if r.contact_loss is not None:
-            ax_contact.plot(r.frequencies_hz[up], 100 * r.contact_loss[up], label=f"{1e3 * r.amplitude_m:g} mm")
+        if r.contact_loss is None:
+            continue
+        for e, style in ((0, "-"), (1, ":")):
+            ax_contact.plot(r.frequencies_hz[up], 100 * r.contact_loss[up, e], style, color=colours[k % len(colours)],
+                            label=f"{1e3 * r.amplitude_m:g} mm, element {e + 1} ({'rear' if e == 0 else 'front'})")
     ax_contact.set_xlabel("floor frequency, Hz")
     ax_contact.set_ylabel("time a seat-pan element is off the cushion, %")
-    ax_contact.set_title("contact loss (up sweep, measurement window)", fontsize=10)
+    rest = ", ".join(f"element {e + 1} {'touches' if c else 'is off the cushion'}"
+                     for e, c in enumerate(study.contact_at_rest))
+    ax_contact.set_title(f"contact loss (up sweep, measurement window)\nat rest {rest}", fontsize=9)
     ax_contact.grid(True, alpha=0.3)
-    ax_contact.legend(fontsize=8)
+    ax_contact.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle(f"Peak frequencies and contact loss of the stepped sine - {title}", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
     return save(fig, path)

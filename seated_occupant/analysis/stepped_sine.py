@@ -27,8 +27,8 @@ MEASURED = ("hip_vertical", "head_angle", "head_vertical")
 class SteppedSineResult:
     """Amplitudes per step: ``frequencies_hz`` (n,), ``direction`` (n,) +1 up / -1 down, and for each
     name in :data:`MEASURED` an array (n,) of fundamental amplitudes (m or rad), over ``amplitude_m``.
-    ``contact_loss`` (n,) is the fraction of each step's measurement window during which a seat-pan
-    element is out of contact (0: the cushion always touches)."""
+    ``contact_loss`` (n, 2) is the fraction of each step's measurement window during which seat-pan
+    element 1 (rear) and 2 (front) are out of contact (0: the cushion always touches)."""
 
     amplitude_m: float
     frequencies_hz: np.ndarray
@@ -108,7 +108,7 @@ def stepped_sine(model: OccupantModel, amplitude_m: float, frequencies_hz: np.nd
                           amplitude_m * (envelope * omega * np.cos(phase) + d_envelope * np.sin(phase)))
     done, last_phase = n_ramp, float(phase[-1]) if n_ramp else 0.0
     amplitudes = {name: np.empty(sweep.size) for name in MEASURED}
-    contact_loss = np.empty(sweep.size)
+    contact_loss = np.empty((sweep.size, 2))
     steps = np.arange(1, per_step + 1)
     for i, f in enumerate(sweep):
         omega = 2 * math.pi * f
@@ -120,6 +120,6 @@ def stepped_sine(model: OccupantModel, amplitude_m: float, frequencies_hz: np.nd
         t = response.stamps[window]
         for name in MEASURED:
             amplitudes[name][i] = sine_amplitude(t, response[name][window], f)
-        contact_loss[i] = float(np.mean(~np.all(response.seat_contact[window], axis=1)))
+        contact_loss[i] = np.mean(~response.seat_contact[window], axis=0)
     return SteppedSineResult(amplitude_m=amplitude_m, frequencies_hz=sweep, direction=direction, amplitudes=amplitudes,
                              contact_loss=contact_loss)

@@ -88,11 +88,13 @@ class SweepSettings:
 
 @dataclass(frozen=True)
 class SweepStudy:
-    """One :class:`SteppedSineResult` per amplitude, and the linear responses over the same frequencies."""
+    """One :class:`SteppedSineResult` per amplitude, the linear responses over the same frequencies, and
+    whether each seat-pan element touches the cushion at rest (2,)."""
 
     settings: SweepSettings
     results: tuple[SteppedSineResult, ...]
     linear_gain: dict[str, np.ndarray]
+    contact_at_rest: tuple[bool, bool] = (True, True)
 
     def refined_peaks(self) -> dict[str, dict[str, list[float]]]:
         """Per coordinate: refined peak frequencies, Hz, per amplitude, for the up and down sweeps."""
@@ -128,9 +130,15 @@ class SweepStudy:
             }
         out["contact_loss"] = []
         for a, r in zip(amplitudes_mm, self.results, strict=True):
-            loss = np.zeros(r.frequencies_hz.size) if r.contact_loss is None else r.contact_loss
-            out["contact_loss"].append({"amplitude_mm": a, "largest_fraction": float(np.max(loss)),
-                                        "frequencies_hz": np.unique(r.frequencies_hz[loss > 0]).tolist()})
+            loss = np.zeros((r.frequencies_hz.size, 2)) if r.contact_loss is None else r.contact_loss
+            out["contact_loss"].append({"amplitude_mm": a, "elements": [
+                {"element": e + 1, "largest_fraction": float(np.max(loss[:, e])),
+                 "frequencies_hz": np.unique(r.frequencies_hz[loss[:, e] > 0]).tolist()} for e in range(2)]})
+        f_grid = self.settings.frequencies_hz
+        for name in MEASURED:
+            c = out["coordinates"][name]
+            c["peak_at_range_end"] = [bool(min(abs(p - f_grid[0]), abs(p - f_grid[-1])) < 1e-9) for p in c["peak_hz_up"]]
+        out["seat_contact_at_rest"] = list(self.contact_at_rest)
         out["paper_section_4"] = PAPER_SECTION_4
         return out
 
@@ -204,4 +212,6 @@ def amplitude_sweep(model: OccupantModel, settings: SweepSettings | None = None,
     linear = linearize(model)
     f = s.frequencies_hz
     gains = np.abs(frequency_responses(linear, f, [LINEAR_OUTPUT[name] for name in MEASURED]))
-    return SweepStudy(settings=s, results=tuple(results), linear_gain=dict(zip(MEASURED, gains, strict=True)))
+    rest = tuple(bool(c) for c in model.equilibrium.seat_contact)
+    return SweepStudy(settings=s, results=tuple(results), linear_gain=dict(zip(MEASURED, gains, strict=True)),
+                      contact_at_rest=(rest[0], rest[1]))

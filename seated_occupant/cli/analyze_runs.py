@@ -242,11 +242,22 @@ def run_sweep(args: argparse.Namespace) -> Run:
                          f"{100 * c['softening_from_smallest'][k]:+8.1f} %   "
                          f"{100 * c['largest_up_down_difference'][k]:10.2f} %"
                          f"{' (jump)' if c['jump'][k] else '       '}   {c['linear_peak_hz']:10.3f}")
+    for e, touching in enumerate(summary["seat_contact_at_rest"]):
+        if not touching:
+            lines.append(f"seat-pan element {e + 1} is off the cushion at rest (free lengths {occupant.params.seat_preload.value})")
     for entry in summary["contact_loss"]:
-        freqs = entry["frequencies_hz"]
-        where = f"{min(freqs):g}-{max(freqs):g} Hz" if freqs else "never"
-        lines.append(f"contact loss at {entry['amplitude_mm']:g} mm: {where} (up to "
-                     f"{100 * entry['largest_fraction']:.0f} % of the time)")
+        parts = []
+        for element in entry["elements"]:
+            freqs = element["frequencies_hz"]
+            where = f"{min(freqs):g}-{max(freqs):g} Hz, up to {100 * element['largest_fraction']:.0f} % of the time" \
+                if freqs else "never"
+            parts.append(f"element {element['element']} {where}")
+        lines.append(f"contact loss at {entry['amplitude_mm']:g} mm: " + "; ".join(parts))
+    edge = [f"{name} at {a:g} mm" for name in MEASURED
+            for a, at_end in zip(summary["amplitudes_mm"], summary["coordinates"][name]["peak_at_range_end"], strict=True)
+            if at_end]
+    if edge:
+        lines.append("peak at the end of the frequency range (no resonance inside it): " + ", ".join(edge))
     jumps = any(any(c["jump"]) for c in summary["coordinates"].values())
     lines.append(f"jump (up and down differ by more than 5 % of the peak): {'yes' if jumps else 'none'}; "
                  "the paper reports one at high amplitude (README explains)")

@@ -62,6 +62,7 @@ def test_softening_and_no_jump_at_the_paper_amplitudes(model) -> None:
         assert not any(c["jump"])  # with the paper's damping this model shows no jump below about 20 mm
         assert np.all(np.abs(up - np.array(c["peak_hz_down"])) <= step)
     # Contact is lost near resonance already at 3 mm (NOTES.md, free lengths (a)), more widely at 12 mm.
-    loss = summary["contact_loss"]
-    assert loss[0]["frequencies_hz"] and len(loss[-1]["frequencies_hz"]) > len(loss[0]["frequencies_hz"])
+    rear = [entry["elements"][0]["frequencies_hz"] for entry in summary["contact_loss"]]
+    assert rear[0] and len(rear[-1]) > len(rear[0])
+    assert summary["seat_contact_at_rest"] == [True, True]
     assert set(summary["coordinates"]) == set(MEASURED)
