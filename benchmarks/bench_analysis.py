@@ -80,8 +80,8 @@ def bench_sweep() -> None:
                for a, b in zip(parallel.results, serial.results, strict=True))
     simulated = settings.simulated_s()
     print("(2) stepped-sine sweep, paper protocol")
-    print(f"    {simulated:.0f} s simulated: {min(cores, 4)} processes {t_parallel:.1f} s ({simulated / t_parallel:.0f} x "
-          f"real time), 1 process {t_serial:.1f} s; ratio {t_serial / t_parallel:.2f}; identical results: {same}")
+    print(f"    {simulated:.0f} s simulated: {min(cores, 4)} processes {t_parallel:.1f} s "
+          f"({simulated / t_parallel:.0f} x real time), 1 process {t_serial:.1f} s; ratio {t_serial / t_parallel:.2f}; identical results: {same}")
 
 
 def bench_identify(repeats: int) -> None:
@@ -95,8 +95,8 @@ def bench_identify(repeats: int) -> None:
     natural = natural_modes(linear).frequencies_hz[:2]
     settings = IdentifySettings(stiffness_groups=("seat", "backrest"))
     full = best_time(lambda: identify_occupant(PAPER, frequencies_hz=natural, curve=curve, settings=settings), repeats)
-    peaks = best_time(lambda: identify_occupant(PAPER, curve=curve, settings=IdentifySettings(stiffness_groups=("seat",))),
-                      repeats)
+    seat_only = IdentifySettings(stiffness_groups=("seat",))
+    peaks = best_time(lambda: identify_occupant(PAPER, curve=curve, settings=seat_only), repeats)
     paper = best_time(lambda: identify_occupant(PAPER, frequencies_hz=[4.2, 7.5],
                                                 settings=IdentifySettings(start_from_paper_initial=True)), repeats)
     print("(3) identification")

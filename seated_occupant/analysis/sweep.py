@@ -137,7 +137,8 @@ class SweepStudy:
         f_grid = self.settings.frequencies_hz
         for name in MEASURED:
             c = out["coordinates"][name]
-            c["peak_at_range_end"] = [bool(min(abs(p - f_grid[0]), abs(p - f_grid[-1])) < 1e-9) for p in c["peak_hz_up"]]
+            c["peak_at_range_end"] = [bool(min(abs(p - f_grid[0]), abs(p - f_grid[-1])) < 1e-9)
+                                      for p in c["peak_hz_up"]]
         out["seat_contact_at_rest"] = list(self.contact_at_rest)
         out["paper_section_4"] = PAPER_SECTION_4
         return out

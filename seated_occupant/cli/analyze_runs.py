@@ -244,7 +244,8 @@ def run_sweep(args: argparse.Namespace) -> Run:
                          f"{' (jump)' if c['jump'][k] else '       '}   {c['linear_peak_hz']:10.3f}")
     for e, touching in enumerate(summary["seat_contact_at_rest"]):
         if not touching:
-            lines.append(f"seat-pan element {e + 1} is off the cushion at rest (free lengths {occupant.params.seat_preload.value})")
+            lines.append(f"seat-pan element {e + 1} is off the cushion at rest "
+                         f"(free lengths {occupant.params.seat_preload.value})")
     for entry in summary["contact_loss"]:
         parts = []
         for element in entry["elements"]:
@@ -254,8 +255,8 @@ def run_sweep(args: argparse.Namespace) -> Run:
             parts.append(f"element {element['element']} {where}")
         lines.append(f"contact loss at {entry['amplitude_mm']:g} mm: " + "; ".join(parts))
     edge = [f"{name} at {a:g} mm" for name in MEASURED
-            for a, at_end in zip(summary["amplitudes_mm"], summary["coordinates"][name]["peak_at_range_end"], strict=True)
-            if at_end]
+            for a, at_end in zip(summary["amplitudes_mm"], summary["coordinates"][name]["peak_at_range_end"],
+                                 strict=True) if at_end]
     if edge:
         lines.append("peak at the end of the frequency range (no resonance inside it): " + ", ".join(edge))
     jumps = any(any(c["jump"]) for c in summary["coordinates"].values())
