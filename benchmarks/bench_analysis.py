@@ -81,7 +81,8 @@ def bench_sweep() -> None:
     simulated = settings.simulated_s()
     print("(2) stepped-sine sweep, paper protocol")
     print(f"    {simulated:.0f} s simulated: {min(cores, 4)} processes {t_parallel:.1f} s "
-          f"({simulated / t_parallel:.0f} x real time), 1 process {t_serial:.1f} s; ratio {t_serial / t_parallel:.2f}; identical results: {same}")
+          f"({simulated / t_parallel:.0f} x real time), 1 process {t_serial:.1f} s; "
+          f"ratio {t_serial / t_parallel:.2f}; identical results: {same}")
 
 
 def bench_identify(repeats: int) -> None:
