@@ -24,6 +24,7 @@ from seated_occupant.analysis.stepped_sine import MEASURED, SteppedSineResult, s
 from seated_occupant.errors import ParameterError
 from seated_occupant.occupant.linear import Output, linearize
 from seated_occupant.occupant.model import OccupantModel
+from seated_occupant.occupant.stepper import DisplacementStepper
 
 __all__ = ["SweepSettings", "SweepStudy", "amplitude_sweep", "JUMP_THRESHOLD", "PAPER_SECTION_4"]
 
@@ -201,6 +202,8 @@ def amplitude_sweep(model: OccupantModel, settings: SweepSettings | None = None,
     if count <= 1:
         results = [_one_amplitude(job) for job in jobs]
     else:
+        # Load the compiled kernel here first, so that forked workers inherit it instead of each loading it.
+        DisplacementStepper(model).push_many(np.array([0.0, 1e-3]), np.zeros(2), np.zeros(2))
         pool = multiprocessing.get_context("fork" if os.name == "posix" else "spawn").Pool(count, _ignore_sigint)
         try:
             results = pool.map(_one_amplitude, jobs, chunksize=1)
