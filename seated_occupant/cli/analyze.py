@@ -70,7 +70,11 @@ def _parser() -> argparse.ArgumentParser:
                         help="replace the output folder even if this package did not write it")
     common.add_argument("--no-plots", action="store_true", help="write the JSON only")
     parser = _Parser(prog="analyze", description="The analyses of Bae & Kang (2018) on the occupant model, "
-                     "with PNG figures and JSON.")
+                     "with PNG figures and JSON.",
+                     epilog="Each subcommand writes SUBCOMMAND.json and its PNG figures into --out (default "
+                     "out/analyze/SUBCOMMAND), replacing a folder only if this package wrote it (or it is empty) "
+                     "unless --force. Exit codes: 0 done, 1 solver or fit failed (nothing written), 2 bad input, "
+                     "130 interrupted. 'analyze SUBCOMMAND --help' lists its options.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND", parser_class=_Parser)
     sub.add_parser("modes", parents=[common], help="natural frequencies, damping, energy shares, mode shapes (Fig. 3)")
     frf = sub.add_parser("frf", parents=[common], help="linear frequency responses, both backrests (Fig. 4)")
@@ -168,6 +172,10 @@ def _main(argv: list[str] | None) -> int:
         return 1
     except SeatedOccupantError as exc:
         print(f"analyze {args.command}: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a figure or file that cannot be written; the temporary folder is gone
+        print(f"analyze {args.command}: cannot write {str(exc.filename or out)!r}: {exc.strerror or exc}",
+              file=sys.stderr)
         return 2
     try:
         print(json.dumps(result.document, indent=2, allow_nan=False) if args.json else result.summary)

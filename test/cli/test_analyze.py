@@ -182,3 +182,43 @@ def test_sigint_exits_130_with_one_line_and_writes_nothing(tmp_path: Path) -> No
     assert proc.returncode == 130
     assert err.strip().splitlines() == ["analyze: interrupted; nothing written"]
     assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_identify_from_a_bag_of_a_simulated_subject(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # The "subject" is the model with stiffer seat damping, shaken by broadband floor motion; its floor and
+    # head accelerations go into a bag, and identify recovers the damping from it.
+    pytest.importorskip("rosbags")
+    import scipy.signal
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    from seated_occupant.occupant.model import build_model
+    from seated_occupant.occupant.stepper import simulate_base_acceleration
+
+    subject = load_occupant(default_occupant_file()).replace(backrest="fixed", seat_damper_1=1.2e3, seat_damper_2=1.2e3)
+    rate = 200.0
+    t = np.arange(int(240 * rate)) / rate
+    sos = scipy.signal.butter(4, [0.5, 15.0], btype="band", fs=rate, output="sos")
+    floor = scipy.signal.sosfilt(sos, np.random.default_rng(5).standard_normal(t.size))
+    head = simulate_base_acceleration(build_model(subject), t, floor)["head_vertical_accel"]
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = store.types
+    with Writer(tmp_path / "bag", version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        for topic, values in (("rig/floor_accel", floor), ("subject/head_accel", head)):
+            connection = writer.add_connection(topic, "geometry_msgs/msg/AccelStamped", typestore=store)
+            for k in range(t.size):
+                stamp = types["builtin_interfaces/msg/Time"](sec=int(t[k]), nanosec=int(round((t[k] % 1) * 1e9)))
+                vector = types["geometry_msgs/msg/Vector3"]
+                message = types["geometry_msgs/msg/AccelStamped"](
+                    header=types["std_msgs/msg/Header"](stamp=stamp, frame_id=topic.split("/")[0]),
+                    accel=types["geometry_msgs/msg/Accel"](linear=vector(x=0.0, y=0.0, z=float(values[k])),
+                                                          angular=vector(x=0.0, y=0.0, z=0.0)))
+                writer.write(connection, int(round(t[k] * 1e9)),
+                             store.serialize_cdr(message, "geometry_msgs/msg/AccelStamped"))
+    out = tmp_path / "id"
+    code, _, err = _run(capsys, "identify", "--bag", str(tmp_path / "bag"), "--floor-topic", "rig/floor_accel",
+                        "--head-topic", "subject/head_accel", "--fit-stiffness", "none", "--fit-damping", "seat",
+                        "--band", "1,12", "--out", str(out))
+    assert code == 0, err
+    fitted = load_occupant(out / "identified_occupant.yaml")
+    assert fitted.seat_damper_1 == pytest.approx(1.2e3, rel=0.1)

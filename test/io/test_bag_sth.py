@@ -31,7 +31,14 @@ def _write_bag(path: Path, topics: dict[str, tuple[str, np.ndarray, np.ndarray]]
             for t, z in zip(stamps, values, strict=True):
                 sec = int(math.floor(t))
                 header = Header(stamp=Time(sec=sec, nanosec=int(round((t - sec) * 1e9))), frame_id=frame)
-                if msgtype == "geometry_msgs/msg/Vector3Stamped":
+                if msgtype == "sensor_msgs/msg/Imu":
+                    Quaternion = store.types["geometry_msgs/msg/Quaternion"]
+                    zero = np.zeros(9)
+                    message = store.types[msgtype](
+                        header=header, orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0), orientation_covariance=zero,
+                        angular_velocity=Vector3(x=0.0, y=0.0, z=0.0), angular_velocity_covariance=zero,
+                        linear_acceleration=Vector3(x=0.0, y=0.0, z=float(z)), linear_acceleration_covariance=zero)
+                elif msgtype == "geometry_msgs/msg/Vector3Stamped":
                     message = store.types[msgtype](header=header, vector=Vector3(x=0.0, y=0.0, z=float(z)))
                 else:
                     Accel = store.types["geometry_msgs/msg/Accel"]
@@ -61,7 +68,8 @@ def _expected(f: np.ndarray) -> np.ndarray:
     return np.abs((2 * zeta * wn * s + wn ** 2) / (s ** 2 + 2 * zeta * wn * s + wn ** 2))
 
 
-@pytest.mark.parametrize("msgtype", ["geometry_msgs/msg/AccelStamped", "geometry_msgs/msg/Vector3Stamped"])
+@pytest.mark.parametrize("msgtype", ["sensor_msgs/msg/Imu", "geometry_msgs/msg/AccelStamped",
+                                     "geometry_msgs/msg/Vector3Stamped"])
 def test_h1_from_a_bag_matches_the_known_filter(tmp_path: Path, msgtype: str) -> None:
     t, floor, head = _signals()
     bag = _write_bag(tmp_path / "bag", {"seat_floor/accel": ("seat_rail", t, floor),
