@@ -19,7 +19,7 @@ from seated_occupant.analysis.report import PAPER_TABLE_2_HZ, segment_points
 from seated_occupant.analysis.veering import VEERING_PARAMETERS, VeeringStudy
 from seated_occupant.occupant.linear import Output
 
-__all__ = ["pyplot", "plot_mode_shapes", "plot_frf", "plot_posture", "plot_stiffness", "plot_veering",
+__all__ = ["pyplot", "plot_mode_shapes", "plot_frf", "plot_posture", "plot_sth", "plot_stiffness", "plot_veering",
            "save"]
 
 _SEGMENT_COLOURS = ("tab:red", "tab:blue", "black")  # lower body, trunk, head (as the paper's Figure 3)

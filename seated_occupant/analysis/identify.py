@@ -292,6 +292,11 @@ def identify_occupant(start: OccupantParameters, *, frequencies_hz: Sequence[flo
     weights = np.array([s.weight(i) for i in range(len(targets))])
     target_array = np.array(targets)
 
+    f_fit = target_fit = np.zeros(0)
+    if curve is not None:
+        sel = (curve.frequencies_hz >= band[0]) & (curve.frequencies_hz <= band[1])
+        f_fit, target_fit = curve.frequencies_hz[sel], curve.magnitude[sel]
+
     def stiffness_residual(values: dict[str, float]) -> np.ndarray:
         try:
             trial = _with_groups(params, STIFFNESS_GROUPS, values)
@@ -312,9 +317,6 @@ def identify_occupant(start: OccupantParameters, *, frequencies_hz: Sequence[flo
         peak_part = math.sqrt(s.peak_weight) * (model.max() - target_fit.max()) / target_fit.max()
         return np.concatenate([curve_part, [peak_part]])
 
-    if curve is not None:
-        sel = (curve.frequencies_hz >= band[0]) & (curve.frequencies_hz <= band[1])
-        f_fit, target_fit = curve.frequencies_hz[sel], curve.magnitude[sel]
     rounds = 3 if (kind == "sth_peak" and curve is not None and s.damping_groups) else 1
     for _ in range(rounds):
         if s.stiffness_groups:

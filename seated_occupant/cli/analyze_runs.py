@@ -20,6 +20,8 @@ from seated_occupant.analysis.provenance import AnalysisOccupant, json_ready, lo
 __all__ = ["Run", "run_modes", "run_frf", "run_posture", "run_stiffness", "run_veering", "run_sweep", "run_identify"]
 
 _COMMON = ("occupant", "backrest", "out", "json", "force", "no_plots", "command")
+_PARAMETRIC_METHOD = ("linear analysis about the paper posture of each variant; free lengths re-solved with equal "
+                      "seat compression so that the posture stays the static equilibrium")
 
 
 @dataclass(frozen=True)
@@ -132,7 +134,8 @@ def run_posture(args: argparse.Namespace) -> Run:
         "model_f1_130_vs_baseline": f130 / base - 1,
         "largest_change_per_angle": {k: v for k, v in spread.items()},
     }
-    results = {"sweeps": {name: s.as_dict(display_scale=180 / math.pi, display_unit="deg")
+    results = {"method": _PARAMETRIC_METHOD,
+               "sweeps": {name: s.as_dict(display_scale=180 / math.pi, display_unit="deg")
                           for name, s in study.items()},
                "paper_comparison": statement}
     lines = [occupant.describe(), "",
@@ -161,7 +164,8 @@ def run_stiffness(args: argparse.Namespace) -> Run:
     sensitivity = log_sensitivity(occupant.params, list(study))
     symbols = [s.symbol for s in study.values()]
     dominant = [symbols[int(np.argmax(np.abs(sensitivity[:, m])))] for m in range(5)]
-    results = {"sweeps": {name: s.as_dict(display_scale=1 / s.baseline, display_unit="x baseline")
+    results = {"method": _PARAMETRIC_METHOD,
+               "sweeps": {name: s.as_dict(display_scale=1 / s.baseline, display_unit="x baseline")
                           for name, s in study.items()},
                "log_sensitivity": {"stiffness": symbols, "d_ln_f_d_ln_k": sensitivity,
                                    "dominant_stiffness_per_mode": dominant},
@@ -201,6 +205,7 @@ def run_veering(args: argparse.Namespace) -> Run:
         peaks[name] = {"veering_index": float(vi[where]), "factor_k2": float(study.factors_k2[where[0]]),
                        "factor_kt2": float(study.factors_kt2[where[1]])}
     document["largest_veering_index"] = peaks
+    document["method"] = _PARAMETRIC_METHOD
     lines = [occupant.describe(), "",
              f"closest approach of f4 and f5: {gap['hz']:.3f} Hz at k2 x {gap['factor_k2']:.3f}, "
              f"kt2 x {gap['factor_kt2']:.3f}"]
