@@ -66,3 +66,12 @@ def test_softening_and_no_jump_at_the_paper_amplitudes(model) -> None:
     assert rear[0] and len(rear[-1]) > len(rear[0])
     assert summary["seat_contact_at_rest"] == [True, True]
     assert set(summary["coordinates"]) == set(MEASURED)
+
+
+def test_the_jump_appears_only_beyond_the_paper_amplitudes(model) -> None:
+    # With the Table 3 damping the up and down sweeps first part (a jump) between 16 and 22 mm; the README
+    # states it, and nothing is tuned to move it to the paper's 12 mm.
+    settings = SweepSettings(amplitudes_m=(16e-3, 22e-3), low_hz=2.2, high_hz=3.4, step_hz=0.1, dwell_s=8.0)
+    head = amplitude_sweep(model, settings, workers=1).summary()["coordinates"]["head_vertical"]
+    assert head["jump"] == [False, True]
+    assert head["largest_up_down_difference"][0] < 0.02 < 0.2 < head["largest_up_down_difference"][1]
