@@ -68,6 +68,10 @@ class SweepSettings:
         if not (self.dwell_s > 0 and (self.measure_s is None or 0 < self.measure_s <= self.dwell_s)):
             raise ParameterError(f"sweep: dwell {self.dwell_s!r} s and measurement window {self.measure_s!r} s; "
                                  "need 0 < window <= dwell")
+        if self.window_s * self.low_hz < 1.0 - 1e-9:
+            # A fit over less than one period of the lowest frequency does not separate the sine from the offset.
+            raise ParameterError(f"sweep: measurement window {self.window_s:g} s is shorter than one period of the "
+                                 f"lowest frequency {self.low_hz:g} Hz; use a longer dwell or window")
 
     @property
     def frequencies_hz(self) -> np.ndarray:

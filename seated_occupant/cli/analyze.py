@@ -168,10 +168,10 @@ def _main(argv: list[str] | None) -> int:
         result = run(args)
         _write(out, args, result)
     except SolverError as exc:
-        print(f"analyze {args.command}: {exc}; nothing written", file=sys.stderr)
+        print(f"analyze {args.command}: {_without_prefix(exc, args.command)}; nothing written", file=sys.stderr)
         return 1
     except SeatedOccupantError as exc:
-        print(f"analyze {args.command}: {exc}", file=sys.stderr)
+        print(f"analyze {args.command}: {_without_prefix(exc, args.command)}", file=sys.stderr)
         return 2
     except OSError as exc:  # a figure or file that cannot be written; the temporary folder is gone
         print(f"analyze {args.command}: cannot write {str(exc.filename or out)!r}: {exc.strerror or exc}",
@@ -186,6 +186,15 @@ def _main(argv: list[str] | None) -> int:
     except BrokenPipeError:
         sys.stdout = None  # the reader left early; the files are written
     return 0
+
+
+def _without_prefix(error: Exception, command: str) -> str:
+    """The message without a leading ``command:`` that the library put there (the line already says it)."""
+    text = str(error)
+    for prefix in (f"{command}: ", "stepped sine: "):
+        if text.startswith(prefix):
+            return text[len(prefix):]
+    return text
 
 
 def _write(out: Path, args: argparse.Namespace, result: Any) -> None:
