@@ -53,7 +53,6 @@ def plot_mode_shapes(result: ModalAnalysis, path: Path, *, title: str, scale_m: 
     q0 = lin.q_ref
     base = segment_points(q0, lin.lengths)
     fig, axes = plt.subplots(1, 5, figsize=(16, 4.6))
-    zeta = result.damping_ratios
     dominant = result.dominant_coordinates()
     for i, ax in enumerate(axes):
         shape = result.modes.shapes[:, i]
@@ -65,7 +64,7 @@ def plot_mode_shapes(result: ModalAnalysis, path: Path, *, title: str, scale_m: 
                 ax.plot(points[[a, b], 0], points[[a, b], 1], style, color=_SEGMENT_COLOURS[s], lw=2,
                         label=label if s == 1 else None)
             ax.plot(points[1, 0], points[1, 1], "o", color="0.3", ms=4)
-        damping = "overdamped" if not math.isfinite(zeta[i]) else f"zeta {zeta[i]:.2f}"
+        damping = result.damping_label(i)
         ax.set_title(f"mode {i + 1}: {result.frequencies_hz[i]:.2f} Hz (paper {PAPER_TABLE_2_HZ[i]:.2f})\n"
                      f"{damping}; mostly {dominant[i]}", fontsize=9)
         ax.set_xlim(-0.45, 0.7)

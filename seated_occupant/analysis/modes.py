@@ -1,8 +1,10 @@
 """Modal analysis of the linear occupant (paper Section 2.3, Table 2 and Figure 3).
 
 Undamped modes from ``K v = w^2 M v``; damping from the complex poles of the damped first-order system,
-each paired with the undamped mode its shape resembles most (mass-weighted MAC), plus the classical
-modal approximation ``zeta = v^T C v / (2 w)`` for comparison.
+each paired with the undamped mode its shape resembles most (mass-weighted MAC, paired only where the MAC
+is at least :data:`PAIRING_MAC`: the occupant's damping is far from proportional, and a damped pole that
+mixes several undamped shapes belongs to none of them), plus the classical modal approximation
+``zeta = v^T C v / (2 w)`` for comparison. Every oscillatory pole is listed as well.
 """
 
 from __future__ import annotations
@@ -17,7 +19,10 @@ from seated_occupant.analysis.report import COORDINATE_NAMES, PAPER_TABLE_2_HZ
 from seated_occupant.occupant.linear import LinearModel, Modes, linearize, natural_modes
 from seated_occupant.occupant.model import OccupantModel
 
-__all__ = ["ModalAnalysis", "modal_analysis", "damped_poles"]
+__all__ = ["ModalAnalysis", "PAIRING_MAC", "modal_analysis", "damped_poles"]
+
+#: Least mass-weighted MAC at which a damped pole is taken as the damped form of an undamped mode.
+PAIRING_MAC = 0.8
 
 
 @dataclass(frozen=True)
@@ -25,8 +30,9 @@ class ModalAnalysis:
     """Modes of one occupant: undamped frequencies (5,) Hz, shapes (5, 5), damping of each mode.
 
     ``damped_frequencies_hz`` and ``damping_ratios`` come from the complex pole paired with each mode
-    (NaN where the paired pole is real, an overdamped mode); ``modal_damping_ratios`` is the
-    proportional-damping approximation.
+    (NaN where no pole resembles the mode closely enough: an overdamped mode, or one whose damped form is
+    mixed with others); ``modal_damping_ratios`` is the proportional-damping approximation;
+    ``poles_hz_zeta`` (k, 2) lists every oscillatory pole as (damped frequency Hz, damping ratio).
     """
 
     linear: LinearModel
@@ -35,6 +41,13 @@ class ModalAnalysis:
     damping_ratios: np.ndarray
     modal_damping_ratios: np.ndarray
     pairing_mac: np.ndarray
+    poles_hz_zeta: np.ndarray
+
+    def damping_label(self, mode: int) -> str:
+        """How the damping of ``mode`` (0-based) reads: its ratio, overdamped, or mixed."""
+        if math.isfinite(self.damping_ratios[mode]):
+            return f"zeta {self.damping_ratios[mode]:.2f}"
+        return "overdamped" if self.modal_damping_ratios[mode] >= 1.0 else "mixed with other modes"
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -58,6 +71,10 @@ class ModalAnalysis:
             "damping_ratios": _nan_to_none(self.damping_ratios),
             "modal_damping_ratios": self.modal_damping_ratios.tolist(),
             "pole_pairing_mac": self.pairing_mac.tolist(),
+            "pairing_mac_threshold": PAIRING_MAC,
+            "damping": [self.damping_label(i) for i in range(f.size)],
+            "oscillatory_poles": [{"damped_frequency_hz": float(p[0]), "damping_ratio": float(p[1])}
+                                  for p in self.poles_hz_zeta],
             "kinetic_energy_share": self.modes.kinetic_energy_share.tolist(),
             "dominant_coordinate": self.dominant_coordinates(),
             "mode_shapes": self.modes.shapes.tolist(),
@@ -100,6 +117,8 @@ def modal_analysis(model: OccupantModel) -> ModalAnalysis:
     # Greedy pairing, best match first.
     for flat in np.argsort(-mac, axis=None):
         row, j = divmod(int(flat), n)
+        if mac[row, j] < PAIRING_MAC:
+            break
         if row in taken or math.isfinite(zeta[j]):
             continue
         pole = poles[upper[row]]
@@ -107,5 +126,9 @@ def modal_analysis(model: OccupantModel) -> ModalAnalysis:
         zeta[j] = -pole.real / abs(pole)
         paired_mac[j] = mac[row, j]
         taken.add(row)
+    # Best MAC of each mode with any oscillatory pole, paired or not (how close a pairing came).
+    best = mac.max(axis=0) if upper.size else np.zeros(n)
+    table = np.array([[abs(p.imag) / (2 * math.pi), -p.real / abs(p)] for p in poles[upper]]).reshape(-1, 2)
     return ModalAnalysis(linear=linear, modes=modes, damped_frequencies_hz=damped_f, damping_ratios=zeta,
-                         modal_damping_ratios=modal_zeta, pairing_mac=paired_mac)
+                         modal_damping_ratios=modal_zeta, pairing_mac=np.where(np.isfinite(zeta), paired_mac, best),
+                         poles_hz_zeta=table[np.argsort(table[:, 0])])

@@ -50,25 +50,28 @@ def _document(args: argparse.Namespace, occupant: AnalysisOccupant | None, resul
 
 def run_modes(args: argparse.Namespace) -> Run:
     """Natural frequencies, damping ratios, kinetic-energy shares and mode shapes."""
-    from seated_occupant.analysis.modes import modal_analysis
+    from seated_occupant.analysis.modes import PAIRING_MAC, modal_analysis
     from seated_occupant.analysis.report import PAPER_TABLE_2_HZ
     from seated_occupant.occupant.model import build_model
 
     occupant = _occupant(args)
     result = modal_analysis(build_model(occupant.params))
     lines = [occupant.describe(), "",
-             "mode   model Hz   paper Table 2   diff      damped Hz   zeta    modal zeta   mostly (KE share)"]
+             "mode   model Hz   paper Table 2   diff       " + "damped Hz   zeta".ljust(24) + "modal zeta"
+             + "   mostly (KE share)"]
     share = result.modes.kinetic_energy_share
     for i, f in enumerate(result.frequencies_hz):
         j = int(np.argmax(share[:, i]))
         damped = result.damped_frequencies_hz[i]
         zeta = result.damping_ratios[i]
-        damped_text = f"{damped:9.3f}   {zeta:5.3f}" if math.isfinite(zeta) else "overdamped       "
+        damped_text = (f"{damped:9.3f}   {zeta:5.3f}" if math.isfinite(zeta) else result.damping_label(i)).ljust(24)
         paper = PAPER_TABLE_2_HZ[i]
         lines.append(f"{i + 1:>4}   {f:8.3f}   {paper:13.2f}   {100 * (f / paper - 1):+6.2f} %"
-                     f"   {damped_text}   {result.modal_damping_ratios[i]:10.3f}   "
+                     f"   {damped_text}{result.modal_damping_ratios[i]:10.3f}   "
                      f"{result.dominant_coordinates()[i]} ({share[j, i]:.2f})")
-    lines.append("zeta: damped pole paired to the mode by mass-weighted MAC; modal zeta: v^T C v / (2 w)")
+    lines.append(f"zeta: the damped pole whose shape matches the mode (mass-weighted MAC >= {PAIRING_MAC}); "
+                 "modal zeta: v^T C v / (2 w)")
+    lines.append("oscillatory poles: " + ", ".join(f"{f:.2f} Hz (zeta {z:.2f})" for f, z in result.poles_hz_zeta))
 
     def figure(path: Path) -> object:
         from seated_occupant.analysis.figures import plot_mode_shapes

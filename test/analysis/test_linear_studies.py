@@ -50,6 +50,8 @@ def test_modes_poles_are_those_of_the_damped_pencil() -> None:
         if math.isfinite(zeta):
             assert np.min(np.abs(oscillatory - complex(-zeta * 2 * math.pi * f / math.sqrt(1 - zeta ** 2),
                                                        2 * math.pi * f))) < 1e-6 * abs(oscillatory).max()
+    listed = sorted(abs(p.imag) / (2 * math.pi) for p in oscillatory)
+    assert np.allclose(result.poles_hz_zeta[:, 0], listed, rtol=1e-9)
     assert result.pairing_mac[0] > 0.95 and 0.1 < result.damping_ratios[0] < 0.3
     assert np.allclose(result.modes.kinetic_energy_share.sum(axis=0), 1.0)
 
