@@ -5,7 +5,7 @@ Run from the repository root:
 
 Prints:
   (1) posture and stiffness studies (every variant assembled, one batched eigen-analysis) against the same
-      variants solved one ``scipy.linalg.eigh`` at a time, and the veering grid (61 x 61 x 5 assemblies);
+      variants solved one ``scipy.linalg.eigh`` at a time, and the veering grid (62 x 62 x 3 assemblies);
   (2) the stepped-sine sweep with the paper's protocol: 3, 6, 9, 12 mm, 0.1-5 Hz in 0.1 Hz steps of 50 s,
       up and down (20 008 s simulated), in two processes against one process; x real time;
   (3) identification: stiffness (seat, backrest) to f1, f2 and damping to a synthetic STH with 2 % noise,
@@ -63,7 +63,7 @@ def bench_linear(repeats: int) -> None:
     print(f"    of which assembling the {n_stiffness} stiffness variants: {assemble:.3f} s")
     print(f"    eigen-analyses: batched {1e3 * batched:.2f} ms, one scipy eigh at a time {1e3 * looped:.2f} ms "
           f"({looped / batched:.1f} x)")
-    print(f"    veering, {grid.size} x {grid.size} grid (x5 for the derivatives): {veering:.2f} s")
+    print(f"    veering, {grid.size} x {grid.size} grid (x3 for the derivatives): {veering:.2f} s")
 
 
 def bench_sweep() -> None:

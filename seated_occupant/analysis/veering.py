@@ -14,7 +14,8 @@ modes ``phi`` with eigenvalues ``lambda`` and a parameter ``a``:
 
 The eigenvector derivative uses every mode (the full modal expansion; with only the pair, MDF would be
 1 for any stiffness parameter). VI is unchanged by rescaling ``a``, so it is computed per unit of
-``ln a``; the matrix derivatives are central differences of the assembled matrices.
+``ln a``; the matrix derivatives are forward differences of the assembled matrices (relative step 1e-5:
+the index needs the derivative to a few digits, not more, and this costs one assembly per parameter).
 """
 
 from __future__ import annotations
@@ -99,26 +100,26 @@ class VeeringStudy:
 
 
 def veering_study(params: OccupantParameters, *, factors_k2: np.ndarray | None = None,
-                  factors_kt2: np.ndarray | None = None, step: float = 1e-4) -> VeeringStudy:
+                  factors_kt2: np.ndarray | None = None, step: float = 1e-5) -> VeeringStudy:
     """Frequencies and veering indices of modes 4 and 5 over the (k2, kt2) grid."""
     fa = np.geomspace(1e-3, 2.0, 41) if factors_k2 is None else np.asarray(factors_k2, float)
     fb = np.geomspace(1e-3, 2.0, 41) if factors_kt2 is None else np.asarray(factors_kt2, float)
     k2, kt2 = (getattr(params, name) for name in VEERING_PARAMETERS)
     grid = [(a, b) for a in fa for b in fb]
-    # Each grid point, then each point with one parameter stepped up and down (central differences).
-    scales = [(1.0, 1.0), (1 + step, 1.0), (1 - step, 1.0), (1.0, 1 + step), (1.0, 1 - step)]
+    # Each grid point, then each point with one parameter stepped up (forward differences).
+    scales = [(1.0, 1.0), (1 + step, 1.0), (1.0, 1 + step)]
     variants = [params.replace(seat_spring_2_stiffness=k2 * a * sa, neck_torsional_stiffness=kt2 * b * sb)
                 for sa, sb in scales for a, b in grid]
     mass, stiffness, _ = linear_matrices(variants)
     n = len(grid)
     m0, k0 = mass[:n], stiffness[:n]
     frequencies, shapes, eigenvalues = batched_modes(m0, k0)
-    denominator = np.log1p(step) - np.log1p(-step)
+    denominator = np.log1p(step)
     indices = {}
     for p, name in enumerate(VEERING_PARAMETERS):
-        up, down = 1 + 2 * p, 2 + 2 * p
-        dk = (stiffness[up * n:(up + 1) * n] - stiffness[down * n:(down + 1) * n]) / denominator
-        dm = (mass[up * n:(up + 1) * n] - mass[down * n:(down + 1) * n]) / denominator
+        up = 1 + p
+        dk = (stiffness[up * n:(up + 1) * n] - k0) / denominator
+        dm = (mass[up * n:(up + 1) * n] - m0) / denominator
         with np.errstate(invalid="ignore", divide="ignore"):
             vi = veering_index(m0, shapes, eigenvalues, dk, dm)
         vi[~np.all(eigenvalues > 0, axis=1)] = np.nan
