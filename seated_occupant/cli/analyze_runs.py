@@ -43,6 +43,11 @@ def _occupant(args: argparse.Namespace, **overrides: Any) -> AnalysisOccupant:
     return load_analysis_occupant(args.occupant, backrest=args.backrest, **overrides)
 
 
+def _title(occupant: AnalysisOccupant) -> str:
+    p = occupant.params
+    return f"{p.name} ({p.backrest.value} backrest, {p.seat_preload.value})"
+
+
 def _document(args: argparse.Namespace, occupant: AnalysisOccupant | None, results: dict[str, Any]) -> dict[str, Any]:
     return json_ready({"provenance": provenance(f"analyze {args.command}", occupant, _options(args)),
                        "occupant": None if occupant is None else occupant.describe(), "results": results})
@@ -76,7 +81,7 @@ def run_modes(args: argparse.Namespace) -> Run:
     def figure(path: Path) -> object:
         from seated_occupant.analysis.figures import plot_mode_shapes
 
-        return plot_mode_shapes(result, path, title=occupant.params.name)
+        return plot_mode_shapes(result, path, title=_title(occupant))
 
     return Run(_document(args, occupant, result.as_dict()), "\n".join(lines), {"modes.png": figure})
 
@@ -106,14 +111,14 @@ def run_frf(args: argparse.Namespace) -> Run:
     def figure(path: Path) -> object:
         from seated_occupant.analysis.figures import plot_frf
 
-        return plot_frf(study, path, title=occupant.params.name)
+        return plot_frf(study, path, title=_title(occupant))
 
     figures: dict[str, Callable[[Path], object]] = {"frf.png": figure}
     if Output.HEAD_VERTICAL in study.outputs:
         def sth(path: Path) -> object:
             from seated_occupant.analysis.figures import plot_sth
 
-            return plot_sth(study, path, title=occupant.params.name)
+            return plot_sth(study, path, title=_title(occupant))
 
         figures["sth.png"] = sth
     return Run(_document(args, occupant, study.as_dict()), "\n".join(lines), figures)
@@ -152,7 +157,7 @@ def run_posture(args: argparse.Namespace) -> Run:
     def figure(path: Path) -> object:
         from seated_occupant.analysis.figures import plot_posture
 
-        return plot_posture(study, path, title=occupant.params.name)
+        return plot_posture(study, path, title=_title(occupant))
 
     return Run(_document(args, occupant, results), "\n".join(lines), {"posture.png": figure})
 
@@ -188,7 +193,7 @@ def run_stiffness(args: argparse.Namespace) -> Run:
     def figure(path: Path) -> object:
         from seated_occupant.analysis.figures import plot_stiffness
 
-        return plot_stiffness(study, path, title=occupant.params.name)
+        return plot_stiffness(study, path, title=_title(occupant))
 
     return Run(_document(args, occupant, results), "\n".join(lines), {"stiffness.png": figure})
 
@@ -219,7 +224,7 @@ def run_veering(args: argparse.Namespace) -> Run:
     def figure(path: Path) -> object:
         from seated_occupant.analysis.figures import plot_veering
 
-        return plot_veering(study, path, title=occupant.params.name)
+        return plot_veering(study, path, title=_title(occupant))
 
     return Run(_document(args, occupant, document), "\n".join(lines), {"veering.png": figure})
 
@@ -274,12 +279,12 @@ def run_sweep(args: argparse.Namespace) -> Run:
     def response(path: Path) -> object:
         from seated_occupant.analysis.figures_sweep import plot_sweep
 
-        return plot_sweep(study, path, title=occupant.params.name)
+        return plot_sweep(study, path, title=_title(occupant))
 
     def peaks(path: Path) -> object:
         from seated_occupant.analysis.figures_sweep import plot_sweep_peaks
 
-        return plot_sweep_peaks(study, path, title=occupant.params.name)
+        return plot_sweep_peaks(study, path, title=_title(occupant))
 
     return Run(_document(args, occupant, document), "\n".join(lines), {"sweep.png": response, "sweep_peaks.png": peaks})
 
