@@ -351,7 +351,10 @@ def run_identify(args: argparse.Namespace) -> Run:
     if rms is not None:
         lines.append(f"target STH met within {100 * rms:.2f} % r.m.s. over 1-10 Hz")
     lines.append(f"identified occupant {fitted.name!r}: {args.occupant_out} (use with --occupant)")
-    provenance_lines = [f"identified by seated_occupant analyze identify from {occupant.source}",
+    from seated_occupant import __version__
+
+    provenance_lines = [f"identified by seated_occupant {__version__} (analyze identify) from {occupant.source} "
+                        f"(sha256 {occupant.sha256})",
                         f"targets: {curve.source if curve is not None else 'frequencies only'}; "
                         f"frequencies {result.target_frequencies_hz}",
                         "units SI (angles in rad)"]
