@@ -40,7 +40,7 @@ setup(
     ],
     package_data={PACKAGE: ["py.typed"]},
     install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "ruamel.yaml>=0.17",
-                      "matplotlib>=3.6"],
+                      "matplotlib>=3.6", "rosbags>=0.10"],
     # ruff and mypy are pinned: test/test_style.py runs them, and a new release must not break CI.
     extras_require={"test": ["pytest", "sympy", "ruff==0.17.5", "mypy==2.4.1"]},
     zip_safe=False,
@@ -53,6 +53,7 @@ setup(
         "console_scripts": [
             f"model_report = {PACKAGE}.cli.model_report:main",
             f"comfort = {PACKAGE}.cli.comfort:main",
+            f"analyze = {PACKAGE}.cli.analyze:main",
         ],
     },
 )

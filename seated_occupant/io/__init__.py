@@ -1,7 +1,11 @@
-"""Reading and writing measured data: CSV acceleration records (and, later, rosbag2 recordings).
+"""Reading and writing files: CSV acceleration records, YAML 1.2 files, output folders, target curves,
+occupant files and bag recordings.
 
 Modules:
     records: CSV acceleration records (time column or fixed rate, units from the header).
+    yaml12: flat YAML 1.2 files with line numbers.
+    outdir: output folders this package made (marker file), replaced atomically, others refused.
+    targets, occupant_file, bag_sth: target curves, occupant YAML writer, STH from a bag (analyze identify).
 
 Readers refuse values beyond :mod:`seated_occupant.limits` and name the file, line and column of a bad
 cell; their messages name the data, never a command-line option (the commands add those).

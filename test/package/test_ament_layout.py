@@ -34,6 +34,7 @@ ROSDEP_KEY_OF_REQUIREMENT = {
     "pyyaml": "python3-yaml",
     "ruamel.yaml": "python3-ruamel.yaml",
     "matplotlib": "python3-matplotlib",
+    "rosbags": "python3-rosbags",
 }
 NOT_A_ROSDEP_DEPENDENCY = {"setuptools"}  # ament_python's own build tool, as in `ros2 pkg create`'s template
 
