@@ -1,4 +1,4 @@
-"""Modes, responses, posture and stiffness studies against the paper (Table 2, Sections 3.1-3.2), NOTES.md
+"""Modes, responses, posture and stiffness studies against the paper (Table 2, Sections 3.1-3.2), docs/model.md section 3
 (computed independently from the corrected Appendix B) and direct per-item solutions."""
 
 from __future__ import annotations
@@ -101,7 +101,7 @@ def test_stiffness_trends_of_section_3_2_and_notes(stiffness: dict) -> None:
         s = stiffness[name]
         return float(s.at(factor * s.baseline)[mode] / s.baseline_frequencies_hz[mode] - 1)
 
-    # NOTES.md section 5 (x0.5 / x2), to a percentage point.
+    # docs/model.md section 3 (x0.5 / x2), to a percentage point.
     expected = [("seat_spring_1_stiffness", 0.5, 0, -0.215), ("seat_spring_1_stiffness", 2, 0, 0.22),
                 ("seat_spring_2_stiffness", 0.5, 3, -0.25), ("seat_spring_2_stiffness", 2, 4, 0.30),
                 ("neck_torsional_stiffness", 0.5, 3, -0.22), ("neck_torsional_stiffness", 2, 4, 0.38),
