@@ -1,5 +1,6 @@
-"""Modes, responses, posture and stiffness studies against the paper (Table 2, Sections 3.1-3.2), docs/model.md section 3
-(computed independently from the corrected Appendix B) and direct per-item solutions."""
+"""Modes, responses, posture and stiffness studies against the paper (Table 2, Sections 3.1-3.2), the
+values of docs/model.md section 3 (computed independently from the corrected Appendix B) and direct
+per-item solutions."""
 
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from seated_occupant.occupant.model import build_model
 from seated_occupant.occupant.parameters import ELEMENT_STIFFNESS_FIELDS, Backrest, OccupantParameters
 
 PAPER = OccupantParameters(backrest=Backrest.FIXED)
-#: NOTES.md section 5: f1 at backrest 80, 90, ..., 130 deg (corrected Appendix B), Hz.
+#: docs/model.md section 3: f1 at backrest 80, 90, ..., 130 deg (corrected Appendix B), Hz.
 NOTES_BACKREST_F1 = (5.048, 5.087, 4.762, 4.254, 3.669, 3.054)
 
 
