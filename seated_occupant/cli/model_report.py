@@ -4,24 +4,20 @@
 
 The report is built in a temporary folder beside ``--out`` and then takes its place, so an interrupted
 or failed run leaves the last report whole and never mixes files of two runs. The target is replaced
-only where it does not exist, is empty, or is a report folder this command made (it holds the marker
-file ``.seated_occupant_report``); any other existing folder is refused unless ``--force`` is given,
+only where it does not exist, is empty, or is a folder this package made (it holds the marker
+file ``.seated_occupant_output``); any other existing folder is refused unless ``--force`` is given,
 and then only the report's own files in it are replaced, nothing else is touched.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import shutil
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
 from seated_occupant.cli._common import EXIT_OUTPUT, EXIT_USAGE, Parser, emit, run, to_json
 
-MARKER = ".seated_occupant_report"
 REPORT_FILES = ("report.txt", "report.json", "sth.png", "modes.png")
 
 
@@ -55,9 +51,13 @@ def _main(args: argparse.Namespace) -> int:
     from seated_occupant.errors import SeatedOccupantError
 
     target: Path = args.out
-    refusal = _refusal(target, force=args.force)
-    if refusal:
-        print(f"model_report: {refusal}", file=sys.stderr)
+    from seated_occupant.errors import OutputFolderError
+    from seated_occupant.io.outdir import check_output_folder
+
+    try:
+        check_output_folder(target, force=args.force)
+    except OutputFolderError as exc:
+        print(f"model_report: {exc}", file=sys.stderr)
         return EXIT_USAGE
     try:
         from seated_occupant.analysis.report import make_report
@@ -82,76 +82,24 @@ def _main(args: argparse.Namespace) -> int:
 
         writers["sth.png"] = lambda path: plot_sth(report, path)
         writers["modes.png"] = lambda path: plot_modes(report, path)
+    from seated_occupant import __version__
+    from seated_occupant.errors import OutputFolderError
+    from seated_occupant.io.outdir import OutputFolder
+
     try:
-        written = _publish(target, writers, merge=args.force and _has_foreign_files(target))
-    except OSError as exc:
-        where = exc.filename2 or exc.filename or target
-        print(f"model_report: cannot write {str(where)!r}: {exc.strerror or exc}", file=sys.stderr)
+        with OutputFolder(target, tool="model_report", version=__version__, force=args.force,
+                          owned_names=REPORT_FILES) as staging:
+            for name, write in writers.items():
+                write(staging / name)
+    except OutputFolderError as exc:
+        print(f"model_report: {exc}", file=sys.stderr)
         return EXIT_OUTPUT
+    except OSError as exc:
+        print(f"model_report: cannot write the report into {str(target)!r}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_OUTPUT
+    written = [target / name for name in writers]
     shown = document if args.json else text + "\n\nwrote " + ", ".join(str(p) for p in written)
     return emit("model_report", shown)
-
-
-def _refusal(target: Path, *, force: bool) -> str | None:
-    """Why ``target`` must not be written, or None."""
-    if target.exists() and not target.is_dir():
-        return f"output {str(target)!r} exists and is not a folder"
-    if _has_foreign_files(target) and not force:
-        return (f"output {str(target)!r} is an existing folder that this command did not make (no {MARKER} file); "
-                "choose another folder with --out, or give --force to write the report files into it")
-    return None
-
-
-def _has_foreign_files(target: Path) -> bool:
-    """True where ``target`` is a non-empty folder without this command's marker file."""
-    return target.is_dir() and not (target / MARKER).is_file() and any(target.iterdir())
-
-
-def _marker_text() -> str:
-    from seated_occupant import __version__
-
-    return json.dumps({"made_by": "seated_occupant model_report", "version": __version__}) + "\n"
-
-
-def _publish(target: Path, writers: dict[str, Callable[[Path], object]], *, merge: bool) -> list[Path]:
-    """Write every file in a temporary folder beside ``target``, then put it in place.
-
-    ``merge``: move the files one by one into the existing folder (``--force`` on a folder that holds
-    other files, which stay), instead of replacing the whole folder.
-    """
-    target.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=target.parent))
-    try:
-        for name, write in writers.items():
-            write(staging / name)
-        if merge:
-            for name in REPORT_FILES:
-                if name in writers:
-                    (staging / name).replace(target / name)
-                elif (target / name).is_file():
-                    (target / name).unlink()  # no plot of an earlier run beside this report
-        else:
-            (staging / MARKER).write_text(_marker_text(), encoding="utf-8")
-            _swap(staging, target)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-    return [target / name for name in writers]
-
-
-def _swap(staging: Path, target: Path) -> None:
-    """Put the ``staging`` folder at ``target``; an old report folder there is removed afterwards."""
-    if not target.exists():
-        staging.replace(target)
-        return
-    old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
-    old.rmdir()
-    target.replace(old)
-    try:
-        staging.replace(target)
-    except BaseException:
-        old.replace(target)  # put the last report back
-        raise
-    shutil.rmtree(old, ignore_errors=True)
 
 
 if __name__ == "__main__":

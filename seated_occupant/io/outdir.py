@@ -3,8 +3,9 @@
 A tool writes everything into a temporary folder beside the target (same file system, so the final
 rename is atomic), puts a marker file into it, and only then swaps it into place. An existing target is
 replaced only if it is empty or carries the marker (a folder this package wrote); any other folder, or
-a file, is refused unless ``force`` is given, so that nothing a user made is lost. An interrupted or
-failed run leaves the target as it was and removes its temporary folder.
+a file, is refused unless ``force`` is given. Even with ``force`` a folder this package did not write is
+never deleted: the new files are moved into it one by one and the user's other files stay. An
+interrupted or failed run leaves the target as it was and removes its temporary folder.
 
     check_output_folder(target, force=args.force)     # before the work: refuse early
     with OutputFolder(target, tool="analyze modes", force=args.force) as tmp:
@@ -43,20 +44,30 @@ def check_output_folder(target: str | Path, *, force: bool = False) -> Path:
         msg = f"output {str(path)!r} exists and is not a folder; give a folder path"
         raise OutputFolderError(msg)
     if path.is_dir() and not force and not is_package_output(path) and any(path.iterdir()):
-        msg = (f"output folder {str(path)!r} holds files this package did not write (no {MARKER_NAME} marker); "
-               "choose another folder or give --force to replace it")
+        msg = (f"output folder {str(path)!r} holds files this package did not make (no {MARKER_NAME} marker); "
+               "choose another folder, or give --force to write into it (the files already there stay)")
         raise OutputFolderError(msg)
     return path
 
 
-class OutputFolder:
-    """Context manager: a temporary folder swapped into ``target`` on success, removed on any error."""
+def _has_foreign_files(folder: Path) -> bool:
+    return folder.is_dir() and not is_package_output(folder) and any(folder.iterdir())
 
-    def __init__(self, target: str | Path, *, tool: str, version: str, force: bool = False) -> None:
+
+class OutputFolder:
+    """Context manager: a temporary folder swapped into ``target`` on success, removed on any error.
+
+    ``owned_names``: file names this tool writes; when ``force`` merges into a foreign folder, those of
+    them that this run did not write are removed there (no plot of an earlier run beside a new report).
+    """
+
+    def __init__(self, target: str | Path, *, tool: str, version: str, force: bool = False,
+                 owned_names: tuple[str, ...] = ()) -> None:
         self.target = check_output_folder(target, force=force)
         self.tool = tool
         self.version = version
         self.force = force
+        self.owned_names = owned_names
         self._tmp: Path | None = None
 
     def __enter__(self) -> Path:
@@ -77,13 +88,27 @@ class OutputFolder:
             shutil.rmtree(tmp, ignore_errors=True)
             return
         try:
-            (tmp / MARKER_NAME).write_text(json.dumps({"tool": self.tool, "package": "seated_occupant",
-                                                       "version": self.version}) + "\n", encoding="utf-8")
-            self._swap(tmp)
+            if _has_foreign_files(self.target):
+                self._merge(tmp)
+            else:
+                (tmp / MARKER_NAME).write_text(json.dumps({"tool": self.tool, "package": "seated_occupant",
+                                                           "version": self.version}) + "\n", encoding="utf-8")
+                self._swap(tmp)
         except OSError as exc:
-            shutil.rmtree(tmp, ignore_errors=True)
-            msg = f"output folder {str(self.target)!r}: cannot write it ({exc.strerror or exc})"
+            where = exc.filename2 or exc.filename or self.target
+            msg = f"output folder {str(self.target)!r}: cannot write {str(where)!r} ({exc.strerror or exc})"
             raise OutputFolderError(msg) from None
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+    def _merge(self, tmp: Path) -> None:
+        # --force on a folder the user made: add our files, keep theirs, leave no marker (it stays theirs).
+        written = {entry.name for entry in tmp.iterdir()}
+        for name in sorted(written):
+            (tmp / name).replace(self.target / name)
+        for name in self.owned_names:
+            if name not in written and (self.target / name).is_file():
+                (self.target / name).unlink()
 
     def _swap(self, tmp: Path) -> None:
         # Checked again: another process may have put something there while this one was working.

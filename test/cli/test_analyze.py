@@ -164,11 +164,14 @@ def test_output_folders_this_package_did_not_write_are_refused(tmp_path: Path,
     (mine / "notes.txt").write_text("keep")
     code, _, err = _run(capsys, "modes", "--out", str(mine), "--no-plots")
     assert code == 2 and "--force" in err and (mine / "notes.txt").read_text() == "keep"
+    # Forced, the results go in beside the user's file, which stays.
     assert _run(capsys, "modes", "--out", str(mine), "--no-plots", "--force")[0] == 0
-    assert not (mine / "notes.txt").exists()
+    assert (mine / "notes.txt").read_text() == "keep" and (mine / "modes.json").is_file()
     # Its own folder it replaces without --force.
-    assert _run(capsys, "frf", "--out", str(mine), "--no-plots")[0] == 0
-    assert (mine / "frf.json").is_file() and not (mine / "modes.json").exists()
+    own = tmp_path / "own"
+    assert _run(capsys, "modes", "--out", str(own), "--no-plots")[0] == 0
+    assert _run(capsys, "frf", "--out", str(own), "--no-plots")[0] == 0
+    assert (own / "frf.json").is_file() and not (own / "modes.json").exists()
 
 
 def test_sigint_exits_130_with_one_line_and_writes_nothing(tmp_path: Path) -> None:

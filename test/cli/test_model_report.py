@@ -27,7 +27,7 @@ def test_writes_text_json_and_plots(report_dir: Path) -> None:
         assert (report_dir / name).is_file(), name
     for name in ("sth.png", "modes.png"):
         assert (report_dir / name).read_bytes()[:8] == PNG_MAGIC
-    assert not list(report_dir.parent.glob(".*partial*")) and (report_dir / ".seated_occupant_report").is_file()
+    assert not list(report_dir.parent.glob(".*partial*")) and (report_dir / ".seated_occupant_output").is_file()
 
 
 def test_json_holds_the_paper_numbers(report_dir: Path) -> None:
@@ -70,7 +70,7 @@ def test_a_folder_it_did_not_make_is_refused_without_force(tmp_path: Path, capsy
     assert not (mine / "sth.png").exists()  # a report file name: replaced (here: removed with --no-plots)
     empty = tmp_path / "empty"
     empty.mkdir()
-    assert main(["--out", str(empty), "--no-plots"]) == 0 and (empty / ".seated_occupant_report").is_file()
+    assert main(["--out", str(empty), "--no-plots"]) == 0 and (empty / ".seated_occupant_output").is_file()
 
 
 def test_interrupted_run_keeps_the_last_report_whole(tmp_path: Path, capsys: pytest.CaptureFixture[str],

@@ -41,12 +41,14 @@ def test_foreign_folder_is_refused_and_kept_unless_forced(tmp_path: Path) -> Non
     target = tmp_path / "mine"
     target.mkdir()
     (target / "thesis.tex").write_text("precious")
-    with pytest.raises(OutputFolderError, match=r"did not write.*--force"):
+    with pytest.raises(OutputFolderError, match=r"did not make.*--force"):
         _write(target, "one")
     assert (target / "thesis.tex").read_text() == "precious"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
     _write(target, "one", force=True)
-    assert not (target / "thesis.tex").exists() and is_package_output(target)
+    # Forced: the new files are added, the user's own stay and the folder does not become ours.
+    assert (target / "thesis.tex").read_text() == "precious" and not is_package_output(target)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
 
 
 def test_a_file_is_never_replaced(tmp_path: Path) -> None:
