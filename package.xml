@@ -23,6 +23,10 @@
   <!-- numba compiles the integrator and filter kernels. python3-numba is the rosdistro key (Debian
        package python3-numba); rosdistro defines no pip form of it. Without ROS, pip installs numba. -->
   <exec_depend>python3-numba</exec_depend>
+  <!-- Bag tools (make_bag, bag_info, the bag reader and writer). zstandard compresses MCAP chunks
+       (rosdep key python3-zstandard). rosbags (message definitions, type hashes, reading) and mcap
+       (MCAP reading) have no rosdep key: pip install rosbags mcap. -->
+  <exec_depend>python3-zstandard</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-sympy</test_depend>

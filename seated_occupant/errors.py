@@ -33,3 +33,12 @@ class SolverError(SeatedOccupantError, RuntimeError):
 
 class DivergenceError(SolverError):
     """A simulated state left the physically meaningful region or became non-finite."""
+
+
+class BagError(SeatedOccupantError, ValueError):
+    """A bag cannot be read or written as asked (missing topic, unsupported type, truncated or corrupt
+    file); the message names the bag or file and the topic or value."""
+
+
+class OutputExistsError(SeatedOccupantError, FileExistsError):
+    """An output path exists already and ``force`` (``--force``) was not given; nothing was changed."""

@@ -1,0 +1,447 @@
+"""Streaming reader of rosbag2 bags (MCAP or sqlite3 storage) and bare .mcap files, without ROS.
+
+API::
+
+    from seated_occupant.io.bag_reader import open_bag, AccelerationReader
+
+    info = open_bag("road_bag")          # BagInfo: storage, files, topics (name, type, count, QoS), times,
+                                         # custom_data and MCAP metadata records
+    reader = AccelerationReader("road_bag", "/imu", chunk_size=10_000, salvage=False)
+    for chunk in reader:                 # AccelChunk(stamps_ns, log_times_ns, values)
+        chunk.stamps_ns                  # (n,) int64 header stamps, ns
+        chunk.values                     # (n, 3) float64 x, y, z acceleration, m/s^2, as recorded
+    reader.problems                      # what salvage skipped (empty when the file was whole)
+
+    for message in iter_messages("road_bag", topics=["/imu"]):   # RawMessage(topic, msgtype, log_time_ns, data)
+        ...
+
+- Acceleration topics: ``sensor_msgs/msg/Imu`` (``linear_acceleration``), ``geometry_msgs/msg/AccelStamped``
+  and ``geometry_msgs/msg/AccelWithCovarianceStamped`` (``accel.linear``). Messages are decoded with the
+  vectorised CDR layout of :mod:`.cdr` (any frame_id), falling back to rosbags for anything else.
+- Errors (:class:`BagError`) name the bag or file: a missing topic lists the topics and types present;
+  an unsupported type lists the supported ones; a truncated or corrupt file says so, and with
+  ``salvage=True`` the messages before the damage are yielded and ``problems`` says what was lost.
+- Topic names may be given with or without the leading ``/``.
+"""
+
+from __future__ import annotations
+
+import os
+import sqlite3
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from seated_occupant.errors import BagError
+from seated_occupant.io import cdr
+
+ACCELERATION_FIELDS: Mapping[str, str] = {
+    "sensor_msgs/msg/Imu": "linear_acceleration",
+    "geometry_msgs/msg/AccelStamped": "accel.linear",
+    "geometry_msgs/msg/AccelWithCovarianceStamped": "accel.accel.linear",
+}
+"""Message types read as 3-axis acceleration, and the Vector3 field holding it."""
+
+
+@dataclass(frozen=True)
+class TopicInfo:
+    """One topic of a bag: fully qualified name, ROS 2 type, message count, offered QoS (version-9 dicts)."""
+
+    name: str
+    msgtype: str
+    message_count: int
+    offered_qos: tuple[Mapping[str, Any], ...] = ()
+
+
+@dataclass(frozen=True)
+class BagInfo:
+    """What a bag holds, from metadata.yaml and the MCAP summary (or the sqlite3 tables)."""
+
+    path: Path
+    storage: str
+    files: tuple[Path, ...]
+    topics: tuple[TopicInfo, ...]
+    start_ns: int
+    end_ns: int
+    message_count: int
+    custom_data: Mapping[str, str]
+    mcap_metadata: Mapping[str, Mapping[str, str]]
+
+    def topic(self, name: str) -> TopicInfo:
+        """The topic ``name`` (with or without the leading /); the error lists the topics and types present."""
+        key = name if name.startswith("/") else f"/{name}"
+        for t in self.topics:
+            if t.name == key:
+                return t
+        present = ", ".join(f"{t.name} ({t.msgtype})" for t in self.topics) or "none"
+        raise BagError(f"{self.path}: no topic {key}; topics present: {present}")
+
+
+class RawMessage(NamedTuple):
+    """One serialized message: topic, type, log time (ns) and CDR bytes."""
+
+    topic: str
+    msgtype: str
+    log_time_ns: int
+    data: bytes
+
+
+class AccelChunk(NamedTuple):
+    """Consecutive acceleration samples: header stamps and log times (int64 ns), values (n, 3) m/s^2."""
+
+    stamps_ns: np.ndarray
+    log_times_ns: np.ndarray
+    values: np.ndarray
+
+
+# --- opening ---------------------------------------------------------------------------------------------
+
+
+def _load_metadata(folder: Path) -> dict[str, Any]:
+    import yaml
+
+    path = folder / "metadata.yaml"
+    try:
+        document = yaml.safe_load(path.read_text())
+        info = document["rosbag2_bagfile_information"]
+        if not isinstance(info, dict):
+            raise TypeError("not a mapping")
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, KeyError, TypeError) as exc:
+        raise BagError(f"{path}: not a readable rosbag2 metadata file ({type(exc).__name__}: {exc})") from None
+    return info
+
+
+def _qos_list(value: Any) -> tuple[Mapping[str, Any], ...]:
+    import yaml
+
+    if isinstance(value, str):  # up to version 8: one YAML string
+        value = yaml.safe_load(value) if value.strip() else []
+    return tuple(v for v in (value or []) if isinstance(v, Mapping))
+
+
+def open_bag(path: str | os.PathLike[str], *, salvage: bool = False) -> BagInfo:
+    """Describe a rosbag2 bag folder (MCAP or sqlite3) or a bare .mcap file.
+
+    With ``salvage``, an MCAP file without a readable summary is scanned from the start instead.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f"{path}: no such bag (folder or .mcap file)")
+    if path.is_file():
+        if path.suffix == ".db3":
+            return _sqlite_info(path, [path], {})
+        return _mcap_info(path, [path], {}, salvage=salvage)
+    if not (path / "metadata.yaml").is_file():
+        files = sorted(path.glob("*.mcap"))
+        if len(files) == 1:
+            return _mcap_info(path, files, {}, salvage=salvage)
+        raise BagError(f"{path}: not a rosbag2 bag (no metadata.yaml and not exactly one .mcap file)")
+    meta = _load_metadata(path)
+    storage = str(meta.get("storage_identifier", ""))
+    files = [path / str(f) for f in meta.get("relative_file_paths") or []]
+    if meta.get("compression_format"):
+        raise BagError(f"{path}: file-compressed bag ({meta.get('compression_format')} "
+                       f"{meta.get('compression_mode')}) is not supported; decompress it with rosbag2 first")
+    missing = [f for f in files if not f.is_file()]
+    if missing:
+        raise BagError(f"{path}: metadata.yaml lists {missing[0].name}, which is missing")
+    if storage == "mcap":
+        return _mcap_info(path, files, meta, salvage=salvage)
+    if storage == "sqlite3":
+        return _sqlite_info(path, files, meta)
+    raise BagError(f"{path}: storage {storage!r} is not supported (mcap, sqlite3)")
+
+
+def _meta_topics(meta: Mapping[str, Any]) -> dict[str, TopicInfo]:
+    topics = {}
+    for entry in meta.get("topics_with_message_count") or []:
+        tm = entry.get("topic_metadata", {})
+        topics[str(tm.get("name"))] = TopicInfo(str(tm.get("name")), str(tm.get("type")),
+                                                int(entry.get("message_count", 0)),
+                                                _qos_list(tm.get("offered_qos_profiles")))
+    return topics
+
+
+def _mcap_summary(file: Path) -> Any:
+    from mcap.reader import make_reader
+
+    try:
+        with open(file, "rb") as stream:
+            summary = make_reader(stream).get_summary()
+    except Exception as exc:  # the mcap library raises several unrelated types for damage
+        raise BagError(f"{file}: truncated or corrupt MCAP file ({type(exc).__name__}: {exc}); "
+                       "salvage (--salvage) reads the messages before the damage") from None
+    if summary is None:
+        raise BagError(f"{file}: MCAP file has no summary section (truncated or written without one); "
+                       "salvage (--salvage) streams it from the start")
+    return summary
+
+
+def _mcap_stream(stream: Any, topics: set[str] | None = None) -> Iterator[tuple[Any, Any, Any]]:
+    """(schema, channel, message) in file order, record by record (the part before any damage first)."""
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    schemas: dict[int, Any] = {}
+    channels: dict[int, Any] = {}
+    for rec in StreamReader(stream, skip_magic=False).records:
+        if isinstance(rec, Message):
+            channel = channels.get(rec.channel_id)
+            if channel is not None and (topics is None or channel.topic in topics):
+                yield schemas.get(channel.schema_id), channel, rec
+        elif isinstance(rec, Schema):
+            schemas[rec.id] = rec
+        elif isinstance(rec, Channel):
+            channels[rec.id] = rec
+
+
+def _mcap_scan(file: Path) -> tuple[dict[str, TopicInfo], int, int, int]:
+    """Topics, first and last log time and count of the readable part of a damaged MCAP file."""
+    counts: dict[str, int] = {}
+    types: dict[str, str] = {}
+    start, end, total = None, None, 0
+    with open(file, "rb") as stream:
+        try:
+            for schema, channel, message in _mcap_stream(stream):
+                counts[channel.topic] = counts.get(channel.topic, 0) + 1
+                types[channel.topic] = schema.name if schema is not None else ""
+                start = message.log_time if start is None else min(start, message.log_time)
+                end = message.log_time if end is None else max(end, message.log_time)
+                total += 1
+        except Exception:  # the damage itself is reported when messages are read
+            pass
+    topics = {name: TopicInfo(name, types[name], n) for name, n in counts.items()}
+    return topics, int(start or 0), int(end or 0), total
+
+
+def _mcap_info(path: Path, files: list[Path], meta: Mapping[str, Any], *, salvage: bool) -> BagInfo:
+    from_meta = _meta_topics(meta)
+    topics: dict[str, TopicInfo] = {}
+    start, end, count = None, None, 0
+    metadata: dict[str, dict[str, str]] = {}
+    for file in files:
+        try:
+            summary = _mcap_summary(file)
+        except BagError:
+            if from_meta:
+                continue  # metadata.yaml still describes the bag; reading reports the damage
+            if not salvage:
+                raise
+            scanned, first, last, n = _mcap_scan(file)
+            topics.update(scanned)
+            if n:
+                start = first if start is None else min(start, first)
+                end = last if end is None else max(end, last)
+                count += n
+            continue
+        stats = summary.statistics
+        for cid, ch in summary.channels.items():
+            schema = summary.schemas.get(ch.schema_id)
+            n = stats.channel_message_counts.get(cid, 0) if stats else 0
+            old = topics.get(ch.topic)
+            qos = from_meta[ch.topic].offered_qos if ch.topic in from_meta else _qos_list(
+                ch.metadata.get("offered_qos_profiles", ""))
+            topics[ch.topic] = TopicInfo(ch.topic, schema.name if schema else "", n + (old.message_count if old else 0),
+                                         qos)
+        if stats and stats.message_count:
+            start = stats.message_start_time if start is None else min(start, stats.message_start_time)
+            end = stats.message_end_time if end is None else max(end, stats.message_end_time)
+            count += stats.message_count
+        metadata.update(_mcap_metadata(file))
+    if not topics:
+        topics = from_meta
+        count = int(meta.get("message_count", 0))
+    if start is None and meta:
+        start = int(meta.get("starting_time", {}).get("nanoseconds_since_epoch", 0))
+        end = start + int(meta.get("duration", {}).get("nanoseconds", 0))
+    return BagInfo(path, "mcap", tuple(files), tuple(topics.values()), int(start or 0), int(end or 0), count,
+                   dict(meta.get("custom_data") or {}), metadata)
+
+
+def _mcap_metadata(file: Path) -> dict[str, dict[str, str]]:
+    from mcap.reader import make_reader
+
+    try:
+        with open(file, "rb") as stream:
+            return {m.name: dict(m.metadata) for m in make_reader(stream).iter_metadata()}
+    except Exception:  # metadata is optional; damage is reported when messages are read
+        return {}
+
+
+def _sqlite_info(path: Path, files: list[Path], meta: Mapping[str, Any]) -> BagInfo:
+    from_meta = _meta_topics(meta)
+    topics: dict[str, TopicInfo] = {}
+    start, end, count = None, None, 0
+    for file in files:
+        try:
+            with sqlite3.connect(f"file:{file}?mode=ro", uri=True) as db:
+                rows = db.execute("SELECT t.name, t.type, COUNT(m.id), MIN(m.timestamp), MAX(m.timestamp) "
+                                  "FROM topics t LEFT JOIN messages m ON m.topic_id = t.id GROUP BY t.id").fetchall()
+        except sqlite3.DatabaseError as exc:
+            raise BagError(f"{file}: not a readable rosbag2 sqlite3 file ({exc})") from None
+        for name, msgtype, n, first, last in rows:
+            old = topics.get(name)
+            qos = from_meta[name].offered_qos if name in from_meta else ()
+            topics[name] = TopicInfo(name, msgtype, int(n) + (old.message_count if old else 0), qos)
+            count += int(n)
+            if first is not None:
+                start = first if start is None else min(start, first)
+                end = last if end is None else max(end, last)
+    return BagInfo(path, "sqlite3", tuple(files), tuple(topics.values()), int(start or 0), int(end or 0), count,
+                   dict(meta.get("custom_data") or {}), {})
+
+
+# --- messages --------------------------------------------------------------------------------------------
+
+
+def iter_messages(path: str | os.PathLike[str], topics: Iterable[str] | None = None, *, salvage: bool = False,
+                  problems: list[str] | None = None, info: BagInfo | None = None) -> Iterator[RawMessage]:
+    """Serialized messages of ``topics`` (all when None) in file order (time order for rosbag2 bags).
+
+    With ``salvage``, damage ends the iteration instead of raising and a line is appended to ``problems``.
+    """
+    info = open_bag(path, salvage=salvage) if info is None else info
+    wanted = None if topics is None else {info.topic(t).name for t in topics}
+    types = {t.name: t.msgtype for t in info.topics}
+    for file in info.files:
+        if info.storage == "sqlite3":
+            yield from _sqlite_messages(file, wanted)
+            continue
+        try:
+            yield from _mcap_messages(file, wanted, types, salvage=salvage, problems=problems)
+        except BagError:
+            if not salvage:
+                raise
+            return
+
+
+def _mcap_messages(file: Path, wanted: set[str] | None, types: Mapping[str, str], *, salvage: bool,
+                   problems: list[str] | None) -> Iterator[RawMessage]:
+    from mcap.reader import make_reader
+
+    count, last_ns = 0, None
+    with open(file, "rb") as stream:
+        try:
+            if salvage:
+                try:
+                    _mcap_summary(file)
+                    source = make_reader(stream).iter_messages(topics=sorted(wanted) if wanted else None,
+                                                               log_time_order=False)
+                except BagError:
+                    source = _mcap_stream(stream, wanted)
+            else:
+                _mcap_summary(file)
+                source = make_reader(stream).iter_messages(topics=sorted(wanted) if wanted else None,
+                                                           log_time_order=False)
+            for schema, channel, message in source:
+                msgtype = schema.name if schema is not None else types.get(channel.topic, "")
+                yield RawMessage(channel.topic, msgtype, message.log_time, message.data)
+                count += 1
+                last_ns = message.log_time
+        except BagError:
+            raise
+        except Exception as exc:  # the mcap library raises several unrelated types for damage
+            where = f"after {count} messages" + (f" (log time {last_ns} ns)" if last_ns is not None else "")
+            text = f"{file}: truncated or corrupt MCAP data {where} ({type(exc).__name__}: {exc})"
+            if not salvage:
+                raise BagError(text + "; salvage (--salvage) processes what can be read") from None
+            if problems is not None:
+                problems.append(text + "; the rest of the file was skipped")
+
+
+def _sqlite_messages(file: Path, wanted: set[str] | None) -> Iterator[RawMessage]:
+    try:
+        db = sqlite3.connect(f"file:{file}?mode=ro", uri=True)
+        try:
+            ids = {row[0]: (row[1], row[2]) for row in db.execute("SELECT id, name, type FROM topics")}
+            cursor = db.execute("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id")
+            while rows := cursor.fetchmany(10_000):
+                for topic_id, stamp, data in rows:
+                    name, msgtype = ids.get(topic_id, ("", ""))
+                    if wanted is None or name in wanted:
+                        yield RawMessage(name, msgtype, int(stamp), bytes(data))
+        finally:
+            db.close()
+    except sqlite3.DatabaseError as exc:
+        raise BagError(f"{file}: not a readable rosbag2 sqlite3 file ({exc})") from None
+
+
+# --- acceleration ----------------------------------------------------------------------------------------
+
+
+class AccelerationReader:
+    """Iterates :class:`AccelChunk` of up to ``chunk_size`` samples from an acceleration topic of a bag."""
+
+    def __init__(self, path: str | os.PathLike[str], topic: str, *, chunk_size: int = 10_000,
+                 salvage: bool = False) -> None:
+        self.info = open_bag(path, salvage=salvage)
+        self.topic = self.info.topic(topic)
+        if self.topic.msgtype not in ACCELERATION_FIELDS:
+            raise BagError(f"{self.info.path}: topic {self.topic.name} has type {self.topic.msgtype}, which is not "
+                           f"read as acceleration (supported: {', '.join(ACCELERATION_FIELDS)})")
+        if chunk_size < 1:
+            raise BagError(f"chunk_size {chunk_size}: must be at least 1")
+        self.chunk_size = int(chunk_size)
+        self.salvage = salvage
+        self.problems: list[str] = []
+        self._store = cdr.typestore()
+        self._layouts: dict[int, cdr.CdrLayout | None] = {}
+
+    def __iter__(self) -> Iterator[AccelChunk]:
+        batch: list[RawMessage] = []
+        for message in iter_messages(self.info.path, [self.topic.name], salvage=self.salvage,
+                                     problems=self.problems, info=self.info):
+            batch.append(message)
+            if len(batch) >= self.chunk_size:
+                yield self._decode(batch)
+                batch = []
+        if batch:
+            yield self._decode(batch)
+
+    def _layout(self, frame_length: int) -> cdr.CdrLayout:
+        if frame_length not in self._layouts:
+            self._layouts[frame_length] = cdr.fixed_layout(self.topic.msgtype, {"header.frame_id": "x" * frame_length},
+                                                           store=self._store)
+        layout = self._layouts[frame_length]
+        assert layout is not None
+        return layout
+
+    def _decode(self, batch: list[RawMessage]) -> AccelChunk:
+        n = len(batch)
+        stamps, values = np.empty(n, np.int64), np.empty((n, 3))
+        log_times = np.fromiter((m.log_time_ns for m in batch), np.int64, n)
+        vector = ACCELERATION_FIELDS[self.topic.msgtype]
+        groups: dict[tuple[int, int], list[int]] = {}
+        for k, m in enumerate(batch):
+            data = m.data
+            # Little-endian CDR with a plain header: group by (size, frame_id length) for one layout each.
+            if len(data) >= 16 and data[0] == 0 and data[1] == 1:
+                groups.setdefault((len(data), int.from_bytes(data[12:16], "little") - 1), []).append(k)
+            else:
+                groups.setdefault((-1, k), []).append(k)
+        for (size, frame_length), rows in groups.items():
+            layout = self._layout(frame_length) if size >= 0 and frame_length >= 0 else None
+            if layout is None or layout.size != size:
+                for k in rows:
+                    msg = self._deserialize(batch[k])
+                    vec = msg
+                    for part in vector.split("."):
+                        vec = getattr(vec, part)
+                    stamps[k] = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+                    values[k] = (vec.x, vec.y, vec.z)
+                continue
+            raw = np.frombuffer(b"".join(batch[k].data for k in rows), np.uint8).reshape(len(rows), size)
+            cols = cdr.decode(layout, raw, [f"{vector}.x", f"{vector}.y", f"{vector}.z"])
+            stamps[rows] = cdr.stamps_ns(layout, raw)
+            values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
+        return AccelChunk(stamps, log_times, values)
+
+    def _deserialize(self, message: RawMessage) -> Any:
+        try:
+            return self._store.deserialize_cdr(message.data, self.topic.msgtype)
+        except Exception as exc:  # rosbags raises several types for malformed bytes
+            raise BagError(f"{self.info.path}: topic {self.topic.name}: message at log time {message.log_time_ns} ns "
+                           f"is not a valid {self.topic.msgtype} ({type(exc).__name__}: {exc})") from None

@@ -1,0 +1,340 @@
+"""rosbag2 bag writer (MCAP storage, metadata.yaml version 9) without ROS: the package's one bag writer.
+
+API (every timestamp is explicit, int64 nanoseconds; the log time of a message is the time you pass,
+normally its header stamp, and the publish time is the same)::
+
+    from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+    from seated_occupant.io.bag_metadata import SENSOR_DATA_QOS
+
+    with BagWriter("out/road_bag", force=False, compression="zstd",
+                   custom_data={"signal": "iso8608"}) as bag:
+        bag.add_topic(TopicSpec("/imu", "sensor_msgs/msg/Imu", offered_qos=(SENSOR_DATA_QOS,)))
+        bag.write("/imu", stamp_ns, cdr_bytes)                       # one message (e.g. from a subscription)
+        bag.write_batch({"/imu": (stamps_ns, payloads)})              # many: (n,) int64 and (n, size) uint8
+        bag.write_columns("/imu", stamps_ns, {"linear_acceleration.z": az},    # numpy arrays -> CDR
+                          strings={"header.frame_id": "imu_link"})
+    # leaving the block normally: out/road_bag/ holds metadata.yaml and road_bag_0.mcap
+
+- ``TopicSpec(name, msgtype, offered_qos=..., msgdef=None, type_hash=None)``: the MCAP schema text
+  (``ros2msg``) and the REP-2011 type hash default to rosbags' ROS 2 Jazzy definitions; pass them for
+  types rosbags does not know. Topic names are stored fully qualified (a leading ``/`` is added).
+- ``write_batch`` takes, per topic, log times and either an ``(n, size)`` uint8 array of serialized CDR
+  messages (the fast path) or a sequence of ``bytes``; messages of all topics in the batch are merged into
+  time order (stable: equal stamps keep the order of the mapping). Messages of one batch should not be
+  older than those already written; the writer never reorders across batches.
+- ``custom_data`` goes to metadata.yaml's ``custom_data`` and, with ``mcap_metadata`` (name -> string
+  map), to MCAP metadata records; the ``rosbag2`` record holds the serialized metadata as rosbag2 writes it.
+- Atomic: everything is written into a hidden temporary folder beside the target and renamed at
+  :meth:`BagWriter.close`; an exception (KeyboardInterrupt included) inside the ``with`` block removes the
+  temporary folder, so an interrupted run leaves a complete bag or none. An existing target is refused
+  (:class:`OutputExistsError`) unless ``force``; even then only a rosbag2 bag folder (one holding
+  metadata.yaml), an empty folder or a file is replaced.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from seated_occupant import __version__
+from seated_occupant.errors import BagError, OutputExistsError, ParameterError
+from seated_occupant.io import cdr
+from seated_occupant.io.bag_metadata import (
+    RELIABLE_QOS,
+    QosProfile,
+    TopicRecord,
+    bag_information,
+    qos_profiles_yaml,
+    to_yaml,
+)
+from seated_occupant.io.mcap_format import McapFileWriter, message_records
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+Payloads = np.ndarray | Sequence[bytes]
+_GATHER_BYTES = 4 << 20  # bytes merged per gather step (bounds the index array to 32 MB)
+
+
+@dataclass(frozen=True)
+class TopicSpec:
+    """A topic to write: name, ROS 2 type (``pkg/msg/Type``), offered QoS, schema text and type hash."""
+
+    name: str
+    msgtype: str
+    offered_qos: tuple[QosProfile, ...] = (RELIABLE_QOS,)
+    msgdef: str | None = None
+    type_hash: str | None = None
+
+    @property
+    def qualified_name(self) -> str:
+        """The name as rosbag2 records it (fully qualified)."""
+        return self.name if self.name.startswith("/") else f"/{self.name}"
+
+
+@dataclass
+class _Topic:
+    spec: TopicSpec
+    channel_id: int
+    type_hash: str
+    count: int = 0
+    layouts: dict[tuple[tuple[str, str], ...], cdr.CdrLayout] = field(default_factory=dict)
+
+
+def check_output(path: Path, *, force: bool) -> None:
+    """Refuse an existing output without ``force``, and with it anything but a bag folder, empty folder or file."""
+    if not path.exists() and not path.is_symlink():
+        return
+    if not force:
+        raise OutputExistsError(f"{path}: exists; pass --force (force=True) to replace it")
+    if path.is_dir() and any(path.iterdir()) and not (path / "metadata.yaml").is_file():
+        raise OutputExistsError(f"{path}: is a folder that is not a rosbag2 bag (no metadata.yaml); "
+                                "not replacing it even with --force")
+
+
+class BagWriter:
+    """Writes one rosbag2 bag (MCAP storage) atomically; see the module docstring for the API."""
+
+    def __init__(self, path: str | os.PathLike[str], *, force: bool = False, compression: str = "zstd",
+                 compression_level: int = 3, chunk_size: int = 768 * 1024,
+                 custom_data: Mapping[str, str] | None = None,
+                 mcap_metadata: Mapping[str, Mapping[str, str]] | None = None) -> None:
+        self.path = Path(path)
+        if compression not in ("zstd", "none", ""):
+            raise ParameterError(f"bag compression {compression!r}: use zstd or none")
+        if not self.path.name or self.path.name in (".", ".."):
+            raise ParameterError(f"bag path {str(path)!r}: needs a folder name")
+        check_output(self.path, force=force)
+        self._force = force
+        self._custom_data = {str(k): str(v) for k, v in (custom_data or {}).items()}
+        self._mcap_metadata = {k: dict(v) for k, v in (mcap_metadata or {}).items()}
+        self._compression = "zstd" if compression == "zstd" else ""
+        self._store = cdr.typestore()
+        self._topics: dict[str, _Topic] = {}
+        self._schemas: dict[str, int] = {}
+        self._single: list[tuple[int, str, bytes]] = []
+        self._single_bytes = 0
+        self._chunk_size = chunk_size
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._tmp = self.path.parent / f".{self.path.name}.partial-{os.getpid()}"
+        if self._tmp.exists():
+            shutil.rmtree(self._tmp)
+        self._tmp.mkdir()
+        self.file_name = f"{self.path.name}_0.mcap"
+        self._stream = open(self._tmp / self.file_name, "wb", buffering=1 << 20)
+        self._mcap = McapFileWriter(self._stream, profile="ros2", library=f"seated_occupant {__version__}",
+                                    compression=self._compression, compression_level=compression_level,
+                                    chunk_size=chunk_size)
+        self._closed = False
+
+    # --- topics ---------------------------------------------------------------------------------------
+
+    def add_topic(self, spec: TopicSpec) -> None:
+        """Register a topic (schema and channel records); a name may be added once."""
+        name = spec.qualified_name
+        if name in self._topics:
+            raise ParameterError(f"{self.path}: topic {name} added twice")
+        msgdef, type_hash = spec.msgdef, spec.type_hash
+        if msgdef is None or type_hash is None:
+            if spec.msgtype not in self._store.fielddefs:
+                raise BagError(f"{self.path}: topic {name}: type {spec.msgtype!r} is not known to rosbags' Jazzy "
+                               "store; pass msgdef and type_hash in the TopicSpec")
+            msgdef = msgdef if msgdef is not None else self._store.generate_msgdef(spec.msgtype, ros_version=2)[0]
+            type_hash = type_hash if type_hash is not None else self._store.hash_rihs01(spec.msgtype)
+        if spec.msgtype not in self._schemas:
+            schema_id = len(self._schemas) + 1
+            self._mcap.add_schema(schema_id, spec.msgtype, "ros2msg", msgdef.encode())
+            self._schemas[spec.msgtype] = schema_id
+        channel_id = len(self._topics) + 1
+        self._mcap.add_channel(channel_id, self._schemas[spec.msgtype], name, "cdr",
+                               {"offered_qos_profiles": qos_profiles_yaml(spec.offered_qos),
+                                "topic_type_hash": type_hash})
+        self._topics[name] = _Topic(spec, channel_id, type_hash)
+
+    def _topic(self, name: str) -> _Topic:
+        key = name if name.startswith("/") else f"/{name}"
+        try:
+            return self._topics[key]
+        except KeyError:
+            raise ParameterError(f"{self.path}: topic {key} was not added (topics: "
+                                 f"{', '.join(self._topics) or 'none'})") from None
+
+    # --- messages -------------------------------------------------------------------------------------
+
+    def write(self, topic: str, log_time_ns: int, data: bytes) -> None:
+        """One serialized CDR message; buffered, written in time order with the next chunk."""
+        t = self._topic(topic)
+        self._single.append((int(log_time_ns), t.spec.qualified_name, bytes(data)))
+        self._single_bytes += len(data) + 31
+        if self._single_bytes >= self._chunk_size:
+            self._flush_single()
+
+    def _flush_single(self) -> None:
+        if not self._single:
+            return
+        items = sorted(self._single, key=lambda item: item[0])  # stable: equal stamps keep arrival order
+        self._single, self._single_bytes = [], 0
+        by_topic: dict[str, tuple[list[int], list[bytes]]] = {}
+        order: list[str] = []
+        for stamp, name, data in items:
+            if name not in by_topic:
+                by_topic[name] = ([], [])
+                order.append(name)
+            by_topic[name][0].append(stamp)
+            by_topic[name][1].append(data)
+        self._write_merged({name: (np.asarray(by_topic[name][0], np.int64), by_topic[name][1]) for name in order})
+
+    def write_batch(self, batch: Mapping[str, tuple[ArrayLike, Payloads]]) -> None:
+        """Messages of several topics (log times, payloads per topic), merged into time order."""
+        self._flush_single()
+        self._write_merged({name: (np.asarray(times, np.int64), payloads) for name, (times, payloads) in batch.items()})
+
+    def write_columns(self, topic: str, log_times_ns: ArrayLike, values: Mapping[str, ArrayLike | float], *,
+                      strings: Mapping[str, str] | None = None, stamp_field: str | None = "header.stamp") -> None:
+        """Messages of a fixed-layout type from numpy columns by field path (see :mod:`.cdr`).
+
+        The header stamp is the log time unless ``values`` gives it or ``stamp_field`` is None.
+        """
+        self.write_batch({topic: (log_times_ns, self.encode_columns(topic, log_times_ns, values, strings=strings,
+                                                                    stamp_field=stamp_field))})
+
+    def encode_columns(self, topic: str, log_times_ns: ArrayLike, values: Mapping[str, ArrayLike | float], *,
+                       strings: Mapping[str, str] | None = None, stamp_field: str | None = "header.stamp"
+                       ) -> np.ndarray:
+        """``(n, size)`` CDR payloads of ``topic``'s type from columns (for :meth:`write_batch`)."""
+        t = self._topic(topic)
+        key = tuple(sorted((strings or {}).items()))
+        if key not in t.layouts:
+            t.layouts[key] = cdr.fixed_layout(t.spec.msgtype, dict(key), store=self._store)
+        times = np.asarray(log_times_ns, np.int64)
+        columns: dict[str, Any] = dict(values)
+        if stamp_field is not None and stamp_field not in columns:
+            columns[stamp_field] = times
+        return cdr.encode(t.layouts[key], times.shape[0], columns)
+
+    def _write_merged(self, batch: Mapping[str, tuple[np.ndarray, Payloads]]) -> None:
+        parts: list[tuple[_Topic, np.ndarray, np.ndarray, np.ndarray]] = []  # topic, times, flat, lengths
+        fixed_rows: list[np.ndarray] = []
+        for name, (times, payloads) in batch.items():
+            t = self._topic(name)
+            n = times.shape[0]
+            if n == 0:
+                continue
+            seq = (t.count + np.arange(n)).astype(np.uint32)
+            t.count += n
+            if isinstance(payloads, np.ndarray) and payloads.ndim == 2 and payloads.dtype == np.uint8:
+                if payloads.shape[0] != n:
+                    raise ParameterError(f"{self.path}: topic {name}: {payloads.shape[0]} payloads for {n} stamps")
+                rows = message_records(t.channel_id, seq, times, payloads)
+                fixed_rows.append(rows)
+                parts.append((t, times, rows.reshape(-1), np.full(n, rows.shape[1], np.int64)))
+            else:
+                if len(payloads) != n:
+                    raise ParameterError(f"{self.path}: topic {name}: {len(payloads)} payloads for {n} stamps")
+                recs = [message_records(t.channel_id, seq[k : k + 1], times[k : k + 1],
+                                        np.frombuffer(bytes(p), np.uint8)[None, :]).reshape(-1)
+                        for k, p in enumerate(payloads)]
+                fixed_rows.append(np.empty((0, 0), np.uint8))
+                parts.append((t, times, np.concatenate(recs), np.array([r.shape[0] for r in recs], np.int64)))
+        if not parts:
+            return
+        if any(not np.all(np.diff(times) >= 0) for _, times, _, _ in parts):
+            raise ParameterError(f"{self.path}: log times within a topic of one batch must not decrease")
+        same_times = all(p[1].shape == parts[0][1].shape and np.array_equal(p[1], parts[0][1]) for p in parts[1:])
+        if same_times and all(r.size for r in fixed_rows):
+            # Every topic stamped alike: time order is one record of each topic per stamp, a plain hstack.
+            n = parts[0][1].shape[0]
+            widths = np.array([r.shape[1] for r in fixed_rows], np.int64)
+            data = np.concatenate(fixed_rows, axis=1).reshape(-1)
+            offsets = (np.arange(n, dtype=np.int64)[:, None] * widths.sum()
+                       + np.concatenate(([0], np.cumsum(widths[:-1])))[None, :]).reshape(-1)
+            channel = np.tile(np.array([p[0].channel_id for p in parts], np.uint16), n)
+            log_time = np.repeat(parts[0][1], len(parts))
+            self._mcap.add_records(data, channel, log_time, offsets)
+            return
+        self._merge_gather(parts)
+
+    def _merge_gather(self, parts: list[tuple[_Topic, np.ndarray, np.ndarray, np.ndarray]]) -> None:
+        times = np.concatenate([p[1] for p in parts])
+        lengths = np.concatenate([p[3] for p in parts])
+        channel = np.concatenate([np.full(p[1].shape[0], p[0].channel_id, np.uint16) for p in parts])
+        flat = np.concatenate([p[2] for p in parts])
+        starts = np.concatenate(([0], np.cumsum(lengths[:-1])))
+        order = np.argsort(times, kind="stable")
+        lengths, starts, channel, times = lengths[order], starts[order], channel[order], times[order]
+        out_offsets = np.concatenate(([0], np.cumsum(lengths[:-1])))
+        ends = np.cumsum(lengths)
+        a = 0
+        while a < order.shape[0]:
+            b = max(a + 1, int(np.searchsorted(ends, out_offsets[a] + _GATHER_BYTES)))
+            seg_len = lengths[a:b]
+            base = out_offsets[a:b] - out_offsets[a]
+            index = np.repeat(starts[a:b] - base, seg_len) + np.arange(int(seg_len.sum()), dtype=np.int64)
+            self._mcap.add_records(flat[index], channel[a:b], times[a:b], base)
+            a = b
+
+    # --- finishing ------------------------------------------------------------------------------------
+
+    def close(self) -> Path:
+        """Finish the MCAP file and metadata.yaml and move the bag into place; returns its path."""
+        if self._closed:
+            return self.path
+        try:
+            return self._finish()
+        except BaseException:
+            self.abort()
+            raise
+
+    def _finish(self) -> Path:
+        self._flush_single()
+        topics = [TopicRecord(name, t.spec.msgtype, t.spec.offered_qos, t.type_hash, t.count)
+                  for name, t in self._topics.items()]
+        start, end = self._mcap.time_range_ns or (0, 0)
+        info = bag_information(storage="mcap", relative_file=self.file_name, start_ns=start, duration_ns=end - start,
+                               topics=topics, custom_data=self._custom_data)
+        self._mcap.add_metadata("rosbag2", {"serialized_metadata": to_yaml(info) + "\n"})
+        for name, entries in self._mcap_metadata.items():
+            self._mcap.add_metadata(name, entries)
+        self._mcap.finish()
+        self._stream.flush()
+        os.fsync(self._stream.fileno())
+        self._stream.close()
+        (self._tmp / "metadata.yaml").write_text(to_yaml({"rosbag2_bagfile_information": info}) + "\n")
+        check_output(self.path, force=self._force)  # re-check: something may have appeared meanwhile
+        old = None
+        if self.path.exists() or self.path.is_symlink():
+            old = self.path.parent / f".{self.path.name}.replaced-{os.getpid()}"
+            os.replace(self.path, old)
+        os.replace(self._tmp, self.path)
+        if old is not None:
+            if old.is_dir() and not old.is_symlink():
+                shutil.rmtree(old)
+            else:
+                old.unlink()
+        self._closed = True
+        return self.path
+
+    def abort(self) -> None:
+        """Discard everything written; the target is left as it was."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._stream.close()
+        finally:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def __enter__(self) -> BagWriter:
+        return self
+
+    def __exit__(self, exc_type: object, exc: object, tb: object) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()

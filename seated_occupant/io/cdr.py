@@ -1,0 +1,181 @@
+"""Vectorised CDR (XCDR1, little endian) encoding and decoding of fixed-layout ROS 2 messages.
+
+A message whose strings are known in advance (``header.frame_id``) and which has no unbounded sequence
+has the same byte layout for every instance: only the numbers change. :func:`fixed_layout` walks the
+message definition (from rosbags' Jazzy type store) once and returns the byte offset and dtype of every
+numeric leaf field plus a template of the whole serialized message; :func:`encode` then fills an
+``(n, size)`` uint8 array column by column with numpy, and :func:`decode` reads columns back. The result
+is byte for byte what ``rosbags.typesys`` ``serialize_cdr`` produces (``test/io/test_cdr.py``), about a
+hundred times faster for long records.
+
+Alignment follows the CDR rules ROS 2 uses: each primitive is aligned to its own size (at most 8)
+relative to the start of the payload after the 4-byte encapsulation header ``00 01 00 00``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from seated_occupant.errors import ParameterError
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+ENCAPSULATION_CDR_LE = b"\x00\x01\x00\x00"
+
+_PRIMITIVES: dict[str, str] = {
+    "bool": "u1", "byte": "u1", "char": "u1", "uint8": "u1", "int8": "i1", "octet": "u1",
+    "uint16": "<u2", "int16": "<i2", "uint32": "<u4", "int32": "<i4", "uint64": "<u8", "int64": "<i8",
+    "float32": "<f4", "float64": "<f8",
+}
+
+
+@dataclass(frozen=True)
+class FieldSlot:
+    """One numeric leaf of a message: its byte offset in the serialized message and its numpy dtype."""
+
+    offset: int
+    dtype: str
+
+
+@dataclass(frozen=True)
+class CdrLayout:
+    """Byte layout of one fixed-size message type with given string values.
+
+    ``slots`` maps dotted field paths (``header.stamp.sec``, ``linear_acceleration.z``,
+    ``orientation_covariance.0``) to their :class:`FieldSlot`; ``template`` is the serialized message with
+    every number zero and the strings filled in.
+    """
+
+    msgtype: str
+    strings: tuple[tuple[str, str], ...]
+    size: int
+    template: bytes
+    slots: Mapping[str, FieldSlot]
+
+    def field(self, path: str) -> FieldSlot:
+        """The slot of ``path``; the error lists the numeric fields of the type."""
+        try:
+            return self.slots[path]
+        except KeyError:
+            raise ParameterError(f"{self.msgtype}: no numeric field {path!r}; fields: "
+                                 f"{', '.join(self.slots)}") from None
+
+
+def typestore() -> Any:
+    """rosbags' type store of ROS 2 Jazzy (message definitions, type hashes, reference serializer)."""
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def fixed_layout(msgtype: str, strings: Mapping[str, str] | None = None, *, store: Any = None) -> CdrLayout:
+    """Layout of ``msgtype`` (e.g. ``sensor_msgs/msg/Imu``) with the string fields set to ``strings``.
+
+    ``strings`` maps dotted paths of string fields to their value (``{"header.frame_id": "imu_link"}``);
+    strings not given are empty. Raises ParameterError for an unknown type or one with a sequence
+    (variable length), which has no fixed layout.
+    """
+    store = typestore() if store is None else store
+    strings = dict(strings or {})
+    if msgtype not in store.fielddefs:
+        raise ParameterError(f"message type {msgtype!r} is not a ROS 2 Jazzy type known to rosbags")
+    body = bytearray()
+    slots: dict[str, FieldSlot] = {}
+    used: set[str] = set()
+
+    def align(size: int) -> None:
+        body.extend(b"\x00" * (-len(body) % size))
+
+    def walk(typename: str, prefix: str) -> None:
+        _, fields = store.fielddefs[typename]
+        for name, (node, detail) in fields:
+            path = f"{prefix}{name}"
+            if node == 1:  # BASE
+                primitive = detail[0]
+                if primitive == "string":
+                    text = strings.get(path, "").encode()
+                    used.add(path)
+                    align(4)
+                    body.extend(np.uint32(len(text) + 1).tobytes() + text + b"\x00")
+                else:
+                    add_primitive(primitive, path)
+            elif node == 2:  # NAME: a nested message
+                walk(detail, f"{path}.")
+            elif node == 3:  # ARRAY of fixed length
+                (inner_node, inner), length = detail
+                if inner_node != 1 or inner[0] == "string":
+                    raise ParameterError(f"{msgtype}: field {path} is an array of {inner!r}; only arrays of "
+                                         "numbers have a fixed layout here")
+                for k in range(length):
+                    add_primitive(inner[0], f"{path}.{k}")
+            else:
+                raise ParameterError(f"{msgtype}: field {path} is a sequence (variable length); "
+                                     "the vectorised encoder handles fixed-layout messages only")
+
+    def add_primitive(primitive: str, path: str) -> None:
+        dtype = _PRIMITIVES[primitive]
+        size = np.dtype(dtype).itemsize
+        align(size)
+        slots[path] = FieldSlot(offset=len(ENCAPSULATION_CDR_LE) + len(body), dtype=dtype)
+        body.extend(b"\x00" * size)
+
+    walk(msgtype, "")
+    unknown = set(strings) - used
+    if unknown:
+        raise ParameterError(f"{msgtype}: no string field {sorted(unknown)[0]!r}")
+    template = ENCAPSULATION_CDR_LE + bytes(body)
+    return CdrLayout(msgtype=msgtype, strings=tuple(sorted(strings.items())), size=len(template),
+                     template=template, slots=slots)
+
+
+def encode(layout: CdrLayout, n: int, values: Mapping[str, ArrayLike | float]) -> np.ndarray:
+    """``(n, layout.size)`` uint8 array: ``n`` serialized messages with ``values`` by dotted field path.
+
+    Each value is a scalar (the same in every message) or an array of ``n`` values; fields not given are
+    zero. ``header.stamp`` may be given as one int64 array of nanoseconds (split into sec and nanosec).
+    """
+    out = np.empty((n, layout.size), dtype=np.uint8)
+    out[:] = np.frombuffer(layout.template, dtype=np.uint8)
+    for path, value in values.items():
+        if path.endswith("stamp") and f"{path}.sec" in layout.slots:
+            stamps_ns = np.asarray(value, dtype=np.int64)
+            sec, nanosec = np.divmod(stamps_ns, 1_000_000_000)
+            _put(out, layout, f"{path}.sec", sec, n)
+            _put(out, layout, f"{path}.nanosec", nanosec, n)
+        else:
+            _put(out, layout, path, value, n)
+    return out
+
+
+def _put(out: np.ndarray, layout: CdrLayout, path: str, value: ArrayLike | float, n: int) -> None:
+    slot = layout.field(path)
+    column = np.asarray(value)
+    if column.ndim and column.shape != (n,):
+        raise ParameterError(f"{layout.msgtype}.{path}: {column.shape[0]} values for {n} messages")
+    if np.dtype(slot.dtype).kind in "iu" and column.dtype.kind == "f":
+        raise ParameterError(f"{layout.msgtype}.{path}: integer field given floating-point values")
+    cells = np.broadcast_to(np.asarray(column, dtype=slot.dtype), (n,))
+    width = np.dtype(slot.dtype).itemsize
+    out[:, slot.offset : slot.offset + width] = np.ascontiguousarray(cells).view(np.uint8).reshape(n, width)
+
+
+def decode(layout: CdrLayout, messages: np.ndarray, paths: list[str]) -> dict[str, np.ndarray]:
+    """Columns ``paths`` of ``(n, layout.size)`` serialized messages (as encoded by :func:`encode`)."""
+    result = {}
+    for path in paths:
+        slot = layout.field(path)
+        width = np.dtype(slot.dtype).itemsize
+        raw = np.ascontiguousarray(messages[:, slot.offset : slot.offset + width])
+        result[path] = raw.view(slot.dtype).reshape(-1)
+    return result
+
+
+def stamps_ns(layout: CdrLayout, messages: np.ndarray, path: str = "header.stamp") -> np.ndarray:
+    """int64 nanoseconds of the ``builtin_interfaces/Time`` field ``path`` of each message."""
+    cols = decode(layout, messages, [f"{path}.sec", f"{path}.nanosec"])
+    return cols[f"{path}.sec"].astype(np.int64) * 1_000_000_000 + cols[f"{path}.nanosec"].astype(np.int64)

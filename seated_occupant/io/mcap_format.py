@@ -1,0 +1,267 @@
+"""A vectorised MCAP file writer (MCAP format version 0, https://mcap.dev/spec).
+
+Messages arrive in batches of numpy arrays (log times, channel ids and serialized payloads); their
+records, chunks and message indexes are built with array operations rather than one Python call per
+message, which is what makes an hour of 1 kHz IMU plus ground truth a matter of seconds. The file layout
+is the one the MCAP libraries write: magic, header, schemas and channels in the data section, chunks
+(zstd or uncompressed) each followed by its message indexes, metadata records, data end, then a summary
+section with schemas, channels, statistics, metadata and chunk indexes, summary offsets, footer, magic.
+Readers that only stream (no summary) and readers that seek (chunk indexes) both work.
+
+This module knows nothing of ROS; :mod:`seated_occupant.io.bag_writer` puts a rosbag2 bag around it.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import BinaryIO
+
+import numpy as np
+
+MAGIC = b"\x89MCAP0\r\n"
+OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06
+OP_MESSAGE_INDEX, OP_CHUNK_INDEX, OP_STATISTICS, OP_METADATA = 0x07, 0x08, 0x0B, 0x0C
+OP_METADATA_INDEX, OP_SUMMARY_OFFSET, OP_DATA_END = 0x0D, 0x0E, 0x0F
+
+# Message record: opcode u8, record length u64, channel u16, sequence u32, log_time u64, publish_time u64.
+MESSAGE_HEADER = np.dtype([("opcode", "u1"), ("length", "<u8"), ("channel", "<u2"), ("sequence", "<u4"),
+                           ("log_time", "<u8"), ("publish_time", "<u8")])
+assert MESSAGE_HEADER.itemsize == 31
+
+
+def _string(text: str) -> bytes:
+    data = text.encode()
+    return struct.pack("<I", len(data)) + data
+
+
+def _string_map(entries: Mapping[str, str]) -> bytes:
+    body = b"".join(_string(k) + _string(v) for k, v in sorted(entries.items()))
+    return struct.pack("<I", len(body)) + body
+
+
+def message_records(channel: int, sequence: np.ndarray, log_time: np.ndarray, payloads: np.ndarray) -> np.ndarray:
+    """``(n, 31 + size)`` uint8 rows: MCAP message records of one channel with fixed-size ``payloads``.
+
+    ``payloads`` is ``(n, size)`` uint8; publish time is the log time (int64 ns).
+    """
+    n, size = payloads.shape
+    headers = np.empty(n, MESSAGE_HEADER)
+    headers["opcode"] = OP_MESSAGE
+    headers["length"] = size + MESSAGE_HEADER.itemsize - 9
+    headers["channel"] = channel
+    headers["sequence"] = sequence
+    headers["log_time"] = log_time
+    headers["publish_time"] = log_time
+    rows = np.empty((n, MESSAGE_HEADER.itemsize + size), np.uint8)
+    rows[:, : MESSAGE_HEADER.itemsize] = headers.view(np.uint8).reshape(n, MESSAGE_HEADER.itemsize)
+    rows[:, MESSAGE_HEADER.itemsize :] = payloads
+    return rows
+
+
+def record(opcode: int, content: bytes) -> bytes:
+    """One MCAP record: opcode, u64 content length, content."""
+    return struct.pack("<BQ", opcode, len(content)) + content
+
+
+@dataclass
+class _ChunkInfo:
+    start_ns: int
+    end_ns: int
+    offset: int
+    length: int
+    index_offsets: dict[int, int]
+    index_length: int
+    compression: str
+    compressed_size: int
+    uncompressed_size: int
+
+
+@dataclass
+class _Pending:
+    """Records built but not yet written in a chunk: their bytes and, per record, channel/time/offset."""
+
+    data: np.ndarray = field(default_factory=lambda: np.empty(0, np.uint8))
+    channel: np.ndarray = field(default_factory=lambda: np.empty(0, np.uint16))
+    log_time: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
+    offset: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
+
+
+class McapFileWriter:
+    """Writes one MCAP file to an open binary stream; call :meth:`finish` once at the end.
+
+    ``compression`` is ``"zstd"`` or ``""`` (none); ``chunk_size`` the uncompressed bytes per chunk.
+    """
+
+    def __init__(self, stream: BinaryIO, *, profile: str, library: str, compression: str = "zstd",
+                 compression_level: int = 3, chunk_size: int = 768 * 1024) -> None:
+        if compression not in ("zstd", ""):
+            raise ValueError(f"MCAP chunk compression {compression!r}: use 'zstd' or '' (none)")
+        self._out = stream
+        self._compression = compression
+        self._chunk_size = int(chunk_size)
+        self._compressor = None
+        if compression == "zstd":
+            import zstandard
+
+            self._compressor = zstandard.ZstdCompressor(level=compression_level)
+        self._pos = 0
+        self._schemas: dict[int, bytes] = {}
+        self._channels: dict[int, bytes] = {}
+        self._chunks: list[_ChunkInfo] = []
+        self._metadata: list[tuple[int, int, str]] = []
+        self._counts: dict[int, int] = {}
+        self._pending = _Pending()
+        self._start_ns: int | None = None
+        self._end_ns: int | None = None
+        self._write(MAGIC + record(OP_HEADER, _string(profile) + _string(library)))
+
+    def _write(self, data: bytes | memoryview) -> None:
+        self._out.write(data)
+        self._pos += len(data)
+
+    def add_schema(self, schema_id: int, name: str, encoding: str, data: bytes) -> None:
+        """Schema record (written at once, repeated in the summary)."""
+        rec = record(OP_SCHEMA, struct.pack("<H", schema_id) + _string(name) + _string(encoding)
+                     + struct.pack("<I", len(data)) + data)
+        self._schemas[schema_id] = rec
+        self._write(rec)
+
+    def add_channel(self, channel_id: int, schema_id: int, topic: str, message_encoding: str,
+                    metadata: Mapping[str, str]) -> None:
+        """Channel record (written at once, repeated in the summary)."""
+        rec = record(OP_CHANNEL, struct.pack("<HH", channel_id, schema_id) + _string(topic)
+                     + _string(message_encoding) + _string_map(metadata))
+        self._channels[channel_id] = rec
+        self._counts.setdefault(channel_id, 0)
+        self._write(rec)
+
+    def add_records(self, data: np.ndarray, channel: np.ndarray, log_time: np.ndarray, offset: np.ndarray) -> None:
+        """Append message records already in their file order (built by :func:`message_records`).
+
+        ``data`` is the flat uint8 bytes of the records, ``offset`` the start of each record in it, and
+        ``channel`` / ``log_time`` (int64 ns) the record's channel and log time, one entry per record.
+        """
+        n = int(log_time.shape[0])
+        if n == 0:
+            return
+        base = int(self._pending.data.shape[0])
+        self._pending = _Pending(
+            data=np.concatenate([self._pending.data, data]),
+            channel=np.concatenate([self._pending.channel, np.asarray(channel, np.uint16)]),
+            log_time=np.concatenate([self._pending.log_time, np.asarray(log_time, np.int64)]),
+            offset=np.concatenate([self._pending.offset, base + np.asarray(offset, np.int64)]),
+        )
+        ids, counts = np.unique(np.asarray(channel), return_counts=True)
+        for ch, count in zip(ids.tolist(), counts.tolist(), strict=True):
+            self._counts[ch] = self._counts.get(ch, 0) + count
+        first, last = int(np.min(log_time)), int(np.max(log_time))
+        self._start_ns = first if self._start_ns is None else min(self._start_ns, first)
+        self._end_ns = last if self._end_ns is None else max(self._end_ns, last)
+        self._flush(final=False)
+
+    def _flush(self, *, final: bool) -> None:
+        pending = self._pending
+        total = int(pending.data.shape[0])
+        if total == 0:
+            return
+        # Chunk boundaries at record starts, each chunk at least chunk_size bytes (the last may be less).
+        targets = np.arange(self._chunk_size, total, self._chunk_size, dtype=np.int64)
+        cuts = np.unique(np.searchsorted(pending.offset, targets))
+        cuts = cuts[(cuts > 0) & (cuts < pending.offset.shape[0])]
+        bounds = [0, *cuts.tolist()]
+        if final:
+            bounds.append(int(pending.offset.shape[0]))
+        for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+            self._write_chunk(pending, a, b)
+        keep_from = bounds[-1]
+        if keep_from >= pending.offset.shape[0]:
+            self._pending = _Pending()
+        elif keep_from > 0:
+            byte0 = int(pending.offset[keep_from])
+            self._pending = _Pending(data=pending.data[byte0:].copy(), channel=pending.channel[keep_from:],
+                                     log_time=pending.log_time[keep_from:], offset=pending.offset[keep_from:] - byte0)
+
+    def _write_chunk(self, pending: _Pending, a: int, b: int) -> None:
+        byte0 = int(pending.offset[a])
+        byte1 = int(pending.offset[b]) if b < pending.offset.shape[0] else int(pending.data.shape[0])
+        records = pending.data[byte0:byte1].data
+        crc = zlib.crc32(records)
+        payload = self._compressor.compress(records) if self._compressor is not None else records
+        times = pending.log_time[a:b]
+        start_ns, end_ns = int(times.min()), int(times.max())
+        head = struct.pack("<QQQI", start_ns, end_ns, len(records), crc) + _string(self._compression)
+        content_len = len(head) + 8 + len(payload)
+        chunk_offset = self._pos
+        self._write(struct.pack("<BQ", OP_CHUNK, content_len) + head + struct.pack("<Q", len(payload)))
+        self._write(payload)
+        chunk_length = self._pos - chunk_offset
+        index_offsets, index_start = {}, self._pos
+        channels, offsets = pending.channel[a:b], pending.offset[a:b] - byte0
+        for ch in np.unique(channels).tolist():
+            mask = channels == ch
+            pairs = np.empty((int(mask.sum()), 2), "<u8")
+            pairs[:, 0] = times[mask]
+            pairs[:, 1] = offsets[mask]
+            body = struct.pack("<HI", ch, pairs.nbytes) + pairs.tobytes()
+            index_offsets[int(ch)] = self._pos
+            self._write(record(OP_MESSAGE_INDEX, body))
+        self._chunks.append(_ChunkInfo(start_ns, end_ns, chunk_offset, chunk_length, index_offsets,
+                                       self._pos - index_start, self._compression, len(payload), len(records)))
+
+    def add_metadata(self, name: str, entries: Mapping[str, str]) -> None:
+        """Metadata record (name and a string map), indexed in the summary."""
+        self._flush(final=True)
+        rec = record(OP_METADATA, _string(name) + _string_map(entries))
+        self._metadata.append((self._pos, len(rec), name))
+        self._write(rec)
+
+    @property
+    def message_counts(self) -> dict[int, int]:
+        """Messages written (or pending) per channel id."""
+        return dict(self._counts)
+
+    @property
+    def time_range_ns(self) -> tuple[int, int] | None:
+        """(first, last) log time over every message, or None before the first message."""
+        return None if self._start_ns is None else (self._start_ns, int(self._end_ns or 0))
+
+    def finish(self) -> None:
+        """Write the remaining chunk, data end, summary, summary offsets, footer and magic."""
+        self._flush(final=True)
+        self._write(record(OP_DATA_END, struct.pack("<I", 0)))  # 0: data section CRC not computed
+        summary_start = self._pos
+        summary = bytearray()
+        groups: list[tuple[int, int, int]] = []
+
+        def group(opcode: int, recs: list[bytes]) -> None:
+            if recs:
+                groups.append((opcode, summary_start + len(summary), sum(len(r) for r in recs)))
+                for r in recs:
+                    summary.extend(r)
+
+        group(OP_SCHEMA, [self._schemas[k] for k in sorted(self._schemas)])
+        group(OP_CHANNEL, [self._channels[k] for k in sorted(self._channels)])
+        counts = b"".join(struct.pack("<HQ", ch, n) for ch, n in sorted(self._counts.items()))
+        start, end = self.time_range_ns or (0, 0)
+        stats = struct.pack("<QHIIIIQQ", sum(self._counts.values()), len(self._schemas), len(self._channels), 0,
+                            len(self._metadata), len(self._chunks), start, end)
+        group(OP_STATISTICS, [record(OP_STATISTICS, stats + struct.pack("<I", len(counts)) + counts)])
+        group(OP_METADATA_INDEX, [record(OP_METADATA_INDEX, struct.pack("<QQ", off, length) + _string(name))
+                                  for off, length, name in self._metadata])
+        chunk_indexes = []
+        for c in self._chunks:
+            offsets = b"".join(struct.pack("<HQ", ch, off) for ch, off in sorted(c.index_offsets.items()))
+            chunk_indexes.append(record(OP_CHUNK_INDEX, struct.pack("<QQQQ", c.start_ns, c.end_ns, c.offset, c.length)
+                                        + struct.pack("<I", len(offsets)) + offsets
+                                        + struct.pack("<Q", c.index_length) + _string(c.compression)
+                                        + struct.pack("<QQ", c.compressed_size, c.uncompressed_size)))
+        group(OP_CHUNK_INDEX, chunk_indexes)
+        offsets_start = summary_start + len(summary)
+        for opcode, gstart, glen in groups:
+            summary.extend(record(OP_SUMMARY_OFFSET, struct.pack("<BQQ", opcode, gstart, glen)))
+        footer_head = struct.pack("<BQQQ", OP_FOOTER, 8 + 8 + 4, summary_start, offsets_start)
+        crc = zlib.crc32(footer_head, zlib.crc32(bytes(summary)))
+        self._write(bytes(summary) + footer_head + struct.pack("<I", crc) + MAGIC)

@@ -1,0 +1,134 @@
+"""Bag writer and reader: round trips through rosbags and mcap, atomic writes, refusals, damaged files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from seated_occupant.errors import BagError, OutputExistsError, ParameterError
+from seated_occupant.io.bag_metadata import SENSOR_DATA_QOS
+from seated_occupant.io.bag_reader import AccelerationReader, iter_messages, open_bag
+from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+
+T0 = 1_700_000_000_000_000_000
+
+
+def _write(path: Path, n: int = 3000, *, compression: str = "zstd", force: bool = False) -> np.ndarray:
+    stamps = T0 + np.arange(n, dtype=np.int64) * 1_000_000
+    accel = np.column_stack([np.cos(np.arange(n) * 0.02), np.zeros(n), 9.8 + np.sin(np.arange(n) * 0.01)])
+    with BagWriter(path, compression=compression, force=force, custom_data={"seed": "7"}) as bag:
+        bag.add_topic(TopicSpec("imu", "sensor_msgs/msg/Imu", offered_qos=(SENSOR_DATA_QOS,)))
+        bag.add_topic(TopicSpec("accel", "geometry_msgs/msg/AccelStamped"))
+        bag.add_topic(TopicSpec("speed", "geometry_msgs/msg/TwistStamped"))
+        bag.write_batch({
+            "imu": (stamps, bag.encode_columns("imu", stamps, {f"linear_acceleration.{a}": accel[:, i]
+                                                               for i, a in enumerate("xyz")},
+                                               strings={"header.frame_id": "imu_link"})),
+            "speed": (stamps[::50], bag.encode_columns("speed", stamps[::50], {"twist.linear.x": 20.0})),
+        })
+        for k in range(0, n, 100):  # single messages, the harness path
+            payload = bag.encode_columns("accel", stamps[k : k + 1], {"accel.linear.z": accel[k : k + 1, 2]},
+                                         strings={"header.frame_id": "seat"})
+            bag.write("accel", int(stamps[k]), payload[0].tobytes())
+    return accel
+
+
+@pytest.mark.parametrize("compression", ["zstd", "none"])
+def test_round_trip_with_rosbags_and_our_reader(tmp_path: Path, compression: str) -> None:
+    from rosbags.highlevel import AnyReader
+
+    accel = _write(tmp_path / "bag", compression=compression)
+    with AnyReader([tmp_path / "bag"]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        last = 0
+        imu = []
+        for connection, stamp, raw in reader.messages():
+            assert stamp >= last
+            last = stamp
+            msg = reader.deserialize(raw, connection.msgtype)
+            assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == stamp
+            if connection.topic == "/imu":
+                imu.append((msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z))
+    assert counts == {"/imu": 3000, "/accel": 30, "/speed": 60}
+    np.testing.assert_array_equal(np.array(imu), accel)
+    chunks = list(AccelerationReader(tmp_path / "bag", "/imu", chunk_size=1000))
+    assert [c.values.shape for c in chunks] == [(1000, 3)] * 3
+    np.testing.assert_array_equal(np.concatenate([c.values for c in chunks]), accel)
+    stamps = np.concatenate([c.stamps_ns for c in chunks])
+    np.testing.assert_array_equal(stamps, T0 + np.arange(3000) * 1_000_000)
+    seat = np.concatenate([c.values for c in AccelerationReader(tmp_path / "bag", "accel")])
+    np.testing.assert_array_equal(seat[:, 2], accel[::100, 2])
+    info = open_bag(tmp_path / "bag")
+    assert info.custom_data == {"seed": "7"} and info.message_count == 3090
+    assert "rosbag2" in info.mcap_metadata
+
+
+def test_bare_mcap_and_sqlite3(tmp_path: Path) -> None:
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    accel = _write(tmp_path / "bag", n=500)
+    bare = np.concatenate([c.values for c in AccelerationReader(tmp_path / "bag" / "bag_0.mcap", "imu")])
+    np.testing.assert_array_equal(bare, accel)
+    store = get_typestore(Stores.ROS2_JAZZY)
+    msgs = [m for m in iter_messages(tmp_path / "bag", ["imu"])]
+    with Writer(tmp_path / "sql", version=9, storage_plugin=StoragePlugin.SQLITE3) as writer:
+        conn = writer.add_connection("/imu", "sensor_msgs/msg/Imu", typestore=store)
+        for m in msgs:
+            writer.write(conn, m.log_time_ns, m.data)
+    assert open_bag(tmp_path / "sql").storage == "sqlite3"
+    again = np.concatenate([c.values for c in AccelerationReader(tmp_path / "sql", "imu")])
+    np.testing.assert_array_equal(again, accel)
+
+
+def test_errors_name_the_bag_topic_and_types(tmp_path: Path) -> None:
+    _write(tmp_path / "bag", n=200)
+    with pytest.raises(BagError, match=r"no topic /nope; topics present: /imu \(sensor_msgs/msg/Imu\), /accel"):
+        AccelerationReader(tmp_path / "bag", "nope")
+    with pytest.raises(BagError, match="/speed has type geometry_msgs/msg/TwistStamped, which is not read"):
+        AccelerationReader(tmp_path / "bag", "speed")
+    with pytest.raises(BagError, match="no such bag"):
+        open_bag(tmp_path / "missing")
+
+
+def test_truncated_file_error_and_salvage(tmp_path: Path) -> None:
+    accel = _write(tmp_path / "bag", n=20000, compression="none")
+    mcap = tmp_path / "bag" / "bag_0.mcap"
+    data = mcap.read_bytes()
+    damaged = tmp_path / "cut.mcap"
+    damaged.write_bytes(data[: len(data) // 2])
+    with pytest.raises(BagError, match=r"cut\.mcap: truncated or corrupt"):
+        list(AccelerationReader(damaged, "imu"))
+    reader = AccelerationReader(damaged, "imu", salvage=True)
+    values = np.concatenate([c.values for c in reader])
+    assert 5000 < values.shape[0] < 20000
+    np.testing.assert_array_equal(values, accel[: values.shape[0]])
+    assert len(reader.problems) == 1 and "cut.mcap" in reader.problems[0]
+
+
+def test_never_overwrites_without_force_and_interrupt_leaves_nothing(tmp_path: Path) -> None:
+    _write(tmp_path / "bag", n=100)
+    before = (tmp_path / "bag" / "bag_0.mcap").read_bytes()
+    with pytest.raises(OutputExistsError, match="exists; pass --force"):
+        BagWriter(tmp_path / "bag")
+    with pytest.raises(KeyboardInterrupt):
+        with BagWriter(tmp_path / "bag", force=True) as bag:
+            bag.add_topic(TopicSpec("imu", "sensor_msgs/msg/Imu"))
+            raise KeyboardInterrupt
+    assert (tmp_path / "bag" / "bag_0.mcap").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bag"]  # no temporary folder left
+    (tmp_path / "notabag").mkdir()
+    (tmp_path / "notabag" / "precious.txt").write_text("x")
+    with pytest.raises(OutputExistsError, match="not a rosbag2 bag"):
+        BagWriter(tmp_path / "notabag", force=True)
+    _write(tmp_path / "bag", n=50, force=True)
+    assert open_bag(tmp_path / "bag").message_count == 50 + 1 + 1
+
+
+def test_bad_batches_are_refused(tmp_path: Path) -> None:
+    with pytest.raises(ParameterError, match="topic /other was not added"):
+        with BagWriter(tmp_path / "bag") as bag:
+            bag.write("other", 0, b"")
+    assert not (tmp_path / "bag").exists()
