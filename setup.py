@@ -55,6 +55,8 @@ setup(
         "console_scripts": [
             f"model_report = {PACKAGE}.cli.model_report:main",
             f"comfort = {PACKAGE}.cli.comfort:main",
+            f"make_bag = {PACKAGE}.cli.make_bag:main",
+            f"bag_info = {PACKAGE}.cli.bag_info:main",
         ],
     },
 )

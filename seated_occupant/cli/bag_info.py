@@ -1,0 +1,91 @@
+"""``ros2 run seated_occupant bag_info BAG``: what a rosbag2 bag (MCAP or sqlite3) or .mcap file holds.
+
+Prints files, size, storage, duration, start and end, message count, each topic with type, count and
+offered QoS, the custom_data and the MCAP metadata record names, in the spirit of ``ros2 bag info``;
+``--json`` gives the same as one JSON object. A missing, truncated or corrupt bag exits 2 with one line
+naming the file; ``--salvage`` describes the readable part of a damaged MCAP file instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from datetime import datetime, timezone
+from typing import Any, NoReturn
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="bag_info", description="Describe a rosbag2 bag folder (MCAP or sqlite3) or a bare .mcap file.")
+    p.add_argument("bag", metavar="BAG")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.add_argument("--salvage", action="store_true", help="describe the readable part of a damaged MCAP file")
+    return p
+
+
+def _stamp(ns: int) -> str:
+    return f"{datetime.fromtimestamp(ns / 1e9, tz=timezone.utc).isoformat(timespec='milliseconds')} ({ns})"
+
+
+def _qos(profiles: Sequence[Any]) -> str:
+    return "; ".join(f"{q.get('reliability', '?')}, {q.get('durability', '?')}, {q.get('history', '?')} "
+                     f"{q.get('depth', '?')}" for q in profiles) or "-"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    args = _parser().parse_args(argv)
+    from seated_occupant.errors import SeatedOccupantError
+    from seated_occupant.io.bag_reader import open_bag
+
+    try:
+        info = open_bag(args.bag, salvage=args.salvage)
+    except SeatedOccupantError as exc:
+        print(f"bag_info: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("bag_info: interrupted", file=sys.stderr)
+        return 130
+    size = sum(f.stat().st_size for f in info.files)
+    duration = max(0, info.end_ns - info.start_ns)
+    if args.json:
+        document = {"path": str(info.path), "storage": info.storage, "files": [str(f) for f in info.files],
+                    "size_bytes": size, "start_ns": info.start_ns, "end_ns": info.end_ns, "duration_ns": duration,
+                    "message_count": info.message_count,
+                    "topics": [{"name": t.name, "type": t.msgtype, "message_count": t.message_count,
+                                "offered_qos_profiles": list(t.offered_qos)} for t in info.topics],
+                    "custom_data": dict(info.custom_data),
+                    "mcap_metadata": {k: dict(v) for k, v in info.mcap_metadata.items()}}
+        print(json.dumps(document, indent=2))
+        return 0
+    width = max([len(t.name) for t in info.topics] + [5])
+    lines = [f"Files:             {', '.join(f.name for f in info.files)}",
+             f"Bag size:          {size / 1e6:.3f} MB",
+             f"Storage id:        {info.storage}",
+             f"Duration:          {duration / 1e9:.3f} s",
+             f"Start:             {_stamp(info.start_ns)}",
+             f"End:               {_stamp(info.end_ns)}",
+             f"Messages:          {info.message_count}",
+             "Topic information:"]
+    for t in info.topics:
+        lines.append(f"  {t.name:<{width}}  {t.msgtype:<36} {t.message_count:>9} msgs  QoS: {_qos(t.offered_qos)}")
+    if info.custom_data:
+        lines.append("Custom data:")
+        lines.extend(f"  {k}: {v}" for k, v in info.custom_data.items())
+    if info.mcap_metadata:
+        lines.append(f"MCAP metadata:     {', '.join(info.mcap_metadata)}")
+    try:
+        print("\n".join(lines))
+    except BrokenPipeError:
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,141 @@
+"""Synthetic IMU bags: a floor signal as an IMU would read it, with its ground truth, into a rosbag2 MCAP bag.
+
+Topics (names relative in the options, stored fully qualified as ``ros2 bag record`` does):
+
+=================================== ================================ =================================
+topic                               type                             content
+=================================== ================================ =================================
+``imu``                             sensor_msgs/msg/Imu              specific force in the sensor frame
+                                                                     (REP-145: +g on z at rest), noise,
+                                                                     bias, tilt; no orientation or
+                                                                     angular velocity (covariance[0] -1)
+``ground_truth/floor_displacement`` geometry_msgs/msg/Vector3Stamped vector.z, m (base_link)
+``ground_truth/floor_velocity``     geometry_msgs/msg/Vector3Stamped vector.z, m/s (base_link)
+``ground_truth/floor_acceleration`` geometry_msgs/msg/AccelStamped   accel.linear.z, m/s^2, no gravity
+``ground_truth/road_profile``       geometry_msgs/msg/PointStamped   point.x distance travelled, point.z
+                                                                     road height under the wheel, m
+                                                                     (frame road; road signals only)
+``vehicle/speed``                   geometry_msgs/msg/TwistStamped   twist.linear.x, m/s (base_link;
+                                                                     road signals only)
+=================================== ================================ =================================
+
+Every message of one sample carries the same header stamp, which is also its log time. IMU and
+ground truth run at the IMU rate; the speed at the IMU rate too (one stamp for all topics keeps the
+writer on its fastest path, and a consumer may decimate).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from seated_occupant.errors import ParameterError
+from seated_occupant.io.bag_metadata import RELIABLE_QOS, SENSOR_DATA_QOS
+from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+from seated_occupant.io.signals import FloorSignal
+
+STANDARD_GRAVITY = 9.80665
+DEFAULT_START_NS = 1_767_225_600_000_000_000  # 2026-01-01T00:00:00Z: a fixed start keeps bags reproducible
+BATCH_SAMPLES = 20_000
+
+
+@dataclass(frozen=True)
+class ImuModel:
+    """How the IMU reads the floor: gravity on/off, white noise std and bias per axis (m/s^2), tilt (rad).
+
+    Tilt: the sensor frame is the vehicle frame rotated by ``roll`` about x, then ``pitch`` about the new
+    y; the reading is R^T (a + g z) for floor acceleration a and gravity g along +z (REP-145).
+    """
+
+    gravity: bool = True
+    noise_std_mps2: float = 0.0
+    bias_mps2: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    roll_rad: float = 0.0
+    pitch_rad: float = 0.0
+    frame_id: str = "imu_link"
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.noise_std_mps2) and 0 <= self.noise_std_mps2 <= 100):
+            raise ParameterError(f"IMU noise std {self.noise_std_mps2!r} m/s^2: must be in [0, 100]")
+        if len(self.bias_mps2) != 3 or not all(math.isfinite(b) and abs(b) <= 100 for b in self.bias_mps2):
+            raise ParameterError(f"IMU bias {self.bias_mps2!r} m/s^2: need three finite values within +-100")
+        for name in ("roll_rad", "pitch_rad"):
+            if not (math.isfinite(getattr(self, name)) and abs(getattr(self, name)) <= math.pi / 2):
+                raise ParameterError(f"IMU tilt {name} {getattr(self, name)!r} rad: must be within +-90 deg")
+
+    def rotation(self) -> np.ndarray:
+        """R: sensor axes expressed in the vehicle frame (columns)."""
+        cr, sr, cp, sp = math.cos(self.roll_rad), math.sin(self.roll_rad), math.cos(self.pitch_rad), math.sin(
+            self.pitch_rad)
+        rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+        ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+        return rx @ ry
+
+    def read(self, vertical_accel: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """(n, 3) specific force in the sensor frame, m/s^2."""
+        n = vertical_accel.shape[0]
+        force = np.zeros((n, 3))
+        force[:, 2] = vertical_accel + (STANDARD_GRAVITY if self.gravity else 0.0)
+        reading = force @ self.rotation()  # row-wise R^T f
+        reading += np.asarray(self.bias_mps2)
+        if self.noise_std_mps2 > 0:
+            reading += rng.normal(0.0, self.noise_std_mps2, (n, 3))
+        return reading
+
+
+def write_signal_bag(out: str, signal: FloorSignal, imu: ImuModel, *, rng: np.random.Generator,
+                     custom_data: Mapping[str, str], start_ns: int = DEFAULT_START_NS, imu_topic: str = "imu",
+                     compression: str = "zstd", force: bool = False,
+                     progress: Callable[[float], None] | None = None) -> None:
+    """Write ``signal`` as read by ``imu`` plus its ground truth to the bag folder ``out`` (atomically)."""
+    n = signal.acceleration.shape[0]
+    step_ns = 1e9 / signal.rate_hz
+    stamps = start_ns + np.round(np.arange(n) * step_ns).astype(np.int64)
+    readings = imu.read(signal.acceleration, rng)
+    road = signal.road is not None and signal.distance is not None and signal.speed is not None
+    gt = "ground_truth/"
+    topics = [TopicSpec(imu_topic, "sensor_msgs/msg/Imu", offered_qos=(SENSOR_DATA_QOS,)),
+              TopicSpec(gt + "floor_displacement", "geometry_msgs/msg/Vector3Stamped", offered_qos=(RELIABLE_QOS,)),
+              TopicSpec(gt + "floor_velocity", "geometry_msgs/msg/Vector3Stamped", offered_qos=(RELIABLE_QOS,)),
+              TopicSpec(gt + "floor_acceleration", "geometry_msgs/msg/AccelStamped", offered_qos=(RELIABLE_QOS,))]
+    if road:
+        topics += [TopicSpec(gt + "road_profile", "geometry_msgs/msg/PointStamped", offered_qos=(RELIABLE_QOS,)),
+                   TopicSpec("vehicle/speed", "geometry_msgs/msg/TwistStamped", offered_qos=(RELIABLE_QOS,))]
+    variance = imu.noise_std_mps2**2
+    mcap_meta = {"seated_occupant": dict(custom_data)}
+    with BagWriter(out, force=force, compression=compression, custom_data=custom_data,
+                   mcap_metadata=mcap_meta) as bag:
+        for spec in topics:
+            bag.add_topic(spec)
+        base = {"header.frame_id": "base_link"}
+        for a in range(0, n, BATCH_SAMPLES):
+            b = min(n, a + BATCH_SAMPLES)
+            t = stamps[a:b]
+            batch = {
+                imu_topic: bag.encode_columns(imu_topic, t, {
+                    "orientation_covariance.0": -1.0, "angular_velocity_covariance.0": -1.0,
+                    "linear_acceleration.x": readings[a:b, 0], "linear_acceleration.y": readings[a:b, 1],
+                    "linear_acceleration.z": readings[a:b, 2], "linear_acceleration_covariance.0": variance,
+                    "linear_acceleration_covariance.4": variance, "linear_acceleration_covariance.8": variance},
+                    strings={"header.frame_id": imu.frame_id}),
+                gt + "floor_displacement": bag.encode_columns(gt + "floor_displacement", t,
+                                                              {"vector.z": signal.displacement[a:b]}, strings=base),
+                gt + "floor_velocity": bag.encode_columns(gt + "floor_velocity", t, {"vector.z": signal.velocity[a:b]},
+                                                          strings=base),
+                gt + "floor_acceleration": bag.encode_columns(gt + "floor_acceleration", t,
+                                                              {"accel.linear.z": signal.acceleration[a:b]},
+                                                              strings=base),
+            }
+            if road:
+                assert signal.distance is not None and signal.road is not None and signal.speed is not None
+                batch[gt + "road_profile"] = bag.encode_columns(
+                    gt + "road_profile", t, {"point.x": signal.distance[a:b], "point.z": signal.road[a:b]},
+                    strings={"header.frame_id": "road"})
+                batch["vehicle/speed"] = bag.encode_columns("vehicle/speed", t, {"twist.linear.x": signal.speed[a:b]},
+                                                            strings=base)
+            bag.write_batch({name: (t, payloads) for name, payloads in batch.items()})
+            if progress is not None:
+                progress(b / n)
