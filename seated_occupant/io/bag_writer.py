@@ -53,7 +53,7 @@ from seated_occupant.io.bag_metadata import (
     qos_profiles_yaml,
     to_yaml,
 )
-from seated_occupant.io.mcap_format import McapFileWriter, message_records
+from seated_occupant.io.mcap_format import MESSAGE_HEADER, OP_MESSAGE, McapFileWriter, message_records
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -102,7 +102,7 @@ class BagWriter:
     """Writes one rosbag2 bag (MCAP storage) atomically; see the module docstring for the API."""
 
     def __init__(self, path: str | os.PathLike[str], *, force: bool = False, compression: str = "zstd",
-                 compression_level: int = 3, chunk_size: int = 768 * 1024,
+                 compression_level: int = 1, chunk_size: int = 768 * 1024,
                  custom_data: Mapping[str, str] | None = None,
                  mcap_metadata: Mapping[str, Mapping[str, str]] | None = None) -> None:
         self.path = Path(path)
@@ -219,46 +219,63 @@ class BagWriter:
         return cdr.encode(t.layouts[key], times.shape[0], columns)
 
     def _write_merged(self, batch: Mapping[str, tuple[np.ndarray, Payloads]]) -> None:
-        parts: list[tuple[_Topic, np.ndarray, np.ndarray, np.ndarray]] = []  # topic, times, flat, lengths
-        fixed_rows: list[np.ndarray] = []
+        items: list[tuple[_Topic, np.ndarray, Payloads, np.ndarray]] = []  # topic, times, payloads, sequence
         for name, (times, payloads) in batch.items():
             t = self._topic(name)
             n = times.shape[0]
             if n == 0:
                 continue
-            seq = (t.count + np.arange(n)).astype(np.uint32)
+            if len(payloads) != n:
+                raise ParameterError(f"{self.path}: topic {t.spec.qualified_name}: {len(payloads)} payloads for "
+                                     f"{n} stamps")
+            if n > 1 and not bool(np.all(times[1:] >= times[:-1])):
+                raise ParameterError(f"{self.path}: topic {t.spec.qualified_name}: log times within one batch "
+                                     "must not decrease")
+            items.append((t, times, payloads, (t.count + np.arange(n)).astype("<u4")))
             t.count += n
+        if not items:
+            return
+        fixed = all(isinstance(p, np.ndarray) and p.ndim == 2 and p.dtype == np.uint8 for _, _, p, _ in items)
+        times0 = items[0][1]
+        if fixed and all(it[1] is times0 or np.array_equal(it[1], times0) for it in items[1:]):
+            self._write_interleaved(items)
+            return
+        parts = []
+        for t, times, payloads, seq in items:
             if isinstance(payloads, np.ndarray) and payloads.ndim == 2 and payloads.dtype == np.uint8:
-                if payloads.shape[0] != n:
-                    raise ParameterError(f"{self.path}: topic {name}: {payloads.shape[0]} payloads for {n} stamps")
                 rows = message_records(t.channel_id, seq, times, payloads)
-                fixed_rows.append(rows)
-                parts.append((t, times, rows.reshape(-1), np.full(n, rows.shape[1], np.int64)))
+                parts.append((t, times, rows.reshape(-1), np.full(times.shape[0], rows.shape[1], np.int64)))
             else:
-                if len(payloads) != n:
-                    raise ParameterError(f"{self.path}: topic {name}: {len(payloads)} payloads for {n} stamps")
                 recs = [message_records(t.channel_id, seq[k : k + 1], times[k : k + 1],
                                         np.frombuffer(bytes(p), np.uint8)[None, :]).reshape(-1)
                         for k, p in enumerate(payloads)]
-                fixed_rows.append(np.empty((0, 0), np.uint8))
                 parts.append((t, times, np.concatenate(recs), np.array([r.shape[0] for r in recs], np.int64)))
-        if not parts:
-            return
-        if any(not np.all(np.diff(times) >= 0) for _, times, _, _ in parts):
-            raise ParameterError(f"{self.path}: log times within a topic of one batch must not decrease")
-        same_times = all(p[1].shape == parts[0][1].shape and np.array_equal(p[1], parts[0][1]) for p in parts[1:])
-        if same_times and all(r.size for r in fixed_rows):
-            # Every topic stamped alike: time order is one record of each topic per stamp, a plain hstack.
-            n = parts[0][1].shape[0]
-            widths = np.array([r.shape[1] for r in fixed_rows], np.int64)
-            data = np.concatenate(fixed_rows, axis=1).reshape(-1)
-            offsets = (np.arange(n, dtype=np.int64)[:, None] * widths.sum()
-                       + np.concatenate(([0], np.cumsum(widths[:-1])))[None, :]).reshape(-1)
-            channel = np.tile(np.array([p[0].channel_id for p in parts], np.uint16), n)
-            log_time = np.repeat(parts[0][1], len(parts))
-            self._mcap.add_records(data, channel, log_time, offsets)
-            return
         self._merge_gather(parts)
+
+    def _write_interleaved(self, items: list[tuple[_Topic, np.ndarray, Payloads, np.ndarray]]) -> None:
+        """Every topic stamped alike: time order is one record of each topic per stamp, built in place."""
+        times = items[0][1]
+        n = times.shape[0]
+        widths = [MESSAGE_HEADER.itemsize + p.shape[1] for _, _, p, _ in items]  # type: ignore[union-attr]
+        buf = np.empty((n, sum(widths)), np.uint8)
+        headers = np.empty(n, MESSAGE_HEADER)
+        headers["opcode"] = OP_MESSAGE
+        headers["log_time"] = times
+        headers["publish_time"] = times
+        raw_headers = headers.view(np.uint8).reshape(n, MESSAGE_HEADER.itemsize)
+        col = 0
+        for (t, _, payloads, seq), width in zip(items, widths, strict=True):
+            assert isinstance(payloads, np.ndarray)
+            headers["length"] = width - 9
+            headers["channel"] = t.channel_id
+            headers["sequence"] = seq
+            buf[:, col : col + MESSAGE_HEADER.itemsize] = raw_headers
+            buf[:, col + MESSAGE_HEADER.itemsize : col + width] = payloads
+            col += width
+        starts = np.concatenate(([0], np.cumsum(widths[:-1]))).astype(np.int64)
+        offsets = (np.arange(n, dtype=np.int64)[:, None] * col + starts[None, :]).reshape(-1)
+        channel = np.tile(np.array([it[0].channel_id for it in items], np.uint16), n)
+        self._mcap.add_records(buf.reshape(-1), channel, np.repeat(times, len(items)), offsets)
 
     def _merge_gather(self, parts: list[tuple[_Topic, np.ndarray, np.ndarray, np.ndarray]]) -> None:
         times = np.concatenate([p[1] for p in parts])
@@ -326,6 +343,7 @@ class BagWriter:
             return
         self._closed = True
         try:
+            self._mcap.close()
             self._stream.close()
         finally:
             shutil.rmtree(self._tmp, ignore_errors=True)

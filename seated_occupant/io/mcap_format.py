@@ -14,8 +14,11 @@ This module knows nothing of ROS; :mod:`seated_occupant.io.bag_writer` puts a ro
 from __future__ import annotations
 
 import struct
+import threading
 import zlib
+from collections import deque
 from collections.abc import Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import BinaryIO
 
@@ -96,17 +99,14 @@ class McapFileWriter:
     """
 
     def __init__(self, stream: BinaryIO, *, profile: str, library: str, compression: str = "zstd",
-                 compression_level: int = 3, chunk_size: int = 768 * 1024) -> None:
+                 compression_level: int = 1, chunk_size: int = 768 * 1024) -> None:
         if compression not in ("zstd", ""):
             raise ValueError(f"MCAP chunk compression {compression!r}: use 'zstd' or '' (none)")
         self._out = stream
         self._compression = compression
         self._chunk_size = int(chunk_size)
-        self._compressor = None
-        if compression == "zstd":
-            import zstandard
-
-            self._compressor = zstandard.ZstdCompressor(level=compression_level)
+        self._level = compression_level
+        self._local = threading.local()  # a ZstdCompressor is not thread-safe: one per worker thread
         self._pos = 0
         self._schemas: dict[int, bytes] = {}
         self._channels: dict[int, bytes] = {}
@@ -114,9 +114,17 @@ class McapFileWriter:
         self._metadata: list[tuple[int, int, str]] = []
         self._counts: dict[int, int] = {}
         self._pending = _Pending()
+        self._pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="mcap-chunk")
+        self._inflight: deque[tuple[Future[tuple[int, bytes | memoryview]], np.ndarray, np.ndarray, np.ndarray,
+                                    int]] = deque()
+        self._max_inflight = 4
         self._start_ns: int | None = None
         self._end_ns: int | None = None
         self._write(MAGIC + record(OP_HEADER, _string(profile) + _string(library)))
+
+    def close(self) -> None:
+        """Stop the compression threads without finishing the file (after an error)."""
+        self._pool.shutdown(cancel_futures=True)
 
     def _write(self, data: bytes | memoryview) -> None:
         self._out.write(data)
@@ -187,19 +195,40 @@ class McapFileWriter:
     def _write_chunk(self, pending: _Pending, a: int, b: int) -> None:
         byte0 = int(pending.offset[a])
         byte1 = int(pending.offset[b]) if b < pending.offset.shape[0] else int(pending.data.shape[0])
-        records = pending.data[byte0:byte1].data
-        crc = zlib.crc32(records)
-        payload = self._compressor.compress(records) if self._compressor is not None else records
-        times = pending.log_time[a:b]
+        records = pending.data[byte0:byte1]
+        job = self._pool.submit(self._pack, records)  # CRC and zstd release the GIL: two cores at work
+        self._inflight.append((job, pending.log_time[a:b], pending.channel[a:b], pending.offset[a:b] - byte0,
+                               byte1 - byte0))
+        self._drain(self._max_inflight)
+
+    def _pack(self, records: np.ndarray) -> tuple[int, bytes | memoryview]:
+        view = records.data
+        crc = zlib.crc32(view)
+        if self._compression != "zstd":
+            return crc, view
+        compressor = getattr(self._local, "zstd", None)
+        if compressor is None:
+            import zstandard
+
+            compressor = self._local.zstd = zstandard.ZstdCompressor(level=self._level)
+        return crc, compressor.compress(view)
+
+    def _drain(self, keep: int) -> None:
+        while len(self._inflight) > keep:
+            job, times, channels, offsets, size = self._inflight.popleft()
+            crc, payload = job.result()
+            self._emit_chunk(times, channels, offsets, size, crc, payload)
+
+    def _emit_chunk(self, times: np.ndarray, channels: np.ndarray, offsets: np.ndarray, size: int, crc: int,
+                    payload: bytes | memoryview) -> None:
         start_ns, end_ns = int(times.min()), int(times.max())
-        head = struct.pack("<QQQI", start_ns, end_ns, len(records), crc) + _string(self._compression)
+        head = struct.pack("<QQQI", start_ns, end_ns, size, crc) + _string(self._compression)
         content_len = len(head) + 8 + len(payload)
         chunk_offset = self._pos
         self._write(struct.pack("<BQ", OP_CHUNK, content_len) + head + struct.pack("<Q", len(payload)))
         self._write(payload)
         chunk_length = self._pos - chunk_offset
         index_offsets, index_start = {}, self._pos
-        channels, offsets = pending.channel[a:b], pending.offset[a:b] - byte0
         for ch in np.unique(channels).tolist():
             mask = channels == ch
             pairs = np.empty((int(mask.sum()), 2), "<u8")
@@ -209,11 +238,12 @@ class McapFileWriter:
             index_offsets[int(ch)] = self._pos
             self._write(record(OP_MESSAGE_INDEX, body))
         self._chunks.append(_ChunkInfo(start_ns, end_ns, chunk_offset, chunk_length, index_offsets,
-                                       self._pos - index_start, self._compression, len(payload), len(records)))
+                                       self._pos - index_start, self._compression, len(payload), size))
 
     def add_metadata(self, name: str, entries: Mapping[str, str]) -> None:
         """Metadata record (name and a string map), indexed in the summary."""
         self._flush(final=True)
+        self._drain(0)
         rec = record(OP_METADATA, _string(name) + _string_map(entries))
         self._metadata.append((self._pos, len(rec), name))
         self._write(rec)
@@ -231,6 +261,8 @@ class McapFileWriter:
     def finish(self) -> None:
         """Write the remaining chunk, data end, summary, summary offsets, footer and magic."""
         self._flush(final=True)
+        self._drain(0)
+        self._pool.shutdown()
         self._write(record(OP_DATA_END, struct.pack("<I", 0)))  # 0: data section CRC not computed
         summary_start = self._pos
         summary = bytearray()

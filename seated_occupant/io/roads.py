@@ -71,13 +71,17 @@ def road_profile(n_points: int, spacing_m: float, spec: RoadSpec, rng: np.random
     """
     if n_points < 2 or not spacing_m > 0:
         raise ParameterError(f"road grid {n_points} points at {spacing_m!r} m: need >= 2 points and spacing > 0")
-    n = np.fft.rfftfreq(n_points, spacing_m)
+    import scipy.fft
+
+    size = scipy.fft.next_fast_len(n_points, real=True)  # a prime length would make the FFT 10x slower
+    n = np.fft.rfftfreq(size, spacing_m)
     dn = n[1]
     amplitude = np.sqrt(2.0 * spec.psd(n) * dn)
-    amplitude[-1] = 0.0 if n_points % 2 == 0 else amplitude[-1]  # the Nyquist bin has no phase freedom
+    if size % 2 == 0:
+        amplitude[-1] = 0.0  # the Nyquist bin has no phase freedom
     phases = rng.uniform(0.0, 2.0 * np.pi, n.shape[0])
     # irfft(X)[k] = (1/N) sum X_i e^{2 pi j i k / N}: X_i = (N/2) A_i e^{j phi_i} gives sum A_i cos(...).
-    return np.fft.irfft(amplitude * np.exp(1j * phases) * (n_points / 2.0), n_points)
+    return scipy.fft.irfft(amplitude * np.exp(1j * phases) * (size / 2.0), size)[:n_points]
 
 
 class Bump(NamedTuple):
