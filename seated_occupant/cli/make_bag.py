@@ -108,6 +108,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="mounting tilt, degrees")
     out = p.add_argument_group("output")
     out.add_argument("--compression", choices=("zstd", "none"), default="zstd", help="MCAP chunk compression")
+    out.add_argument("--compression-level", type=int, choices=range(1, 23), default=1, metavar="1-22",
+                     help="zstd level (default 1, fast; 19 for the smallest files)")
     out.add_argument("--start-ns", type=int, default=None, metavar="NS",
                      help="first stamp, ns since the epoch (default 2026-01-01T00:00:00Z)")
     out.add_argument("--force", action="store_true", help="replace an existing bag at OUT")
@@ -259,7 +261,8 @@ def _run(args: argparse.Namespace) -> int:
                        roll_rad=math.radians(args.tilt[0]), pitch_rad=math.radians(args.tilt[1]),
                        frame_id=args.frame_id)
         sig, meta = build_signal(args, rng)
-        options = {k: v for k, v in vars(args).items() if k not in ("out", "force", "quiet")}
+        options = {k: v for k, v in vars(args).items() if k not in ("out", "force", "quiet", "compression",
+                                                                     "compression_level")}
         custom = {"generator": "seated_occupant make_bag", "package_version": __version__, "signal": args.signal,
                   "seed": str(args.seed), "rate_hz": repr(args.rate), "gravity": str(imu.gravity).lower(),
                   "noise_std_mps2": repr(imu.noise_std_mps2), "bias_mps2": ",".join(map(repr, imu.bias_mps2)),
@@ -271,7 +274,8 @@ def _run(args: argparse.Namespace) -> int:
                 print(f"\rmake_bag: {fraction * 100:5.1f} %", end="", file=sys.stderr, flush=True)
         write_signal_bag(args.out, sig, imu, rng=rng, custom_data=custom,
                          start_ns=DEFAULT_START_NS if args.start_ns is None else args.start_ns,
-                         imu_topic=args.topic, compression=args.compression, force=args.force, progress=progress)
+                         imu_topic=args.topic, compression=args.compression, compression_level=args.compression_level,
+                         force=args.force, progress=progress)
         if progress is not None:
             print(file=sys.stderr)
     except (SeatedOccupantError, ValueError) as exc:

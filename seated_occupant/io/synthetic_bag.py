@@ -88,7 +88,7 @@ class ImuModel:
 
 def write_signal_bag(out: str, signal: FloorSignal, imu: ImuModel, *, rng: np.random.Generator,
                      custom_data: Mapping[str, str], start_ns: int = DEFAULT_START_NS, imu_topic: str = "imu",
-                     compression: str = "zstd", force: bool = False,
+                     compression: str = "zstd", compression_level: int = 1, force: bool = False,
                      progress: Callable[[float], None] | None = None) -> None:
     """Write ``signal`` as read by ``imu`` plus its ground truth to the bag folder ``out`` (atomically)."""
     n = signal.acceleration.shape[0]
@@ -106,7 +106,8 @@ def write_signal_bag(out: str, signal: FloorSignal, imu: ImuModel, *, rng: np.ra
                    TopicSpec("vehicle/speed", "geometry_msgs/msg/TwistStamped", offered_qos=(RELIABLE_QOS,))]
     variance = imu.noise_std_mps2**2
     mcap_meta = {"seated_occupant": dict(custom_data)}
-    with BagWriter(out, force=force, compression=compression, custom_data=custom_data,
+    with BagWriter(out, force=force, compression=compression, compression_level=compression_level,
+                   custom_data=custom_data,
                    mcap_metadata=mcap_meta) as bag:
         for spec in topics:
             bag.add_topic(spec)

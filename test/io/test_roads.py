@@ -49,7 +49,7 @@ def test_agrees_with_the_roadprofile_package() -> None:
     assert roadprofile.RoadProfile().Gdn0 == pytest.approx(2 * roads.class_gd0("A"))
     reference = roadprofile.RoadProfile(Gdn0=roads.class_gd0("C"))
     reference.n_min, reference.n_max = 0.01, 4.0
-    np.random.seed(5)
+    np.random.seed(5)  # noqa: NPY002 - roadprofile draws its phases from the legacy global generator
     theirs = reference.generate(L=3000.0, dx=0.1).profile
     ours = roads.road_profile(theirs.shape[0], 0.1, roads.RoadSpec(roads.class_gd0("C"), n_max=4.0),
                               np.random.default_rng(5))

@@ -1,0 +1,152 @@
+"""make_bag and bag_info as a user runs them: options, IMU model, reproducibility, refusals and interrupts."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from seated_occupant.cli import bag_info, make_bag
+from seated_occupant.io.bag_reader import AccelerationReader, iter_messages
+
+G = 9.80665
+
+
+def _imu(bag: Path) -> np.ndarray:
+    return np.concatenate([c.values for c in AccelerationReader(bag, "imu")])
+
+
+def _decoded(bag: Path) -> list[tuple[str, int, bytes]]:
+    return [(m.topic, m.log_time_ns, m.data) for m in iter_messages(bag)]
+
+
+def _exe(name: str) -> list[str]:
+    installed = Path(sys.prefix) / "bin" / name
+    return [str(installed)] if installed.exists() else [sys.executable, "-m", f"seated_occupant.cli.{name}"]
+
+
+@pytest.mark.parametrize("args", [
+    ["--signal", "sine", "--frequency", "4", "--amplitude-mm", "3"],
+    ["--signal", "sine", "--frequency", "4", "--amplitude-mps2", "1"],
+    ["--signal", "stepped-sine", "--dwell", "0.5"],
+    ["--signal", "chirp", "--start-hz", "0.5", "--stop-hz", "20", "--amplitude-mps2", "1"],
+    ["--signal", "log-sweep", "--start-hz", "0.5", "--stop-hz", "20", "--amplitude-mm", "1"],
+    ["--signal", "random", "--low-hz", "1", "--high-hz", "30", "--rms", "0.8"],
+    ["--signal", "road", "--gd0", "1e-4", "--waviness", "2.5", "--speed", "15"],
+    ["--signal", "bumps", "--bump", "20:40:0.5", "--bump", "40:-25:0.8", "--speed", "10"],
+    ["--signal", "drive", "--segment", "100:A:10", "--segment", "100:E:20", "--segment", "50:smooth:5"],
+])
+def test_every_signal_writes_a_readable_bag(tmp_path: Path, args: list[str]) -> None:
+    out = tmp_path / "bag"
+    assert make_bag.main([str(out), *args, "--duration", "6", "--rate", "200", "--quiet"]) == 0
+    imu = _imu(out)
+    truth = np.concatenate([c.values for c in AccelerationReader(out, "ground_truth/floor_acceleration")])
+    np.testing.assert_allclose(imu[:, 2] - G, truth[:, 2], atol=1e-12)
+    assert np.all(imu[:, :2] == 0.0)
+
+
+def test_rate_limits_and_bad_values_exit_2_with_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for rate in ("100", "2000"):
+        assert make_bag.main([str(tmp_path / rate), "--signal", "random", "--duration", "1", "--rate", rate,
+                              "--quiet"]) == 0
+        assert _imu(tmp_path / rate).shape == (int(rate), 3)
+    capsys.readouterr()
+    cases = [(["--rate", "50"], "--rate 50 Hz"), (["--rate", "5000"], "--rate 5000 Hz"),
+             (["--signal", "road", "--class", "X"], "road class 'X'"),
+             (["--signal", "road"], "needs --class A-H or --gd0"),
+             (["--signal", "drive", "--segment", "100:A"], "--segment '100:A'"),
+             (["--signal", "sine", "--frequency", "-1", "--amplitude-mm", "1"], "--frequency -1")]
+    for extra, text in cases:
+        argv = [str(tmp_path / "bad"), "--signal", "random", "--quiet", *extra]
+        try:
+            code = make_bag.main(argv)
+        except SystemExit as exc:  # argparse type errors
+            code = int(exc.code or 0)
+        err = capsys.readouterr().err
+        assert code == 2 and text in err and err.count("\n") == 1, (extra, err)
+    assert not (tmp_path / "bad").exists()
+
+
+def test_same_seed_same_messages_and_provenance(tmp_path: Path) -> None:
+    argv = ["--signal", "road", "--class", "B", "--duration", "3", "--noise", "0.05", "--rate", "400", "--quiet"]
+    assert make_bag.main([str(tmp_path / "a"), *argv, "--seed", "11"]) == 0
+    assert make_bag.main([str(tmp_path / "b"), *argv, "--seed", "11"]) == 0
+    assert make_bag.main([str(tmp_path / "c"), *argv, "--seed", "12"]) == 0
+    assert _decoded(tmp_path / "a") == _decoded(tmp_path / "b")
+    assert _decoded(tmp_path / "a") != _decoded(tmp_path / "c")
+    from seated_occupant.io.bag_reader import open_bag
+
+    info = open_bag(tmp_path / "a")
+    assert info.custom_data["seed"] == "11" and info.custom_data["road_class"] == "B"
+    assert info.mcap_metadata["seated_occupant"] == dict(info.custom_data)
+
+
+def test_imu_model_gravity_noise_bias_tilt(tmp_path: Path) -> None:
+    base = ["--signal", "sine", "--frequency", "2", "--amplitude-mps2", "1e-9", "--duration", "20", "--rate", "500",
+            "--quiet"]
+    assert make_bag.main([str(tmp_path / "tilt"), *base, "--tilt", "3,-5"]) == 0
+    roll, pitch = math.radians(3), math.radians(-5)
+    expected = G * np.array([-math.cos(roll) * math.sin(pitch), math.sin(roll), math.cos(roll) * math.cos(pitch)])
+    np.testing.assert_allclose(_imu(tmp_path / "tilt").mean(axis=0), expected, atol=1e-8)
+    assert make_bag.main([str(tmp_path / "ng"), *base, "--no-gravity", "--bias", "0.1,-0.2,0.05",
+                          "--noise", "0.03"]) == 0
+    imu = _imu(tmp_path / "ng")
+    np.testing.assert_allclose(imu.mean(axis=0), [0.1, -0.2, 0.05], atol=4 * 0.03 / math.sqrt(imu.shape[0]))
+    np.testing.assert_allclose(imu.std(axis=0), 0.03, rtol=0.05)
+
+
+def test_never_overwrites_without_force(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "bag"
+    argv = [str(out), "--signal", "random", "--duration", "1", "--quiet"]
+    assert make_bag.main(argv) == 0
+    before = _decoded(out)
+    assert make_bag.main([*argv, "--seed", "5"]) == 2
+    assert "exists; pass --force" in capsys.readouterr().err
+    assert _decoded(out) == before
+    assert make_bag.main([*argv, "--seed", "5", "--force"]) == 0
+    assert _decoded(out) != before
+
+
+@pytest.mark.parametrize(("sig", "code", "word"), [(signal.SIGINT, 130, "interrupted"),
+                                                   (signal.SIGTERM, 143, "terminated")])
+def test_interrupt_leaves_no_bag(tmp_path: Path, sig: signal.Signals, code: int, word: str) -> None:
+    out = tmp_path / "bag"
+    proc = subprocess.Popen([*_exe("make_bag"), str(out), "--signal", "random", "--duration", "3600", "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not any(p.name.startswith(".bag.partial") for p in tmp_path.iterdir()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)  # inside the writer, chunks on disk
+    os.kill(proc.pid, sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == code
+    assert err.strip().count("\n") == 0 and word in err and "no bag written" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bag_info_text_and_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "bag"
+    assert make_bag.main([str(out), "--signal", "road", "--class", "A", "--duration", "2", "--rate", "100",
+                          "--quiet"]) == 0
+    capsys.readouterr()
+    assert bag_info.main([str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "Storage id:        mcap" in text and "/vehicle/speed" in text and "best_effort" in text
+    assert bag_info.main([str(out), "--json"]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert document["message_count"] == 6 * 200 and document["custom_data"]["road_class"] == "A"
+    assert bag_info.main([str(tmp_path / "none")]) == 2
+    assert "no such bag" in capsys.readouterr().err
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes((out / "bag_0.mcap").read_bytes()[:3000])
+    assert bag_info.main([str(cut)]) == 2
+    assert "truncated or corrupt" in capsys.readouterr().err
+    assert bag_info.main([str(cut), "--salvage"]) == 0
