@@ -204,6 +204,66 @@ class BagWriter:
         self.write_batch({topic: (log_times_ns, self.encode_columns(topic, log_times_ns, values, strings=strings,
                                                                     stamp_field=stamp_field))})
 
+    def write_aligned(self, log_times_ns: ArrayLike,
+                      topics: Mapping[str, tuple[Mapping[str, ArrayLike | float], Mapping[str, str] | None]], *,
+                      stamp_field: str | None = "header.stamp") -> None:
+        """Messages of several fixed-layout topics sharing every stamp, from columns (the fastest path).
+
+        ``topics`` maps a topic to (values by field path, strings); each message's header stamp is its log
+        time unless given. The CDR is encoded straight into the MCAP records, in time order, one message
+        of each topic (in mapping order) per stamp.
+        """
+        self._flush_single()
+        times = np.asarray(log_times_ns, np.int64)
+        n = times.shape[0]
+        if n == 0:
+            return
+        if n > 1 and not bool(np.all(times[1:] >= times[:-1])):
+            raise ParameterError(f"{self.path}: log times of one batch must not decrease")
+        entries = []
+        for name, (values, strings) in topics.items():
+            t = self._topic(name)
+            key = tuple(sorted((strings or {}).items()))
+            if key not in t.layouts:
+                t.layouts[key] = cdr.fixed_layout(t.spec.msgtype, dict(key), store=self._store)
+            columns: dict[str, Any] = dict(values)
+            if stamp_field is not None and stamp_field not in columns:
+                columns[stamp_field] = times
+            entries.append((t, t.layouts[key], columns))
+        widths = [MESSAGE_HEADER.itemsize + layout.size for _, layout, _ in entries]
+        buf = np.empty((n, sum(widths)), np.uint8)
+        headers = self._headers(times)
+        raw_headers = headers.view(np.uint8).reshape(n, MESSAGE_HEADER.itemsize)
+        col = 0
+        for (t, layout, columns), width in zip(entries, widths, strict=True):
+            self._header_columns(headers, t, width, n)
+            buf[:, col : col + MESSAGE_HEADER.itemsize] = raw_headers
+            cdr.encode(layout, n, columns, out=buf[:, col + MESSAGE_HEADER.itemsize : col + width])
+            col += width
+        self._add_interleaved(buf, widths, [t for t, _, _ in entries], times)
+
+    @staticmethod
+    def _headers(times: np.ndarray) -> np.ndarray:
+        headers = np.empty(times.shape[0], MESSAGE_HEADER)
+        headers["opcode"] = OP_MESSAGE
+        headers["log_time"] = times
+        headers["publish_time"] = times  # publish time = log time
+        return headers
+
+    @staticmethod
+    def _header_columns(headers: np.ndarray, topic: _Topic, width: int, n: int) -> None:
+        headers["length"] = width - 9
+        headers["channel"] = topic.channel_id
+        headers["sequence"] = (topic.count + np.arange(n)).astype("<u4")
+        topic.count += n
+
+    def _add_interleaved(self, buf: np.ndarray, widths: list[int], topics: list[_Topic], times: np.ndarray) -> None:
+        n = times.shape[0]
+        starts = np.concatenate(([0], np.cumsum(widths[:-1]))).astype(np.int64)
+        offsets = (np.arange(n, dtype=np.int64)[:, None] * buf.shape[1] + starts[None, :]).reshape(-1)
+        channel = np.tile(np.array([t.channel_id for t in topics], np.uint16), n)
+        self._mcap.add_records(buf.reshape(-1), channel, np.repeat(times, len(topics)), offsets)
+
     def encode_columns(self, topic: str, log_times_ns: ArrayLike, values: Mapping[str, ArrayLike | float], *,
                        strings: Mapping[str, str] | None = None, stamp_field: str | None = "header.stamp"
                        ) -> np.ndarray:
@@ -258,10 +318,7 @@ class BagWriter:
         n = times.shape[0]
         widths = [MESSAGE_HEADER.itemsize + p.shape[1] for _, _, p, _ in items]  # type: ignore[union-attr]
         buf = np.empty((n, sum(widths)), np.uint8)
-        headers = np.empty(n, MESSAGE_HEADER)
-        headers["opcode"] = OP_MESSAGE
-        headers["log_time"] = times
-        headers["publish_time"] = times
+        headers = self._headers(times)
         raw_headers = headers.view(np.uint8).reshape(n, MESSAGE_HEADER.itemsize)
         col = 0
         for (t, _, payloads, seq), width in zip(items, widths, strict=True):
@@ -272,10 +329,7 @@ class BagWriter:
             buf[:, col : col + MESSAGE_HEADER.itemsize] = raw_headers
             buf[:, col + MESSAGE_HEADER.itemsize : col + width] = payloads
             col += width
-        starts = np.concatenate(([0], np.cumsum(widths[:-1]))).astype(np.int64)
-        offsets = (np.arange(n, dtype=np.int64)[:, None] * col + starts[None, :]).reshape(-1)
-        channel = np.tile(np.array([it[0].channel_id for it in items], np.uint16), n)
-        self._mcap.add_records(buf.reshape(-1), channel, np.repeat(times, len(items)), offsets)
+        self._add_interleaved(buf, widths, [it[0] for it in items], times)
 
     def _merge_gather(self, parts: list[tuple[_Topic, np.ndarray, np.ndarray, np.ndarray]]) -> None:
         times = np.concatenate([p[1] for p in parts])

@@ -133,13 +133,18 @@ def fixed_layout(msgtype: str, strings: Mapping[str, str] | None = None, *, stor
                      template=template, slots=slots)
 
 
-def encode(layout: CdrLayout, n: int, values: Mapping[str, ArrayLike | float]) -> np.ndarray:
+def encode(layout: CdrLayout, n: int, values: Mapping[str, ArrayLike | float], *,
+           out: np.ndarray | None = None) -> np.ndarray:
     """``(n, layout.size)`` uint8 array: ``n`` serialized messages with ``values`` by dotted field path.
 
     Each value is a scalar (the same in every message) or an array of ``n`` values; fields not given are
     zero. ``header.stamp`` may be given as one int64 array of nanoseconds (split into sec and nanosec).
+    ``out`` (an ``(n, size)`` uint8 array or view, e.g. columns of a larger record buffer) is filled in place.
     """
-    out = np.empty((n, layout.size), dtype=np.uint8)
+    if out is None:
+        out = np.empty((n, layout.size), dtype=np.uint8)
+    elif out.shape != (n, layout.size) or out.dtype != np.uint8:
+        raise ParameterError(f"{layout.msgtype}: out has shape {out.shape}, expected ({n}, {layout.size}) uint8")
     out[:] = np.frombuffer(layout.template, dtype=np.uint8)
     for path, value in values.items():
         if path.endswith("stamp") and f"{path}.sec" in layout.slots:

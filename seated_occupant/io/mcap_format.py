@@ -96,16 +96,19 @@ class McapFileWriter:
     """Writes one MCAP file to an open binary stream; call :meth:`finish` once at the end.
 
     ``compression`` is ``"zstd"`` or ``""`` (none); ``chunk_size`` the uncompressed bytes per chunk.
+    ``chunk_crc`` computes the CRC-32 of each chunk's records; off by default, as in rosbag2's MCAP plugin
+    (``noChunkCRC``): zlib's CRC costs as much as zstd level 1 here, and a crc of 0 means "not computed".
     """
 
     def __init__(self, stream: BinaryIO, *, profile: str, library: str, compression: str = "zstd",
-                 compression_level: int = 1, chunk_size: int = 768 * 1024) -> None:
+                 compression_level: int = 1, chunk_size: int = 768 * 1024, chunk_crc: bool = False) -> None:
         if compression not in ("zstd", ""):
             raise ValueError(f"MCAP chunk compression {compression!r}: use 'zstd' or '' (none)")
         self._out = stream
         self._compression = compression
         self._chunk_size = int(chunk_size)
         self._level = compression_level
+        self._chunk_crc = chunk_crc
         self._local = threading.local()  # a ZstdCompressor is not thread-safe: one per worker thread
         self._pos = 0
         self._schemas: dict[int, bytes] = {}
@@ -151,23 +154,37 @@ class McapFileWriter:
 
         ``data`` is the flat uint8 bytes of the records, ``offset`` the start of each record in it, and
         ``channel`` / ``log_time`` (int64 ns) the record's channel and log time, one entry per record.
+        The writer may keep views of ``data`` until the chunks are written: do not modify it afterwards.
         """
         n = int(log_time.shape[0])
         if n == 0:
             return
-        base = int(self._pending.data.shape[0])
-        self._pending = _Pending(
-            data=np.concatenate([self._pending.data, data]),
-            channel=np.concatenate([self._pending.channel, np.asarray(channel, np.uint16)]),
-            log_time=np.concatenate([self._pending.log_time, np.asarray(log_time, np.int64)]),
-            offset=np.concatenate([self._pending.offset, base + np.asarray(offset, np.int64)]),
-        )
+        channel = np.asarray(channel, np.uint16)
+        log_time = np.asarray(log_time, np.int64)
+        offset = np.asarray(offset, np.int64)
         ids, counts = np.unique(np.asarray(channel), return_counts=True)
         for ch, count in zip(ids.tolist(), counts.tolist(), strict=True):
             self._counts[ch] = self._counts.get(ch, 0) + count
         first, last = int(np.min(log_time)), int(np.max(log_time))
         self._start_ns = first if self._start_ns is None else min(self._start_ns, first)
         self._end_ns = last if self._end_ns is None else max(self._end_ns, last)
+        held = self._pending
+        if held.offset.shape[0]:
+            # Complete the held partial chunk with the head of the new records (a copy of under one chunk);
+            # the rest is chunked straight from ``data`` without copying it.
+            k = int(np.searchsorted(offset, self._chunk_size - int(held.data.shape[0])))
+            head_end = int(offset[k]) if k < n else int(data.shape[0])
+            base = int(held.data.shape[0])
+            self._pending = _Pending(data=np.concatenate([held.data, data[:head_end]]),
+                                     channel=np.concatenate([held.channel, channel[:k]]),
+                                     log_time=np.concatenate([held.log_time, log_time[:k]]),
+                                     offset=np.concatenate([held.offset, base + offset[:k]]))
+            if k >= n:
+                self._flush(final=False)
+                return
+            self._flush(final=True)
+            data, channel, log_time, offset = data[head_end:], channel[k:], log_time[k:], offset[k:] - head_end
+        self._pending = _Pending(data=data, channel=channel, log_time=log_time, offset=offset)
         self._flush(final=False)
 
     def _flush(self, *, final: bool) -> None:
@@ -203,7 +220,7 @@ class McapFileWriter:
 
     def _pack(self, records: np.ndarray) -> tuple[int, bytes | memoryview]:
         view = records.data
-        crc = zlib.crc32(view)
+        crc = zlib.crc32(view) if self._chunk_crc else 0
         if self._compression != "zstd":
             return crc, view
         compressor = getattr(self._local, "zstd", None)

@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -112,31 +113,24 @@ def write_signal_bag(out: str, signal: FloorSignal, imu: ImuModel, *, rng: np.ra
         for spec in topics:
             bag.add_topic(spec)
         base = {"header.frame_id": "base_link"}
+        imu_strings = {"header.frame_id": imu.frame_id}
         for a in range(0, n, BATCH_SAMPLES):
             b = min(n, a + BATCH_SAMPLES)
-            t = stamps[a:b]
-            batch = {
-                imu_topic: bag.encode_columns(imu_topic, t, {
-                    "orientation_covariance.0": -1.0, "angular_velocity_covariance.0": -1.0,
-                    "linear_acceleration.x": readings[a:b, 0], "linear_acceleration.y": readings[a:b, 1],
-                    "linear_acceleration.z": readings[a:b, 2], "linear_acceleration_covariance.0": variance,
-                    "linear_acceleration_covariance.4": variance, "linear_acceleration_covariance.8": variance},
-                    strings={"header.frame_id": imu.frame_id}),
-                gt + "floor_displacement": bag.encode_columns(gt + "floor_displacement", t,
-                                                              {"vector.z": signal.displacement[a:b]}, strings=base),
-                gt + "floor_velocity": bag.encode_columns(gt + "floor_velocity", t, {"vector.z": signal.velocity[a:b]},
-                                                          strings=base),
-                gt + "floor_acceleration": bag.encode_columns(gt + "floor_acceleration", t,
-                                                              {"accel.linear.z": signal.acceleration[a:b]},
-                                                              strings=base),
+            columns: dict[str, tuple[dict[str, Any], dict[str, str]]] = {
+                imu_topic: ({"orientation_covariance.0": -1.0, "angular_velocity_covariance.0": -1.0,
+                             "linear_acceleration.x": readings[a:b, 0], "linear_acceleration.y": readings[a:b, 1],
+                             "linear_acceleration.z": readings[a:b, 2], "linear_acceleration_covariance.0": variance,
+                             "linear_acceleration_covariance.4": variance,
+                             "linear_acceleration_covariance.8": variance}, imu_strings),
+                gt + "floor_displacement": ({"vector.z": signal.displacement[a:b]}, base),
+                gt + "floor_velocity": ({"vector.z": signal.velocity[a:b]}, base),
+                gt + "floor_acceleration": ({"accel.linear.z": signal.acceleration[a:b]}, base),
             }
             if road:
                 assert signal.distance is not None and signal.road is not None and signal.speed is not None
-                batch[gt + "road_profile"] = bag.encode_columns(
-                    gt + "road_profile", t, {"point.x": signal.distance[a:b], "point.z": signal.road[a:b]},
-                    strings={"header.frame_id": "road"})
-                batch["vehicle/speed"] = bag.encode_columns("vehicle/speed", t, {"twist.linear.x": signal.speed[a:b]},
-                                                            strings=base)
-            bag.write_batch({name: (t, payloads) for name, payloads in batch.items()})
+                columns[gt + "road_profile"] = ({"point.x": signal.distance[a:b], "point.z": signal.road[a:b]},
+                                                {"header.frame_id": "road"})
+                columns["vehicle/speed"] = ({"twist.linear.x": signal.speed[a:b]}, base)
+            bag.write_aligned(stamps[a:b], columns)
             if progress is not None:
                 progress(b / n)

@@ -132,3 +132,38 @@ def test_bad_batches_are_refused(tmp_path: Path) -> None:
         with BagWriter(tmp_path / "bag") as bag:
             bag.write("other", 0, b"")
     assert not (tmp_path / "bag").exists()
+
+
+def test_many_batches_across_small_chunks_keep_every_message_in_order(tmp_path: Path) -> None:
+    from mcap.reader import make_reader
+
+    rng = np.random.default_rng(3)
+    sizes = rng.integers(1, 400, 40)
+    written = []
+    with BagWriter(tmp_path / "bag", chunk_size=4096) as bag:
+        bag.add_topic(TopicSpec("a", "geometry_msgs/msg/Vector3Stamped"))
+        bag.add_topic(TopicSpec("b", "geometry_msgs/msg/AccelStamped"))
+        t = T0
+        for k, size in enumerate(sizes):
+            stamps = t + np.arange(size, dtype=np.int64) * 1000
+            t = int(stamps[-1]) + 1000
+            values = rng.normal(size=size)
+            written.append(values)
+            batch = {"a": (stamps, bag.encode_columns("a", stamps, {"vector.x": values}))}
+            if k % 3 == 0:  # a second topic on other stamps: the general merge path
+                batch["b"] = (stamps[::2] + 500, bag.encode_columns("b", stamps[::2] + 500, {"accel.linear.x": 1.0}))
+            elif k % 3 == 1:  # the same stamps: the interleaved path
+                batch["b"] = (stamps, bag.encode_columns("b", stamps, {"accel.linear.x": 2.0}))
+            bag.write_batch(batch)
+    with open(tmp_path / "bag" / "bag_0.mcap", "rb") as stream:
+        reader = make_reader(stream)
+        summary = reader.get_summary()
+        assert len(summary.chunk_indexes) > 50
+        log = [m.log_time for _, _, m in reader.iter_messages(log_time_order=False)]
+    assert log == sorted(log)
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([tmp_path / "bag"]) as reader:
+        got = [reader.deserialize(raw, c.msgtype).vector.x for c, _, raw in reader.messages()
+               if c.topic == "/a"]
+    np.testing.assert_array_equal(got, np.concatenate(written))

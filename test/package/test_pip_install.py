@@ -65,3 +65,13 @@ def test_share_data_installed(pip_venv: Path) -> None:
     assert (share / "package.xml").is_file()
     assert sorted((share / "config").glob("*.yaml")), f"no config/*.yaml in {share}"
     assert (share / "bags" / "README.md").is_file()
+
+
+def test_bag_tools_run_without_ros(pip_venv: Path, tools: Any, tmp_path: Path) -> None:
+    env = _plain_env(pip_venv)
+    bag = tmp_path / "bag"
+    made = tools.run([str(pip_venv / "bin" / "make_bag"), str(bag), "--signal", "road", "--class", "B",
+                      "--duration", "2", "--quiet"], cwd=tmp_path, env=env, timeout=300)
+    assert made.returncode == 0, tools.describe(made)
+    info = tools.run([str(pip_venv / "bin" / "bag_info"), str(bag)], cwd=tmp_path, env=env, timeout=300)
+    assert info.returncode == 0 and "/imu" in info.stdout, tools.describe(info)
