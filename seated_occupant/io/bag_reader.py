@@ -37,6 +37,7 @@ import numpy as np
 
 from seated_occupant.errors import BagError
 from seated_occupant.io import cdr
+from seated_occupant.io.mcap_index import ChunkMessages, iter_chunks
 
 ACCELERATION_FIELDS: Mapping[str, str] = {
     "sensor_msgs/msg/Imu": "linear_acceleration",
@@ -318,38 +319,63 @@ def iter_messages(path: str | os.PathLike[str], topics: Iterable[str] | None = N
             return
 
 
+class _Unindexed(BagError):
+    """An MCAP file that is valid but has no chunk indexes: read it by streaming instead."""
+
+
+def mcap_chunks(file: Path, wanted: set[str] | None, *, salvage: bool = False,
+                problems: list[str] | None = None) -> Iterator[tuple[Mapping[int, tuple[str, str]], ChunkMessages]]:
+    """Chunks of an indexed MCAP file with the messages of the ``wanted`` topics (all when None).
+
+    Yields (channel id -> (topic, type), ChunkMessages). A damaged chunk raises BagError, or with
+    ``salvage`` is skipped with a line in ``problems``. Raises BagError when the file has no summary.
+    """
+    summary = _mcap_summary(file)
+    names = {cid: (ch.topic, summary.schemas[ch.schema_id].name if ch.schema_id in summary.schemas else "")
+             for cid, ch in summary.channels.items()}
+    ids = None if wanted is None else {cid for cid, (topic, _) in names.items() if topic in wanted}
+    with open(file, "rb") as stream:
+        if not summary.chunk_indexes and (summary.statistics is None or summary.statistics.message_count):
+            raise _Unindexed(f"{file}: MCAP file without chunk indexes")
+        for chunk in iter_chunks(stream, summary, ids, file, problems=problems if salvage else None):
+            yield names, chunk
+
+
 def _mcap_messages(file: Path, wanted: set[str] | None, types: Mapping[str, str], *, salvage: bool,
                    problems: list[str] | None) -> Iterator[RawMessage]:
-    from mcap.reader import make_reader
-
     count, last_ns = 0, None
-    with open(file, "rb") as stream:
+    try:
         try:
-            if salvage:
-                try:
-                    _mcap_summary(file)
-                    source = make_reader(stream).iter_messages(topics=sorted(wanted) if wanted else None,
-                                                               log_time_order=False)
-                except BagError:
-                    source = _mcap_stream(stream, wanted)
-            else:
-                _mcap_summary(file)
-                source = make_reader(stream).iter_messages(topics=sorted(wanted) if wanted else None,
-                                                           log_time_order=False)
-            for schema, channel, message in source:
+            for names, chunk in mcap_chunks(file, wanted, salvage=salvage, problems=problems):
+                for k in range(chunk.channel.shape[0]):
+                    topic, msgtype = names[int(chunk.channel[k])]
+                    last_ns = int(chunk.log_time[k])
+                    yield RawMessage(topic, msgtype or types.get(topic, ""), last_ns, chunk.payload(k))
+                    count += 1
+            return
+        except _Unindexed:
+            pass
+        except BagError:
+            if not salvage or count:
+                raise
+        with open(file, "rb") as stream:  # unindexed, or salvage without a readable summary: stream it
+            for schema, channel, message in _mcap_stream(stream, wanted):
                 msgtype = schema.name if schema is not None else types.get(channel.topic, "")
                 yield RawMessage(channel.topic, msgtype, message.log_time, message.data)
                 count += 1
                 last_ns = message.log_time
-        except BagError:
+    except BagError as exc:
+        if not salvage:
             raise
-        except Exception as exc:  # the mcap library raises several unrelated types for damage
-            where = f"after {count} messages" + (f" (log time {last_ns} ns)" if last_ns is not None else "")
-            text = f"{file}: truncated or corrupt MCAP data {where} ({type(exc).__name__}: {exc})"
-            if not salvage:
-                raise BagError(text + "; salvage (--salvage) processes what can be read") from None
-            if problems is not None:
-                problems.append(text + "; the rest of the file was skipped")
+        if problems is not None:
+            problems.append(f"{exc}; the rest of the file was skipped")
+    except Exception as exc:  # the mcap library raises several unrelated types for damage
+        where = f"after {count} messages" + (f" (log time {last_ns} ns)" if last_ns is not None else "")
+        text = f"{file}: truncated or corrupt MCAP data {where} ({type(exc).__name__}: {exc})"
+        if not salvage:
+            raise BagError(text + "; salvage (--salvage) processes what can be read") from None
+        if problems is not None:
+            problems.append(text + "; the rest of the file was skipped")
 
 
 def _sqlite_messages(file: Path, wanted: set[str] | None) -> Iterator[RawMessage]:
@@ -372,6 +398,13 @@ def _sqlite_messages(file: Path, wanted: set[str] | None) -> Iterator[RawMessage
 # --- acceleration ----------------------------------------------------------------------------------------
 
 
+def _join(parts: list[AccelChunk]) -> AccelChunk:
+    if len(parts) == 1:
+        return parts[0]
+    return AccelChunk(np.concatenate([p.stamps_ns for p in parts]), np.concatenate([p.log_times_ns for p in parts]),
+                      np.concatenate([p.values for p in parts]))
+
+
 class AccelerationReader:
     """Iterates :class:`AccelChunk` of up to ``chunk_size`` samples from an acceleration topic of a bag."""
 
@@ -391,15 +424,80 @@ class AccelerationReader:
         self._layouts: dict[int, cdr.CdrLayout | None] = {}
 
     def __iter__(self) -> Iterator[AccelChunk]:
-        batch: list[RawMessage] = []
-        for message in iter_messages(self.info.path, [self.topic.name], salvage=self.salvage,
-                                     problems=self.problems, info=self.info):
-            batch.append(message)
-            if len(batch) >= self.chunk_size:
+        parts: list[AccelChunk] = []
+        held = 0
+        for part in self._decoded_parts():
+            parts.append(part)
+            held += part.stamps_ns.shape[0]
+            while held >= self.chunk_size:
+                joined = _join(parts)
+                yield AccelChunk(*(column[: self.chunk_size] for column in joined))
+                rest = AccelChunk(*(column[self.chunk_size :] for column in joined))
+                parts, held = [rest], rest.stamps_ns.shape[0]
+        if held:
+            yield _join(parts)
+
+    def _decoded_parts(self) -> Iterator[AccelChunk]:
+        """Decoded samples in file order, one piece per MCAP chunk (or per 10000 messages otherwise)."""
+        wanted = {self.topic.name}
+        types = {t.name: t.msgtype for t in self.info.topics}
+        for file in self.info.files:
+            if self.info.storage == "mcap":
+                try:
+                    for _, chunk in mcap_chunks(file, wanted, salvage=self.salvage, problems=self.problems):
+                        if chunk.channel.shape[0]:
+                            yield self._decode_chunk(chunk)
+                    continue
+                except _Unindexed:
+                    pass  # valid but without chunk indexes: streamed below
+                except BagError:
+                    if not self.salvage:
+                        raise  # (with salvage, a file without a readable summary is streamed below)
+                messages = _mcap_messages(file, wanted, types, salvage=self.salvage, problems=self.problems)
+            else:
+                messages = _sqlite_messages(file, wanted)
+            batch: list[RawMessage] = []
+            for message in messages:
+                batch.append(message)
+                if len(batch) >= 10_000:
+                    yield self._decode(batch)
+                    batch = []
+            if batch:
                 yield self._decode(batch)
-                batch = []
-        if batch:
-            yield self._decode(batch)
+
+    def _decode_chunk(self, chunk: ChunkMessages) -> AccelChunk:
+        n = chunk.channel.shape[0]
+        stamps, values = np.empty(n, np.int64), np.empty((n, 3))
+        vector = ACCELERATION_FIELDS[self.topic.msgtype]
+        records = chunk.records
+        # Little-endian CDR with a plain header: one layout per (size, frame_id length).
+        head = np.zeros((n, 16), np.uint8)
+        ok = chunk.size >= 16
+        head[ok] = records[chunk.start[ok][:, None] + np.arange(16)]
+        little = ok & (head[:, 0] == 0) & (head[:, 1] == 1)
+        frame = np.ascontiguousarray(head[:, 12:16]).view("<u4")[:, 0].astype(np.int64) - 1
+        keys = np.where(little, chunk.size * 65536 + np.clip(frame, 0, 65535), -1)
+        for key in np.unique(keys).tolist():
+            rows = np.flatnonzero(keys == key)
+            size, frame_length = divmod(int(key), 65536) if key >= 0 else (-1, -1)
+            layout = self._layout(frame_length) if key >= 0 else None
+            if layout is None or layout.size != size:
+                for k in rows.tolist():
+                    stamps[k], values[k] = self._slow(RawMessage(self.topic.name, self.topic.msgtype,
+                                                                 int(chunk.log_time[k]), chunk.payload(k)))
+                continue
+            raw = chunk.rows(rows, size)
+            cols = cdr.decode(layout, raw, [f"{vector}.x", f"{vector}.y", f"{vector}.z"])
+            stamps[rows] = cdr.stamps_ns(layout, raw)
+            values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
+        return AccelChunk(stamps, chunk.log_time.astype(np.int64), values)
+
+    def _slow(self, message: RawMessage) -> tuple[int, tuple[float, float, float]]:
+        msg = self._deserialize(message)
+        vec = msg
+        for part in ACCELERATION_FIELDS[self.topic.msgtype].split("."):
+            vec = getattr(vec, part)
+        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, (vec.x, vec.y, vec.z)
 
     def _layout(self, frame_length: int) -> cdr.CdrLayout:
         if frame_length not in self._layouts:

@@ -167,3 +167,58 @@ def test_many_batches_across_small_chunks_keep_every_message_in_order(tmp_path: 
         got = [reader.deserialize(raw, c.msgtype).vector.x for c, _, raw in reader.messages()
                if c.topic == "/a"]
     np.testing.assert_array_equal(got, np.concatenate(written))
+
+
+@pytest.mark.parametrize("compression", ["lz4", "zstd", "none"])
+@pytest.mark.parametrize("indexed", [True, False])
+def test_reads_mcap_written_by_the_mcap_library(tmp_path: Path, compression: str, indexed: bool) -> None:
+    from mcap.writer import CompressionType, IndexType, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    msgdef = store.generate_msgdef("geometry_msgs/msg/AccelStamped", ros_version=2)[0]
+    accel_t, header_t, time_t = (store.types[t] for t in ("geometry_msgs/msg/AccelStamped", "std_msgs/msg/Header",
+                                                            "builtin_interfaces/msg/Time"))
+    twist_t, vec_t = store.types["geometry_msgs/msg/Accel"], store.types["geometry_msgs/msg/Vector3"]
+    path = tmp_path / "other.mcap"
+    values = np.random.default_rng(0).normal(size=(700, 3))
+    with open(path, "wb") as stream:
+        writer = Writer(stream, chunk_size=2048, compression=getattr(CompressionType, compression.upper()),
+                        index_types=IndexType.ALL if indexed else IndexType.NONE)
+        writer.start(profile="ros2", library="test")
+        schema = writer.register_schema("geometry_msgs/msg/AccelStamped", "ros2msg", msgdef.encode())
+        chan = writer.register_channel("/seat_accel", "cdr", schema)
+        other = writer.register_channel("/noise", "cdr", schema)
+        for k, (x, y, z) in enumerate(values):
+            frame = "seat" if k % 3 else "seat_frame_long"  # two frame lengths: two layouts
+            msg = accel_t(header=header_t(stamp=time_t(sec=5 + k // 100, nanosec=(k % 100) * 10_000_000),
+                                          frame_id=frame),
+                          accel=twist_t(linear=vec_t(x=x, y=y, z=z), angular=vec_t(x=0.0, y=0.0, z=0.0)))
+            data = bytes(store.serialize_cdr(msg, "geometry_msgs/msg/AccelStamped"))
+            t = (5 + k // 100) * 10**9 + (k % 100) * 10_000_000
+            writer.add_message(chan, log_time=t, data=data, publish_time=t)
+            writer.add_message(other, log_time=t, data=data, publish_time=t)
+        writer.finish()
+    chunks = list(AccelerationReader(path, "seat_accel", chunk_size=256))
+    got = np.concatenate([c.values for c in chunks])
+    np.testing.assert_array_equal(got, values)
+    assert [c.values.shape[0] for c in chunks] == [256, 256, 188]
+    stamps = np.concatenate([c.stamps_ns for c in chunks])
+    np.testing.assert_array_equal(stamps, np.concatenate([c.log_times_ns for c in chunks]))
+
+
+def test_corrupt_chunk_error_and_salvage_skips_it(tmp_path: Path) -> None:
+    accel = _write(tmp_path / "bag", n=20000)
+    mcap = tmp_path / "bag" / "bag_0.mcap"
+    data = bytearray(mcap.read_bytes())
+    middle = len(data) // 2
+    data[middle : middle + 64] = bytes(64)  # zeros inside a compressed chunk
+    mcap.write_bytes(bytes(data))
+    with pytest.raises(BagError, match=r"bag_0\.mcap: corrupt chunk at byte \d+"):
+        list(AccelerationReader(tmp_path / "bag", "imu"))
+    reader = AccelerationReader(tmp_path / "bag", "imu", salvage=True)
+    values = np.concatenate([c.values for c in reader])
+    assert 15000 < values.shape[0] < 20000
+    assert reader.problems and "skipped the chunk" in reader.problems[0]
+    kept = np.isin(accel[:, 0], values[:, 0])
+    np.testing.assert_array_equal(values, accel[kept])
