@@ -12,7 +12,10 @@ Prints:
       sensor_msgs/msg/Imu with rosbags' types, ``serialize_cdr`` and rosbags' Writer (MCAP storage), IMU
       alone, scaled to the hour of (1);
   (3) baseline, pre-serialized: the same rosbags Writer given bytes serialized beforehand (the write alone);
-  ratios of (2) and (3), per hour, to (1) with six times the messages, and peak RSS of the process.
+  ratios of (2) and (3), per hour, to (1) with six times the messages;
+  (4) reading it back: ``AccelerationReader`` over the whole /imu topic of (1) (indexed chunks, vectorised
+      CDR decoding), against rosbags' AnyReader deserializing each /imu message of the same bag for
+      ``--baseline-s`` (scaled to the hour); peak RSS of the process.
 """
 
 from __future__ import annotations
@@ -28,6 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from seated_occupant.io import roads, signals
+from seated_occupant.io.bag_metadata import SENSOR_DATA_QOS
+from seated_occupant.io.bag_writer import BagWriter, TopicSpec
 from seated_occupant.io.synthetic_bag import DEFAULT_START_NS, ImuModel, write_signal_bag
 
 
@@ -95,6 +100,21 @@ def main() -> None:
         print(f"    signal {t1 - t0:6.2f} s   write {t2 - t1:6.2f} s   total {ours_s:6.2f} s   "
               f"({6 * n / (t2 - t1) / 1e6:.2f} M messages/s written)")
 
+        # (1b) ours, the IMU topic alone (like for like with the baselines).
+        all_stamps = DEFAULT_START_NS + np.round(np.arange(n) * (1e9 / args.rate)).astype(np.int64)
+        readings = imu.read(sig.acceleration, np.random.default_rng(1))
+        start = time.perf_counter()
+        with BagWriter(work / "ours_imu", compression="zstd") as bag:
+            bag.add_topic(TopicSpec("imu", "sensor_msgs/msg/Imu", offered_qos=(SENSOR_DATA_QOS,)))
+            for a in range(0, n, 20_000):
+                bag.write_aligned(all_stamps[a : a + 20_000], {"imu": ({
+                    "orientation_covariance.0": -1.0, "angular_velocity_covariance.0": -1.0,
+                    **{f"linear_acceleration.{ax}": readings[a : a + 20_000, i] for i, ax in enumerate("xyz")}},
+                    {"header.frame_id": "imu_link"})})
+        imu_only_s = time.perf_counter() - start
+        del readings, all_stamps
+        print(f"(1b) ours, /imu alone from the same samples: write {imu_only_s:6.2f} s")
+
         # Baselines on the first --baseline-s of the same IMU data, IMU topic only.
         nb = min(n, int(round(args.baseline_s * args.rate)))
         stamps = DEFAULT_START_NS + np.round(np.arange(nb) * (1e9 / args.rate)).astype(np.int64)
@@ -109,7 +129,34 @@ def main() -> None:
         print(f"(3) rosbags Writer, pre-serialized bytes, IMU only:              {preserialized:6.2f} s for "
               f"{nb} messages = {preserialized * scale:7.1f} s per {duration:g} s of IMU")
         print(f"ratios per {duration:g} s: baseline (2) / ours = {per_message * scale / ours_s:5.1f} x, "
-              f"(3) / ours = {preserialized * scale / ours_s:5.1f} x (ours writes 6 topics, the baselines 1)")
+              f"(3) / ours = {preserialized * scale / ours_s:5.1f} x (ours writes 6 topics, the baselines 1); "
+              f"/imu alone: (2) / (1b) = {per_message * scale / imu_only_s:5.1f} x, "
+              f"(3) / (1b) = {preserialized * scale / imu_only_s:5.1f} x")
+        # (4) reading our bag back.
+        from rosbags.highlevel import AnyReader
+
+        from seated_occupant.io.bag_reader import AccelerationReader
+
+        start = time.perf_counter()
+        total, checksum = 0, 0.0
+        for chunk in AccelerationReader(out, "/imu", chunk_size=10_000):
+            total += chunk.values.shape[0]
+            checksum += float(chunk.values[:, 2].sum())
+        read_s = time.perf_counter() - start
+        start = time.perf_counter()
+        count = 0
+        with AnyReader([out]) as reader:
+            imu_conns = [c for c in reader.connections if c.topic == "/imu"]
+            for connection, _, raw in reader.messages(connections=imu_conns):
+                msg = reader.deserialize(raw, connection.msgtype)
+                checksum -= msg.linear_acceleration.z
+                count += 1
+                if count >= nb:
+                    break
+        any_s = time.perf_counter() - start
+        print(f"(4) read /imu back: AccelerationReader {read_s:6.2f} s for {total} samples; rosbags AnyReader + "
+              f"deserialize {any_s:6.2f} s for {count} = {any_s * total / count:7.1f} s per {duration:g} s; "
+              f"ratio {any_s * total / count / read_s:5.1f} x")
         target = 30.0 * args.hours
         print(f"target: 1 h of 1 kHz IMU with ground truth in <= 30 s: {ours_s:.1f} s per {duration:g} s "
               f"({'met' if ours_s <= target else 'NOT met'})")

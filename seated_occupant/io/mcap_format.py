@@ -246,14 +246,16 @@ class McapFileWriter:
         self._write(payload)
         chunk_length = self._pos - chunk_offset
         index_offsets, index_start = {}, self._pos
-        for ch in np.unique(channels).tolist():
-            mask = channels == ch
-            pairs = np.empty((int(mask.sum()), 2), "<u8")
-            pairs[:, 0] = times[mask]
-            pairs[:, 1] = offsets[mask]
-            body = struct.pack("<HI", ch, pairs.nbytes) + pairs.tobytes()
-            index_offsets[int(ch)] = self._pos
-            self._write(record(OP_MESSAGE_INDEX, body))
+        order = np.argsort(channels, kind="stable")  # one sort, then one contiguous run per channel
+        pairs = np.empty((order.shape[0], 2), "<u8")
+        pairs[:, 0] = times[order]
+        pairs[:, 1] = offsets[order]
+        ids, starts = np.unique(channels[order], return_index=True)
+        bounds = [*starts.tolist(), order.shape[0]]
+        for k, ch in enumerate(ids.tolist()):
+            run = pairs[bounds[k] : bounds[k + 1]]
+            index_offsets[ch] = self._pos
+            self._write(record(OP_MESSAGE_INDEX, struct.pack("<HI", ch, run.nbytes) + run.tobytes()))
         self._chunks.append(_ChunkInfo(start_ns, end_ns, chunk_offset, chunk_length, index_offsets,
                                        self._pos - index_start, self._compression, len(payload), size))
 
