@@ -23,10 +23,10 @@ from __future__ import annotations
 import argparse
 import resource
 import shutil
-import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -148,7 +148,7 @@ def main() -> None:
         with AnyReader([out]) as reader:
             imu_conns = [c for c in reader.connections if c.topic == "/imu"]
             for connection, _, raw in reader.messages(connections=imu_conns):
-                msg = reader.deserialize(raw, connection.msgtype)
+                msg: Any = reader.deserialize(raw, connection.msgtype)
                 checksum -= msg.linear_acceleration.z
                 count += 1
                 if count >= nb:
@@ -176,4 +176,4 @@ def _serialize_all(stamps: np.ndarray, accel: np.ndarray) -> list[memoryview]:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()

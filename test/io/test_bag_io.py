@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -47,7 +48,7 @@ def test_round_trip_with_rosbags_and_our_reader(tmp_path: Path, compression: str
         for connection, stamp, raw in reader.messages():
             assert stamp >= last
             last = stamp
-            msg = reader.deserialize(raw, connection.msgtype)
+            msg: Any = reader.deserialize(raw, connection.msgtype)
             assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == stamp
             if connection.topic == "/imu":
                 imu.append((msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z))
@@ -158,13 +159,13 @@ def test_many_batches_across_small_chunks_keep_every_message_in_order(tmp_path: 
     with open(tmp_path / "bag" / "bag_0.mcap", "rb") as stream:
         reader = make_reader(stream)
         summary = reader.get_summary()
-        assert len(summary.chunk_indexes) > 50
+        assert summary is not None and len(summary.chunk_indexes) > 50
         log = [m.log_time for _, _, m in reader.iter_messages(log_time_order=False)]
     assert log == sorted(log)
     from rosbags.highlevel import AnyReader
 
-    with AnyReader([tmp_path / "bag"]) as reader:
-        got = [reader.deserialize(raw, c.msgtype).vector.x for c, _, raw in reader.messages()
+    with AnyReader([tmp_path / "bag"]) as any_reader:
+        got = [any_reader.deserialize(raw, c.msgtype).vector.x for c, _, raw in any_reader.messages()  # type: ignore[attr-defined]
                if c.topic == "/a"]
     np.testing.assert_array_equal(got, np.concatenate(written))
 

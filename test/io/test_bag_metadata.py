@@ -117,6 +117,7 @@ def test_mcap_channels_schemas_and_rosbag2_record(road_bag: Path) -> None:
         reader = make_reader(stream)
         header = reader.get_header()
         summary = reader.get_summary()
+        assert summary is not None and summary.statistics is not None
         records = {m.name: m.metadata for m in reader.iter_metadata()}
     assert header.profile == "ros2"
     by_topic = {e["topic_metadata"]["name"]: e["topic_metadata"] for e in info["topics_with_message_count"]}

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -13,7 +15,7 @@ TYPES = ["sensor_msgs/msg/Imu", "geometry_msgs/msg/Vector3Stamped", "geometry_ms
          "geometry_msgs/msg/AccelWithCovarianceStamped"]
 
 
-def _rosbags_message(store, typename: str, prefix: str, values: dict, k: int, frame: str):
+def _rosbags_message(store: Any, typename: str, prefix: str, values: dict, k: int, frame: str) -> Any:
     _, fields = store.fielddefs[typename]
     args = {}
     for name, (node, detail) in fields:

@@ -34,7 +34,9 @@ def test_samples_are_small_long_and_compressed(repo_root: Path) -> None:
         total += sum(f.stat().st_size for f in info.files)
         total += (repo_root / "bags" / name / "metadata.yaml").stat().st_size
         with open(info.files[0], "rb") as stream:
-            assert {c.compression for c in make_reader(stream).get_summary().chunk_indexes} == {"zstd"}
+            summary = make_reader(stream).get_summary()
+            assert summary is not None
+            assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
     assert total <= 5_000_000
 
 
