@@ -44,6 +44,19 @@ def _positive(what: str, unit: str = "") -> Any:
     return parse
 
 
+def _nonnegative(what: str, unit: str = "", *, integer: bool = False) -> Any:
+    def parse(text: str) -> float | int:
+        try:
+            value: float | int = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if integer else 'a number'} ({what})") \
+                from None
+        if not (math.isfinite(value) and value >= 0):
+            raise argparse.ArgumentTypeError(f"{what} {text}{unit}: must be finite and >= 0")
+        return value
+    return parse
+
+
 def _triple(what: str) -> Any:
     def parse(text: str) -> tuple[float, ...]:
         parts = text.split(",")
@@ -67,7 +80,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="IMU rate, 100 to 2000 Hz (default 1000)")
     p.add_argument("--duration", type=_positive("--duration", " s"), default=60.0, metavar="S",
                    help="record length (default 60 s; a drive lasts as long as its segments)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0): same seed, same messages")
+    p.add_argument("--seed", type=_nonnegative("--seed", integer=True), default=0,
+                   help="random seed, an integer >= 0 (default 0): same seed, same messages")
     amp = p.add_argument_group("sine, sweeps and stepped sine")
     amp.add_argument("--frequency", type=_positive("--frequency", " Hz"), metavar="HZ", help="sine frequency")
     amp.add_argument("--amplitude-mm", type=_positive("--amplitude-mm", " mm"), metavar="MM",
@@ -102,7 +116,8 @@ def _parser() -> argparse.ArgumentParser:
     imu.add_argument("--topic", default="imu", help="IMU topic (default imu)")
     imu.add_argument("--frame-id", default="imu_link", help="IMU frame (default imu_link)")
     imu.add_argument("--no-gravity", action="store_true", help="leave gravity out (default: REP-145 +g on z)")
-    imu.add_argument("--noise", type=float, default=0.0, metavar="STD", help="white noise std per axis, m/s^2")
+    imu.add_argument("--noise", type=_nonnegative("--noise", " m/s^2"), default=0.0, metavar="STD",
+                     help="white noise std per axis, m/s^2")
     imu.add_argument("--bias", type=_triple("X,Y,Z"), default=(0.0, 0.0, 0.0), metavar="X,Y,Z", help="m/s^2")
     imu.add_argument("--tilt", type=_triple("ROLL,PITCH"), default=(0.0, 0.0), metavar="ROLL,PITCH",
                      help="mounting tilt, degrees")
@@ -251,11 +266,16 @@ def _run(args: argparse.Namespace) -> int:
 
     from seated_occupant import __version__
     from seated_occupant.errors import SeatedOccupantError
+    from seated_occupant.io import signals
     from seated_occupant.io.synthetic_bag import DEFAULT_START_NS, ImuModel, write_signal_bag
 
     try:
         if not 100.0 <= args.rate <= 2000.0:
             raise ValueError(f"--rate {args.rate:g} Hz: must be within 100 to 2000 Hz")
+        if args.signal not in ("drive", "stepped-sine") and args.duration * args.rate > signals.MAX_SAMPLES:
+            raise ValueError(f"--duration {args.duration:g} s at --rate {args.rate:g} Hz: "
+                             f"{args.duration * args.rate:.3g} samples, more than the {signals.MAX_SAMPLES:.3g} "
+                             "make_bag holds in memory")
         rng = np.random.default_rng(args.seed)
         imu = ImuModel(gravity=not args.no_gravity, noise_std_mps2=args.noise, bias_mps2=tuple(args.bias),
                        roll_rad=math.radians(args.tilt[0]), pitch_rad=math.radians(args.tilt[1]),

@@ -17,6 +17,14 @@ import numpy as np
 from seated_occupant.errors import ParameterError
 from seated_occupant.io import roads
 
+MAX_SAMPLES = 15_000_000
+"""Most samples one signal may have (about 4 h at 1 kHz; the generators hold whole records, ~170 B/sample)."""
+
+
+def _check_samples(n: int, what: str) -> None:
+    if n > MAX_SAMPLES:
+        raise ParameterError(f"{what}: {n} samples, more than the {MAX_SAMPLES} a signal may hold")
+
 
 class FloorSignal(NamedTuple):
     """Floor motion on a uniform grid; ``distance``/``road``/``speed`` are None for non-road signals."""
@@ -35,6 +43,7 @@ def _samples(duration_s: float, rate_hz: float) -> np.ndarray:
         raise ParameterError(f"duration {duration_s!r} s: must be finite and > 0")
     if not (np.isfinite(rate_hz) and rate_hz > 0):
         raise ParameterError(f"rate {rate_hz!r} Hz: must be finite and > 0")
+    _check_samples(int(round(duration_s * rate_hz)), f"{duration_s:g} s at {rate_hz:g} Hz")
     return np.arange(int(round(duration_s * rate_hz))) / rate_hz
 
 
@@ -78,6 +87,7 @@ def stepped_sine(*, start_hz: float, stop_hz: float, step_hz: float, dwell_s: fl
     up = np.arange(start_hz, stop_hz + step_hz / 2, step_hz)
     freqs = np.concatenate([up, up[-2::-1]]) if down else up
     per_step = int(round(dwell_s * rate_hz))
+    _check_samples(per_step * freqs.shape[0], f"stepped sine of {freqs.shape[0]} steps of {dwell_s} s")
     f = np.repeat(freqs, per_step)
     omega = 2 * np.pi * f
     phase = np.concatenate(([0.0], np.cumsum(omega[:-1]) / rate_hz))
@@ -170,6 +180,7 @@ def drive(segments: Sequence[Segment], *, rate_hz: float, rng: np.random.Generat
     durations = np.array([s.length_m / s.speed_m_s for s in segments])
     edges_t = np.concatenate(([0.0], np.cumsum(durations)))
     edges_x = np.concatenate(([0.0], np.cumsum([s.length_m for s in segments])))
+    _check_samples(int(round(edges_t[-1] * rate_hz)), f"drive of {edges_t[-1]:.6g} s")
     t = np.arange(max(2, int(round(edges_t[-1] * rate_hz)))) / rate_hz
     index = np.clip(np.searchsorted(edges_t, t, side="right") - 1, 0, len(segments) - 1)
     speeds = np.array([s.speed_m_s for s in segments])

@@ -63,7 +63,10 @@ def test_rate_limits_and_bad_values_exit_2_with_one_line(tmp_path: Path, capsys:
              (["--signal", "road", "--class", "X"], "road class 'X'"),
              (["--signal", "road"], "needs --class A-H or --gd0"),
              (["--signal", "drive", "--segment", "100:A"], "--segment '100:A'"),
-             (["--signal", "sine", "--frequency", "-1", "--amplitude-mm", "1"], "--frequency -1")]
+             (["--signal", "sine", "--frequency", "-1", "--amplitude-mm", "1"], "--frequency -1"),
+             (["--seed", "-3"], "--seed -3"), (["--noise", "-1"], "--noise -1"),
+             (["--duration", "1e6"], "--duration 1e+06 s at --rate 1000 Hz"),
+             (["--signal", "drive", "--segment", "1e9:A:1"], "drive of 1e+09 s")]
     for extra, text in cases:
         argv = [str(tmp_path / "bad"), "--signal", "random", "--quiet", *extra]
         try:
