@@ -79,7 +79,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--rate", type=_positive("--rate", " Hz"), default=1000.0, metavar="HZ",
                    help="IMU rate, 100 to 2000 Hz (default 1000)")
     p.add_argument("--duration", type=_positive("--duration", " s"), default=60.0, metavar="S",
-                   help="record length (default 60 s; a drive lasts as long as its segments)")
+                   help="record length (default 60 s; a drive lasts as long as its segments, a stepped sine "
+                        "as its steps times --dwell)")
     p.add_argument("--seed", type=_nonnegative("--seed", integer=True), default=0,
                    help="random seed, an integer >= 0 (default 0): same seed, same messages")
     amp = p.add_argument_group("sine, sweeps and stepped sine")

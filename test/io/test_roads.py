@@ -34,10 +34,11 @@ def test_profile_psd_matches_iso_class_within_statistical_tolerance() -> None:
     dx = 0.05
     h = roads.road_profile(2**20, dx, roads.RoadSpec(roads.class_gd0("C")), np.random.default_rng(1))
     # Octave bands 0.05-6.4 cycle/m; Welch with 2^13-point segments averages about 250 segments, and each
-    # band holds 30+ bins: the relative standard error of a band mean is below 2 %, so 8 % is > 4 sigma.
+    # band holds 30+ bins: the relative standard error of a band mean is below 1 %, so 4 % is > 4 sigma
+    # (measured: within 0.5 %).
     edges = [0.05 * 2**k for k in range(8)]
     measured, expected = _band_means(h, dx, edges, 2**13)
-    np.testing.assert_allclose(measured / expected, 1.0, atol=0.08)
+    np.testing.assert_allclose(measured / expected, 1.0, atol=0.04)
     # The variance is the integral of Gd over the band (exact for a periodic sum of cosines).
     variance = 256e-6 * 0.1**2 * (1 / 0.01 - 1 / 10.0)
     assert np.var(h) == pytest.approx(variance, rel=0.02)
@@ -50,15 +51,16 @@ def test_agrees_with_the_roadprofile_package() -> None:
     reference = roadprofile.RoadProfile(Gdn0=roads.class_gd0("C"))
     reference.n_min, reference.n_max = 0.01, 4.0
     np.random.seed(5)  # noqa: NPY002 - roadprofile draws its phases from the legacy global generator
-    theirs = reference.generate(L=3000.0, dx=0.1).profile
+    theirs = reference.generate(L=2000.0, dx=0.1).profile
     ours = roads.road_profile(theirs.shape[0], 0.1, roads.RoadSpec(roads.class_gd0("C"), n_max=4.0),
                               np.random.default_rng(5))
     edges = [0.04, 0.08, 0.16, 0.32, 0.64, 1.28, 2.56]
     m_theirs, expected = _band_means(theirs, 0.1, edges, 2048)
     m_ours, _ = _band_means(ours, 0.1, edges, 2048)
-    # Both one realisation of 3 km (about 28 segments per estimate): 20 % is about 3 sigma per band.
-    np.testing.assert_allclose(m_theirs / expected, 1.0, atol=0.2)
-    np.testing.assert_allclose(m_ours / m_theirs, 1.0, atol=0.25)
+    # Both one realisation of 2 km (about 19 segments per estimate, 4 to 130 bins per band): about 5 % standard
+    # error in the lowest band, under 2 % above; 15 % and 12 % are 3 sigma or more (measured: 8 % and 3.3 %).
+    np.testing.assert_allclose(m_theirs / expected, 1.0, atol=0.15)
+    np.testing.assert_allclose(m_ours / m_theirs, 1.0, atol=0.12)
 
 
 def test_golden_car_modes_and_frequency_response() -> None:
