@@ -14,6 +14,8 @@ API::
 
     for message in iter_messages("road_bag", topics=["/imu"]):   # RawMessage(topic, msgtype, log_time_ns, data)
         ...
+    for names, chunk in mcap_chunks(info.files[0], {"/imu"}):    # array access, one MCAP chunk at a time:
+        chunk.channel, chunk.log_time, chunk.rows(selection, size)  # channel id -> (topic, type) in names
 
 - Acceleration topics: ``sensor_msgs/msg/Imu`` (``linear_acceleration``), ``geometry_msgs/msg/AccelStamped``
   and ``geometry_msgs/msg/AccelWithCovarianceStamped`` (``accel.linear``). Messages are decoded with the

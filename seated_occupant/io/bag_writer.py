@@ -13,6 +13,8 @@ normally its header stamp, and the publish time is the same)::
         bag.write_batch({"/imu": (stamps_ns, payloads)})              # many: (n,) int64 and (n, size) uint8
         bag.write_columns("/imu", stamps_ns, {"linear_acceleration.z": az},    # numpy arrays -> CDR
                           strings={"header.frame_id": "imu_link"})
+        bag.write_aligned(stamps_ns, {"/imu": ({"linear_acceleration.z": az}, {"header.frame_id": "imu_link"}),
+                                      "/truth": ({"vector.z": z}, None)})  # several topics, same stamps: fastest
     # leaving the block normally: out/road_bag/ holds metadata.yaml and road_bag_0.mcap
 
 - ``TopicSpec(name, msgtype, offered_qos=..., msgdef=None, type_hash=None)``: the MCAP schema text
