@@ -23,10 +23,12 @@
   <!-- numba compiles the integrator and filter kernels. python3-numba is the rosdistro key (Debian
        package python3-numba); rosdistro defines no pip form of it. Without ROS, pip installs numba. -->
   <exec_depend>python3-numba</exec_depend>
-  <!-- Bag tools (make_bag, bag_info, the bag reader and writer). zstandard compresses MCAP chunks
-       (rosdep key python3-zstandard). rosbags (message definitions, type hashes, reading) and mcap
-       (MCAP reading) have no rosdep key: pip install rosbags mcap. -->
-  <exec_depend>python3-zstandard</exec_depend>
+  <!-- Bag tools (make_bag, bag_info, the bag reader and writer). rosbags: message definitions, type
+       hashes, reading (rosdep key python3-rosbags-pip). mcap (MCAP reading) and zstandard (chunk
+       compression) have no rosdep key of their own; both are pip dependencies of mcap-ros2-support, whose
+       rosdep key installs them (rosdistro rosdep/python.yaml, checked 2026-08). -->
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-sympy</test_depend>

@@ -41,10 +41,11 @@ setup(
     package_data={PACKAGE: ["py.typed"]},
     install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "matplotlib>=3.6",
                       # bag tools: message definitions, type hashes and reading (rosbags), MCAP reading
-                      # (mcap), chunk compression (zstandard)
-                      "rosbags>=0.10", "mcap>=1.1", "zstandard>=0.21"],
-    # mcap-ros2-support and roadprofile are independent references in the bag and road tests.
-    extras_require={"test": ["pytest", "sympy", "mcap-ros2-support>=0.5", "roadprofile>=1.0"]},
+                      # (mcap), chunk compression (zstandard); mcap-ros2-support carries the rosdep key
+                      # that installs mcap and zstandard (package.xml)
+                      "rosbags>=0.10", "mcap>=1.1", "zstandard>=0.21", "mcap-ros2-support>=0.5"],
+    # roadprofile is an independent reference in the road tests.
+    extras_require={"test": ["pytest", "sympy", "roadprofile>=1.0"]},
     zip_safe=False,
     maintainer="seated_occupant maintainers",
     maintainer_email="maintainers@seated-occupant.invalid",

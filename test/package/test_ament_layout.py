@@ -33,6 +33,11 @@ ROSDEP_KEY_OF_REQUIREMENT = {
     "numba": "python3-numba",
     "pyyaml": "python3-yaml",
     "matplotlib": "python3-matplotlib",
+    "rosbags": "python3-rosbags-pip",
+    # rosdistro has no key for mcap or zstandard; mcap-ros2-support's pip key installs both.
+    "mcap": "mcap-ros2-support",
+    "zstandard": "mcap-ros2-support",
+    "mcap-ros2-support": "mcap-ros2-support",
 }
 NOT_A_ROSDEP_DEPENDENCY = {"setuptools"}  # ament_python's own build tool, as in `ros2 pkg create`'s template
 
