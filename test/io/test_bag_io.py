@@ -223,3 +223,45 @@ def test_corrupt_chunk_error_and_salvage_skips_it(tmp_path: Path) -> None:
     assert reader.problems and "skipped the chunk" in reader.problems[0]
     kept = np.isin(accel[:, 0], values[:, 0])
     np.testing.assert_array_equal(values, accel[kept])
+
+
+def test_variable_size_messages_and_types_given_by_the_caller(tmp_path: Path) -> None:
+    """The harness path: /diagnostics-like messages of varying size, one at a time, plus a custom type."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    status_t, array_t = store.types["diagnostic_msgs/msg/DiagnosticStatus"], store.types[
+        "diagnostic_msgs/msg/DiagnosticArray"]
+    header_t, time_t = store.types["std_msgs/msg/Header"], store.types["builtin_interfaces/msg/Time"]
+    kv_t = store.types["diagnostic_msgs/msg/KeyValue"]
+    from rosbags.typesys import get_types_from_msg
+
+    custom_store = get_typestore(Stores.ROS2_JAZZY)
+    custom_store.register(get_types_from_msg("float64 level\n", "my_msgs/msg/Level"))
+    level_hash = custom_store.hash_rihs01("my_msgs/msg/Level")  # rosbags checks it against the schema on reading
+    names = []
+    with BagWriter(tmp_path / "bag") as bag:
+        bag.add_topic(TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray"))
+        bag.add_topic(TopicSpec("/custom", "my_msgs/msg/Level", msgdef="float64 level\n", type_hash=level_hash))
+        for k in range(300):
+            name = "occupant" + "x" * (k % 7)
+            names.append(name)
+            msg = array_t(header=header_t(stamp=time_t(sec=10 + k // 10, nanosec=(k % 10) * 10**8), frame_id=""),
+                          status=[status_t(level=k % 3, name=name, message="ok" * (k % 4), hardware_id="",
+                                           values=[kv_t(key="k", value=str(k))])])
+            bag.write("/diagnostics", (10 + k // 10) * 10**9 + (k % 10) * 10**8,
+                      bytes(store.serialize_cdr(msg, "diagnostic_msgs/msg/DiagnosticArray")))
+            stamp = (10 + k // 10) * 10**9 + (k % 10) * 10**8
+            bag.write("/custom", stamp, b"\x00\x01\x00\x00" + np.float64(k).tobytes())
+    with AnyReader([tmp_path / "bag"]) as reader:
+        decoded: list[Any] = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()
+                              if c.topic == "/diagnostics"]
+    assert [m.status[0].name for m in decoded] == names
+    custom = [m for m in iter_messages(tmp_path / "bag", ["custom"])]
+    assert [np.frombuffer(m.data[4:], "<f8")[0] for m in custom] == list(range(300))
+    assert custom[0].msgtype == "my_msgs/msg/Level"
+    import yaml
+
+    info = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["topics_with_message_count"][1]["topic_metadata"]["type_description_hash"] == level_hash
