@@ -129,10 +129,14 @@ class BagWriter:
             shutil.rmtree(self._tmp)
         self._tmp.mkdir()
         self.file_name = f"{self.path.name}_0.mcap"
-        self._stream = open(self._tmp / self.file_name, "wb", buffering=1 << 20)
-        self._mcap = McapFileWriter(self._stream, profile="ros2", library=f"seated_occupant {__version__}",
-                                    compression=self._compression, compression_level=compression_level,
-                                    chunk_size=chunk_size)
+        try:
+            self._stream = open(self._tmp / self.file_name, "wb", buffering=1 << 20)
+            self._mcap = McapFileWriter(self._stream, profile="ros2", library=f"seated_occupant {__version__}",
+                                        compression=self._compression, compression_level=compression_level,
+                                        chunk_size=chunk_size)
+        except BaseException:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            raise
         self._closed = False
 
     # --- topics ---------------------------------------------------------------------------------------
