@@ -40,9 +40,14 @@ setup(
     ],
     package_data={PACKAGE: ["py.typed"]},
     install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "ruamel.yaml>=0.17",
-                      "matplotlib>=3.6", "rosbags>=0.10"],
+                      "matplotlib>=3.6",
+                      # bag tools: message definitions, type hashes and reading (rosbags), MCAP reading
+                      # (mcap), chunk compression (zstandard); mcap-ros2-support carries the rosdep key
+                      # that installs mcap and zstandard (package.xml)
+                      "rosbags>=0.10", "mcap>=1.1", "zstandard>=0.21", "mcap-ros2-support>=0.5"],
     # ruff and mypy are pinned: test/test_style.py runs them, and a new release must not break CI.
-    extras_require={"test": ["pytest", "sympy", "ruff==0.17.5", "mypy==2.4.1"]},
+    # roadprofile is an independent reference in the road tests.
+    extras_require={"test": ["pytest", "sympy", "ruff==0.17.5", "mypy==2.4.1", "roadprofile>=1.0"]},
     zip_safe=False,
     maintainer="seated_occupant maintainers",
     maintainer_email="maintainers@seated-occupant.invalid",
@@ -54,6 +59,8 @@ setup(
             f"model_report = {PACKAGE}.cli.model_report:main",
             f"comfort = {PACKAGE}.cli.comfort:main",
             f"analyze = {PACKAGE}.cli.analyze:main",
+            f"make_bag = {PACKAGE}.cli.make_bag:main",
+            f"bag_info = {PACKAGE}.cli.bag_info:main",
         ],
     },
 )

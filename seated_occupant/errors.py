@@ -45,3 +45,12 @@ class DivergenceError(SolverError):
 
 class OutputFolderError(SeatedOccupantError, OSError):
     """An output folder cannot be written, or holds files this package did not make (refused without force)."""
+
+
+class BagError(SeatedOccupantError, ValueError):
+    """A bag cannot be read or written as asked (missing topic, unsupported type, truncated or corrupt
+    file); the message names the bag or file and the topic or value."""
+
+
+class OutputExistsError(SeatedOccupantError, FileExistsError):
+    """An output path exists already and ``force`` (``--force``) was not given; nothing was changed."""

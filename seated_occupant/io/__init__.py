@@ -6,6 +6,9 @@ Modules:
     yaml12: flat YAML 1.2 files with line numbers.
     outdir: output folders this package made (marker file), replaced atomically, others refused.
     targets, occupant_file, bag_sth: target curves, occupant YAML writer, STH from a bag (analyze identify).
+    cdr, mcap_format, mcap_index, bag_metadata: vectorised CDR, MCAP records, rosbag2 metadata.yaml.
+    bag_writer, bag_reader: rosbag2 MCAP writing (atomic) and streaming reading (MCAP, sqlite3, bare .mcap).
+    signals, roads, synthetic_bag: test signals, ISO 8608 roads through a quarter car, the IMU model.
 
 Readers refuse values beyond :mod:`seated_occupant.limits` and name the file, line and column of a bad
 cell; their messages name the data, never a command-line option (the commands add those).
