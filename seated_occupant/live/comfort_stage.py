@@ -1,0 +1,233 @@
+"""The uniform-grid half of the live pipeline: resampling, ISO 2631-1 metric streams, doses and the STH.
+
+Input rows (at the input stamps, s relative to the pipeline's origin) have the columns of :data:`COLUMNS`.
+They are put on a uniform grid by linear interpolation (the first-order hold the occupant model uses
+between samples; the same rule as ``comfort.resample``, done here one sample at a time in plain floats
+because the array version costs about 100 us per single-sample call), weighted and accumulated
+(:class:`~seated_occupant.comfort.metrics.WeightedMetricsStream`, one compiled call per chunk for every
+channel) and fed to the sliding-window STH estimator. Everything here is exact under re-chunking.
+
+A long gap ends a *segment* (:meth:`ComfortStage.restart`): the running r.m.s. and the STH window start
+again, while the doses carry on over the covered time: r.m.s. from the summed squares, VDV from the summed
+fourth powers, MSDV from the summed squares, MTVV and peak as maxima, exposure time as the sum.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from seated_occupant.comfort.assessment import HEALTH_K, REFERENCE_DURATION_S, Axis
+from seated_occupant.comfort.metrics import AxisMetrics, ChannelSpec, RunningRmsMethod, WeightedMetricsStream
+from seated_occupant.comfort.transmissibility import (
+    StreamingTransmissibility,
+    TransmissibilitySettings,
+    WindowedEstimate,
+)
+from seated_occupant.comfort.weighting import Weighting
+from seated_occupant.errors import InputSignalError
+from seated_occupant.live.parameters import LiveSettings
+
+__all__ = ["COLUMNS", "ComfortStage", "LocationMetrics"]
+
+#: Columns of the rows fed to the stage (m/s^2): floor x, y, z (gravity removed), head and trunk x, z, and
+#: the model's input after its high-pass (the STH's seat signal).
+COLUMNS = ("floor_x", "floor_y", "floor_z", "head_x", "head_z", "trunk_x", "trunk_z", "base_accel")
+_COL = {name: i for i, name in enumerate(COLUMNS)}
+_WD, _WK, _WF = Weighting.WD, Weighting.WK, Weighting.WF
+_FLUSH_ROWS = 256  # grid rows buffered before the compiled streams take them
+
+
+class LocationMetrics(NamedTuple):
+    """Per-axis (x, y, z) metrics of one location; ``y`` is 0 for the planar occupant locations."""
+
+    rms: tuple[float, float, float]
+    running_rms: tuple[float, float, float]
+    mtvv: tuple[float, float, float]
+    vdv: tuple[float, float, float]
+    crest_factor: tuple[float, float, float]
+    msdv: tuple[float, float, float]
+    exposure_s: float
+
+
+class _Dose:
+    """Doses of one channel over the finished segments."""
+
+    __slots__ = ("n", "sum_sq", "vdv4", "mtvv", "peak")
+
+    def __init__(self) -> None:
+        self.n, self.sum_sq, self.vdv4, self.mtvv, self.peak = 0, 0.0, 0.0, 0.0, 0.0
+
+    def add(self, m: AxisMetrics) -> None:
+        self.n += m.n_samples
+        self.sum_sq += m.rms * m.rms * m.n_samples
+        self.vdv4 += m.vdv ** 4
+        self.mtvv = max(self.mtvv, m.mtvv)
+        self.peak = max(self.peak, m.peak)
+
+    def combined(self, m: AxisMetrics | None) -> tuple[int, float, float, float, float]:
+        """(n, rms, vdv, mtvv, peak) over the finished segments and ``m`` (the current one, if measured)."""
+        n, sum_sq, vdv4, mtvv, peak = self.n, self.sum_sq, self.vdv4, self.mtvv, self.peak
+        if m is not None:
+            n += m.n_samples
+            sum_sq += m.rms * m.rms * m.n_samples
+            vdv4 += m.vdv ** 4
+            mtvv, peak = max(mtvv, m.mtvv), max(peak, m.peak)
+        return n, math.sqrt(sum_sq / n) if n else 0.0, vdv4 ** 0.25, mtvv, peak
+
+
+def _channels(sensor: str, model: bool) -> list[ChannelSpec]:
+    channels = [ChannelSpec(f"{sensor}_x", _COL["floor_x"], _WD), ChannelSpec(f"{sensor}_y", _COL["floor_y"], _WD),
+                ChannelSpec(f"{sensor}_z", _COL["floor_z"], _WK)]
+    channels += [ChannelSpec(f"{sensor}_{a}_wf", _COL[f"floor_{a}"], _WF) for a in "xyz"]
+    if model:
+        for body in ("head", "trunk"):
+            channels += [ChannelSpec(f"{body}_{a}", _COL[f"{body}_{a}"], _WK) for a in "xz"]
+            channels += [ChannelSpec(f"{body}_{a}_wf", _COL[f"{body}_{a}"], _WF) for a in "xz"]
+    return channels
+
+
+class ComfortStage:
+    """Resampler, metric streams, doses and STH at one grid rate (Hz); see the module docstring."""
+
+    def __init__(self, settings: LiveSettings, rate_hz: float, sensor: str) -> None:
+        self.rate_hz = float(rate_hz)
+        self.sensor = sensor
+        self.locations = (sensor, "head", "trunk") if settings.model_driven else (sensor,)
+        self._settings = settings
+        self._specs = _channels(sensor, settings.model_driven)
+        self._method = RunningRmsMethod(settings.running_rms_method)
+        self._doses = {spec.name: _Dose() for spec in self._specs}
+        self._buffer: list[tuple[float, ...]] = []
+        self._last: tuple[float, tuple[float, ...]] | None = None
+        self._origin, self._next_k = 0.0, 0
+        self._sth: StreamingTransmissibility | None = None
+        if settings.model_driven:
+            sth_settings = TransmissibilitySettings(
+                resolution_hz=settings.sth_resolution_hz, band_hz=(settings.sth_band_low_hz, settings.sth_band_high_hz),
+                coherence_threshold=settings.sth_coherence_threshold)
+            # The estimate is taken on the pipeline's own stamp schedule (current()), not the estimator's.
+            self._sth = StreamingTransmissibility(self.rate_hz, settings=sth_settings, window_s=settings.sth_window_s,
+                                                  update_interval_s=1e9)
+        self.grid_samples = 0
+        self._new_segment()
+
+    def _new_stream(self) -> WeightedMetricsStream:
+        return WeightedMetricsStream(self.rate_hz, self._specs, running_method=self._method)
+
+    @property
+    def sth_frequencies_hz(self) -> np.ndarray:
+        """Bin frequencies of the live STH up to the band's upper edge (Hz)."""
+        assert self._sth is not None
+        plan = self._sth.plan
+        bins = np.arange(plan.segment_samples // 2 + 1) * plan.resolution_hz
+        return bins[bins <= self._settings.sth_band_high_hz + 1e-9]
+
+    def push_one(self, t_s: float, values: tuple[float, ...]) -> None:
+        """Take one input row (len(COLUMNS) values, m/s^2) at ``t_s`` (s, increasing within a segment).
+
+        The row is put on the grid ``origin + k / rate`` (origin: the segment's first stamp) by linear
+        interpolation inside the interval (t_prev, t_s]; the grid rows wait in a buffer, which the metric
+        streams and the STH take in one chunk when read or full (both are exact under re-chunking, so the
+        buffering changes no bit).
+        """
+        last = self._last
+        if last is None:
+            self._origin, self._next_k = t_s, 1
+            self._buffer.append(values)
+        else:
+            t0, v0 = last
+            rate, origin, span = self.rate_hz, self._origin, t_s - t0
+            while True:
+                tk = origin + self._next_k / rate
+                if tk > t_s:
+                    break
+                w = tk - t0
+                self._buffer.append(tuple(a + w * ((b - a) / span) for a, b in zip(v0, values, strict=True)))
+                self._next_k += 1
+        self._last = (t_s, values)
+        if len(self._buffer) >= _FLUSH_ROWS:
+            self.flush()
+
+    def flush(self) -> None:
+        """Feed the buffered grid rows to the metric streams and the STH."""
+        if not self._buffer:
+            return
+        values = np.array(self._buffer, dtype=np.float64)
+        self._buffer.clear()
+        self.grid_samples += values.shape[0]
+        # Only the columns the channels read: the stream's start window is exactly that wide.
+        self._stream.update(np.ascontiguousarray(values[:, :self._stream.n_inputs]), outputs=False)
+        if self._sth is not None:
+            self._sth.push(values[:, _COL["base_accel"]], values[:, _COL["head_z"]])
+
+    def restart(self) -> None:
+        """End the segment (long gap or reset of the occupant): keep its doses, start the rest afresh."""
+        self.flush()
+        current = self._measured()
+        if current is not None:
+            for name, m in current.items():
+                self._doses[name].add(m)
+        self._new_segment()
+
+    def _new_segment(self) -> None:
+        self._stream = self._new_stream()
+        self._last = None
+        self._origin, self._next_k = 0.0, 0
+        self._buffer.clear()
+        if self._sth is not None:
+            self._sth.reset()
+
+    def zero(self) -> None:
+        """Forget everything, doses included (the reset service)."""
+        self._doses = {spec.name: _Dose() for spec in self._specs}
+        self._new_segment()
+
+    def _measured(self) -> dict[str, AxisMetrics] | None:
+        self.flush()
+        try:
+            return self._stream.metrics()
+        except InputSignalError:  # less than tau of data in this segment
+            return None
+
+    def metrics(self) -> dict[str, LocationMetrics] | None:
+        """Metrics of every location over the covered time, or None before the first tau of data."""
+        current = self._measured()
+        if current is None and not any(d.n for d in self._doses.values()):
+            return None
+        running = self._stream.latest_running_rms if current is not None else {}
+        out = {}
+        for location in self.locations:
+            axes = "xyz" if location == self.sensor else "xz"
+            values: dict[str, list[float]] = {k: [0.0, 0.0, 0.0] for k in
+                                              ("rms", "running_rms", "mtvv", "vdv", "crest_factor", "msdv")}
+            exposure = 0.0
+            for a in axes:
+                i = "xyz".index(a)
+                name = f"{location}_{a}"
+                n, rms, vdv, mtvv, peak = self._doses[name].combined(None if current is None else current[name])
+                n_wf, rms_wf, *_ = self._doses[name + "_wf"].combined(
+                    None if current is None else current[name + "_wf"])
+                exposure = n / self.rate_hz
+                values["rms"][i], values["vdv"][i], values["mtvv"][i] = rms, vdv, mtvv
+                values["running_rms"][i] = running.get(name, 0.0)
+                values["crest_factor"][i] = peak / rms if rms > 0.0 else 0.0  # no vibration on the axis
+                values["msdv"][i] = rms_wf * math.sqrt(n_wf / self.rate_hz)
+            out[location] = LocationMetrics(**{k: (v[0], v[1], v[2]) for k, v in values.items()},
+                                            exposure_s=exposure)
+        return out
+
+    def exposure(self, sensor: LocationMetrics, daily_exposure_h: float) -> tuple[float, float, float]:
+        """(a_v, A(8) over the covered time, A(8) projected to ``daily_exposure_h``) of the sensor metrics."""
+        total = math.sqrt(sum(v * v for v in sensor.rms))
+        k_rms = max(HEALTH_K[axis] * sensor.rms[i] for i, axis in enumerate((Axis.X, Axis.Y, Axis.Z)))
+        a8_so_far = k_rms * math.sqrt(sensor.exposure_s / REFERENCE_DURATION_S)
+        a8_daily = k_rms * math.sqrt(daily_exposure_h * 3600.0 / REFERENCE_DURATION_S)
+        return total, a8_so_far, a8_daily
+
+    def sth(self) -> WindowedEstimate | None:
+        """The STH estimate of the present window, or None (no model, or fewer than min_averages segments)."""
+        self.flush()
+        return None if self._sth is None else self._sth.current()

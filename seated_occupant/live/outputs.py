@@ -1,0 +1,110 @@
+"""Plain data of every message the live pipeline emits (no ROS types; ``ros/messages.py`` converts).
+
+Each :class:`Emission` carries its :class:`~seated_occupant.live.topics.TopicSpec`, the stamp in integer
+nanoseconds (an input stamp), the frame_id and one payload below, whose fields map one to one onto the
+fields of the ROS message named by ``topic.ros_type``. A converter to another message library (rosbags)
+needs only these fields.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+from typing import NamedTuple, Union
+
+import numpy as np
+
+from seated_occupant.live.topics import TopicSpec
+
+__all__ = ["AccelData", "ArrayData", "Emission", "EventLevel", "JointStateData", "MarkerArrayData", "MarkerData",
+           "PipelineEvent", "PipelineOutput", "Vector3Data", "MARKER_LINE_LIST", "MARKER_SPHERE_LIST"]
+
+
+class JointStateData(NamedTuple):
+    """sensor_msgs/JointState: ``name`` (5,), ``position`` (5,) m / rad, ``velocity`` (5,) m/s / rad/s."""
+
+    name: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+
+
+class AccelData(NamedTuple):
+    """geometry_msgs/AccelStamped ``accel``: linear (x, y, z) m/s^2 and angular (x, y, z) rad/s^2."""
+
+    linear: tuple[float, float, float]
+    angular: tuple[float, float, float]
+
+
+class Vector3Data(NamedTuple):
+    """geometry_msgs/Vector3Stamped ``vector``; units per topic."""
+
+    x: float
+    y: float
+    z: float
+
+
+class ArrayData(NamedTuple):
+    """std_msgs/Float64MultiArray: ``data`` (rows, columns) row-major, ``row_labels`` name the rows.
+
+    Layout: ``dim[0]`` label ``",".join(row_labels)``, size rows, stride rows * columns; ``dim[1]`` label
+    ``column_label``, size columns, stride columns; data_offset 0.
+    """
+
+    row_labels: tuple[str, ...]
+    column_label: str
+    data: np.ndarray
+
+
+MARKER_LINE_LIST = 5  # visualization_msgs/Marker type constants
+MARKER_SPHERE_LIST = 7
+
+
+class MarkerData(NamedTuple):
+    """visualization_msgs/Marker (action ADD, identity pose, lifetime 0, not frame-locked)."""
+
+    namespace: str
+    id: int
+    type: int  # MARKER_LINE_LIST or MARKER_SPHERE_LIST
+    points: np.ndarray  # (k, 3) m
+    scale: tuple[float, float, float]
+    color: tuple[float, float, float, float]  # r, g, b, a in [0, 1]
+
+
+class MarkerArrayData(NamedTuple):
+    """visualization_msgs/MarkerArray; every marker carries the emission's stamp and frame_id."""
+
+    markers: tuple[MarkerData, ...]
+
+
+Payload = Union[JointStateData, AccelData, Vector3Data, ArrayData, MarkerArrayData]  # noqa: UP007 (py3.10 alias)
+
+
+class Emission(NamedTuple):
+    """One message to publish: topic, header stamp (ns since the epoch of the input stamps), frame_id, payload."""
+
+    topic: TopicSpec
+    stamp_ns: int
+    frame_id: str
+    payload: Payload
+
+
+class EventLevel(IntEnum):
+    """Severity of a pipeline event (log level)."""
+
+    INFO = 20
+    WARN = 30
+    ERROR = 40
+
+
+class PipelineEvent(NamedTuple):
+    """Something to log: a gap reset, a divergence, a comfort band or health zone change, ..."""
+
+    level: EventLevel
+    text: str
+    stamp_ns: int
+
+
+class PipelineOutput(NamedTuple):
+    """What one ``push`` produced: messages in publish order, then events to log."""
+
+    emissions: tuple[Emission, ...]
+    events: tuple[PipelineEvent, ...]

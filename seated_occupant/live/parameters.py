@@ -1,0 +1,232 @@
+"""The live pipeline's settings: one table drives the node's ROS parameters, their validation and the docs.
+
+:data:`PARAMETER_TABLE` lists every setting of the occupant node once: its type, default, unit, range or
+choices, whether it may change at run time, and what it means. From it come
+
+* :class:`LiveSettings`, the frozen, validated settings of :class:`~seated_occupant.live.pipeline.LivePipeline`
+  (:meth:`LiveSettings.from_mapping`, :meth:`LiveSettings.replace`);
+* the node's ``declare_parameter`` calls and descriptors (``seated_occupant.ros.node``);
+* ``config/occupant_node.yaml`` and the README's parameter table (tests keep both equal to it).
+
+No ROS import here: the offline bag processor uses the same settings.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any, NamedTuple
+
+from seated_occupant.errors import ParameterError
+
+__all__ = ["PARAMETER_TABLE", "PARAMETERS", "LiveSettings", "ParameterSpec", "ParameterType",
+           "markdown_table", "yaml_defaults"]
+
+
+class ParameterType(str, Enum):
+    """ROS parameter types used by the node."""
+
+    BOOL = "bool"
+    INTEGER = "integer"
+    DOUBLE = "double"
+    STRING = "string"
+
+
+class ParameterSpec(NamedTuple):
+    """One setting: name, type, default, unit, closed range or choices, run-time changeable, meaning."""
+
+    name: str
+    type: ParameterType
+    default: Any
+    unit: str
+    low: float | None
+    high: float | None
+    choices: tuple[str, ...]
+    runtime: bool
+    description: str
+
+    def check(self, value: object) -> Any:
+        """``value`` converted to the setting's Python type, or ParameterError naming setting and value."""
+        if self.type is ParameterType.BOOL:
+            if not isinstance(value, bool):
+                raise ParameterError(f"parameter {self.name!r}: value {value!r} is not a bool")
+            return value
+        if self.type is ParameterType.STRING:
+            if not isinstance(value, str):
+                raise ParameterError(f"parameter {self.name!r}: value {value!r} is not a string")
+            if self.choices and value not in self.choices:
+                raise ParameterError(
+                    f"parameter {self.name!r}: value {value!r} is not allowed; expected one of "
+                    f"{', '.join(self.choices)}")
+            return value
+        integer = self.type is ParameterType.INTEGER
+        numeric = isinstance(value, int) if integer else isinstance(value, (int, float))
+        if isinstance(value, bool) or not numeric:
+            kind = "an integer" if integer else "a number"
+            raise ParameterError(f"parameter {self.name!r}: value {value!r} is not {kind}")
+        number = int(value) if integer else float(value)  # type: ignore[call-overload,arg-type]
+        if not math.isfinite(number) or (self.low is not None and number < self.low) or (
+                self.high is not None and number > self.high):
+            raise ParameterError(
+                f"parameter {self.name!r}: value {value!r} is out of range {self.range_text} {self.unit}".rstrip())
+        return number
+
+    @property
+    def range_text(self) -> str:
+        """The allowed values as text: ``[low, high]`` or the choices."""
+        if self.choices:
+            return ", ".join(self.choices)
+        if self.low is None and self.high is None:
+            return "any"
+        return f"[{_num(self.low)}, {_num(self.high)}]"
+
+
+def _num(value: float | None) -> str:
+    return "-inf" if value is None else f"{value:g}"
+
+
+def _p(name: str, kind: ParameterType, default: Any, unit: str, description: str, *, low: float | None = None,
+       high: float | None = None, choices: tuple[str, ...] = (), runtime: bool = False) -> ParameterSpec:
+    return ParameterSpec(name, kind, default, unit, low, high, choices, runtime, description)
+
+
+_D, _I, _S = ParameterType.DOUBLE, ParameterType.INTEGER, ParameterType.STRING
+
+#: Every setting of the occupant node and the live pipeline, in documentation order.
+PARAMETER_TABLE: tuple[ParameterSpec, ...] = (
+    _p("input_type", _S, "imu", "", "input message type on `imu`: sensor_msgs/Imu (its linear_acceleration) or "
+       "geometry_msgs/AccelStamped (its accel.linear)", choices=("imu", "accel_stamped")),
+    _p("input_kind", _S, "specific_force", "", "what the input measures: an IMU's specific force (REP-145: "
+       "+9.81 on z when level at rest; gravity is subtracted along the rotated vertical) or kinematic "
+       "acceleration", choices=("specific_force", "acceleration")),
+    _p("sensor_location", _S, "seat_floor", "", "where the sensor sits: seat_floor (drives the occupant model; "
+       "floor metrics) or seat_surface (seat metrics only, no model prediction)",
+       choices=("seat_floor", "seat_surface")),
+    _p("mounting_roll", _D, 0.0, "rad", "roll of the sensor frame in the seat-floor frame (x fore, y left, z up)",
+       low=-math.pi, high=math.pi),
+    _p("mounting_pitch", _D, 0.0, "rad", "pitch of the sensor frame in the seat-floor frame", low=-math.pi / 2,
+       high=math.pi / 2),
+    _p("mounting_yaw", _D, 0.0, "rad", "yaw of the sensor frame in the seat-floor frame", low=-math.pi, high=math.pi),
+    _p("frame_id", _S, "seat_floor", "", "frame_id of every output message"),
+    _p("occupant_file", _S, "", "", "occupant parameter YAML file; empty: the shipped "
+       "share/seated_occupant/config/occupant_bae_kang_2018.yaml"),
+    _p("max_gap_s", _D, 0.1, "s", "longest stamp gap bridged by a first-order hold; a longer one restarts the "
+       "occupant, the running r.m.s. and the STH window (doses carry on)", low=0.001, high=10.0),
+    _p("highpass_hz", _D, 0.1, "Hz", "corner of the 3rd-order Butterworth high-pass before the model's double "
+       "integration of the floor acceleration", low=0.01, high=0.45),
+    _p("metrics_rate_hz", _D, 0.0, "Hz", "rate of the uniform grid the metrics and the STH run on; 0: the "
+       "median rate of the first 64 input intervals", low=0.0, high=20000.0),
+    _p("running_rms_method", _S, "linear", "", "ISO 2631-1 running r.m.s.: linear (Eq. 2) or exponential (Eq. 3), "
+       "tau 1 s", choices=("linear", "exponential")),
+    _p("sth_window_s", _D, 60.0, "s", "length of the sliding window of the live STH estimate", low=10.0,
+       high=3600.0),
+    _p("sth_resolution_hz", _D, 0.25, "Hz", "frequency resolution of the STH estimate (Welch segment = 1 / it)",
+       low=0.05, high=2.0),
+    _p("sth_band_low_hz", _D, 0.5, "Hz", "lower edge of the band searched for the STH peak", low=0.0, high=50.0),
+    _p("sth_band_high_hz", _D, 20.0, "Hz", "upper edge of the band searched for the STH peak and published in the "
+       "curves", low=1.0, high=100.0),
+    _p("sth_coherence_threshold", _D, 0.8, "", "a bin counts for the STH peak when its coherence exceeds this",
+       low=0.0, high=1.0),
+    _p("publish_every_n_samples", _I, 1, "samples", "publish joint states and head/trunk acceleration every Nth "
+       "input sample", low=1, high=10000, runtime=True),
+    _p("metrics_period_s", _D, 0.1, "s", "comfort metrics every this much input-stamp time", low=0.01, high=60.0,
+       runtime=True),
+    _p("sth_update_s", _D, 5.0, "s", "live STH estimate every this much input-stamp time", low=0.1, high=600.0,
+       runtime=True),
+    _p("marker_period_s", _D, 0.05, "s", "posture markers every this much input-stamp time", low=0.01, high=60.0,
+       runtime=True),
+    _p("daily_exposure_h", _D, 8.0, "h", "daily exposure time the A(8) projection assumes", low=0.01, high=24.0,
+       runtime=True),
+)
+
+PARAMETERS: Mapping[str, ParameterSpec] = {spec.name: spec for spec in PARAMETER_TABLE}
+
+
+@dataclass(frozen=True, kw_only=True)
+class LiveSettings:
+    """Validated settings of the live pipeline (one field per :data:`PARAMETER_TABLE` row, same units)."""
+
+    input_type: str = "imu"
+    input_kind: str = "specific_force"
+    sensor_location: str = "seat_floor"
+    mounting_roll: float = 0.0
+    mounting_pitch: float = 0.0
+    mounting_yaw: float = 0.0
+    frame_id: str = "seat_floor"
+    occupant_file: str = ""
+    max_gap_s: float = 0.1
+    highpass_hz: float = 0.1
+    metrics_rate_hz: float = 0.0
+    running_rms_method: str = "linear"
+    sth_window_s: float = 60.0
+    sth_resolution_hz: float = 0.25
+    sth_band_low_hz: float = 0.5
+    sth_band_high_hz: float = 20.0
+    sth_coherence_threshold: float = 0.8
+    publish_every_n_samples: int = 1
+    metrics_period_s: float = 0.1
+    sth_update_s: float = 5.0
+    marker_period_s: float = 0.05
+    daily_exposure_h: float = 8.0
+
+    def __post_init__(self) -> None:
+        for spec in PARAMETER_TABLE:
+            object.__setattr__(self, spec.name, spec.check(getattr(self, spec.name)))
+        if not self.sth_band_low_hz < self.sth_band_high_hz:
+            raise ParameterError(f"parameter 'sth_band_low_hz': value {self.sth_band_low_hz!r} is not below "
+                                 f"sth_band_high_hz {self.sth_band_high_hz!r}")
+        if not self.frame_id.strip():
+            raise ParameterError("parameter 'frame_id': value '' is empty; give the output frame, e.g. seat_floor")
+
+    @property
+    def model_driven(self) -> bool:
+        """Whether the sensor is on the seat floor, so the occupant model runs."""
+        return self.sensor_location == "seat_floor"
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> LiveSettings:
+        """Settings from ``{name: value}`` (missing names take their defaults); unknown names are refused."""
+        unknown = sorted(set(values) - set(PARAMETERS))
+        if unknown:
+            raise ParameterError(f"unknown parameter(s) {', '.join(map(repr, unknown))}; known: "
+                                 f"{', '.join(PARAMETERS)}")
+        return cls(**dict(values))
+
+    def replace(self, **changes: Any) -> LiveSettings:
+        """A copy with ``changes`` applied and validated."""
+        unknown = sorted(set(changes) - set(PARAMETERS))
+        if unknown:
+            raise ParameterError(f"unknown parameter(s) {', '.join(map(repr, unknown))}")
+        return dataclasses.replace(self, **changes)
+
+    def runtime_change(self, **changes: Any) -> LiveSettings:
+        """Like :meth:`replace`, but refuses a setting that cannot change while running (naming it)."""
+        for name in changes:
+            spec = PARAMETERS.get(name)
+            if spec is not None and not spec.runtime and changes[name] != getattr(self, name):
+                raise ParameterError(f"parameter {name!r} is read-only at run time (structural); restart the node "
+                                     "with the new value")
+        return self.replace(**changes)
+
+
+assert [f.name for f in dataclasses.fields(LiveSettings)] == [s.name for s in PARAMETER_TABLE]
+assert all(getattr(LiveSettings(), s.name) == s.default for s in PARAMETER_TABLE)
+
+
+def markdown_table() -> str:
+    """The README's parameter table (name, type, default, unit, range, run-time changeable, meaning)."""
+    rows = ["| parameter | type | default | unit | allowed | run-time | meaning |",
+            "| --- | --- | --- | --- | --- | --- | --- |"]
+    for s in PARAMETER_TABLE:
+        default = f'"{s.default}"' if s.type is ParameterType.STRING else f"{s.default}"
+        rows.append(f"| `{s.name}` | {s.type.value} | {default} | {s.unit} | {s.range_text} | "
+                    f"{'yes' if s.runtime else 'no'} | {s.description} |")
+    return "\n".join(rows)
+
+
+def yaml_defaults(node_name: str = "occupant_node") -> dict[str, Any]:
+    """``--params-file`` content with every parameter at its default: ``{node: {ros__parameters: {...}}}``."""
+    return {node_name: {"ros__parameters": {s.name: s.default for s in PARAMETER_TABLE}}}

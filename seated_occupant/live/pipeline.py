@@ -1,0 +1,459 @@
+"""The live pipeline: stamped 3-axis floor samples in, plain data of every output message out. No ROS.
+
+The occupant node (``seated_occupant.ros.node``) and the offline bag processor run this one class, so live
+and offline give the same messages by construction.
+
+API::
+
+    pipeline = LivePipeline(LiveSettings.from_mapping({...}))      # or LivePipeline() for the defaults
+    out = pipeline.push(stamp_ns, ax, ay, az, receive_ns=now_ns)   # one sample (sensor frame, m/s^2)
+    out = pipeline.push_many(stamps_ns, accel, receive_ns=now_ns)  # (n,) int ns and (n, 3): same result
+    for emission in out.emissions:   # publish in this order (joint states first)
+        emission.topic.name, emission.topic.ros_type, emission.stamp_ns, emission.frame_id, emission.payload
+    for event in out.events:         # log these (gap restarts, divergence, comfort band changes, ...)
+        event.level, event.text
+    pipeline.metrics()               # {location: LocationMetrics} so far (e.g. an end-of-bag summary)
+    pipeline.status                  # PipelineStatus: counts, rates, comfort/health text (for diagnostics)
+    pipeline.reset()                 # occupant to equilibrium, metrics and doses to zero
+    pipeline.update_settings(metrics_period_s=0.5)   # run-time changeable settings only
+    pipeline.topics                  # the TopicSpec of every topic it may emit
+
+Every input sample is one of: used; dropped as non-finite, beyond :data:`~seated_occupant.limits.MAX_ACCELERATION_MPS2`,
+backwards or duplicate in time (stamps must increase); a zero stamp (an unset header) takes
+``receive_ns``. Samples are rotated from the sensor to the seat-floor frame (roll, pitch, yaw: ``R = Rz Ry Rx``)
+and, for specific force, gravity is subtracted along the floor's vertical. A stamp gap up to ``max_gap_s``
+is bridged by the first-order hold of the model and of the resampler; a longer one restarts the occupant
+from equilibrium, the running r.m.s. and the STH window (doses carry on). An integration that diverges
+restarts the occupant from equilibrium at that sample and is counted.
+
+Schedules run on input-stamp time only: a scheduled output falls due at the first sample whose stamp
+reaches it, and is stamped with that sample's stamp. ``push_many`` is ``push`` in a loop, so chunked and
+one-at-a-time input give identical emissions (``test/live/test_pipeline.py`` checks it). Cost: about
+25 us per sample with every output on (the compiled metric streams take grid rows in blocks).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from seated_occupant.comfort.assessment import (
+    CAUTION_ZONE_RMS_8H,
+    EU_A8_ACTION,
+    EU_A8_LIMIT,
+    CautionZone,
+    ExposureZone,
+    caution_zone_rms_bounds,
+    comfort_reactions,
+)
+from seated_occupant.errors import DivergenceError, InputSignalError
+from seated_occupant.limits import MAX_ACCELERATION_MPS2
+from seated_occupant.live import topics as T
+from seated_occupant.live.comfort_stage import ComfortStage, LocationMetrics
+from seated_occupant.live.outputs import (
+    AccelData,
+    ArrayData,
+    Emission,
+    EventLevel,
+    JointStateData,
+    PipelineEvent,
+    PipelineOutput,
+    Vector3Data,
+)
+from seated_occupant.live.parameters import LiveSettings
+from seated_occupant.live.posture import posture_markers
+from seated_occupant.occupant.integration import COLUMN
+from seated_occupant.occupant.linear import frequency_response, linearize
+from seated_occupant.occupant.model import OccupantModel, load_model
+from seated_occupant.occupant.stepper import InputKind, OccupantStepper, StepperSettings
+
+__all__ = ["JOINT_NAMES", "LivePipeline", "PipelineStatus", "RATE_ESTIMATE_INTERVALS", "warm_up"]
+
+JOINT_NAMES = ("hip_fore_aft", "hip_vertical", "lower_body_angle", "trunk_angle", "head_angle")
+#: Input intervals whose median sets the grid rate when ``metrics_rate_hz`` is 0.
+RATE_ESTIMATE_INTERVALS = 64
+#: An interval longer than this many grid periods (but within max_gap_s) is counted as a bridged gap.
+BRIDGED_GAP_FACTOR = 2.5
+LOW_RATE_WARN_HZ = 270.0  # the weightings hold to 0.3 x the rate (Wk, Wd reach 80 Hz)
+STANDARD_GRAVITY = 9.80665
+_C = COLUMN
+_HEAD_X, _HEAD_Z = _C["head_fore_aft_accel"], _C["head_vertical_accel"]
+_TRUNK_X, _TRUNK_Z, _BASE = _C["trunk_fore_aft_accel"], _C["trunk_vertical_accel"], _C["base_accel"]
+
+
+@dataclass
+class PipelineStatus:
+    """Counts and state for diagnostics (plain numbers and text)."""
+
+    received: int = 0
+    used: int = 0
+    dropped_non_finite: int = 0
+    dropped_out_of_range: int = 0
+    dropped_backwards: int = 0
+    dropped_duplicate: int = 0
+    dropped_no_stamp: int = 0  # zero stamp and no receive time
+    zero_stamps: int = 0  # zero stamps replaced by the receive time
+    gaps_bridged: int = 0
+    gap_restarts: int = 0
+    divergence_restarts: int = 0
+    resets: int = 0
+    grid_rate_hz: float = 0.0
+    last_stamp_ns: int | None = None
+    comfort: str = ""
+    health: str = ""
+    model: str = "running"
+    recent_stamps_ns: deque[int] = field(default_factory=lambda: deque(maxlen=257))
+
+    @property
+    def dropped(self) -> int:
+        """Samples dropped for any reason."""
+        return (self.dropped_non_finite + self.dropped_out_of_range + self.dropped_backwards
+                + self.dropped_duplicate + self.dropped_no_stamp)
+
+    @property
+    def input_rate_hz(self) -> float:
+        """Median rate of the last 256 used stamps (0 before two)."""
+        if len(self.recent_stamps_ns) < 2:
+            return 0.0
+        return 1e9 / float(np.median(np.diff(np.fromiter(self.recent_stamps_ns, dtype=np.int64))))
+
+
+def _rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """R (3, 3) taking sensor-frame vectors to the seat-floor frame: Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+class LivePipeline:
+    """Stamped floor samples in, emissions out; see the module docstring for the API and the rules."""
+
+    def __init__(self, settings: LiveSettings | None = None, *, model: OccupantModel | None = None) -> None:
+        self.settings = LiveSettings() if settings is None else settings
+        s = self.settings
+        self._sensor = T.sensor_location_name(s.sensor_location)
+        self.model: OccupantModel | None = None
+        self._stepper: OccupantStepper | None = None
+        if s.model_driven:
+            self.model = model if model is not None else load_model(s.occupant_file or None)
+            self._stepper = OccupantStepper(self.model, settings=StepperSettings(
+                input_kind=InputKind.ACCELERATION, highpass_hz=s.highpass_hz, max_gap_s=min(3600.0, 2 * s.max_gap_s)))
+        self._gravity = self.model.params.gravity if self.model is not None else STANDARD_GRAVITY
+        self._rot = _rotation(s.mounting_roll, s.mounting_pitch, s.mounting_yaw)
+        self._specific_force = s.input_kind == "specific_force"
+        self._max_gap_ns = int(round(s.max_gap_s * 1e9))
+        self.topics = T.output_topics(s.sensor_location)
+        self._topic = {t.name: t for t in self.topics}
+        self.status = PipelineStatus(model="running" if s.model_driven else
+                                     "not run: the sensor is on the seat surface (seat metrics only)")
+        self._rate_hz: float | None = s.metrics_rate_hz or None
+        self._comfort: ComfortStage | None = None
+        self._pending: list[list[tuple[float, tuple[float, ...]]]] = [[]]  # rows per record until the rate is known
+        self._pending_stamps: list[int] = []
+        self._origin_ns: int | None = None
+        self._last_ns: int | None = None
+        self._last_row: list[float] | None = None
+        self._counter = 0
+        self._next: dict[str, int | None] = {"metrics": None, "sth": None, "markers": None}
+        self._linear_sent = False
+        self._warned_zero = False
+        self._zones: tuple[str, str] = ("", "")
+        if self._rate_hz is not None:
+            self._comfort = ComfortStage(s, self._rate_hz, self._sensor)
+            self.status.grid_rate_hz = self._rate_hz
+
+    # ---- public API -------------------------------------------------------------------------------------
+
+    def push(self, stamp_ns: int, ax: float, ay: float, az: float, *, receive_ns: int | None = None) -> PipelineOutput:
+        """One sample: stamp (int ns), sensor-frame x, y, z (m/s^2), receive time (int ns) for a zero stamp."""
+        emissions: list[Emission] = []
+        events: list[PipelineEvent] = []
+        self._take(int(stamp_ns), float(ax), float(ay), float(az), receive_ns, emissions, events)
+        return PipelineOutput(tuple(emissions), tuple(events))
+
+    def push_many(self, stamps_ns: np.ndarray, accel: np.ndarray, *,
+                  receive_ns: int | np.ndarray | None = None) -> PipelineOutput:
+        """A chunk: stamps (n,) int ns, sensor-frame samples (n, 3) m/s^2, receive times (scalar or (n,)) for
+        zero stamps. The same as n calls of :meth:`push` (it makes them), in one output."""
+        stamps = np.asarray(stamps_ns).reshape(-1)
+        samples = np.asarray(accel, dtype=np.float64).reshape(-1, 3)
+        if samples.shape[0] != stamps.shape[0]:
+            raise InputSignalError(f"floor samples: {stamps.shape[0]} stamps but {samples.shape[0]} samples")
+        if not np.issubdtype(stamps.dtype, np.integer):
+            raise InputSignalError(f"floor samples: stamps must be integer nanoseconds, got dtype {stamps.dtype}")
+        received = None if receive_ns is None else np.broadcast_to(np.asarray(receive_ns), stamps.shape).tolist()
+        emissions: list[Emission] = []
+        events: list[PipelineEvent] = []
+        for k, (stamp, row) in enumerate(zip(stamps.tolist(), samples.tolist(), strict=True)):
+            self._take(stamp, row[0], row[1], row[2], None if received is None else received[k], emissions, events)
+        return PipelineOutput(tuple(emissions), tuple(events))
+
+    def metrics(self) -> dict[str, LocationMetrics] | None:
+        """Metrics of every location (``floor``/``seat``, ``head``, ``trunk``) over the covered time so far,
+        or None before the first second of measurable data (e.g. the end-of-record summary offline)."""
+        return self._comfort.metrics() if self._comfort is not None else None
+
+    def reset(self) -> PipelineOutput:
+        """Occupant back to equilibrium, metrics, doses and STH to zero; the next sample starts a new record."""
+        if self._stepper is not None:
+            self._stepper.reset()
+        if self._comfort is not None:
+            self._comfort.zero()
+        self._pending, self._pending_stamps = [[]], []
+        self._origin_ns = self._last_ns = None
+        self._next = dict.fromkeys(self._next)
+        self.status.resets += 1
+        self._zones = ("", "")
+        text = "reset: occupant at the static equilibrium, metrics, doses and STH restarted"
+        return PipelineOutput((), (PipelineEvent(EventLevel.INFO, text, 0),))
+
+    def update_settings(self, **changes: object) -> None:
+        """Apply run-time changes (ParameterError naming the setting for a bad or read-only one)."""
+        new = self.settings.runtime_change(**changes)
+        if self._last_ns is not None:  # re-schedule from the last sample with the new periods
+            for key, period in self._periods(new).items():
+                if self._next[key] is not None and getattr(self.settings, _PERIOD_NAME[key]) != getattr(
+                        new, _PERIOD_NAME[key]):
+                    self._next[key] = self._last_ns + period
+        self.settings = new
+
+    # ---- one sample ---------------------------------------------------------------------------------------
+
+    @staticmethod
+    def _periods(settings: LiveSettings) -> dict[str, int]:
+        return {key: int(round(getattr(settings, name) * 1e9)) for key, name in _PERIOD_NAME.items()}
+
+    def _take(self, stamp: int, ax: float, ay: float, az: float, receive_ns: int | None,
+              emissions: list[Emission], events: list[PipelineEvent]) -> None:
+        """Classify, transform and process one sample (no maths in the node: all of it is here)."""
+        st = self.status
+        st.received += 1
+        if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(az)):
+            st.dropped_non_finite += 1
+            return
+        if max(abs(ax), abs(ay), abs(az)) > MAX_ACCELERATION_MPS2:
+            st.dropped_out_of_range += 1
+            return
+        if stamp == 0:
+            if receive_ns is None:
+                st.dropped_no_stamp += 1
+                return
+            stamp = int(receive_ns)
+            st.zero_stamps += 1
+            if not self._warned_zero:
+                self._warned_zero = True
+                events.append(PipelineEvent(EventLevel.WARN, "input stamp of zero (unset header): using the receive "
+                                            "time instead; further ones are only counted", stamp))
+        last = self._last_ns
+        if last is not None and stamp <= last:
+            if stamp == last:
+                st.dropped_duplicate += 1
+            else:
+                st.dropped_backwards += 1
+            return
+        r = self._rot
+        fx = r[0, 0] * ax + r[0, 1] * ay + r[0, 2] * az
+        fy = r[1, 0] * ax + r[1, 1] * ay + r[1, 2] * az
+        fz = r[2, 0] * ax + r[2, 1] * ay + r[2, 2] * az
+        if self._specific_force:
+            fz -= self._gravity
+        if last is not None:
+            interval = stamp - last
+            if interval > self._max_gap_ns:
+                self._restart_record(stamp, interval, events)
+            elif self._rate_hz is not None and interval > BRIDGED_GAP_FACTOR * 1e9 / self._rate_hz:
+                st.gaps_bridged += 1
+        if self._origin_ns is None:
+            self._origin_ns = stamp
+            for key, period in self._periods(self.settings).items():
+                self._next[key] = stamp + period
+        t = (stamp - self._origin_ns) * 1e-9
+        if self._stepper is not None:
+            row = self._step(t, fz, stamp, events)
+            self._last_row = row
+            if self._counter % self.settings.publish_every_n_samples == 0:
+                self._per_sample(stamp, row, emissions)
+            values = (fx, fy, fz, row[_HEAD_X], row[_HEAD_Z], row[_TRUNK_X], row[_TRUNK_Z], row[_BASE])
+        else:
+            values = (fx, fy, fz, 0.0, 0.0, 0.0, 0.0, 0.0)
+        self._counter += 1
+        self._last_ns = st.last_stamp_ns = stamp
+        st.used += 1
+        st.recent_stamps_ns.append(stamp)
+        self._feed_comfort(stamp, t, values, events)
+        self._scheduled(stamp, emissions, events)
+
+    def _restart_record(self, stamp_ns: int, gap_ns: int, events: list[PipelineEvent]) -> None:
+        self.status.gap_restarts += 1
+        events.append(PipelineEvent(EventLevel.WARN, f"input gap of {gap_ns / 1e9:.6g} s (> max_gap_s "
+                                    f"{self.settings.max_gap_s:g} s) before stamp {stamp_ns}: occupant, running "
+                                    "r.m.s. and STH window restarted; doses carry on", stamp_ns))
+        if self._stepper is not None:
+            self._stepper.reset()
+        if self._comfort is not None:
+            self._comfort.restart()
+        else:
+            self._pending.append([])
+            self._pending_stamps = []
+
+    def _step(self, t: float, z: float, stamp: int, events: list[PipelineEvent]) -> list[float]:
+        """The stepper's output row at this sample; a divergence restarts from equilibrium here, counted."""
+        assert self._stepper is not None
+        try:
+            return self._stepper.push(t, z).tolist()
+        except DivergenceError as error:
+            self.status.divergence_restarts += 1
+            events.append(PipelineEvent(EventLevel.WARN, f"{error}; occupant restarted from equilibrium", stamp))
+            self._stepper.reset()
+            return self._stepper.push(t, z).tolist()
+
+    def _per_sample(self, stamp: int, row: list[float], emissions: list[Emission]) -> None:
+        frame = self.settings.frame_id
+        emissions.append(Emission(T.JOINT_STATES, stamp, frame, JointStateData(
+            JOINT_NAMES, np.array(row[0:5]), np.array(row[5:10]))))
+        # REP-103 pitch is about +y, nose down; the model's angles grow nose up.
+        emissions.append(Emission(T.HEAD_ACCEL, stamp, frame, AccelData(
+            (row[_HEAD_X], 0.0, row[_HEAD_Z]), (0.0, -row[_C["head_angular_accel"]], 0.0))))
+        emissions.append(Emission(T.TRUNK_ACCEL, stamp, frame, AccelData(
+            (row[_TRUNK_X], 0.0, row[_TRUNK_Z]), (0.0, -row[_C["trunk_angular_accel"]], 0.0))))
+        if not self._linear_sent:
+            self._linear_sent = True
+            emissions.append(Emission(T.STH_LINEAR, stamp, frame, self._linear_sth()))
+
+    def _linear_sth(self) -> ArrayData:
+        assert self.model is not None
+        s = self.settings
+        step = s.sth_resolution_hz / 4.0
+        f = np.arange(0.0, s.sth_band_high_hz + step / 2, step)
+        h = frequency_response(linearize(self.model), f)
+        return ArrayData(("frequency_hz", "gain", "phase_rad"), "bin", np.vstack([f, np.abs(h), np.angle(h)]))
+
+    def _feed_comfort(self, stamp: int, t: float, values: tuple[float, ...], events: list[PipelineEvent]) -> None:
+        if self._comfort is not None:
+            self._comfort.push_one(t, values)
+            return
+        self._pending[-1].append((t, values))
+        if len(self._pending_stamps) <= RATE_ESTIMATE_INTERVALS:
+            self._pending_stamps.append(stamp)
+        if len(self._pending_stamps) <= RATE_ESTIMATE_INTERVALS:
+            return
+        rate = 1e9 / float(np.median(np.diff(np.array(self._pending_stamps, dtype=np.int64))))
+        self._rate_hz = rate
+        self.status.grid_rate_hz = rate
+        self._comfort = ComfortStage(self.settings, rate, self._sensor)
+        level = EventLevel.WARN if rate < LOW_RATE_WARN_HZ else EventLevel.INFO
+        note = f" (below {LOW_RATE_WARN_HZ:g} Hz: weightings hold to 0.3 x the rate)"
+        note = note if level is EventLevel.WARN else ""
+        events.append(PipelineEvent(level, f"metrics grid rate {rate:.6g} Hz from the median of the first "
+                                    f"{RATE_ESTIMATE_INTERVALS} input intervals{note}", stamp))
+        for i, record in enumerate(self._pending):
+            if i:
+                self._comfort.restart()
+            for pending_t, pending_values in record:
+                self._comfort.push_one(pending_t, pending_values)
+        self._pending = [[]]
+
+    # ---- scheduled outputs ------------------------------------------------------------------------------
+
+    def _scheduled(self, stamp_ns: int, emissions: list[Emission], events: list[PipelineEvent]) -> None:
+        for key in ("metrics", "sth", "markers"):
+            due = self._next[key]
+            if due is None or stamp_ns < due:
+                continue
+            periods = self._periods(self.settings)
+            self._next[key] = due + periods[key] * ((stamp_ns - due) // periods[key] + 1)
+            if key == "metrics":
+                self._emit_metrics(stamp_ns, emissions, events)
+            elif key == "sth":
+                self._emit_sth(stamp_ns, emissions)
+            elif self._last_row is not None and self.model is not None:
+                row = self._last_row
+                emissions.append(Emission(T.MARKERS, stamp_ns, self.settings.frame_id, posture_markers(
+                    np.array(row[0:5]), row[_C["base_displacement"]], self.model.packed)))
+
+    def _vector(self, name: str, stamp_ns: int, values: tuple[float, float, float], emissions: list[Emission]) -> None:
+        if all(math.isfinite(v) for v in values):  # never publish a non-finite value
+            emissions.append(Emission(self._topic[name], stamp_ns, self.settings.frame_id, Vector3Data(*values)))
+
+    def _emit_metrics(self, stamp_ns: int, emissions: list[Emission], events: list[PipelineEvent]) -> None:
+        metrics = self._comfort.metrics() if self._comfort is not None else None
+        if metrics is None:
+            return
+        for location, m in metrics.items():
+            for metric in ("rms", "running_rms", "mtvv", "vdv", "crest_factor", "msdv"):
+                self._vector(f"comfort/{location}/{metric}", stamp_ns, getattr(m, metric), emissions)
+        sensor = metrics[self._sensor]
+        assert self._comfort is not None
+        exposure = self._comfort.exposure(sensor, self.settings.daily_exposure_h)
+        self._vector(f"comfort/{self._sensor}/exposure", stamp_ns, exposure, emissions)
+        floor_z = sensor.rms[2]
+        for location in ("head", "trunk"):
+            if location in metrics and floor_z > 0.0:
+                m = metrics[location]
+                self._vector(f"comfort/{location}/floor_ratio", stamp_ns,
+                             (m.rms[0] / floor_z, 0.0, m.rms[2] / floor_z), emissions)
+        self._zone_events(sensor, exposure, stamp_ns, events)
+
+    def _zone_events(self, sensor: LocationMetrics, exposure: tuple[float, float, float], stamp_ns: int,
+                     events: list[PipelineEvent]) -> None:
+        total, _, a8_daily = exposure
+        where = "floor values" if self._sensor == "floor" else "seat values"
+        comfort = f"a_v {total:.3g} m/s^2 ({where}): " + " / ".join(r.label for r in comfort_reactions(total))
+        daily_s = self.settings.daily_exposure_h * 3600.0
+        bounds = caution_zone_rms_bounds(daily_s) if daily_s > 0 else CAUTION_ZONE_RMS_8H
+        k_rms = a8_daily / math.sqrt(daily_s / 28800.0)
+        health = (f"A(8) {a8_daily:.3g} m/s^2 at {self.settings.daily_exposure_h:g} h ({where}): "
+                  f"{ExposureZone.of(a8_daily, EU_A8_ACTION, EU_A8_LIMIT).value}; ISO 2631-1 Annex B "
+                  f"{CautionZone.of(k_rms, bounds).value}")
+        self.status.comfort, self.status.health = comfort, health
+        bands = (comfort.split(": ", 1)[1], health.split(": ", 1)[1])
+        if bands != self._zones:
+            self._zones = bands
+            events.append(PipelineEvent(EventLevel.INFO, f"comfort {comfort}; health {health}", stamp_ns))
+
+    def _emit_sth(self, stamp_ns: int, emissions: list[Emission]) -> None:
+        estimate = self._comfort.sth() if self._comfort is not None else None
+        if estimate is None:
+            return
+        assert self._comfort is not None
+        est = estimate.estimate
+        s = self.settings
+        f = est.frequencies_hz
+        keep = (f <= s.sth_band_high_hz + 1e-9) & np.isfinite(est.h1) & np.isfinite(est.coherence)
+        curve = np.vstack([f[keep], np.abs(est.h1[keep]), np.angle(est.h1[keep]), est.coherence[keep]])
+        band = (f >= s.sth_band_low_hz) & (f <= s.sth_band_high_hz) & np.isfinite(est.coherence)
+        peak = est.peak()
+        if peak is not None and band.any():
+            mean_coherence = float(est.coherence[band].mean())
+            self._vector(T.STH_PEAK.name, stamp_ns, (peak.frequency_hz, peak.gain, mean_coherence), emissions)
+        emissions.append(Emission(T.STH_CURVE, stamp_ns, s.frame_id,
+                                  ArrayData(("frequency_hz", "gain", "phase_rad", "coherence"), "bin", curve)))
+
+
+_PERIOD_NAME = {"metrics": "metrics_period_s", "sth": "sth_update_s", "markers": "marker_period_s"}
+
+
+def warm_up(settings: LiveSettings | None = None, *, model: OccupantModel | None = None) -> float:
+    """Run every compiled kernel once on synthetic input (numba compiles, or loads its cache); returns s taken.
+
+    The node calls this before it subscribes, so that no sample waits for the compiler.
+    """
+    import time
+
+    start = time.perf_counter()
+    base = LiveSettings() if settings is None else settings
+    pipeline = LivePipeline(base.replace(metrics_period_s=0.5, sth_update_s=0.5), model=model)
+    rate = 1000.0
+    t = np.arange(int(3 * rate)) / rate
+    accel = np.zeros((t.size, 3))
+    accel[:, 2] = (9.80665 if base.input_kind == "specific_force" else 0.0) + np.sin(2 * math.pi * 4 * t)
+    stamps = (1_000_000_000 + np.round(t * 1e9)).astype(np.int64)
+    pipeline.push_many(stamps[:-10], accel[:-10])
+    for k in range(t.size - 10, t.size):
+        pipeline.push(int(stamps[k]), *accel[k])
+    return time.perf_counter() - start
