@@ -1,0 +1,50 @@
+# Every parameter of occupant_node with its default (kept equal to seated_occupant/live/parameters.py
+# PARAMETER_TABLE by test/live/test_parameters.py). Use with:
+#   ros2 run seated_occupant occupant_node --ros-args --params-file config/occupant_node.yaml
+# The node name key must match the node's name ("/**" applies to any node, e.g. after __node:=driver).
+/**:
+  ros__parameters:
+    # input message type on `imu`: sensor_msgs/Imu (its linear_acceleration) or geometry_msgs/AccelStamped (its accel.linear); imu, accel_stamped; read-only
+    input_type: "imu"
+    # what the input measures: an IMU's specific force (REP-145: +9.81 on z when level at rest; gravity is subtracted along the rotated vertical) or kinematic acceleration; specific_force, acceleration; read-only
+    input_kind: "specific_force"
+    # where the sensor sits: seat_floor (drives the occupant model; floor metrics) or seat_surface (seat metrics only, no model prediction); seat_floor, seat_surface; read-only
+    sensor_location: "seat_floor"
+    # roll of the sensor frame in the seat-floor frame (x fore, y left, z up) [rad]; [-3.14159, 3.14159]; read-only
+    mounting_roll: 0.0
+    # pitch of the sensor frame in the seat-floor frame [rad]; [-1.5708, 1.5708]; read-only
+    mounting_pitch: 0.0
+    # yaw of the sensor frame in the seat-floor frame [rad]; [-3.14159, 3.14159]; read-only
+    mounting_yaw: 0.0
+    # frame_id of every output message; any; read-only
+    frame_id: "seat_floor"
+    # occupant parameter YAML file; empty: the shipped share/seated_occupant/config/occupant_bae_kang_2018.yaml; any; read-only
+    occupant_file: ""
+    # longest stamp gap bridged by a first-order hold; a longer one restarts the occupant, the running r.m.s. and the STH window (doses carry on) [s]; [0.001, 10]; read-only
+    max_gap_s: 0.1
+    # corner of the 3rd-order Butterworth high-pass before the model's double integration of the floor acceleration [Hz]; [0.01, 0.45]; read-only
+    highpass_hz: 0.1
+    # rate of the uniform grid the metrics and the STH run on; 0: the median rate of the first 64 input intervals [Hz]; [0, 20000]; read-only
+    metrics_rate_hz: 0.0
+    # ISO 2631-1 running r.m.s.: linear (Eq. 2) or exponential (Eq. 3), tau 1 s; linear, exponential; read-only
+    running_rms_method: "linear"
+    # length of the sliding window of the live STH estimate [s]; [10, 3600]; read-only
+    sth_window_s: 60.0
+    # frequency resolution of the STH estimate (Welch segment = 1 / it) [Hz]; [0.05, 2]; read-only
+    sth_resolution_hz: 0.25
+    # lower edge of the band searched for the STH peak [Hz]; [0, 50]; read-only
+    sth_band_low_hz: 0.5
+    # upper edge of the band searched for the STH peak and published in the curves [Hz]; [1, 100]; read-only
+    sth_band_high_hz: 20.0
+    # a bin counts for the STH peak when its coherence exceeds this; [0, 1]; read-only
+    sth_coherence_threshold: 0.8
+    # publish joint states and head/trunk acceleration every Nth input sample [samples]; [1, 10000]; run-time
+    publish_every_n_samples: 1
+    # comfort metrics every this much input-stamp time [s]; [0.01, 60]; run-time
+    metrics_period_s: 0.1
+    # live STH estimate every this much input-stamp time [s]; [0.1, 600]; run-time
+    sth_update_s: 5.0
+    # posture markers every this much input-stamp time [s]; [0.01, 60]; run-time
+    marker_period_s: 0.05
+    # daily exposure time the A(8) projection assumes [h]; [0.01, 24]; run-time
+    daily_exposure_h: 8.0

@@ -1,0 +1,71 @@
+"""``occupant_node``: the live ROS 2 node (``ros2 run seated_occupant occupant_node --ros-args ...``).
+
+Exit codes: 0 on SIGINT or a ROS shutdown (no traceback), 2 on a bad parameter or occupant file at start
+(one line naming it), 3 without rclpy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    from seated_occupant.live.parameters import PARAMETER_TABLE
+
+    params = "\n".join(f"  {s.name} ({s.type.value}, default {s.default!r}{', run-time' if s.runtime else ''})"
+                       for s in PARAMETER_TABLE)
+    return argparse.ArgumentParser(
+        prog="occupant_node", formatter_class=argparse.RawDescriptionHelpFormatter,
+        usage="occupant_node [-h] [--ros-args -r imu:=TOPIC -p NAME:=VALUE --params-file FILE ...]",
+        description="Seat-floor acceleration (sensor_msgs/Imu on 'imu') in; predicted head and trunk motion, ISO "
+                    "2631-1 comfort metrics, seat-to-head transmissibility, posture markers and /diagnostics out. "
+                    "Reset with: ros2 service call /occupant_node/reset std_srvs/srv/Trigger",
+        epilog="ROS parameters (set with -p or --params-file; see config/occupant_node.yaml):\n" + params)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the process exit code."""
+    args = list(sys.argv if argv is None else [sys.argv[0], *argv])
+    user = args[1:args.index("--ros-args")] if "--ros-args" in args else args[1:]
+    _parser().parse_args(user)  # --help, or refuses stray arguments (exit 2)
+    try:
+        import rclpy
+        from rclpy.exceptions import (
+            InvalidParameterTypeException,
+            InvalidParameterValueException,
+            ParameterException,
+        )
+        from rclpy.executors import ExternalShutdownException
+    except ImportError as error:
+        print(f"occupant_node: cannot import rclpy ({error}); source a ROS 2 Jazzy install first", file=sys.stderr)
+        return 3
+    from seated_occupant.errors import SeatedOccupantError
+    from seated_occupant.ros.node import OccupantNode
+
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = OccupantNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (SeatedOccupantError, InvalidParameterTypeException, InvalidParameterValueException,
+            ParameterException) as error:
+        print(f"occupant_node: {error}", file=sys.stderr)
+        return 2
+    except Exception:
+        if rclpy.ok():
+            raise
+        # SIGINT while starting (e.g. during the kernel warm-up) invalidates the context: a clean stop.
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,98 @@
+"""The node's diagnostic status, built without ROS from the pipeline's counts and the processing times.
+
+:class:`DiagnosticsReporter` is called once per wall-clock period (1 s): it compares the counts with the
+previous report and gives OK, WARN or ERROR with every reason, plus the counts as key/value text.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+from seated_occupant.live.pipeline import LOW_RATE_WARN_HZ, PipelineStatus
+
+__all__ = ["DiagnosticData", "DiagnosticsReporter", "OK", "WARN", "ERROR", "STALE_AFTER_S"]
+
+OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
+STALE_AFTER_S = 2.0
+
+
+class DiagnosticData(NamedTuple):
+    """diagnostic_msgs/DiagnosticStatus: level, name, message, hardware_id and (key, value) pairs."""
+
+    level: int
+    name: str
+    message: str
+    hardware_id: str
+    values: tuple[tuple[str, str], ...]
+
+
+@dataclass
+class ProcessingTimes:
+    """Wall-clock processing time per input message over one report period."""
+
+    count: int = 0
+    total_s: float = 0.0
+    max_s: float = 0.0
+
+    def record(self, seconds: float) -> None:
+        """Add one message's processing time (s)."""
+        self.count += 1
+        self.total_s += seconds
+        self.max_s = max(self.max_s, seconds)
+
+
+_COUNTS = ("received", "used", "dropped_non_finite", "dropped_out_of_range", "dropped_backwards",
+           "dropped_duplicate", "dropped_no_stamp", "zero_stamps", "gaps_bridged", "gap_restarts",
+           "divergence_restarts", "resets")
+
+
+class DiagnosticsReporter:
+    """One status per call of :meth:`report`, with reasons from the counts since the previous call."""
+
+    def __init__(self, name: str, hardware_id: str) -> None:
+        self.name, self.hardware_id = name, hardware_id
+        self._previous = dict.fromkeys(_COUNTS, 0)
+        self.times = ProcessingTimes()
+
+    def report(self, status: PipelineStatus, seconds_since_input: float | None) -> DiagnosticData:
+        """The status now; ``seconds_since_input`` is wall time since the last input message (None: none yet)."""
+        counts = {key: int(getattr(status, key)) for key in _COUNTS}
+        delta = {key: counts[key] - self._previous[key] for key in _COUNTS}
+        self._previous = counts
+        times, self.times = self.times, ProcessingTimes()
+        warn: list[str] = []
+        error: list[str] = []
+        if seconds_since_input is None:
+            warn.append("waiting for input")
+        elif seconds_since_input > STALE_AFTER_S:
+            warn.append(f"no input for {seconds_since_input:.1f} s")
+        if delta["received"] and not delta["used"]:
+            error.append(f"none of the {delta['received']} samples of the last period was usable")
+        dropped = {k: v for k, v in delta.items() if k.startswith("dropped_") and v}
+        if dropped:
+            warn.append("dropped " + ", ".join(f"{v} {k.removeprefix('dropped_').replace('_', ' ')}"
+                                               for k, v in dropped.items()))
+        if delta["gap_restarts"]:
+            warn.append(f"{delta['gap_restarts']} restart(s) after input gaps")
+        if delta["divergence_restarts"]:
+            warn.append(f"{delta['divergence_restarts']} restart(s) after the integration diverged")
+        if delta["zero_stamps"]:
+            warn.append(f"{delta['zero_stamps']} zero stamps replaced by the receive time")
+        rate = status.input_rate_hz
+        if rate and rate < LOW_RATE_WARN_HZ:
+            warn.append(f"input rate {rate:.4g} Hz below {LOW_RATE_WARN_HZ:g} Hz (weightings hold to 0.3 x the rate)")
+        level = ERROR if error else WARN if warn else OK
+        message = "; ".join(error + warn) if level != OK else "OK"
+        mean_us = 1e6 * times.total_s / times.count if times.count else 0.0
+        values = [("input_rate_hz", f"{rate:.6g}"), ("grid_rate_hz", f"{status.grid_rate_hz:.6g}")]
+        values += [(key, str(counts[key])) for key in _COUNTS]
+        values += [("dropped_total", str(status.dropped)), ("integration", status.model),
+                   ("messages_last_period", str(times.count)),
+                   ("processing_mean_us", f"{mean_us:.1f}"), ("processing_max_us", f"{1e6 * times.max_s:.1f}"),
+                   ("last_stamp_s", "none" if status.last_stamp_ns is None else f"{status.last_stamp_ns / 1e9:.9f}"),
+                   ("seconds_since_input", "none" if seconds_since_input is None or not math.isfinite(
+                       seconds_since_input) else f"{seconds_since_input:.3f}"),
+                   ("comfort", status.comfort or "not yet measured"), ("health", status.health or "not yet measured")]
+        return DiagnosticData(level, self.name, message, self.hardware_id, tuple(values))

@@ -1,0 +1,124 @@
+"""Conversions between the live pipeline's plain data and rclpy messages, and the publishers' QoS.
+
+One function per payload type (``seated_occupant.live.outputs``); :func:`to_message` dispatches. Field for
+field, these are what a rosbags converter writes too.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import AccelStamped, Point, Vector3Stamped
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import ColorRGBA, Float64MultiArray, Header, MultiArrayDimension
+from visualization_msgs.msg import Marker, MarkerArray
+
+from seated_occupant.live.diagnostics import DiagnosticData
+from seated_occupant.live.outputs import (
+    AccelData,
+    ArrayData,
+    Emission,
+    JointStateData,
+    MarkerArrayData,
+    Vector3Data,
+)
+from seated_occupant.live.topics import QosKind
+
+__all__ = ["diagnostic_array", "message_class", "qos_profile", "stamp_ns", "time_msg", "to_message"]
+
+
+def time_msg(ns: int) -> Time:
+    """builtin_interfaces/Time of integer nanoseconds."""
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def stamp_ns(stamp: Time) -> int:
+    """Integer nanoseconds of a builtin_interfaces/Time."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def message_class(ros_type: str) -> Any:
+    """The rclpy message class of ``"pkg/msg/Name"``."""
+    package, _, name = ros_type.split("/")
+    return getattr(importlib.import_module(f"{package}.msg"), name)
+
+
+def qos_profile(kind: QosKind) -> QoSProfile:
+    """Reliable keep-last QoS of a topic kind (see :class:`~seated_occupant.live.topics.QosKind`)."""
+    if kind is QosKind.LATCHED:
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    depth = 100 if kind is QosKind.RELIABLE else 10
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+def _header(emission: Emission) -> Header:
+    return Header(stamp=time_msg(emission.stamp_ns), frame_id=emission.frame_id)
+
+
+def _joint_state(emission: Emission, data: JointStateData) -> JointState:
+    return JointState(header=_header(emission), name=list(data.name), position=data.position.tolist(),
+                      velocity=data.velocity.tolist())
+
+
+def _accel(emission: Emission, data: AccelData) -> AccelStamped:
+    msg = AccelStamped(header=_header(emission))
+    msg.accel.linear.x, msg.accel.linear.y, msg.accel.linear.z = data.linear
+    msg.accel.angular.x, msg.accel.angular.y, msg.accel.angular.z = data.angular
+    return msg
+
+
+def _vector(emission: Emission, data: Vector3Data) -> Vector3Stamped:
+    msg = Vector3Stamped(header=_header(emission))
+    msg.vector.x, msg.vector.y, msg.vector.z = data.x, data.y, data.z
+    return msg
+
+
+def _array(data: ArrayData) -> Float64MultiArray:
+    rows, columns = data.data.shape
+    msg = Float64MultiArray(data=data.data.ravel().tolist())
+    msg.layout.dim = [MultiArrayDimension(label=",".join(data.row_labels), size=rows, stride=rows * columns),
+                      MultiArrayDimension(label=data.column_label, size=columns, stride=columns)]
+    msg.layout.data_offset = 0
+    return msg
+
+
+def _markers(emission: Emission, data: MarkerArrayData) -> MarkerArray:
+    out = MarkerArray()
+    for m in data.markers:
+        marker = Marker(header=_header(emission), ns=m.namespace, id=m.id, type=m.type, action=Marker.ADD)
+        marker.pose.orientation.w = 1.0
+        marker.scale.x, marker.scale.y, marker.scale.z = m.scale
+        marker.color = ColorRGBA(r=m.color[0], g=m.color[1], b=m.color[2], a=m.color[3])
+        marker.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in m.points]
+        out.markers.append(marker)
+    return out
+
+
+def to_message(emission: Emission) -> Any:
+    """The rclpy message of an emission (its type is ``emission.topic.ros_type``)."""
+    data = emission.payload
+    if isinstance(data, JointStateData):
+        return _joint_state(emission, data)
+    if isinstance(data, AccelData):
+        return _accel(emission, data)
+    if isinstance(data, Vector3Data):
+        return _vector(emission, data)
+    if isinstance(data, ArrayData):
+        return _array(data)
+    if isinstance(data, MarkerArrayData):
+        return _markers(emission, data)
+    raise TypeError(f"emission on {emission.topic.name}: no conversion for {type(data).__name__}")
+
+
+def diagnostic_array(data: DiagnosticData, stamp: Time) -> DiagnosticArray:
+    """diagnostic_msgs/DiagnosticArray with one status."""
+    status = DiagnosticStatus(level=bytes([data.level]), name=data.name, message=data.message,
+                              hardware_id=data.hardware_id,
+                              values=[KeyValue(key=k, value=v) for k, v in data.values])
+    return DiagnosticArray(header=Header(stamp=stamp), status=[status])
