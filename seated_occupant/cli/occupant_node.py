@@ -17,20 +17,29 @@ def _parser() -> argparse.ArgumentParser:
 
     params = "\n".join(f"  {s.name} ({s.type.value}, default {s.default!r}{', run-time' if s.runtime else ''})"
                        for s in PARAMETER_TABLE)
-    return argparse.ArgumentParser(
+    parser = argparse.ArgumentParser(
         prog="occupant_node", formatter_class=argparse.RawDescriptionHelpFormatter,
         usage="occupant_node [-h] [--ros-args -r imu:=TOPIC -p NAME:=VALUE --params-file FILE ...]",
         description="Seat-floor acceleration (sensor_msgs/Imu on 'imu') in; predicted head and trunk motion, ISO "
                     "2631-1 comfort metrics, seat-to-head transmissibility, posture markers and /diagnostics out. "
                     "Reset with: ros2 service call /occupant_node/reset std_srvs/srv/Trigger",
         epilog="ROS parameters (set with -p or --params-file; see config/occupant_node.yaml):\n" + params)
+    parser.add_argument("--warm-up", action="store_true",
+                        help="compile (or load) the numba kernels of this install, then exit; run once after an "
+                             "install so that the first start of the node takes seconds, not a minute")
+    return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the process exit code."""
     args = list(sys.argv if argv is None else [sys.argv[0], *argv])
     user = args[1:args.index("--ros-args")] if "--ros-args" in args else args[1:]
-    _parser().parse_args(user)  # --help, or refuses stray arguments (exit 2)
+    options = _parser().parse_args(user)  # --help, or refuses stray arguments (exit 2)
+    if options.warm_up:
+        from seated_occupant.live.pipeline import warm_up
+
+        print(f"occupant_node: kernels ready in {warm_up():.1f} s")
+        return 0
     try:
         import rclpy
         from rclpy.exceptions import (

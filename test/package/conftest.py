@@ -13,7 +13,7 @@ import shutil
 import subprocess
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
@@ -172,3 +172,44 @@ def ros2() -> str:
     if tool is None:
         pytest.skip(f"ros2 CLI not found in {VENV_BIN} or on PATH, so `ros2 run` cannot be checked: {HOW_TO_GET_ROS}")
     return tool
+
+
+# A nested folder added to bags/ of the copy only: a rosbag2 recording is a folder and must install as one.
+BAG_PROBE = Path("bags") / "layout_probe_recording" / "metadata.yaml"
+
+
+@dataclass(frozen=True)
+class Workspace:
+    tools: type[Tools] = field(repr=False)
+    root: Path
+    src: Path
+    prefix: Path  # install/seated_occupant (colcon's default isolated layout)
+    colcon_list: str
+    env: dict[str, str] = field(repr=False)
+
+    def sourced(self, command: str, timeout: float = 300) -> subprocess.CompletedProcess[str]:
+        """Runs command in bash after `source install/setup.bash`, as a user in a new terminal would."""
+        proc: subprocess.CompletedProcess[str] = self.tools.run(
+            ["bash", "-c", f"source install/setup.bash && {command}"], cwd=self.root, env=self.env, timeout=timeout
+        )
+        return proc
+
+    def check(self, proc: subprocess.CompletedProcess[str]) -> subprocess.CompletedProcess[str]:
+        assert proc.returncode == 0, self.tools.describe(proc)
+        return proc
+
+
+@pytest.fixture(scope="session")
+def workspace(tmp_path_factory: pytest.TempPathFactory, colcon: str, tools: type[Tools]) -> Workspace:
+    """The package built once per session with colcon in a temporary workspace, as a user builds it."""
+    root = tmp_path_factory.mktemp("ws")
+    src = tools.copy_source(root / "src" / PACKAGE)
+    (src / BAG_PROBE).parent.mkdir(parents=True, exist_ok=True)
+    (src / BAG_PROBE).write_text("# not a recording: checks that folders under bags/ install as folders\n")
+    env = tools.ros_env()
+    listed = tools.run([colcon, "list"], cwd=root, env=env)
+    assert listed.returncode == 0, tools.describe(listed)
+    # Like a user: no --symlink-install, so the test sees what an ordinary install puts where.
+    built = tools.run([colcon, "build", "--event-handlers", "console_cohesion+"], cwd=root, env=env, timeout=900)
+    assert built.returncode == 0, tools.describe(built)
+    return Workspace(tools, root, src, root / "install" / PACKAGE, listed.stdout, env)

@@ -2,8 +2,9 @@
 like a user would (copied source, no --symlink-install), the installed tree has what a Jazzy install needs,
 and the real `ros2 run seated_occupant EXE --help` runs every console_script of setup.py.
 
-Helpers (source copy, subprocess runner, ROS environment) come from test/package/conftest.py through the
-`tools` fixture: in pytest's importlib mode a test module cannot import conftest by name.
+Helpers (source copy, subprocess runner, ROS environment) and the colcon workspace come from
+test/package/conftest.py through the `tools` and `workspace` fixtures: in pytest's importlib mode a test
+module cannot import conftest by name.
 """
 
 from __future__ import annotations
@@ -12,9 +13,7 @@ import configparser
 import os
 import re
 import shlex
-import subprocess
 import sys
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -36,8 +35,7 @@ ROSDEP_KEY_OF_REQUIREMENT = {
 }
 NOT_A_ROSDEP_DEPENDENCY = {"setuptools"}  # ament_python's own build tool, as in `ros2 pkg create`'s template
 
-# A nested folder added to bags/ of the copy only: a rosbag2 recording is a folder and must install as one.
-BAG_PROBE = Path("bags") / "layout_probe_recording" / "metadata.yaml"
+BAG_PROBE = Path("bags") / "layout_probe_recording" / "metadata.yaml"  # added by the workspace fixture (conftest)
 
 
 def _has_usage_line(output: str, exe: str) -> bool:
@@ -99,55 +97,19 @@ def test_resource_marker_exists() -> None:
 # colcon build into a temporary workspace
 
 
-@dataclass(frozen=True)
-class Workspace:
-    tools: Any = field(repr=False)
-    root: Path
-    src: Path
-    prefix: Path  # install/seated_occupant (colcon's default isolated layout)
-    colcon_list: str
-    env: dict[str, str] = field(repr=False)
-
-    def sourced(self, command: str, timeout: float = 300) -> subprocess.CompletedProcess[str]:
-        """Runs command in bash after `source install/setup.bash`, as a user in a new terminal would."""
-        proc: subprocess.CompletedProcess[str] = self.tools.run(
-            ["bash", "-c", f"source install/setup.bash && {command}"], cwd=self.root, env=self.env, timeout=timeout
-        )
-        return proc
-
-    def check(self, proc: subprocess.CompletedProcess[str]) -> subprocess.CompletedProcess[str]:
-        assert proc.returncode == 0, self.tools.describe(proc)
-        return proc
-
-
-@pytest.fixture(scope="session")
-def workspace(tmp_path_factory: pytest.TempPathFactory, colcon: str, tools: Any) -> Workspace:
-    root = tmp_path_factory.mktemp("ws")
-    src = tools.copy_source(root / "src" / PACKAGE)
-    (src / BAG_PROBE).parent.mkdir(parents=True, exist_ok=True)
-    (src / BAG_PROBE).write_text("# not a recording: checks that folders under bags/ install as folders\n")
-    env = tools.ros_env()
-    listed = tools.run([colcon, "list"], cwd=root, env=env)
-    assert listed.returncode == 0, tools.describe(listed)
-    # Like a user: no --symlink-install, so the test sees what an ordinary install puts where.
-    built = tools.run([colcon, "build", "--event-handlers", "console_cohesion+"], cwd=root, env=env, timeout=900)
-    assert built.returncode == 0, tools.describe(built)
-    return Workspace(tools, root, src, root / "install" / PACKAGE, listed.stdout, env)
-
-
 def _files_under(folder: Path) -> set[Path]:
     return {p.relative_to(folder) for p in folder.rglob("*") if p.is_file()}
 
 
 @pytest.mark.ros
-def test_colcon_identifies_ament_python(workspace: Workspace) -> None:
+def test_colcon_identifies_ament_python(workspace: Any) -> None:
     # colcon quietly builds a package whose package.xml catkin_pkg rejects as plain Python; ros2 run then fails.
     line = rf"^{PACKAGE}\s+src/{PACKAGE}\s+\(ros\.ament_python\)\s*$"
     assert re.search(line, workspace.colcon_list, re.MULTILINE), f"colcon list says:\n{workspace.colcon_list}"
 
 
 @pytest.mark.ros
-def test_installed_ament_index_marker_and_package_xml(workspace: Workspace) -> None:
+def test_installed_ament_index_marker_and_package_xml(workspace: Any) -> None:
     assert (workspace.prefix / "share" / "ament_index" / "resource_index" / "packages" / PACKAGE).is_file()
     installed = workspace.prefix / "share" / PACKAGE / "package.xml"
     assert installed.read_bytes() == (REPO / "package.xml").read_bytes()
@@ -155,32 +117,32 @@ def test_installed_ament_index_marker_and_package_xml(workspace: Workspace) -> N
 
 @pytest.mark.ros
 @pytest.mark.parametrize("folder", ["config", "bags"])
-def test_share_folder_installed_with_every_file(workspace: Workspace, folder: str) -> None:
+def test_share_folder_installed_with_every_file(workspace: Any, folder: str) -> None:
     installed = workspace.prefix / "share" / PACKAGE / folder
     assert installed.is_dir(), f"{folder}/ is not installed to share/{PACKAGE}/"
     assert _files_under(installed) == _files_under(workspace.src / folder)
 
 
 @pytest.mark.ros
-def test_installed_config_has_occupant_yaml(workspace: Workspace) -> None:
+def test_installed_config_has_occupant_yaml(workspace: Any) -> None:
     assert sorted((workspace.prefix / "share" / PACKAGE / "config").glob("*.yaml")), "no config/*.yaml installed"
 
 
 @pytest.mark.ros
-def test_installed_bags_keep_recording_folders(workspace: Workspace) -> None:
+def test_installed_bags_keep_recording_folders(workspace: Any) -> None:
     assert (workspace.prefix / "share" / PACKAGE / BAG_PROBE).is_file()
     assert (workspace.prefix / "share" / PACKAGE / "bags" / "README.md").is_file()
 
 
 @pytest.mark.ros
-def test_executable_installed_to_lib_package(workspace: Workspace, console_script: str) -> None:
+def test_executable_installed_to_lib_package(workspace: Any, console_script: str) -> None:
     exe = workspace.prefix / "lib" / PACKAGE / console_script
     assert exe.is_file(), f"{exe} missing: ros2 run looks in lib/{PACKAGE}/"
     assert os.access(exe, os.X_OK)
 
 
 @pytest.mark.ros
-def test_sourced_workspace_imports_installed_copy(workspace: Workspace) -> None:
+def test_sourced_workspace_imports_installed_copy(workspace: Any) -> None:
     # The installed package, not the editable checkout in the venv, is what the sourced workspace runs.
     probe = f"import {PACKAGE}; print({PACKAGE}.__file__)"
     proc = workspace.check(workspace.sourced(f"{shlex.quote(sys.executable)} -c {shlex.quote(probe)}"))
@@ -190,7 +152,7 @@ def test_sourced_workspace_imports_installed_copy(workspace: Workspace) -> None:
 
 
 @pytest.mark.ros
-def test_ros2_pkg_finds_package_and_executables(workspace: Workspace, ros2: str, setup_metadata: Any) -> None:
+def test_ros2_pkg_finds_package_and_executables(workspace: Any, ros2: str, setup_metadata: Any) -> None:
     prefix = workspace.check(workspace.sourced(f"{shlex.quote(ros2)} pkg prefix {PACKAGE}"))
     assert Path(prefix.stdout.strip()) == workspace.prefix
     listed = workspace.check(workspace.sourced(f"{shlex.quote(ros2)} pkg executables {PACKAGE}"))
@@ -199,6 +161,6 @@ def test_ros2_pkg_finds_package_and_executables(workspace: Workspace, ros2: str,
 
 
 @pytest.mark.ros
-def test_ros2_run_help(workspace: Workspace, ros2: str, console_script: str) -> None:
+def test_ros2_run_help(workspace: Any, ros2: str, console_script: str) -> None:
     proc = workspace.check(workspace.sourced(f"{shlex.quote(ros2)} run {PACKAGE} {shlex.quote(console_script)} --help"))
     assert _has_usage_line(proc.stdout, console_script), f"no usage line naming {console_script}:\n{proc.stdout}"

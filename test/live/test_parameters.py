@@ -1,0 +1,59 @@
+"""The one parameter table drives config/occupant_node.yaml, the README tables and the shipped layouts."""
+
+from __future__ import annotations
+
+import json
+import re
+import xml.etree.ElementTree as ElementTree
+from pathlib import Path
+
+import pytest
+import yaml
+
+from seated_occupant.errors import ParameterError
+from seated_occupant.live import parameters, topics
+from seated_occupant.live.parameters import PARAMETER_TABLE, LiveSettings
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_params_file_has_every_parameter_at_its_default() -> None:
+    data = yaml.safe_load((REPO / "config" / "occupant_node.yaml").read_text())
+    values = data["/**"]["ros__parameters"]
+    assert list(values) == [s.name for s in PARAMETER_TABLE]
+    for spec in PARAMETER_TABLE:
+        assert values[spec.name] == spec.default and type(values[spec.name]) is type(spec.default), spec.name
+
+
+def test_readme_tables_equal_the_tables() -> None:
+    readme = (REPO / "README.md").read_text()
+    assert parameters.markdown_table() in readme
+    assert topics.markdown_table() in readme
+
+
+def test_layouts_plot_only_published_topics() -> None:
+    published = {"/" + t.name.lstrip("/") for t in topics.output_topics("seat_floor")}
+    fox = json.loads((REPO / "config" / "occupant_node.foxglove.json").read_text())
+    paths = [p["value"] for c in fox["configById"].values() for p in c.get("paths", [])]
+    paths += [c["topicPath"] for c in fox["configById"].values() if "topicPath" in c]
+    paths += [t for c in fox["configById"].values() for t in c.get("topics", {})]
+    assert paths and all(re.match(r"(/[a-z_/]+)", p)[1].split(".")[0] in published for p in paths)  # type: ignore[index]
+    tree = ElementTree.parse(REPO / "config" / "occupant_node.plotjuggler.xml")
+    curves = [c.get("name", "") for c in tree.iter("curve")]
+    selected = [t.get("name") for t in tree.iter("topic")]
+    assert curves and set(selected) <= published
+    assert all(any(c.startswith(t + "/") for t in selected) for c in curves)
+
+
+@pytest.mark.parametrize(("name", "value", "match"), [
+    ("metrics_period_s", 0.0, "out of range"), ("publish_every_n_samples", 1.5, "not an integer"),
+    ("input_kind", "g", "not allowed"), ("max_gap_s", "0.1", "not a number"), ("frame_id", " ", "empty"),
+    ("sth_band_low_hz", 30.0, "not below")])
+def test_bad_settings_are_refused_naming_them(name: str, value: object, match: str) -> None:
+    with pytest.raises(ParameterError, match=f"{name}.*{match}"):
+        LiveSettings.from_mapping({name: value})
+
+
+def test_unknown_parameter_is_refused() -> None:
+    with pytest.raises(ParameterError, match="'metric_period_s'"):
+        LiveSettings.from_mapping({"metric_period_s": 1.0})
