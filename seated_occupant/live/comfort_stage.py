@@ -117,14 +117,6 @@ class ComfortStage:
     def _new_stream(self) -> WeightedMetricsStream:
         return WeightedMetricsStream(self.rate_hz, self._specs, running_method=self._method)
 
-    @property
-    def sth_frequencies_hz(self) -> np.ndarray:
-        """Bin frequencies of the live STH up to the band's upper edge (Hz)."""
-        assert self._sth is not None
-        plan = self._sth.plan
-        bins = np.arange(plan.segment_samples // 2 + 1) * plan.resolution_hz
-        return bins[bins <= self._settings.sth_band_high_hz + 1e-9]
-
     def push_one(self, t_s: float, values: tuple[float, ...]) -> None:
         """Take one input row (len(COLUMNS) values, m/s^2) at ``t_s`` (s, increasing within a segment).
 

@@ -68,6 +68,8 @@ class DiagnosticsReporter:
             warn.append("waiting for input")
         elif seconds_since_input > STALE_AFTER_S:
             warn.append(f"no input for {seconds_since_input:.1f} s")
+        if status.metrics.startswith("no comfort metrics"):
+            error.append(status.metrics)
         if delta["received"] and not delta["used"]:
             error.append(f"none of the {delta['received']} samples of the last period was usable")
         dropped = {k: v for k, v in delta.items() if k.startswith("dropped_") and v}
@@ -88,7 +90,7 @@ class DiagnosticsReporter:
         mean_us = 1e6 * times.total_s / times.count if times.count else 0.0
         values = [("input_rate_hz", f"{rate:.6g}"), ("grid_rate_hz", f"{status.grid_rate_hz:.6g}")]
         values += [(key, str(counts[key])) for key in _COUNTS]
-        values += [("dropped_total", str(status.dropped)), ("integration", status.model),
+        values += [("dropped_total", str(status.dropped)), ("integration", status.model), ("metrics", status.metrics),
                    ("messages_last_period", str(times.count)),
                    ("processing_mean_us", f"{mean_us:.1f}"), ("processing_max_us", f"{1e6 * times.max_s:.1f}"),
                    ("last_stamp_s", "none" if status.last_stamp_ns is None else f"{status.last_stamp_ns / 1e9:.9f}"),

@@ -49,7 +49,7 @@ from seated_occupant.comfort.assessment import (
     caution_zone_rms_bounds,
     comfort_reactions,
 )
-from seated_occupant.errors import DivergenceError, InputSignalError
+from seated_occupant.errors import DivergenceError, InputSignalError, SeatedOccupantError
 from seated_occupant.limits import MAX_ACCELERATION_MPS2
 from seated_occupant.live import topics as T
 from seated_occupant.live.comfort_stage import ComfortStage, LocationMetrics
@@ -105,6 +105,7 @@ class PipelineStatus:
     comfort: str = ""
     health: str = ""
     model: str = "running"
+    metrics: str = f"waiting for the first {RATE_ESTIMATE_INTERVALS + 1} samples (the grid rate comes from them)"
     recent_stamps_ns: deque[int] = field(default_factory=lambda: deque(maxlen=257))
 
     @property
@@ -162,10 +163,12 @@ class LivePipeline:
         self._next: dict[str, int | None] = {"metrics": None, "sth": None, "markers": None}
         self._linear_sent = False
         self._warned_zero = False
+        self._no_metrics = ""
         self._zones: tuple[str, str] = ("", "")
         if self._rate_hz is not None:
             self._comfort = ComfortStage(s, self._rate_hz, self._sensor)
             self.status.grid_rate_hz = self._rate_hz
+            self.status.metrics = f"running on a {self._rate_hz:.6g} Hz grid (metrics_rate_hz)"
 
     # ---- public API -------------------------------------------------------------------------------------
 
@@ -337,6 +340,8 @@ class LivePipeline:
         if self._comfort is not None:
             self._comfort.push_one(t, values)
             return
+        if self._no_metrics:
+            return
         self._pending[-1].append((t, values))
         if len(self._pending_stamps) <= RATE_ESTIMATE_INTERVALS:
             self._pending_stamps.append(stamp)
@@ -345,7 +350,15 @@ class LivePipeline:
         rate = 1e9 / float(np.median(np.diff(np.array(self._pending_stamps, dtype=np.int64))))
         self._rate_hz = rate
         self.status.grid_rate_hz = rate
-        self._comfort = ComfortStage(self.settings, rate, self._sensor)
+        self.status.metrics = f"running on a {rate:.6g} Hz grid"
+        try:
+            self._comfort = ComfortStage(self.settings, rate, self._sensor)
+        except SeatedOccupantError as error:  # e.g. a rate too low for the weightings or the STH band
+            self._no_metrics = f"no comfort metrics or STH at an input rate of {rate:.6g} Hz: {error}"
+            self.status.metrics = self._no_metrics
+            events.append(PipelineEvent(EventLevel.ERROR, self._no_metrics, stamp))
+            self._pending = [[]]
+            return
         level = EventLevel.WARN if rate < LOW_RATE_WARN_HZ else EventLevel.INFO
         note = f" (below {LOW_RATE_WARN_HZ:g} Hz: weightings hold to 0.3 x the rate)"
         note = note if level is EventLevel.WARN else ""

@@ -28,7 +28,7 @@ from seated_occupant.live.outputs import (
 )
 from seated_occupant.live.topics import QosKind
 
-__all__ = ["diagnostic_array", "message_class", "qos_profile", "stamp_ns", "time_msg", "to_message"]
+__all__ = ["Converter", "diagnostic_array", "message_class", "qos_profile", "stamp_ns", "time_msg", "to_message"]
 
 
 def time_msg(ns: int) -> Time:
@@ -98,6 +98,43 @@ def _markers(emission: Emission, data: MarkerArrayData) -> MarkerArray:
         marker.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in m.points]
         out.markers.append(marker)
     return out
+
+
+class Converter:
+    """:func:`to_message` with one reused message per per-sample topic (joint states, accelerations).
+
+    ``publish`` serialises at once, so refilling the same message object for the next sample is safe and
+    saves about half of the conversion cost (message construction checks every field in rclpy).
+    """
+
+    def __init__(self) -> None:
+        self._joint: dict[str, JointState] = {}
+        self._accel: dict[str, AccelStamped] = {}
+
+    def __call__(self, emission: Emission) -> Any:
+        """The message of ``emission`` (a reused object for the per-sample topics)."""
+        data = emission.payload
+        name = emission.topic.name
+        if isinstance(data, JointStateData):
+            msg = self._joint.get(name)
+            if msg is None:
+                msg = self._joint[name] = JointState(name=list(data.name))
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(emission.stamp_ns, 1_000_000_000)
+            msg.header.frame_id = emission.frame_id
+            msg.position = data.position.tolist()
+            msg.velocity = data.velocity.tolist()
+            return msg
+        if isinstance(data, AccelData):
+            accel = self._accel.get(name)
+            if accel is None:
+                accel = self._accel[name] = AccelStamped()
+            accel.header.stamp.sec, accel.header.stamp.nanosec = divmod(emission.stamp_ns, 1_000_000_000)
+            accel.header.frame_id = emission.frame_id
+            linear, angular = accel.accel.linear, accel.accel.angular
+            linear.x, linear.y, linear.z = data.linear
+            angular.x, angular.y, angular.z = data.angular
+            return accel
+        return to_message(emission)
 
 
 def to_message(emission: Emission) -> Any:

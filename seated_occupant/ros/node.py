@@ -18,7 +18,7 @@ from rcl_interfaces.msg import ParameterType as RosParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
@@ -29,9 +29,14 @@ from seated_occupant.live.outputs import EventLevel, PipelineOutput
 from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSettings, ParameterSpec, ParameterType
 from seated_occupant.live.pipeline import LivePipeline, warm_up
 from seated_occupant.live.topics import DIAGNOSTICS
-from seated_occupant.ros.messages import diagnostic_array, message_class, qos_profile, stamp_ns, to_message
+from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile, stamp_ns
 
-__all__ = ["OccupantNode", "parameter_descriptor"]
+__all__ = ["INPUT_QOS", "OccupantNode", "parameter_descriptor"]
+
+#: Sensor-data QoS (best effort, volatile) with a queue of 100 instead of rclpy's 5: at 1 kHz, 5 samples are
+#: 5 ms of slack, less than a Python process can be sure of on a busy machine.
+INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
+                       durability=DurabilityPolicy.VOLATILE)
 
 _ROS_TYPE = {ParameterType.BOOL: RosParameterType.PARAMETER_BOOL,
              ParameterType.INTEGER: RosParameterType.PARAMETER_INTEGER,
@@ -78,6 +83,7 @@ class OccupantNode(Node):
             for topic in self._pipeline.topics if topic is not DIAGNOSTICS}
         self._diagnostics_pub = self.create_publisher(message_class(DIAGNOSTICS.ros_type), DIAGNOSTICS.name,
                                                       qos_profile(DIAGNOSTICS.qos))
+        self._convert = Converter()
         self._reset_srv = self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._last_input: float | None = None
@@ -88,7 +94,7 @@ class OccupantNode(Node):
                                                     clock=Clock(clock_type=ClockType.STEADY_TIME))
         imu = settings.input_type == "imu"
         self._subscription = self.create_subscription(
-            Imu if imu else AccelStamped, "imu", self._on_imu if imu else self._on_accel, qos_profile_sensor_data,
+            Imu if imu else AccelStamped, "imu", self._on_imu if imu else self._on_accel, INPUT_QOS,
             qos_overriding_options=QoSOverridingOptions.with_default_policies())
         kind = "sensor_msgs/msg/Imu" if imu else "geometry_msgs/msg/AccelStamped"
         self.get_logger().info(
@@ -116,9 +122,9 @@ class OccupantNode(Node):
         self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
 
     def _publish(self, out: PipelineOutput) -> None:
-        publishers = self._publishers_by_topic
+        publishers, convert = self._publishers_by_topic, self._convert
         for emission in out.emissions:
-            publishers[emission.topic.name].publish(to_message(emission))
+            publishers[emission.topic.name].publish(convert(emission))
         logger = self.get_logger()
         for event in out.events:
             if event.level >= EventLevel.ERROR:

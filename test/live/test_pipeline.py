@@ -220,3 +220,13 @@ def test_live_package_imports_no_ros() -> None:
             "'std_msgs', 'sensor_msgs', 'geometry_msgs', 'rosbags'))))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120)
     assert out.stdout.strip() == ""
+
+
+def test_an_input_rate_too_low_for_the_metrics_is_an_error_not_a_crash(model) -> None:  # type: ignore[no-untyped-def]
+    rate, n = 30.0, 300  # the STH band reaches 20 Hz, above this Nyquist frequency
+    t = np.arange(n) / rate
+    pipeline = LivePipeline(LiveSettings(input_kind="acceleration"), model=model)
+    out = pipeline.push_many(stamps_of(t), road_like(n, rate))
+    assert any(e.level.name == "ERROR" and "no comfort metrics" in e.text for e in out.events)
+    assert pipeline.status.metrics.startswith("no comfort metrics") and pipeline.metrics() is None
+    assert sum(e.topic.name == "occupant/head/accel" for e in out.emissions) == n  # the model still runs

@@ -69,8 +69,9 @@ def test_occupant_node_through_the_ros2_cli(workspace: Any, ros2: str, tmp_path:
     ros2 = shlex.quote(ros2)
     params = tmp_path / "driver.yaml"
     params.write_text("/**:\n  ros__parameters:\n    frame_id: driver_seat\n    metrics_period_s: 0.2\n")
-    node = Background(workspace, f"{ros2} run seated_occupant occupant_node --ros-args -r __ns:=/driver "
-                      f"-r imu:=/vehicle/seat_floor/imu --params-file {shlex.quote(str(params))}", tmp_path / "node.log")
+    command = (f"{ros2} run seated_occupant occupant_node --ros-args -r __ns:=/driver "
+               f"-r imu:=/vehicle/seat_floor/imu --params-file {shlex.quote(str(params))}")
+    node = Background(workspace, command, tmp_path / "node.log")
     imu = None
     try:
         node.wait_for("ready: subscribed to /vehicle/seat_floor/imu")

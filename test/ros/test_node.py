@@ -26,7 +26,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
-from seated_occupant.live.parameters import LiveSettings  # noqa: E402
+from seated_occupant.live.parameters import PARAMETER_TABLE, LiveSettings, ParameterType  # noqa: E402
 from seated_occupant.live.pipeline import LivePipeline  # noqa: E402
 from seated_occupant.occupant.model import load_model  # noqa: E402
 from seated_occupant.occupant.stepper import simulate_base_acceleration  # noqa: E402
@@ -195,6 +195,12 @@ def test_parameters_service_namespaces_and_sim_time(ros: Any) -> None:
     h.watch("/passenger/occupant/joint_states", JointState)
     try:
         h.connect()
+        # Descriptors from the table: structural parameters read-only, ranges declared.
+        for spec in PARAMETER_TABLE:
+            descriptor = driver.describe_parameter(spec.name)
+            assert descriptor.read_only is (not spec.runtime) and spec.description in descriptor.description
+            if spec.type is ParameterType.DOUBLE:
+                assert descriptor.floating_point_range[0].to_value == pytest.approx(spec.high)
         # A bad run-time value and a read-only one are refused with reasons that name them.
         result = driver.set_parameters([Parameter("metrics_period_s", value=-1.0)])[0]
         assert not result.successful and "metrics_period_s" in result.reason
