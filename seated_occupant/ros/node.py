@@ -38,6 +38,8 @@ __all__ = ["INPUT_QOS", "OccupantNode", "parameter_descriptor"]
 INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
                        durability=DurabilityPolicy.VOLATILE)
 
+_MAX_DRAIN = 200  # messages taken in one callback before the executor runs the other callbacks
+
 _ROS_TYPE = {ParameterType.BOOL: RosParameterType.PARAMETER_BOOL,
              ParameterType.INTEGER: RosParameterType.PARAMETER_INTEGER,
              ParameterType.DOUBLE: RosParameterType.PARAMETER_DOUBLE,
@@ -93,6 +95,7 @@ class OccupantNode(Node):
         self._diagnostics_timer = self.create_timer(1.0, self._on_diagnostics,
                                                     clock=Clock(clock_type=ClockType.STEADY_TIME))
         imu = settings.input_type == "imu"
+        self._drained = 0
         self._subscription = self.create_subscription(
             Imu if imu else AccelStamped, "imu", self._on_imu if imu else self._on_accel, INPUT_QOS,
             qos_overriding_options=QoSOverridingOptions.with_default_policies())
@@ -114,12 +117,35 @@ class OccupantNode(Node):
         self._reporter.times.record(time.perf_counter() - start)
 
     def _on_imu(self, msg: Imu) -> None:
-        a = msg.linear_acceleration
-        self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
+        while msg is not None:
+            a = msg.linear_acceleration
+            self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
+            msg = self._take_queued()
 
     def _on_accel(self, msg: AccelStamped) -> None:
-        a = msg.accel.linear
-        self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
+        while msg is not None:
+            a = msg.accel.linear
+            self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
+            msg = self._take_queued()
+
+    def _take_queued(self) -> Any:
+        """The next message already waiting in the subscription's queue, or None.
+
+        At 1 kHz and more, one executor round per message costs more than the message itself; taking what
+        is queued inside the callback (as the executor does, one sample at a time, each published before
+        the next is taken) keeps up under load. Bounded, so timers and services still get their turn.
+        """
+        self._drained += 1
+        if self._drained >= _MAX_DRAIN:
+            self._drained = 0
+            return None
+        handle = self._subscription.handle
+        with handle:
+            taken = handle.take_message(self._subscription.msg_type, False)
+        if taken is None:
+            self._drained = 0
+            return None
+        return taken[0]
 
     def _publish(self, out: PipelineOutput) -> None:
         publishers, convert = self._publishers_by_topic, self._convert

@@ -169,12 +169,16 @@ def test_bad_input_is_counted_in_diagnostics_and_outputs_resume(ros: Any) -> Non
             return int(v["received"]) == n
         h.spin_until(counted, "diagnostics with every sample counted")
         values = _diagnostic_values(h.received["/diagnostics"][-1])
+        joints = h.received["/occupant/joint_states"]
+        h.spin_until(lambda: bool(joints) and stamp_ns(joints[-1].header.stamp) == int(stamps[-1]), "last joint state")
     finally:
         h.close()
     assert values["dropped_non_finite"] == "2" and values["dropped_out_of_range"] == "1"
     assert values["dropped_duplicate"] == "1" and values["dropped_backwards"] == "1"
     assert values["gap_restarts"] == "1" and int(values["gaps_bridged"]) >= 1  # the hole of samples 100-102
-    assert h.received["/diagnostics"][-1].status[0].level == b"\x01"  # WARN: rate below 270 Hz, drops
+    # The period that saw the drops and the gap reported them as WARN.
+    warned = [m.status[0].message for m in h.received["/diagnostics"] if m.status[0].level == b"\x01"]
+    assert any("dropped" in text for text in warned) and any("restart" in text for text in warned), warned
     assert int(values["used"]) == status.used and status.used + status.dropped == n
     # Outputs resume after every bad sample and after the gap.
     last = stamp_ns(h.received["/occupant/joint_states"][-1].header.stamp)
