@@ -10,6 +10,7 @@ stamp into a JointState and publishes it on occupant/joint_states); a probe that
 occupant/joint_states and records receive time - stamp. All input QoS reliable keep-last 1000.
 
 Measured:
+0. In-process CPU time per sample of the pipeline and the message conversions (no DDS).
 1. 1 kHz for ``--drop-seconds`` (60 s): messages lost, per-message processing p50 / p99 of the node's
    callback (conversion, pipeline, every publish), CPU share of one core of the node process.
 2. Latency publish -> occupant/joint_states receive, 1 kHz, node and echo three times each, interleaved;
@@ -176,6 +177,36 @@ def run_node(out: str, extra: list[str]) -> None:
         Path(out).write_text(json.dumps(stats))
 
 
+def in_process_cost(n: int = 20000) -> dict[str, float]:
+    """CPU time per input sample of the node's work without DDS: pipeline, conversions, and both with every
+    output at its fastest. process_time, so other load on the machine counts less than in wall time."""
+    import numpy as np
+
+    from seated_occupant.live.parameters import LiveSettings
+    from seated_occupant.live.pipeline import LivePipeline, warm_up
+    from seated_occupant.ros.messages import Converter
+
+    warm_up()
+    stamps = (10**18 + np.arange(n) * 1_000_000).tolist()
+    z = (9.80665 + 0.5 * np.sin(np.arange(n) * 2 * np.pi * 4 / 1000.0)).tolist()
+    out: dict[str, float] = {}
+    for label, settings in (("default", LiveSettings()), ("fastest", LiveSettings(
+            metrics_period_s=0.01, marker_period_s=0.01, sth_update_s=0.1))):
+        pipeline, convert = LivePipeline(settings), Converter()
+        start = time.process_time()
+        emissions = [pipeline.push(s, 0.0, 0.0, v).emissions for s, v in zip(stamps, z, strict=True)]
+        middle = time.process_time()
+        for batch in emissions:
+            for e in batch:
+                convert(e)
+        end = time.process_time()
+        out[f"pipeline_us_{label}"] = 1e6 * (middle - start) / n
+        out[f"convert_us_{label}"] = 1e6 * (end - middle) / n
+        out[f"messages_per_sample_{label}"] = sum(len(b) for b in emissions) / n
+    print(json.dumps(out), flush=True)
+    return out
+
+
 def _start(args: list[str]) -> subprocess.Popen[str]:
     return subprocess.Popen([sys.executable, __file__, *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)
@@ -239,11 +270,16 @@ def main() -> int:
         return 0
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="short runs")
+    parser.add_argument("--cost-only", action="store_true", help="only the in-process cost per sample")
     args = parser.parse_args()
+    print("0. in-process CPU cost per sample (no DDS)", flush=True)
+    cost = in_process_cost()
+    if args.cost_only:
+        return 0
     os.environ.setdefault("ROS_DOMAIN_ID", "91")
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     drop_s, latency_s, rate_s = (5.0, 3.0, 2.0) if args.quick else (60.0, 10.0, 4.0)
-    report: dict[str, object] = {}
+    report: dict[str, object] = {"in_process": cost}
     print("1. 1 kHz, reliable, node", flush=True)
     report["drop_1khz"] = trial("node", 1000.0, drop_s)
     print("2. latency at 1 kHz, echo and node interleaved, three each", flush=True)

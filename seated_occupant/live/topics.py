@@ -19,7 +19,7 @@ __all__ = ["COMFORT_METRICS", "DIAGNOSTICS", "QosKind", "TopicSpec", "comfort_to
 class QosKind(str, Enum):
     """QoS of a publisher (all keep-last)."""
 
-    #: reliable, volatile, depth 100: the per-sample streams.
+    #: reliable, volatile, depth 1000 (1 s at 1 kHz, so a slow subscriber does not lose samples).
     RELIABLE = "reliable"
     #: reliable, transient-local, depth 1: published once; late subscribers still get it.
     LATCHED = "transient_local"

@@ -52,7 +52,7 @@ def qos_profile(kind: QosKind) -> QoSProfile:
     if kind is QosKind.LATCHED:
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    depth = 100 if kind is QosKind.RELIABLE else 10
+    depth = 1000 if kind is QosKind.RELIABLE else 10
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 
