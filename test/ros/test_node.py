@@ -153,6 +153,7 @@ def test_bad_input_is_counted_in_diagnostics_and_outputs_resume(ros: Any) -> Non
     accel[102] = [0.0, 0.0, 5e6]
     stamps[200] = stamps[150]  # backwards
     stamps[301] = stamps[300]  # duplicate
+    accel[600:605, 2] = 5e4  # a 5000 g shock throws the occupant out of range: restart from equilibrium
     node = OccupantNode(context=ros, parameter_overrides=RELIABLE_INPUT)
     h = Harness(ros, node)
     h.watch("/occupant/joint_states", JointState)
@@ -176,6 +177,7 @@ def test_bad_input_is_counted_in_diagnostics_and_outputs_resume(ros: Any) -> Non
     assert values["dropped_non_finite"] == "2" and values["dropped_out_of_range"] == "1"
     assert values["dropped_duplicate"] == "1" and values["dropped_backwards"] == "1"
     assert values["gap_restarts"] == "1" and int(values["gaps_bridged"]) >= 1  # the hole of samples 100-102
+    assert int(values["divergence_restarts"]) >= 1
     # The period that saw the drops and the gap reported them as WARN.
     warned = [m.status[0].message for m in h.received["/diagnostics"] if m.status[0].level == b"\x01"]
     assert any("dropped" in text for text in warned) and any("restart" in text for text in warned), warned
