@@ -203,6 +203,7 @@ class LivePipeline:
 
     def reset(self) -> PipelineOutput:
         """Occupant back to equilibrium, metrics, doses and STH to zero; the next sample starts a new record."""
+        stamp = self._last_ns or 0
         if self._stepper is not None:
             self._stepper.reset()
         if self._comfort is not None:
@@ -213,7 +214,7 @@ class LivePipeline:
         self.status.resets += 1
         self._zones = ("", "")
         text = "reset: occupant at the static equilibrium, metrics, doses and STH restarted"
-        return PipelineOutput((), (PipelineEvent(EventLevel.INFO, text, 0),))
+        return PipelineOutput((), (PipelineEvent(EventLevel.INFO, text, stamp),))
 
     def update_settings(self, **changes: object) -> None:
         """Apply run-time changes (ParameterError naming the setting for a bad or read-only one)."""
