@@ -28,7 +28,7 @@ from seated_occupant.live.diagnostics import DiagnosticsReporter
 from seated_occupant.live.outputs import EventLevel, PipelineOutput
 from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSettings, ParameterSpec, ParameterType
 from seated_occupant.live.pipeline import LivePipeline, warm_up
-from seated_occupant.live.topics import DIAGNOSTICS
+from seated_occupant.live.topics import DIAGNOSTICS, QosKind
 from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile, stamp_ns
 
 __all__ = ["INPUT_QOS", "OccupantNode", "parameter_descriptor"]
@@ -150,7 +150,11 @@ class OccupantNode(Node):
     def _publish(self, out: PipelineOutput) -> None:
         publishers, convert = self._publishers_by_topic, self._convert
         for emission in out.emissions:
-            publishers[emission.topic.name].publish(convert(emission))
+            publisher = publishers[emission.topic.name]
+            # Nobody listening: skip the conversion and the publish (0.6 us to ask, about 10 us saved); the
+            # transient-local topic goes out regardless, for subscribers that come later.
+            if publisher.get_subscription_count() or emission.topic.qos is QosKind.LATCHED:
+                publisher.publish(convert(emission))
         logger = self.get_logger()
         for event in out.events:
             if event.level >= EventLevel.ERROR:

@@ -74,6 +74,11 @@ class Harness:
         self.spin_until(lambda: self.imu.get_subscription_count() > 0, "node subscribed")
         for subscription in self.peer.subscriptions:
             self.spin_until(lambda s=subscription: s.get_publisher_count() > 0, f"{subscription.topic_name} matched")
+        # The node publishes only to topics with subscribers: wait until its side has matched ours too.
+        watched = {s.topic_name for s in self.peer.subscriptions}
+        for publisher in self.node.publishers:
+            if publisher.topic_name in watched and publisher.topic_name != "/diagnostics":
+                self.spin_until(lambda p=publisher: p.get_subscription_count() > 0, f"{publisher.topic_name} seen")
 
     def send(self, stamps: np.ndarray, accel: np.ndarray, batch: int = 50) -> None:
         status = self.node.pipeline.status
@@ -223,6 +228,8 @@ def test_parameters_service_namespaces_and_sim_time(ros: Any) -> None:
         clock.publish(ClockMsg(clock=time_msg(sim)))
         h.spin_until(lambda: passenger.get_clock().now().nanoseconds == sim, "sim time reached the node")
         h.spin_until(lambda: other.get_subscription_count() > 0, "passenger subscribed")
+        joints = next(p for p in passenger.publishers if p.topic_name == "/passenger/occupant/joint_states")
+        h.spin_until(lambda: joints.get_subscription_count() > 0, "passenger joint states matched")
         other.publish(Imu())  # stamp 0
         h.settle("/passenger/occupant/joint_states", 1)
         assert stamp_ns(h.received["/passenger/occupant/joint_states"][0].header.stamp) == sim
