@@ -16,7 +16,8 @@ Measured:
 2. Latency publish -> occupant/joint_states receive, 1 kHz, node and echo three times each, interleaved;
    medians of the p50 and p99 compared.
 3. Highest rate held without loss (best of three per rate), node and echo.
-4. 2 kHz with every output at its fastest (metrics and markers every 10 ms, STH every 0.1 s).
+4. 2 kHz with every output at its fastest (metrics and markers every 10 ms, STH every 0.1 s), with a sink
+   process subscribed (raw) to every other output so that the node publishes them all.
 5. The same node spun by rclpy.experimental.EventsExecutor: latency, loss, and whether SIGINT stops it.
 """
 
@@ -117,6 +118,24 @@ def run_probe(expected: int, out: str) -> None:
     Path(out).write_text(json.dumps({"received": len(latencies), "latency_ns": latencies}))
     node.destroy_node()
     rclpy.try_shutdown()
+
+
+def run_sink() -> None:
+    """Subscribes (raw, nothing deserialised) to every output but the joint states, so that the node
+    really publishes all of them (it skips topics without subscribers)."""
+    import rclpy
+
+    from seated_occupant.live.topics import DIAGNOSTICS, JOINT_STATES, output_topics
+    from seated_occupant.ros.messages import message_class, qos_profile
+
+    rclpy.init()
+    node = rclpy.create_node("bench_sink")
+    for topic in output_topics():
+        if topic not in (JOINT_STATES, DIAGNOSTICS):
+            node.create_subscription(message_class(topic.ros_type), "/" + topic.name, lambda msg: None,
+                                     qos_profile(topic.qos), raw=True)
+    print("ready", flush=True)
+    _spin_until_shutdown(node)
 
 
 def run_echo() -> None:
@@ -221,7 +240,7 @@ def _wait_ready(proc: subprocess.Popen[str]) -> None:
 
 
 def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None = None,
-          executor: str = "single") -> dict[str, float]:
+          executor: str = "single", sink: bool = False) -> dict[str, float]:
     """One run: the target (node or echo), a probe, a paced publisher. Returns losses and latencies."""
     import signal
 
@@ -231,11 +250,18 @@ def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None 
         target = _start(["node", node_out, *(node_params or [])] if kind == "node" else ["echo"])
         os.environ.pop("BENCH_EXECUTOR")
         _wait_ready(target)
+        sink_proc = _start(["sink"]) if sink else None
+        if sink_proc is not None:
+            _wait_ready(sink_proc)
+            time.sleep(2.0)  # discovery of about 40 subscriptions
         n = int(rate * seconds)
         probe = _start(["probe", str(n), probe_out])
         publisher = _start(["publisher", str(rate), str(seconds)])
         publisher.wait(timeout=seconds * 5 + 120)
         probe.wait(timeout=seconds * 5 + 120)
+        if sink_proc is not None:
+            os.killpg(sink_proc.pid, signal.SIGINT)
+            sink_proc.wait(timeout=60)
         os.killpg(target.pid, signal.SIGINT)
         try:
             target.wait(timeout=30)
@@ -257,7 +283,7 @@ def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None 
 
 
 def main() -> int:
-    if len(sys.argv) > 1 and sys.argv[1] in ("publisher", "probe", "echo", "node"):
+    if len(sys.argv) > 1 and sys.argv[1] in ("publisher", "probe", "echo", "node", "sink"):
         mode, rest = sys.argv[1], sys.argv[2:]
         if mode == "publisher":
             run_publisher(float(rest[0]), float(rest[1]))
@@ -265,6 +291,8 @@ def main() -> int:
             run_probe(int(rest[0]), rest[1])
         elif mode == "echo":
             run_echo()
+        elif mode == "sink":
+            run_sink()
         else:
             run_node(rest[0], rest[1:])
         return 0
@@ -303,7 +331,7 @@ def main() -> int:
     report["highest_rate_hz"] = highest
     print("4. 2 kHz with every output at its fastest", flush=True)
     report["all_outputs_2khz"] = trial("node", 2000.0, latency_s, ["metrics_period_s=0.01", "marker_period_s=0.01",
-                                                                  "sth_update_s=0.1"])
+                                                                  "sth_update_s=0.1"], sink=True)
     print("5. the node under rclpy.experimental.EventsExecutor, 1 kHz, three runs", flush=True)
     events = [trial("node", 1000.0, latency_s, executor="events") for _ in range(3)]
     report["events_executor"] = {
