@@ -7,6 +7,7 @@ API::
 
     pipeline = LivePipeline(LiveSettings.from_mapping({...}))      # or LivePipeline() for the defaults
     out = pipeline.push(stamp_ns, ax, ay, az, receive_ns=now_ns)   # one sample (sensor frame, m/s^2)
+    out = pipeline.push(..., on_sample=publish)                    # live: the sample's own messages first
     out = pipeline.push_many(stamps_ns, accel, receive_ns=now_ns)  # (n,) int ns and (n, 3): same result
     for emission in out.emissions:   # publish in this order (joint states first)
         emission.topic.name, emission.topic.ros_type, emission.stamp_ns, emission.frame_id, emission.payload
@@ -36,6 +37,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -172,11 +174,17 @@ class LivePipeline:
 
     # ---- public API -------------------------------------------------------------------------------------
 
-    def push(self, stamp_ns: int, ax: float, ay: float, az: float, *, receive_ns: int | None = None) -> PipelineOutput:
-        """One sample: stamp (int ns), sensor-frame x, y, z (m/s^2), receive time (int ns) for a zero stamp."""
+    def push(self, stamp_ns: int, ax: float, ay: float, az: float, *, receive_ns: int | None = None,
+             on_sample: Callable[[list[Emission]], None] | None = None) -> PipelineOutput:
+        """One sample: stamp (int ns), sensor-frame x, y, z (m/s^2), receive time (int ns) for a zero stamp.
+
+        ``on_sample``, if given, gets the sample's own messages (joint states, head and trunk acceleration)
+        as soon as the model has stepped, before the metrics, STH and markers are worked on, so a live node
+        publishes them first; the returned output then holds only the rest. Same messages, same order.
+        """
         emissions: list[Emission] = []
         events: list[PipelineEvent] = []
-        self._take(int(stamp_ns), float(ax), float(ay), float(az), receive_ns, emissions, events)
+        self._take(int(stamp_ns), float(ax), float(ay), float(az), receive_ns, emissions, events, on_sample)
         return PipelineOutput(tuple(emissions), tuple(events))
 
     def push_many(self, stamps_ns: np.ndarray, accel: np.ndarray, *,
@@ -233,7 +241,8 @@ class LivePipeline:
         return {key: int(round(getattr(settings, name) * 1e9)) for key, name in _PERIOD_NAME.items()}
 
     def _take(self, stamp: int, ax: float, ay: float, az: float, receive_ns: int | None,
-              emissions: list[Emission], events: list[PipelineEvent]) -> None:
+              emissions: list[Emission], events: list[PipelineEvent],
+              on_sample: Callable[[list[Emission]], None] | None = None) -> None:
         """Classify, transform and process one sample (no maths in the node: all of it is here)."""
         st = self.status
         st.received += 1
@@ -282,6 +291,9 @@ class LivePipeline:
             self._last_row = row
             if self._counter % self.settings.publish_every_n_samples == 0:
                 self._per_sample(stamp, row, emissions)
+                if on_sample is not None:
+                    on_sample(emissions)
+                    emissions.clear()
             values = (fx, fy, fz, row[_HEAD_X], row[_HEAD_Z], row[_TRUNK_X], row[_TRUNK_Z], row[_BASE])
         else:
             values = (fx, fy, fz, 0.0, 0.0, 0.0, 0.0, 0.0)

@@ -10,6 +10,7 @@ is all in the pipeline.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from typing import Any
 
 from geometry_msgs.msg import AccelStamped
@@ -25,7 +26,7 @@ from std_srvs.srv import Trigger
 
 from seated_occupant.errors import ParameterError
 from seated_occupant.live.diagnostics import DiagnosticsReporter
-from seated_occupant.live.outputs import EventLevel, PipelineOutput
+from seated_occupant.live.outputs import Emission, EventLevel, PipelineOutput
 from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSettings, ParameterSpec, ParameterType
 from seated_occupant.live.pipeline import LivePipeline, warm_up
 from seated_occupant.live.topics import DIAGNOSTICS, QosKind
@@ -113,7 +114,8 @@ class OccupantNode(Node):
         start = time.perf_counter()
         self._last_input = time.monotonic()
         receive = self.get_clock().now().nanoseconds if stamp == 0 else None
-        self._publish(self._pipeline.push(stamp, x, y, z, receive_ns=receive))
+        # The sample's own messages go out first (latency), then the scheduled ones and the events.
+        self._publish(self._pipeline.push(stamp, x, y, z, receive_ns=receive, on_sample=self._publish_emissions))
         self._reporter.times.record(time.perf_counter() - start)
 
     def _on_imu(self, msg: Imu) -> None:
@@ -148,13 +150,7 @@ class OccupantNode(Node):
         return taken[0]
 
     def _publish(self, out: PipelineOutput) -> None:
-        publishers, convert = self._publishers_by_topic, self._convert
-        for emission in out.emissions:
-            publisher = publishers[emission.topic.name]
-            # Nobody listening: skip the conversion and the publish (0.6 us to ask, about 10 us saved); the
-            # transient-local topic goes out regardless, for subscribers that come later.
-            if publisher.get_subscription_count() or emission.topic.qos is QosKind.LATCHED:
-                publisher.publish(convert(emission))
+        self._publish_emissions(out.emissions)
         logger = self.get_logger()
         for event in out.events:
             if event.level >= EventLevel.ERROR:
@@ -163,6 +159,15 @@ class OccupantNode(Node):
                 logger.warning(event.text)
             else:
                 logger.info(event.text)
+
+    def _publish_emissions(self, emissions: Sequence[Emission]) -> None:
+        publishers, convert = self._publishers_by_topic, self._convert
+        for emission in emissions:
+            publisher = publishers[emission.topic.name]
+            # Nobody listening: skip the conversion and the publish (0.6 us to ask, about 10 us saved); the
+            # transient-local topic goes out regardless, for subscribers that come later.
+            if publisher.get_subscription_count() or emission.topic.qos is QosKind.LATCHED:
+                publisher.publish(convert(emission))
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self._publish(self._pipeline.reset())

@@ -93,6 +93,13 @@ def test_chunked_and_single_sample_input_give_identical_emissions() -> None:
     b = [e for o in out_single for e in o.emissions]
     assert len(a) == len(b) > 1000
     assert all(same(x, y) for x, y in zip(a, b, strict=True))
+    # The live node's way: each sample's own messages handed over first, the rest returned; same sequence.
+    early = LivePipeline(settings)
+    c: list[Emission] = []
+    for s, acc, r in zip(stamps, accel, receive, strict=True):
+        rest = early.push(int(s), *acc, receive_ns=int(r), on_sample=c.extend)
+        c.extend(rest.emissions)
+    assert len(c) == len(b) and all(same(x, y) for x, y in zip(c, b, strict=True))
     assert [e.text for o in out_chunks for e in o.events] == [e.text for o in out_single for e in o.events]
     names = {e.topic.name for e in a}
     assert {"occupant/joint_states", "occupant/sth/curve", "occupant/sth/peak", "occupant/markers",
