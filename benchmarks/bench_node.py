@@ -299,6 +299,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="short runs")
     parser.add_argument("--cost-only", action="store_true", help="only the in-process cost per sample")
+    parser.add_argument("--latency-only", action="store_true", help="only steps 0 and 2 (latency beside the echo)")
     args = parser.parse_args()
     print("0. in-process CPU cost per sample (no DDS)", flush=True)
     cost = in_process_cost()
@@ -308,8 +309,9 @@ def main() -> int:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     drop_s, latency_s, rate_s = (5.0, 3.0, 2.0) if args.quick else (60.0, 10.0, 4.0)
     report: dict[str, object] = {"in_process": cost}
-    print("1. 1 kHz, reliable, node", flush=True)
-    report["drop_1khz"] = trial("node", 1000.0, drop_s)
+    if not args.latency_only:
+        print("1. 1 kHz, reliable, node", flush=True)
+        report["drop_1khz"] = trial("node", 1000.0, drop_s)
     print("2. latency at 1 kHz, echo and node interleaved, three each", flush=True)
     runs: dict[str, list[dict[str, float]]] = {"echo": [], "node": []}
     for _ in range(3):
@@ -320,6 +322,9 @@ def main() -> int:
     summary["ratio_p50"] = summary["node"]["latency_p50_ms"] / summary["echo"]["latency_p50_ms"]  # type: ignore[assignment]
     summary["ratio_p99"] = summary["node"]["latency_p99_ms"] / summary["echo"]["latency_p99_ms"]  # type: ignore[assignment]
     report["latency"] = summary
+    if args.latency_only:
+        print(json.dumps(report, indent=2))
+        return 0
     print("3. highest rate without loss (best of three)", flush=True)
     highest: dict[str, float] = {}
     for kind in ("echo", "node"):
