@@ -61,6 +61,7 @@ setup(
             f"analyze = {PACKAGE}.cli.analyze:main",
             f"make_bag = {PACKAGE}.cli.make_bag:main",
             f"bag_info = {PACKAGE}.cli.bag_info:main",
+            f"occupant_node = {PACKAGE}.cli.occupant_node:main",
         ],
     },
 )
