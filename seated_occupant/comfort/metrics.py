@@ -303,7 +303,7 @@ class WeightedMetricsStream:
     def _check_arrays(self, chunk: NDArray[np.float64], weighted: NDArray[np.float64],
                       running: NDArray[np.float64], rows: int) -> None:
         """Shapes the compiled kernel needs (it does no bounds checks), with a message naming the array."""
-        if chunk.ndim != 2 or chunk.shape[1] < self.n_inputs:
+        if chunk.ndim != 2 or chunk.shape[1] != self.n_inputs:
             raise InputSignalError(f"acceleration chunk: shape {chunk.shape}; expected (n, {self.n_inputs})")
         channels = len(self.channels)
         for array, what in ((weighted, "weighted output"), (running, "running output")):

@@ -355,3 +355,14 @@ def test_bad_options(kwargs: dict[str, float], message: str) -> None:
     assert message in str(caught.value) and "np." not in str(caught.value)
     with pytest.raises(ParameterError, match="unique"):
         WeightedMetricsStream(100.0, [ChannelSpec("z", 0, None), ChannelSpec("z", 1, None)])
+
+
+
+@pytest.mark.parametrize("width", [2, 4])
+def test_stream_refuses_a_chunk_of_the_wrong_width_before_it_starts(width: int) -> None:
+    # Three inputs: a narrower or wider chunk is refused naming its shape (a wider one used to fail inside
+    # the start window with a numpy broadcasting error).
+    stream = WeightedMetricsStream(250.0, _three_axis_channels())
+    with pytest.raises(InputSignalError, match=rf"shape \(10, {width}\); expected \(n, 3\)"):
+        stream.update(np.zeros((10, width)))
+    assert stream.n_samples == 0
