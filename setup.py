@@ -51,6 +51,7 @@ setup(
         "console_scripts": [
             f"model_report = {PACKAGE}.cli.model_report:main",
             f"comfort = {PACKAGE}.cli.comfort:main",
+            f"replay = {PACKAGE}.cli.replay:main",
         ],
     },
 )

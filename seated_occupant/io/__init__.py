@@ -1,0 +1,1 @@
+"""Bag, CSV and signal input/output; ROS-free (rosbags and mcap, no rclpy)."""

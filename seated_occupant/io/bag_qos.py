@@ -1,0 +1,130 @@
+"""QoS of recorded topics, ROS-free: what a bag says its publishers offered, and user overrides.
+
+rosbag2 stores per topic the list of QoS profiles its publishers offered (``offered_qos_profiles``). A
+replayed topic is published with that profile when all publishers agreed; when they differed it falls
+back to the weakest common promise (best effort if any was best effort, volatile if any was volatile),
+as ``ros2 bag play`` does, and says so. ``--qos-profile-overrides-path`` takes rosbag2's YAML format:
+``{topic: {reliability: reliable, durability: transient_local, history: keep_last, depth: 10}}``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from enum import Enum
+from pathlib import Path
+from typing import Any, NamedTuple
+
+from seated_occupant.errors import ConfigFileError
+
+__all__ = ["Durability", "History", "QosSpec", "Reliability", "combine_offered", "load_qos_overrides",
+           "qos_from_rosbags", "DEFAULT_QOS"]
+
+
+class Reliability(Enum):
+    """Whether lost samples are resent."""
+
+    RELIABLE = "reliable"
+    BEST_EFFORT = "best_effort"
+
+
+class Durability(Enum):
+    """Whether late subscribers get the last messages."""
+
+    VOLATILE = "volatile"
+    TRANSIENT_LOCAL = "transient_local"
+
+
+class History(Enum):
+    """How many messages the middleware keeps per topic."""
+
+    KEEP_LAST = "keep_last"
+    KEEP_ALL = "keep_all"
+
+
+class QosSpec(NamedTuple):
+    """The QoS policies replay and record act on (deadline, lifespan and liveliness stay default)."""
+
+    reliability: Reliability = Reliability.RELIABLE
+    durability: Durability = Durability.VOLATILE
+    history: History = History.KEEP_LAST
+    depth: int = 10
+
+    def describe(self) -> str:
+        """Short text such as ``reliable/volatile/keep_last(10)``."""
+        depth = f"({self.depth})" if self.history is History.KEEP_LAST else ""
+        return f"{self.reliability.value}/{self.durability.value}/{self.history.value}{depth}"
+
+
+DEFAULT_QOS = QosSpec()
+"""rclcpp's default (reliable, volatile, keep last 10): used where a bag records no profile."""
+
+
+def qos_from_rosbags(qos: Any) -> QosSpec:
+    """A QosSpec from a rosbags ``Qos`` record (system-default and unknown policies become the defaults)."""
+    reliability = {"BEST_EFFORT": Reliability.BEST_EFFORT}.get(qos.reliability.name, Reliability.RELIABLE)
+    durability = {"TRANSIENT_LOCAL": Durability.TRANSIENT_LOCAL}.get(qos.durability.name, Durability.VOLATILE)
+    history = History.KEEP_ALL if qos.history.name == "KEEP_ALL" else History.KEEP_LAST
+    depth = int(qos.depth) if int(qos.depth) > 0 else DEFAULT_QOS.depth
+    return QosSpec(reliability, durability, history, depth)
+
+
+def combine_offered(profiles: Sequence[QosSpec]) -> tuple[QosSpec, str | None]:
+    """The profile to publish a topic with, and a note when its publishers offered different profiles."""
+    if not profiles:
+        return DEFAULT_QOS, None
+    if all(p == profiles[0] for p in profiles):
+        return profiles[0], None
+    reliability = (Reliability.BEST_EFFORT if any(p.reliability is Reliability.BEST_EFFORT for p in profiles)
+                   else Reliability.RELIABLE)
+    durability = (Durability.VOLATILE if any(p.durability is Durability.VOLATILE for p in profiles)
+                  else Durability.TRANSIENT_LOCAL)
+    combined = QosSpec(reliability, durability, History.KEEP_LAST, max(p.depth for p in profiles))
+    offered = ", ".join(sorted({p.describe() for p in profiles}))
+    return combined, f"publishers offered different QoS ({offered}); using {combined.describe()}"
+
+
+def _enum_value(kind: type[Enum], value: object, where: str) -> Any:
+    text = str(value).strip().lower()
+    for member in kind:
+        if member.value == text:
+            return member
+    allowed = ", ".join(m.value for m in kind)
+    raise ConfigFileError(f"{where}: {value!r} is not a {kind.__name__.lower()} ({allowed})")
+
+
+def _parse_override(entry: object, where: str) -> QosSpec:
+    if not isinstance(entry, Mapping):
+        raise ConfigFileError(f"{where}: expected a mapping of QoS policies, got {entry!r}")
+    known = {"reliability", "durability", "history", "depth"}
+    unknown = sorted(set(map(str, entry)) - known)
+    if unknown:
+        raise ConfigFileError(f"{where}: unknown QoS policy {', '.join(unknown)} (known: {', '.join(sorted(known))})")
+    spec = DEFAULT_QOS
+    if "reliability" in entry:
+        spec = spec._replace(reliability=_enum_value(Reliability, entry["reliability"], f"{where}.reliability"))
+    if "durability" in entry:
+        spec = spec._replace(durability=_enum_value(Durability, entry["durability"], f"{where}.durability"))
+    if "history" in entry:
+        spec = spec._replace(history=_enum_value(History, entry["history"], f"{where}.history"))
+    if "depth" in entry:
+        depth = entry["depth"]
+        if isinstance(depth, bool) or not isinstance(depth, int) or depth < 1:
+            raise ConfigFileError(f"{where}.depth: {depth!r} is not a positive integer")
+        spec = spec._replace(depth=depth)
+    return spec
+
+
+def load_qos_overrides(path: str | Path) -> dict[str, QosSpec]:
+    """Per-topic QoS from a rosbag2-style overrides YAML file; errors name the file and the entry."""
+    import yaml
+
+    file = Path(path)
+    try:
+        data = yaml.safe_load(file.read_text(encoding="utf-8"))
+    except OSError as error:
+        raise ConfigFileError(f"{file}: cannot read the QoS overrides file: {error.strerror}") from error
+    except (yaml.YAMLError, UnicodeDecodeError) as error:
+        raise ConfigFileError(f"{file}: not a YAML file: {error}") from error
+    if not isinstance(data, Mapping):
+        raise ConfigFileError(f"{file}: expected a mapping of topic names to QoS policies")
+    return {str(topic): _parse_override(entry, f"{file}: {topic}") for topic, entry in data.items()}

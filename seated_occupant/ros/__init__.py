@@ -1,0 +1,1 @@
+"""ROS 2 adapters (node, conversions, bag playback and recording): the only modules importing rclpy."""

@@ -1,0 +1,145 @@
+"""Harness recording for replay: subscribe to chosen topics (a node's outputs) and write them to a bag.
+
+Each topic is subscribed raw (the serialized bytes go to the bag unchanged) with QoS matched to what its
+publishers offer, as ``ros2 bag record`` does: reliable only when every publisher is reliable, transient
+local only when every publisher is, so the subscription matches them all. The depth is large, because
+a 1 kHz topic must not drop samples while the writer flushes a chunk.
+
+The bag is written under a temporary name beside the output and renamed when it is closed, so the
+output path holds a complete bag or nothing. Log time is the receive time (rosbag2 semantics); each
+message's header stamp, where the type starts with a std_msgs/Header, tracks how far each topic got.
+"""
+
+from __future__ import annotations
+
+import shutil
+import threading
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from seated_occupant.errors import ParameterError
+from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability
+from seated_occupant.io.bag_source import header_stamp_ns
+from seated_occupant.ros.replay import message_class, to_qos_profile
+
+__all__ = ["OutputRecorder"]
+
+_RECORD_DEPTH = 10_000
+
+
+def _spec_of(profile: Any) -> QosSpec:
+    """QosSpec of an rclpy QoSProfile (offered by a discovered publisher)."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy
+
+    return QosSpec(
+        Reliability.BEST_EFFORT if profile.reliability == ReliabilityPolicy.BEST_EFFORT else Reliability.RELIABLE,
+        Durability.TRANSIENT_LOCAL if profile.durability == DurabilityPolicy.TRANSIENT_LOCAL else Durability.VOLATILE,
+        History.KEEP_ALL if profile.history == HistoryPolicy.KEEP_ALL else History.KEEP_LAST,
+        max(1, int(profile.depth)),
+    )
+
+
+class OutputRecorder:
+    """Records ``topics`` (absolute or relative to the recorder node's namespace) into an MCAP bag."""
+
+    def __init__(self, node: Any, topics: Sequence[str], output: Path, *, metadata: dict[str, str]) -> None:
+        self._node, self.output = node, output
+        self._topics = [node.resolve_topic_name(t) for t in topics]
+        self._lock = threading.Lock()
+        self.counts: dict[str, int] = dict.fromkeys(self._topics, 0)
+        self.latest_stamp_ns: dict[str, int | None] = dict.fromkeys(self._topics, None)
+        self._subscriptions: dict[str, Any] = {}
+        self._has_header: dict[str, bool] = {}
+        self._metadata = metadata
+        self._writer: Any = None
+        # The bag folder keeps its final name inside a hidden staging folder (rosbags names the .mcap after it).
+        self._staging = output.with_name(f".{output.name}.partial")
+        self.partial = self._staging / output.name
+
+    def missing_publishers(self) -> list[str]:
+        """Recorded topics that no publisher offers yet (discovery may still be under way)."""
+        return [t for t in self._topics if not self._node.get_publishers_info_by_topic(t)]
+
+    def subscribe(self) -> list[str]:
+        """Subscribe every recorded topic with matched QoS and open the bag; returns notes on what was chosen."""
+        from seated_occupant.io.raw_bag_writer import RawBagWriter
+
+        notes = []
+        if self._staging.exists():
+            shutil.rmtree(self._staging)  # our own leftover from a killed run
+        self._staging.mkdir(parents=True)
+        self._writer = RawBagWriter(self.partial, metadata=self._metadata)
+        for topic in self._topics:
+            infos = self._node.get_publishers_info_by_topic(topic)
+            types = sorted({i.topic_type for i in infos})
+            if len(types) != 1:
+                raise ParameterError(f"record topic {topic}: publishers offer types {types or 'none'}; "
+                                     "expected exactly one")
+            cls = message_class(types[0])
+            if cls is None:
+                raise ParameterError(f"record topic {topic}: its type {types[0]} is not installed here")
+            offered = [_spec_of(i.qos_profile) for i in infos]
+            reliable = all(o.reliability is Reliability.RELIABLE for o in offered)
+            transient = all(o.durability is Durability.TRANSIENT_LOCAL for o in offered)
+            spec = QosSpec(Reliability.RELIABLE if reliable else Reliability.BEST_EFFORT,
+                           Durability.TRANSIENT_LOCAL if transient else Durability.VOLATILE,
+                           History.KEEP_LAST, _RECORD_DEPTH)
+            fields: dict[str, str] = getattr(cls, "get_fields_and_field_types", dict)()
+            self._has_header[topic] = fields.get("header") == "std_msgs/Header"
+            self._writer.add_topic(topic, types[0], offered)
+            self._subscriptions[topic] = self._node.create_subscription(
+                cls, topic, lambda data, name=topic: self._on_message(name, data), to_qos_profile(spec), raw=True)
+            notes.append(f"recording {topic} ({types[0]}) with {spec.reliability.value}/{spec.durability.value}")
+        return notes
+
+    def unmatched(self) -> list[str]:
+        """Subscribed topics whose subscription has not matched a publisher yet."""
+        return [t for t, s in self._subscriptions.items() if s.get_publisher_count() == 0]
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        stamp = header_stamp_ns(data) if self._has_header[topic] else None
+        with self._lock:
+            if self._writer is None:
+                return
+            self._writer.write(topic, time.time_ns(), data)
+            self.counts[topic] += 1
+            if stamp is not None:
+                previous = self.latest_stamp_ns[topic]
+                self.latest_stamp_ns[topic] = stamp if previous is None else max(previous, stamp)
+
+    def short_of(self, last_input_stamp_ns: int | None) -> list[str]:
+        """Topics without a message stamped at or after the last input stamp (any message for headerless)."""
+        with self._lock:
+            short = []
+            for topic in self._topics:
+                latest = self.latest_stamp_ns[topic]
+                if self.counts[topic] == 0 or (self._has_header.get(topic) and last_input_stamp_ns is not None
+                                               and (latest is None or latest < last_input_stamp_ns)):
+                    short.append(topic)
+            return short
+
+    def close(self) -> int:
+        """Finish the bag and move it to the output path; returns the number of messages written."""
+        for subscription in self._subscriptions.values():
+            self._node.destroy_subscription(subscription)
+        self._subscriptions.clear()
+        with self._lock:
+            writer, self._writer = self._writer, None
+        if writer is None:
+            return 0
+        writer.close()
+        if self.output.exists():
+            shutil.rmtree(self.output)  # checked by the caller: our own earlier output, replaced with --force
+        self.partial.rename(self.output)
+        self._staging.rmdir()
+        return sum(self.counts.values())
+
+    def abort(self) -> None:
+        """Drop the unfinished bag (an error before anything worth keeping)."""
+        with self._lock:
+            writer, self._writer = self._writer, None
+        if writer is not None:
+            writer.abort()
+        shutil.rmtree(self._staging, ignore_errors=True)

@@ -1,0 +1,197 @@
+"""Bag playback over DDS with the recorded timing: the engine behind ``ros2 run seated_occupant replay``.
+
+Messages are published as the serialized bytes stored in the bag (rclpy publishes ``bytes`` raw), so
+any type whose Python message package is installed can be replayed without decoding; topics whose
+type is not installed are skipped with a note. Timing: message k is published at wall time
+``t_wall0 + (t_k - t_0) / rate`` where t is the bag's log time; a message that is late (the machine was
+busy) goes out at once, so lateness never accumulates. ``/clock`` (rosgraph_msgs/Clock) carries the bag
+time at ``clock_hz`` for nodes running with use_sim_time.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import threading
+import time
+from array import array
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability, combine_offered
+from seated_occupant.io.bag_source import BagSource, RawMessage, header_stamp_ns
+
+__all__ = ["PlaybackStats", "Player", "ReplayOptions", "message_class", "to_qos_profile"]
+
+
+@dataclass(frozen=True)
+class ReplayOptions:
+    """What to play and how (keyword-only; times in s of bag time, rate as a factor of real time)."""
+
+    rate: float = 1.0
+    start_offset_s: float = 0.0
+    duration_s: float | None = None
+    loop: bool = False
+    topics: tuple[str, ...] = ()
+    exclude_topics: tuple[str, ...] = ()
+    remaps: tuple[tuple[str, str], ...] = ()
+    clock_hz: float = 0.0
+    qos_overrides: tuple[tuple[str, QosSpec], ...] = ()
+    salvage: bool = False
+
+
+@dataclass
+class PlaybackStats:
+    """What playback did: counts, the last stamp published and the publish-time errors (s)."""
+
+    published: int = 0
+    loops: int = 0
+    last_input_stamp_ns: int | None = None
+    timing_errors_s: array = field(default_factory=lambda: array("d"))
+    interrupted: bool = False
+
+
+def message_class(type_name: str) -> type | None:
+    """The installed Python class of ``pkg/msg/Type`` (also ``pkg/Type``), or None when not installed."""
+    parts = type_name.split("/")
+    if len(parts) == 2:
+        parts = [parts[0], "msg", parts[1]]
+    if len(parts) != 3 or not all(parts):
+        return None
+    try:
+        module = importlib.import_module(f"{parts[0]}.{parts[1]}")
+        cls = getattr(module, parts[2])
+    except (ImportError, AttributeError):
+        return None
+    return cls if isinstance(cls, type) else None
+
+
+def to_qos_profile(spec: QosSpec) -> Any:
+    """The rclpy QoSProfile of a QosSpec."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_ALL if spec.history is History.KEEP_ALL else HistoryPolicy.KEEP_LAST,
+        depth=spec.depth,
+        reliability=(ReliabilityPolicy.BEST_EFFORT if spec.reliability is Reliability.BEST_EFFORT
+                     else ReliabilityPolicy.RELIABLE),
+        durability=(DurabilityPolicy.TRANSIENT_LOCAL if spec.durability is Durability.TRANSIENT_LOCAL
+                    else DurabilityPolicy.VOLATILE),
+    )
+
+
+class Player:
+    """Publishes a bag's selected topics on ``node`` with their recorded timing.
+
+    ``notes`` collects what was skipped and why (types not installed, differing QoS, remaps). ``stop``
+    (a threading.Event) ends playback between two messages; SIGINT/SIGTERM handlers set it.
+    """
+
+    def __init__(self, node: Any, bag: BagSource, options: ReplayOptions, *, stop: threading.Event,
+                 note: Callable[[str], None]) -> None:
+        self._node, self._bag, self._options, self._stop, self._note = node, bag, options, stop, note
+        self._publishers: dict[str, Any] = {}
+        self._has_header: dict[str, bool] = {}
+        self.output_topics: dict[str, str] = {}
+        remaps = dict(options.remaps)
+        overrides = dict(options.qos_overrides)
+        wanted = list(options.topics) or sorted(bag.topics)
+        bag.require(wanted)
+        for name in wanted:
+            if name in options.exclude_topics:
+                continue
+            info = bag.topics[name]
+            cls = message_class(info.type_name)
+            if cls is None:
+                note(f"skipping {name}: its type {info.type_name} is not installed here")
+                continue
+            if info.serialization_format != "cdr":
+                note(f"skipping {name}: serialization {info.serialization_format!r} is not CDR")
+                continue
+            target = remaps.get(name, name)
+            spec, qos_note = combine_offered(info.offered_qos)
+            if qos_note:
+                note(f"{name}: {qos_note}")
+            spec = overrides.get(name, overrides.get(target, spec))
+            self._publishers[name] = node.create_publisher(cls, target, to_qos_profile(spec))
+            self._has_header[name] = info.has_header
+            self.output_topics[name] = target
+        self._clock = None
+        if options.clock_hz > 0:
+            from rclpy.qos import QoSProfile
+            from rosgraph_msgs.msg import Clock
+
+            self._clock = node.create_publisher(Clock, "/clock", QoSProfile(depth=1))
+            self._clock_msg = Clock()
+
+    @property
+    def topics(self) -> tuple[str, ...]:
+        """The bag topics that will be published (selected, not excluded, type installed)."""
+        return tuple(self._publishers)
+
+    def subscription_counts(self) -> dict[str, int]:
+        """Subscribers matched to each published topic, by its published name."""
+        return {self.output_topics[n]: p.get_subscription_count() for n, p in self._publishers.items()}
+
+    def window_ns(self) -> tuple[int, int]:
+        """The bag-time window played, [start, stop) in ns."""
+        start = self._bag.start_ns + int(round(self._options.start_offset_s * 1e9))
+        stop = self._bag.end_ns + 1
+        if self._options.duration_s is not None:
+            stop = min(stop, start + int(round(self._options.duration_s * 1e9)))
+        return start, stop
+
+    def _stream(self) -> Iterator[RawMessage]:
+        start, stop = self.window_ns()
+        return self._bag.messages(self.topics, start_ns=start, stop_ns=stop, salvage=self._options.salvage)
+
+    def _wait_until(self, deadline: float) -> bool:
+        """Sleep until perf_counter() reaches ``deadline``; False when stopped first."""
+        remaining = deadline - time.perf_counter()
+        if remaining > 0:
+            return not self._stop.wait(remaining)
+        return not self._stop.is_set()
+
+    def _publish_clock(self, bag_ns: int) -> None:
+        assert self._clock is not None
+        self._clock_msg.clock.sec, self._clock_msg.clock.nanosec = divmod(bag_ns, 1_000_000_000)
+        self._clock.publish(self._clock_msg)
+
+    def play(self, stats: PlaybackStats, *, progress: Callable[[float], None] | None = None) -> PlaybackStats:
+        """Play once (or until stopped, with ``loop``); fills and returns ``stats``."""
+        rate = self._options.rate
+        start_ns, stop_ns = self.window_ns()
+        clock_step = int(round(1e9 / self._options.clock_hz)) if self._clock is not None else 0
+        while True:
+            wall0 = time.perf_counter()
+            next_clock = start_ns
+            last_progress = 0.0
+            for message in self._stream():
+                bag_t = message.log_time_ns
+                while clock_step and next_clock <= bag_t:
+                    if not self._wait_until(wall0 + (next_clock - start_ns) * 1e-9 / rate):
+                        break
+                    self._publish_clock(next_clock)
+                    next_clock += clock_step
+                target = wall0 + (bag_t - start_ns) * 1e-9 / rate
+                if not self._wait_until(target):
+                    stats.interrupted = True
+                    return stats
+                self._publishers[message.topic].publish(message.data)
+                stats.timing_errors_s.append(time.perf_counter() - target)
+                stats.published += 1
+                stamp = header_stamp_ns(message.data) if self._has_header[message.topic] else bag_t
+                if stats.last_input_stamp_ns is None or stamp > stats.last_input_stamp_ns:
+                    stats.last_input_stamp_ns = stamp
+                if progress is not None and (now := time.perf_counter()) - last_progress > 0.25:
+                    last_progress = now
+                    progress((bag_t - start_ns) * 1e-9)
+            if self._bag.damage:
+                self._note(self._bag.damage + "; played what could be read")
+            stats.loops += 1
+            if not self._options.loop or self._stop.is_set() or stats.published == 0:
+                stats.interrupted = self._stop.is_set()
+                return stats
+            if not math.isfinite(rate):
+                return stats

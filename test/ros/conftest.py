@@ -1,0 +1,175 @@
+"""Fixtures of the replay tests: small bags written with rosbags (independent of the package's writer),
+the replay executable of this venv, and a relay node standing in for a node under test.
+
+Bags are written by rosbags, not by the code under test, so a test checks replay against an independent
+writer. Every DDS test runs in the domain the suite conftest chose (ROS_DOMAIN_ID, localhost discovery).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+pytest.importorskip("rosbags")
+
+T0_NS = 1_700_000_000_000_000_000
+BIN = Path(sys.executable).parent
+
+RELAY = '''
+import sys
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from geometry_msgs.msg import Vector3Stamped
+from sensor_msgs.msg import Imu
+
+limit = int(sys.argv[1]) if len(sys.argv) > 1 else -1
+rclpy.init()
+node = rclpy.create_node("relay")
+pub = node.create_publisher(Vector3Stamped, "relay/out", 10)
+seen = [0]
+
+def on_imu(msg):
+    seen[0] += 1
+    if 0 <= limit < seen[0]:
+        return
+    out = Vector3Stamped()
+    out.header = msg.header
+    out.vector = msg.linear_acceleration
+    pub.publish(out)
+
+node.create_subscription(Imu, "imu", on_imu, 100)
+print("relay up", flush=True)
+try:
+    rclpy.spin(node)
+except (KeyboardInterrupt, ExternalShutdownException):
+    pass
+finally:
+    node.destroy_node()
+    rclpy.try_shutdown()
+'''
+
+
+def write_imu_bag(path: Path, *, n: int = 500, rate_hz: float = 500.0, storage: str = "mcap",
+                  extra_topics: bool = True, qos: str | None = None) -> list[int]:
+    """An IMU bag (/imu, sensor_msgs/Imu, a 3 Hz sine on z plus gravity) and a /note String every 100
+    samples, plus a topic of a type no installed package provides; returns the IMU stamps (ns)."""
+    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+    from rosbags.typesys.stores.ros2_jazzy import (
+        builtin_interfaces__msg__Time as Time,
+    )
+    from rosbags.typesys.stores.ros2_jazzy import (
+        geometry_msgs__msg__Quaternion as Quaternion,
+    )
+    from rosbags.typesys.stores.ros2_jazzy import (
+        geometry_msgs__msg__Vector3 as Vector3,
+    )
+    from rosbags.typesys.stores.ros2_jazzy import (
+        sensor_msgs__msg__Imu as Imu,
+    )
+    from rosbags.typesys.stores.ros2_jazzy import (
+        std_msgs__msg__Header as Header,
+    )
+    from rosbags.typesys.stores.ros2_jazzy import (
+        std_msgs__msg__String as String,
+    )
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    store.register(get_types_from_msg("float64 value", "not_installed_pkg/msg/Thing"))
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    infinite = QosTime(0x7FFFFFFF, 0xFFFFFFFF)
+    profiles = []
+    if qos == "transient_local":
+        profiles = [Qos(QosHistory.KEEP_LAST, 5, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL, infinite,
+                        infinite, QosLiveliness.AUTOMATIC, infinite, False)]
+    stamps = [T0_NS + int(round(k * 1e9 / rate_hz)) for k in range(n)]
+    cov = np.zeros(9)
+    with Writer(path, version=9, storage_plugin=plugin) as writer:
+        imu = writer.add_connection("/imu", "sensor_msgs/msg/Imu", typestore=store, offered_qos_profiles=profiles)
+        note = writer.add_connection("/note", "std_msgs/msg/String", typestore=store) if extra_topics else None
+        thing = writer.add_connection("/thing", "not_installed_pkg/msg/Thing", typestore=store) if extra_topics \
+            else None
+        for k, t in enumerate(stamps):
+            z = 9.80665 + np.sin(2 * np.pi * 3.0 * k / rate_hz)
+            msg = Imu(Header(Time(t // 10**9, t % 10**9), "imu_link"), Quaternion(0.0, 0.0, 0.0, 1.0), cov,
+                      Vector3(0.0, 0.0, 0.0), cov, Vector3(0.1, 0.0, z), cov)
+            writer.write(imu, t, store.serialize_cdr(msg, "sensor_msgs/msg/Imu"))
+            if note is not None and thing is not None and k % 100 == 0:
+                writer.write(note, t, store.serialize_cdr(String(f"sample {k}"), "std_msgs/msg/String"))
+                writer.write(thing, t, store.serialize_cdr(store.types["not_installed_pkg/msg/Thing"](float(k)),
+                                                           "not_installed_pkg/msg/Thing"))
+    return stamps
+
+
+def read_bag(path: Path) -> dict[str, list[tuple[int, object]]]:
+    """Decoded messages of a bag by topic: (log time ns, message), with rosbags' reader."""
+    from rosbags.highlevel import AnyReader
+
+    out: dict[str, list[tuple[int, object]]] = {}
+    with AnyReader([path]) as reader:
+        for connection, timestamp, data in reader.messages():
+            out.setdefault(connection.topic, []).append((timestamp, reader.deserialize(data, connection.msgtype)))
+    return out
+
+
+def stamp_ns(msg: object) -> int:
+    stamp = msg.header.stamp  # type: ignore[attr-defined]
+    return int(stamp.sec) * 10**9 + int(stamp.nanosec)
+
+
+@pytest.fixture
+def imu_bag(tmp_path: Path) -> tuple[Path, list[int]]:
+    path = tmp_path / "imu_bag"
+    return path, write_imu_bag(path)
+
+
+@pytest.fixture
+def replay_exe() -> Path:
+    exe = BIN / "replay"
+    if not exe.exists():
+        pytest.skip(f"{exe} is not installed (pip install -e . puts it there)")
+    return exe
+
+
+def run(cmd: Sequence[str | Path], *, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=timeout,
+                          env={**os.environ, "PYTHONUNBUFFERED": "1"})
+
+
+@pytest.fixture
+def relay(tmp_path: Path) -> Callable[..., subprocess.Popen[str]]:
+    """Starts the relay node (imu -> relay/out, Vector3Stamped with the IMU's header); stopped after the test."""
+    started: list[subprocess.Popen[str]] = []
+    script = tmp_path / "relay.py"
+    script.write_text(RELAY)
+
+    def start(*args: str) -> subprocess.Popen[str]:
+        proc = subprocess.Popen([sys.executable, str(script), *args], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True)
+        assert proc.stdout is not None
+        assert proc.stdout.readline().strip() == "relay up"
+        started.append(proc)
+        return proc
+
+    yield start  # type: ignore[misc]
+    for proc in started:
+        proc.send_signal(2)
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+
+
+@pytest.fixture
+def kit() -> SimpleNamespace:
+    """The helpers above, for test modules (importlib mode cannot import conftest by name)."""
+    return SimpleNamespace(read_bag=read_bag, run=run, stamp_ns=stamp_ns, write_imu_bag=write_imu_bag)
