@@ -39,8 +39,10 @@ setup(
         *_share_tree("bags"),
     ],
     package_data={PACKAGE: ["py.typed"]},
-    install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "matplotlib>=3.6"],
-    extras_require={"test": ["pytest", "sympy"]},
+    install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "matplotlib>=3.6",
+                      "rosbags>=0.10"],
+    # ros-jazzy-rosgraph-msgs: /clock of replay --clock (the ros2cli installer does not bring it).
+    extras_require={"test": ["pytest", "sympy", "ros-jazzy-rosgraph-msgs"]},
     zip_safe=False,
     maintainer="seated_occupant maintainers",
     maintainer_email="maintainers@seated-occupant.invalid",

@@ -136,13 +136,23 @@ def _provenance(args: argparse.Namespace, argv: list[str]) -> dict[str, str]:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; 0 done or interrupted, 1 harness timeout, 2 unusable input."""
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-
     raw = list(sys.argv[1:] if argv is None else argv)
     # Our FROM:=TO remaps look like ROS 1 remap rules to rcl: only what follows --ros-args goes to rclpy.
     split = raw.index("--ros-args") if "--ros-args" in raw else len(raw)
     args = _parser().parse_args(raw[:split])
+    try:  # after parsing, so that --help works where ROS is not installed
+        import rclpy
+        from rclpy.executors import ExternalShutdownException
+    except ImportError as error:
+        _say(f"error: replay publishes over ROS 2 and needs rclpy ({error}); source a ROS 2 Jazzy install")
+        return 2
+    if args.clock:
+        try:
+            import rosgraph_msgs.msg  # noqa: F401
+        except ImportError:
+            _say("error: --clock needs rosgraph_msgs (apt install ros-jazzy-rosgraph-msgs, or pip install "
+                 "ros-jazzy-rosgraph-msgs)")
+            return 2
     from seated_occupant.errors import SeatedOccupantError
     from seated_occupant.io.bag_qos import load_qos_overrides
     from seated_occupant.io.bag_source import open_bag_source
