@@ -1,1 +1,1 @@
-"""Bag, CSV and signal input/output; ROS-free (rosbags and mcap, no rclpy)."""
+"""Bag and record input/output: CDR encoding, rosbag2 MCAP writing, bag reading, test signals, ISO 8608 roads."""
