@@ -103,16 +103,14 @@ def _say(text: str) -> None:
 
 def _check_output(args: argparse.Namespace) -> None:
     from seated_occupant.errors import ParameterError
+    from seated_occupant.io.bag_writer import check_output
 
     if bool(args.record) != (args.record_output is not None):
         raise ParameterError("--record and --record-output go together (topics to record, and where)")
     out: Path | None = args.record_output
-    if out is None or not out.exists():
+    if out is None:
         return
-    if not args.force:
-        raise ParameterError(f"{out}: exists; use --force to replace it")
-    if not out.is_dir() or not ((out / "metadata.yaml").is_file() or not any(out.iterdir())):
-        raise ParameterError(f"{out}: not a rosbag2 folder; --force replaces only a bag, not this")
+    check_output(out, force=args.force)
 
 
 def _wait(what: Callable[[], list[str]], timeout_s: float, stop: threading.Event) -> list[str]:
@@ -196,7 +194,8 @@ def main(argv: list[str] | None = None) -> int:
             executor.add_node(node)
             spinner = threading.Thread(target=executor.spin, name="replay-record", daemon=True)
             spinner.start()
-            recorder = OutputRecorder(node, args.record, args.record_output, metadata=_provenance(args, raw))
+            recorder = OutputRecorder(node, args.record, args.record_output, metadata=_provenance(args, raw),
+                                      force=args.force)
             if missing := _wait(recorder.missing_publishers, args.wait_timeout, stop):
                 _say(f"error: no publisher of {', '.join(missing)} after {args.wait_timeout:g} s "
                      "(is the node running, in this ROS_DOMAIN_ID?)")

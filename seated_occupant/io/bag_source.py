@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 
-from seated_occupant.errors import ParameterError, RecordFormatError
+from seated_occupant.errors import BagError, ParameterError
 from seated_occupant.io.bag_qos import QosSpec, qos_from_rosbags
 
 if TYPE_CHECKING:
@@ -25,7 +25,7 @@ __all__ = ["BagReadError", "BagSource", "RawMessage", "TopicInfo", "header_stamp
            "topic_listing"]
 
 
-class BagReadError(RecordFormatError):
+class BagReadError(BagError):
     """A bag cannot be opened or read (missing, not a bag, truncated, corrupt); the message names it."""
 
 

@@ -5,14 +5,13 @@ publishers offer, as ``ros2 bag record`` does: reliable only when every publishe
 local only when every publisher is, so the subscription matches them all. The depth is large, because
 a 1 kHz topic must not drop samples while the writer flushes a chunk.
 
-The bag is written under a temporary name beside the output and renamed when it is closed, so the
-output path holds a complete bag or nothing. Log time is the receive time (rosbag2 semantics); each
-message's header stamp, where the type starts with a std_msgs/Header, tracks how far each topic got.
+The bag is written with the package's BagWriter, which works under a temporary name beside the output
+and renames it when closed, so the output path holds a complete bag or nothing. Log time is the receive
+time (rosbag2 semantics); each message's header stamp, where the type starts with a std_msgs/Header, tracks how far each topic got.
 """
 
 from __future__ import annotations
 
-import shutil
 import threading
 import time
 from collections.abc import Sequence
@@ -20,8 +19,10 @@ from pathlib import Path
 from typing import Any
 
 from seated_occupant.errors import ParameterError
+from seated_occupant.io.bag_metadata import QosProfile
 from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability
 from seated_occupant.io.bag_source import header_stamp_ns
+from seated_occupant.io.bag_writer import TopicSpec
 from seated_occupant.ros.replay import message_class, to_qos_profile
 
 __all__ = ["OutputRecorder"]
@@ -41,10 +42,17 @@ def _spec_of(profile: Any) -> QosSpec:
     )
 
 
+def _profile(spec: QosSpec) -> QosProfile:
+    """The bag's record of an offered profile."""
+    return QosProfile(history=spec.history.value, depth=spec.depth, reliability=spec.reliability.value,
+                      durability=spec.durability.value)
+
+
 class OutputRecorder:
     """Records ``topics`` (absolute or relative to the recorder node's namespace) into an MCAP bag."""
 
-    def __init__(self, node: Any, topics: Sequence[str], output: Path, *, metadata: dict[str, str]) -> None:
+    def __init__(self, node: Any, topics: Sequence[str], output: Path, *, metadata: dict[str, str],
+                 force: bool = False) -> None:
         self._node, self.output = node, output
         self._topics = [node.resolve_topic_name(t) for t in topics]
         self._lock = threading.Lock()
@@ -54,9 +62,7 @@ class OutputRecorder:
         self._has_header: dict[str, bool] = {}
         self._metadata = metadata
         self._writer: Any = None
-        # The bag folder keeps its final name inside a hidden staging folder (rosbags names the .mcap after it).
-        self._staging = output.with_name(f".{output.name}.partial")
-        self.partial = self._staging / output.name
+        self._force = force
 
     def missing_publishers(self) -> list[str]:
         """Recorded topics that no publisher offers yet (discovery may still be under way)."""
@@ -64,13 +70,10 @@ class OutputRecorder:
 
     def subscribe(self) -> list[str]:
         """Subscribe every recorded topic with matched QoS and open the bag; returns notes on what was chosen."""
-        from seated_occupant.io.raw_bag_writer import RawBagWriter
+        from seated_occupant.io.bag_writer import BagWriter
 
         notes = []
-        if self._staging.exists():
-            shutil.rmtree(self._staging)  # our own leftover from a killed run
-        self._staging.mkdir(parents=True)
-        self._writer = RawBagWriter(self.partial, metadata=self._metadata)
+        self._writer = BagWriter(self.output, force=self._force, custom_data=self._metadata)
         for topic in self._topics:
             infos = self._node.get_publishers_info_by_topic(topic)
             types = sorted({i.topic_type for i in infos})
@@ -88,7 +91,7 @@ class OutputRecorder:
                            History.KEEP_LAST, _RECORD_DEPTH)
             fields: dict[str, str] = getattr(cls, "get_fields_and_field_types", dict)()
             self._has_header[topic] = fields.get("header") == "std_msgs/Header"
-            self._writer.add_topic(topic, types[0], offered)
+            self._writer.add_topic(TopicSpec(topic, types[0], offered_qos=tuple(_profile(o) for o in offered)))
             self._subscriptions[topic] = self._node.create_subscription(
                 cls, topic, lambda data, name=topic: self._on_message(name, data), to_qos_profile(spec), raw=True)
             notes.append(f"recording {topic} ({types[0]}) with {spec.reliability.value}/{spec.durability.value}")
@@ -130,10 +133,6 @@ class OutputRecorder:
         if writer is None:
             return 0
         writer.close()
-        if self.output.exists():
-            shutil.rmtree(self.output)  # checked by the caller: our own earlier output, replaced with --force
-        self.partial.rename(self.output)
-        self._staging.rmdir()
         return sum(self.counts.values())
 
     def abort(self) -> None:
@@ -142,4 +141,3 @@ class OutputRecorder:
             writer, self._writer = self._writer, None
         if writer is not None:
             writer.abort()
-        shutil.rmtree(self._staging, ignore_errors=True)

@@ -114,7 +114,7 @@ def test_bad_input_is_named(kit, imu_bag, replay_exe, tmp_path: Path) -> None:
     existing.mkdir()
     (existing / "keep.txt").write_text("mine")
     refused = kit.run([replay_exe, bag, "--record", "/x", "--record-output", existing, "--force"])
-    assert refused.returncode == 2 and "not a rosbag2 folder" in refused.stderr
+    assert refused.returncode == 2 and "not a rosbag2 bag" in refused.stderr
     assert (existing / "keep.txt").read_text() == "mine"
     broken = tmp_path / "broken"
     shutil.copytree(bag, broken)
