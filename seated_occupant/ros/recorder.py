@@ -7,7 +7,8 @@ a 1 kHz topic must not drop samples while the writer flushes a chunk.
 
 The bag is written with the package's BagWriter, which works under a temporary name beside the output
 and renames it when closed, so the output path holds a complete bag or nothing. Log time is the receive
-time (rosbag2 semantics); each message's header stamp, where the type starts with a std_msgs/Header, tracks how far each topic got.
+time (rosbag2 semantics); each message's header stamp, where the type starts with a std_msgs/Header,
+tracks how far each topic got.
 """
 
 from __future__ import annotations
