@@ -1,0 +1,243 @@
+"""Offline processing of a recorded bag through the live pipeline: output bag, report data, no ROS.
+
+``process_bag`` streams the acceleration topic of a bag through :class:`~seated_occupant.live.pipeline.
+LivePipeline` in chunks, as fast as the pipeline runs, and writes an output bag holding the input topic
+(its recorded bytes), every output topic of the node with the node's names (under ``namespace``),
+types and stamps, except ``/diagnostics`` (stamped by the node's wall clock, so it has no offline
+equivalent). Memory stays flat: only decimated min/max envelopes, the metric time series and Welch
+sums are kept for the report (:mod:`.bag_report`).
+
+Input handling is the node's (the same pipeline): samples out of time order, duplicate stamps,
+non-finite or out-of-range values are dropped and counted, gaps are bridged or restart the model, and
+the report lists the counts.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seated_occupant.errors import BagError
+from seated_occupant.io.bag_metadata import QosProfile
+from seated_occupant.io.bag_reader import ACCELERATION_FIELDS, AccelChunk, AccelerationReader, RawMessage, open_bag
+from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+from seated_occupant.io.emission_cdr import EmissionEncoder
+from seated_occupant.live import topics as T
+from seated_occupant.live.parameters import LiveSettings
+from seated_occupant.live.pipeline import LivePipeline
+
+__all__ = ["ProcessOptions", "ProcessResult", "choose_topic", "occupant_provenance", "process_bag"]
+
+_ENVELOPE_BINS = 2000
+_QOS = {T.QosKind.RELIABLE: QosProfile(depth=100), T.QosKind.LATCHED: QosProfile(depth=1, durability="transient_local"),
+        T.QosKind.DEFAULT: QosProfile()}
+
+
+@dataclass(frozen=True, kw_only=True)
+class ProcessOptions:
+    """What ``process_bag`` does: input topic (None: the bag's one acceleration topic), output namespace,
+    pipeline settings (the node's parameters), whether to salvage a damaged bag, chunk size in samples."""
+
+    topic: str | None = None
+    namespace: str = ""
+    settings: LiveSettings = field(default_factory=LiveSettings)
+    salvage: bool = False
+    chunk_size: int = 20_000
+
+
+class _Envelope:
+    """Min/max of a signal in fixed time bins (a plot of any length from constant memory)."""
+
+    def __init__(self, start_ns: int, end_ns: int, bins: int = _ENVELOPE_BINS) -> None:
+        self.start_ns, self.width_ns = start_ns, max(1, (end_ns - start_ns) // bins + 1)
+        self.low = np.full(bins, np.inf)
+        self.high = np.full(bins, -np.inf)
+
+    def add(self, stamps_ns: np.ndarray, values: np.ndarray) -> None:
+        index = np.clip((stamps_ns - self.start_ns) // self.width_ns, 0, self.low.size - 1)
+        np.minimum.at(self.low, index, values)
+        np.maximum.at(self.high, index, values)
+
+    def as_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Bin centres (s from the start), minima, maxima, of the bins that hold a sample."""
+        used = np.isfinite(self.low)
+        centres = (np.arange(self.low.size) + 0.5) * self.width_ns * 1e-9
+        return centres[used], self.low[used], self.high[used]
+
+
+class _Welch:
+    """Whole-record Welch sums of floor (x) and head (y) vertical acceleration: H1, coherence, spectra."""
+
+    def __init__(self, segment: int) -> None:
+        self.segment, self.window = segment, np.hanning(segment)
+        self.sxx = np.zeros(segment // 2 + 1)
+        self.syy = np.zeros_like(self.sxx)
+        self.sxy = np.zeros(segment // 2 + 1, dtype=np.complex128)
+        self.count = 0
+        self._x = np.zeros(0)
+        self._y = np.zeros(0)
+
+    def add(self, x: np.ndarray, y: np.ndarray) -> None:
+        self._x, self._y = np.concatenate([self._x, x]), np.concatenate([self._y, y])
+        step = self.segment // 2
+        while self._x.size >= self.segment:
+            a, b = self._x[: self.segment], self._y[: self.segment]
+            fa = np.fft.rfft((a - a.mean()) * self.window)
+            fb = np.fft.rfft((b - b.mean()) * self.window)
+            self.sxx += np.abs(fa) ** 2
+            self.syy += np.abs(fb) ** 2
+            self.sxy += np.conj(fa) * fb
+            self.count += 1
+            self._x, self._y = self._x[step:], self._y[step:]
+
+
+@dataclass
+class ProcessResult:
+    """Everything the report needs; arrays are small (decimated)."""
+
+    bag: Path
+    topic: str
+    msgtype: str
+    output_bag: Path
+    settings: LiveSettings
+    occupant: dict[str, str]
+    status: Any
+    metrics: dict[str, Any] | None
+    samples: int
+    duration_s: float
+    sample_rate_hz: float
+    elapsed_s: float
+    problems: list[str]
+    messages_written: dict[str, int]
+    envelopes: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
+    running_rms: dict[str, tuple[np.ndarray, np.ndarray]]
+    welch: _Welch | None
+    sth_peak: dict[str, float] | None
+    linear_sth: np.ndarray | None
+
+
+def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tuple[str, str]:
+    """The acceleration topic to read (given, or the only one of a supported type) and its type."""
+    info = open_bag(bag, salvage=salvage)
+    if topic is not None:
+        chosen = info.topic(topic)
+        if chosen.msgtype not in ACCELERATION_FIELDS:
+            raise BagError(f"{info.path}: topic {chosen.name} has type {chosen.msgtype}, which is not read as "
+                           f"acceleration (supported: {', '.join(ACCELERATION_FIELDS)})")
+        return chosen.name, chosen.msgtype
+    candidates = [t for t in info.topics if t.msgtype in ACCELERATION_FIELDS]
+    present = ", ".join(f"{t.name} ({t.msgtype})" for t in info.topics) or "none"
+    if len(candidates) != 1:
+        which = "no" if not candidates else "more than one"
+        raise BagError(f"{info.path}: {which} acceleration topic (types {', '.join(ACCELERATION_FIELDS)}); choose "
+                       f"one with --topic; topics present: {present}")
+    return candidates[0].name, candidates[0].msgtype
+
+
+def occupant_provenance(settings: LiveSettings) -> dict[str, str]:
+    """The occupant file used and its SHA-256 (the shipped file when the setting is empty)."""
+    from seated_occupant.occupant.parameters import default_occupant_file
+
+    path = Path(settings.occupant_file) if settings.occupant_file else Path(default_occupant_file())
+    digest = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else "unreadable"
+    return {"file": str(path.resolve()), "sha256": digest}
+
+
+class _RawReader(AccelerationReader):
+    """The bags branch's acceleration reader, also handing out each chunk's raw messages (copied to the output)."""
+
+    def chunks(self) -> Iterator[tuple[AccelChunk, list[RawMessage]]]:
+        from seated_occupant.io.bag_reader import iter_messages
+
+        batch: list[RawMessage] = []
+        for message in iter_messages(self.info.path, [self.topic.name], salvage=self.salvage,
+                                     problems=self.problems, info=self.info):
+            batch.append(message)
+            if len(batch) >= self.chunk_size:
+                yield self._decode(batch), batch
+                batch = []
+        if batch:
+            yield self._decode(batch), batch
+
+
+def process_bag(bag: str | Path, output_bag: Path, options: ProcessOptions, *, provenance: dict[str, str],
+                progress: Callable[[float], None] | None = None) -> ProcessResult:
+    """Run the live pipeline over ``bag`` and write ``output_bag``; see the module docstring."""
+    started = time.perf_counter()
+    bag = Path(bag)
+    topic, msgtype = choose_topic(bag, options.topic, salvage=options.salvage)
+    settings = options.settings
+    if settings.input_type != ("imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped"):
+        settings = settings.replace(input_type="imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped")
+    reader = _RawReader(bag, topic, chunk_size=options.chunk_size, salvage=options.salvage)
+    info = reader.info
+    pipeline = LivePipeline(settings)
+    prefix = "/" + "/".join(p for p in options.namespace.strip("/").split("/") if p) + "/"
+    encoder = EmissionEncoder(prefix.replace("//", "/"))
+    envelopes = {k: _Envelope(info.start_ns, info.end_ns) for k in ("floor", "head", "trunk")}
+    series: dict[str, tuple[list[int], list[float]]] = {}
+    welch: _Welch | None = None
+    sth_peak: dict[str, float] | None = None
+    linear_sth: np.ndarray | None = None
+    samples = 0
+    written: dict[str, int] = {}
+    head_name, trunk_name = T.HEAD_ACCEL.name, T.TRUNK_ACCEL.name
+    with BagWriter(output_bag, custom_data=provenance) as writer:
+        writer.add_topic(TopicSpec(topic, msgtype, offered_qos=tuple(QosProfile.from_dict(q)
+                                                                     for q in reader.topic.offered_qos)
+                                   or (QosProfile(),)))
+        for spec in pipeline.topics:
+            if spec.name != T.DIAGNOSTICS.name:
+                writer.add_topic(TopicSpec(encoder.topic_name(spec.name), spec.ros_type, offered_qos=(_QOS[spec.qos],)))
+        for chunk, raw in reader.chunks():
+            out = pipeline.push_many(chunk.stamps_ns, chunk.values, receive_ns=chunk.log_times_ns)
+            emissions = [e for e in out.emissions if e.topic.name != T.DIAGNOSTICS.name]
+            batch = encoder.encode(emissions)
+            batch[topic] = (np.fromiter((m.log_time_ns for m in raw), np.int64, len(raw)), [m.data for m in raw])
+            writer.write_batch(batch)
+            for name, (stamps, _) in batch.items():
+                written[name] = written.get(name, 0) + len(stamps)
+            samples += len(raw)
+            envelopes["floor"].add(chunk.stamps_ns, chunk.values[:, 2])
+            head = [(e.stamp_ns, e.payload.linear[2]) for e in emissions if e.topic.name == head_name]  # type: ignore
+            trunk = [(e.stamp_ns, e.payload.linear[2]) for e in emissions if e.topic.name == trunk_name]  # type: ignore
+            for key, rows in (("head", head), ("trunk", trunk)):
+                if rows:
+                    arr = np.asarray(rows)
+                    envelopes[key].add(arr[:, 0].astype(np.int64), arr[:, 1])
+            if head and pipeline.status.grid_rate_hz:
+                if welch is None:
+                    welch = _Welch(int(round(pipeline.status.grid_rate_hz / settings.sth_resolution_hz)))
+                head_by_stamp = dict(head)
+                keep = np.fromiter((s in head_by_stamp for s in chunk.stamps_ns.tolist()), bool, len(chunk.stamps_ns))
+                welch.add(chunk.values[keep, 2], np.fromiter((head_by_stamp[s] for s in chunk.stamps_ns[keep].tolist()),
+                                                             np.float64, int(keep.sum())))
+            for e in emissions:
+                name = e.topic.name
+                if name.endswith("/running_rms"):
+                    stamps_list, values = series.setdefault(name.split("/")[1], ([], []))
+                    stamps_list.append(e.stamp_ns)
+                    values.append(e.payload.z)  # type: ignore[union-attr]
+                elif name == T.STH_PEAK.name:
+                    p = e.payload
+                    sth_peak = {"frequency_hz": p.x, "gain": p.y, "mean_coherence": p.z}  # type: ignore[union-attr]
+                elif name == T.STH_LINEAR.name:
+                    linear_sth = np.asarray(e.payload.data)  # type: ignore[union-attr]
+            if progress is not None:
+                progress((int(chunk.stamps_ns[-1]) - info.start_ns) * 1e-9)
+    duration = (info.end_ns - info.start_ns) * 1e-9
+    return ProcessResult(
+        bag=bag, topic=topic, msgtype=msgtype, output_bag=output_bag, settings=settings,
+        occupant=occupant_provenance(settings), status=pipeline.status, metrics=pipeline.metrics(),
+        samples=samples, duration_s=duration, sample_rate_hz=pipeline.status.grid_rate_hz,
+        elapsed_s=time.perf_counter() - started, problems=list(reader.problems), messages_written=written,
+        envelopes={k: v.as_arrays() for k, v in envelopes.items()},
+        running_rms={k: ((np.asarray(s, np.int64) - info.start_ns) * 1e-9, np.asarray(v)) for k, (s, v) in
+                     series.items()},
+        welch=welch, sth_peak=sth_peak, linear_sth=linear_sth)

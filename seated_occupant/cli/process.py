@@ -1,0 +1,234 @@
+"""``ros2 run seated_occupant process BAG... --out DIR``: the live pipeline over recorded bags, offline.
+
+For each bag, ``DIR/<bag name>/`` gets ``outputs/`` (a rosbag2 MCAP bag with the input topic and every
+output topic of the occupant node: same names under ``--namespace``, types and stamps), ``report.json``
+and PNG plots; ``DIR/summary.json`` and ``DIR/summary.txt`` hold one row per bag. Each bag's folder is
+built under a temporary name and renamed when complete, so it is whole or absent. No ROS is needed
+(rclpy is never imported). ``--jobs N`` processes N bags at once in worker processes.
+
+Exit codes: 0 done, 2 unusable input or option (one line naming the file, topic or value), 130 on
+SIGINT or SIGTERM (the bags finished so far are complete; the one in progress is not written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from types import FrameType
+from typing import Any, NoReturn
+
+_PROG = "process"
+REPORT = "report.json"
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog=_PROG, description="Run the occupant node's live pipeline over recorded bags as fast as "
+                     "possible: output bag, JSON report and plots per bag, and a summary table.")
+    parser.add_argument("bags", nargs="+", metavar="BAG", help="rosbag2 folder (MCAP or sqlite3) or .mcap file")
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    parser.add_argument("--topic", help="acceleration topic (sensor_msgs/Imu or geometry_msgs/AccelStamped); "
+                        "default: the bag's only one")
+    parser.add_argument("--namespace", default="", help="namespace of the output topics, as the node would run in")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                        help="a node parameter (repeatable), e.g. sth_window_s=30; YAML values")
+    parser.add_argument("--occupant", metavar="FILE", help="occupant parameter file (the occupant_file parameter)")
+    parser.add_argument("--salvage", action="store_true", help="process what can be read from a damaged bag")
+    parser.add_argument("--force", action="store_true", help="replace this tool's earlier output for a bag")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N", help="bags processed at once (default 1)")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    return parser
+
+
+def _say(text: str) -> None:
+    print(f"{_PROG}: {text}", file=sys.stderr, flush=True)
+
+
+def _settings(args: argparse.Namespace) -> Any:
+    import yaml
+
+    from seated_occupant.errors import ParameterError
+    from seated_occupant.live.parameters import LiveSettings
+
+    values: dict[str, Any] = {}
+    for item in args.param:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip():
+            raise ParameterError(f"--param {item!r}: expected NAME=VALUE")
+        try:
+            values[name.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise ParameterError(f"--param {item!r}: the value is not a YAML scalar") from None
+    if args.occupant:
+        if not Path(args.occupant).is_file():
+            raise ParameterError(f"--occupant {args.occupant}: no such file")
+        values["occupant_file"] = str(Path(args.occupant).resolve())
+    return LiveSettings.from_mapping(values)
+
+
+def _target(out: Path, bag: str) -> Path:
+    return out / (Path(bag).name.removesuffix(".mcap") or "bag")
+
+
+def _check_targets(args: argparse.Namespace) -> None:
+    from seated_occupant.errors import OutputExistsError, ParameterError
+
+    names = [_target(args.out, b).name for b in args.bags]
+    if len(set(names)) != len(names):
+        raise ParameterError(f"two bags have the same name ({', '.join(sorted(n for n in names if names.count(n) > 1))});"
+                             " their outputs would collide in --out; process them into different folders")
+    for bag in args.bags:
+        target = _target(args.out, bag)
+        if not target.exists():
+            continue
+        if not args.force:
+            raise OutputExistsError(f"{target}: exists; pass --force to replace it")
+        if not _made_by_us(target):
+            raise OutputExistsError(f"{target}: not an output of process (no {REPORT} made by it); not replacing it "
+                                    "even with --force")
+
+
+def _made_by_us(target: Path) -> bool:
+    try:
+        report = json.loads((target / REPORT).read_text())
+        return bool(report["provenance"]["tool"] == _PROG)
+    except (OSError, ValueError, KeyError, TypeError):
+        return target.is_dir() and not any(target.iterdir())
+
+
+class _Progress:
+    def __init__(self, name: str, total_s: float, enabled: bool) -> None:
+        self.name, self.total_s, self.enabled = name, max(total_s, 1e-9), enabled
+
+    def __call__(self, done_s: float) -> None:
+        if self.enabled:
+            fraction = min(1.0, done_s / self.total_s)
+            bar = "#" * int(30 * fraction)
+            sys.stderr.write(f"\r{_PROG}: {self.name} [{bar:<30}] {100 * fraction:5.1f} %")
+            sys.stderr.flush()
+
+    def done(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+
+
+def process_one(bag: str, args: argparse.Namespace, settings: Any, show_progress: bool) -> dict[str, Any]:
+    """Process one bag into its output folder (atomically); returns its JSON report."""
+    from seated_occupant.analysis.bag_process import ProcessOptions, process_bag
+    from seated_occupant.analysis.bag_report import report_dict, write_plots
+    from seated_occupant.io.bag_reader import open_bag
+
+    target = _target(args.out, bag)
+    staging = args.out / f".{target.name}.partial-{os.getpid()}"
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    try:
+        info = open_bag(bag, salvage=args.salvage)
+        progress = _Progress(Path(bag).name, (info.end_ns - info.start_ns) * 1e-9, show_progress)
+        options = {"topic": args.topic, "namespace": args.namespace, "param": args.param, "occupant": args.occupant,
+                   "salvage": args.salvage}
+        provenance = {"seated_occupant.tool": _PROG, "seated_occupant.input": str(Path(bag).resolve()),
+                      "seated_occupant.options": json.dumps(options)}
+        from seated_occupant import __version__
+
+        provenance["seated_occupant.version"] = __version__
+        result = process_bag(bag, staging / "outputs", ProcessOptions(
+            topic=args.topic, namespace=args.namespace, settings=settings, salvage=args.salvage),
+            provenance=provenance, progress=progress)
+        progress.done()
+        report = report_dict(result, options=options, output_dir=target)
+        report["provenance"]["tool"] = _PROG
+        if not args.no_plots:
+            report["plots"] = [str(target / p.name) for p in write_plots(result, staging)]
+        (staging / REPORT).write_text(json.dumps(report, indent=2) + "\n")
+        if target.exists():
+            shutil.rmtree(target)  # checked before starting: our own earlier output, and --force
+        os.replace(staging, target)
+        return report
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _worker(bag: str, args: argparse.Namespace, settings: Any) -> dict[str, Any]:
+    signal.signal(signal.SIGTERM, _raise_interrupt)
+    return process_one(bag, args, settings, False)
+
+
+def _raise_interrupt(number: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt(signal.Signals(number).name)
+
+
+def _run(args: argparse.Namespace, settings: Any, done: Callable[[dict[str, Any]], None]) -> None:
+    if args.jobs <= 1 or len(args.bags) == 1:
+        for bag in args.bags:
+            done(process_one(bag, args, settings, sys.stderr.isatty()))
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(max_workers=args.jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = [pool.submit(_worker, bag, args, settings) for bag in args.bags]
+        try:
+            for future in as_completed(futures):
+                done(future.result())
+        except BaseException:
+            for child in multiprocessing.active_children():
+                child.terminate()  # SIGTERM: each worker aborts its bag and removes its partial folder
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; 0 done, 2 unusable input, 130 interrupted."""
+    args = _parser().parse_args(argv)
+    from seated_occupant.analysis.bag_report import SUMMARY_HEADER, summary_row
+    from seated_occupant.errors import SeatedOccupantError
+
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    finished: list[dict[str, Any]] = []
+
+    def done(report: dict[str, Any]) -> None:
+        finished.append(report)
+        _say(f"{report['file']}: {report['samples']} samples in {report['processing_s']:.1f} s -> "
+             f"{Path(report['output_bag']).parent}")
+
+    try:
+        if args.jobs < 1:
+            raise SeatedOccupantError(f"--jobs {args.jobs}: must be at least 1")
+        settings = _settings(args)
+        _check_targets(args)
+        args.out.mkdir(parents=True, exist_ok=True)
+        _run(args, settings, done)
+    except SeatedOccupantError as error:
+        _say(f"error: {error}")
+        return 2
+    except KeyboardInterrupt as interrupt:
+        which = f"by {interrupt.args[0]}" if interrupt.args else "by SIGINT"
+        complete = ", ".join(Path(r["output_bag"]).parent.name for r in finished) or "none"
+        _say(f"interrupted {which}: the bag in progress left no output; complete outputs: {complete}")
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    rows = [SUMMARY_HEADER] + [summary_row(r) for r in finished]
+    summary = {"tool": _PROG, "bags": [{"file": r["file"], "report": str(Path(r["output_bag"]).parent / REPORT),
+                                        "total_value": r.get("total_value"), "sth_peak": r.get("sth_peak"),
+                                        "input": r["input"]} for r in finished],
+               "provenance": finished[0]["provenance"] if finished else {}}
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (args.out / "summary.txt").write_text("\n".join(rows) + "\n")
+    print("\n".join(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,161 @@
+"""CDR bytes of the live pipeline's emissions, without ROS: what the offline processor writes to its bag.
+
+The node converts an :class:`~seated_occupant.live.outputs.Emission` to an rclpy message and DDS
+serializes it; offline, the same fields become the same CDR bytes here. The per-sample topics
+(Vector3Stamped, AccelStamped, JointState with its five joints) have a fixed layout for a given
+frame_id and joint names, so a chunk of them is encoded column by column with numpy (:mod:`.cdr`); the
+rare variable-size ones (Float64MultiArray curves, MarkerArray) go through rosbags' serializer.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+
+from seated_occupant.io import cdr
+from seated_occupant.live.outputs import AccelData, ArrayData, Emission, JointStateData, MarkerArrayData, Vector3Data
+
+__all__ = ["EmissionEncoder"]
+
+Batch = dict[str, tuple[np.ndarray, "np.ndarray | list[bytes]"]]
+
+
+def _probe_layout(store: Any, msgtype: str, message: Any, leaves: Sequence[tuple[str, Any, int]],
+                  strings: tuple[tuple[str, str], ...]) -> cdr.CdrLayout:
+    """Layout of a message with sequences of known lengths, found by serializing it with one leaf changed.
+
+    ``leaves`` are (dotted path, owner array, index) of every float64 leaf; the probe value has no zero
+    byte, so the first byte that changes is the leaf's offset. The stamp follows the 4-byte encapsulation
+    as in any stamped message.
+    """
+    probe = float(np.frombuffer(b"\x11" * 8, dtype="<f8")[0])
+    template = bytes(store.serialize_cdr(message, msgtype))
+    base = np.frombuffer(template, dtype=np.uint8)
+    slots: dict[str, cdr.FieldSlot] = {"header.stamp.sec": cdr.FieldSlot(4, "<i4"),
+                                       "header.stamp.nanosec": cdr.FieldSlot(8, "<u4")}
+    for path, owner, index in leaves:
+        owner[index] = probe
+        changed = np.frombuffer(bytes(store.serialize_cdr(message, msgtype)), dtype=np.uint8)
+        owner[index] = 0.0
+        slots[path] = cdr.FieldSlot(int(np.flatnonzero(changed != base)[0]), "<f8")
+    return cdr.CdrLayout(msgtype=msgtype, strings=strings, size=len(template), template=template, slots=slots)
+
+
+class EmissionEncoder:
+    """Turns emissions into ``{topic: (log times, payloads)}`` batches for BagWriter.write_batch.
+
+    ``prefix`` is prepended to every relative topic name (``/`` or ``/<namespace>/``); absolute names
+    (``/diagnostics``) stay as they are. Log time = header stamp, as the node's outputs are stamped.
+    """
+
+    def __init__(self, prefix: str = "/") -> None:
+        self._store = cdr.typestore()
+        self._prefix = prefix if prefix.endswith("/") else prefix + "/"
+        self._layouts: dict[tuple[Any, ...], cdr.CdrLayout] = {}
+
+    def topic_name(self, relative: str) -> str:
+        """The fully qualified name of an output topic."""
+        return relative if relative.startswith("/") else self._prefix + relative
+
+    def _fixed(self, msgtype: str, frame_id: str) -> cdr.CdrLayout:
+        key = (msgtype, frame_id)
+        if key not in self._layouts:
+            self._layouts[key] = cdr.fixed_layout(msgtype, {"header.frame_id": frame_id}, store=self._store)
+        return self._layouts[key]
+
+    def _joint_layout(self, frame_id: str, names: tuple[str, ...]) -> cdr.CdrLayout:
+        key = ("sensor_msgs/msg/JointState", frame_id, names)
+        if key not in self._layouts:
+            types = self._store.types
+            zeros = np.zeros(len(names))
+            message = types["sensor_msgs/msg/JointState"](
+                types["std_msgs/msg/Header"](types["builtin_interfaces/msg/Time"](0, 0), frame_id), list(names),
+                zeros.copy(), zeros.copy(), np.zeros(0))
+            leaves = [(f"{field}.{k}", getattr(message, field), k) for field in ("position", "velocity")
+                      for k in range(len(names))]
+            self._layouts[key] = _probe_layout(self._store, "sensor_msgs/msg/JointState", message, leaves,
+                                               (("header.frame_id", frame_id),))
+        return self._layouts[key]
+
+    def encode(self, emissions: Iterable[Emission]) -> Batch:
+        """Group ``emissions`` by topic (keeping their order) and serialize each group."""
+        groups: dict[str, list[Emission]] = {}
+        for emission in emissions:
+            groups.setdefault(emission.topic.name, []).append(emission)
+        return {self.topic_name(name): self._encode_group(group) for name, group in groups.items()}
+
+    def _encode_group(self, group: list[Emission]) -> tuple[np.ndarray, np.ndarray | list[bytes]]:
+        stamps = np.fromiter((e.stamp_ns for e in group), dtype=np.int64, count=len(group))
+        first = group[0]
+        payload = first.payload
+        frame_id = first.frame_id
+        if isinstance(payload, Vector3Data) and all(e.frame_id == frame_id for e in group):
+            xyz = np.array([e.payload for e in group], dtype=np.float64).reshape(-1, 3)
+            layout = self._fixed(first.topic.ros_type, frame_id)
+            return stamps, cdr.encode(layout, len(group), {"header.stamp": stamps, "vector.x": xyz[:, 0],
+                                                           "vector.y": xyz[:, 1], "vector.z": xyz[:, 2]})
+        if isinstance(payload, AccelData) and all(e.frame_id == frame_id for e in group):
+            rows = np.array([(*e.payload.linear, *e.payload.angular) for e in group],  # type: ignore[union-attr]
+                            dtype=np.float64).reshape(-1, 6)
+            layout = self._fixed(first.topic.ros_type, frame_id)
+            columns = {"header.stamp": stamps}
+            for k, path in enumerate(("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")):
+                columns[f"accel.{path}"] = rows[:, k]
+            return stamps, cdr.encode(layout, len(group), columns)
+        if isinstance(payload, JointStateData) and all(e.frame_id == frame_id and e.payload.name == payload.name
+                                                       for e in group):  # type: ignore[union-attr]
+            layout = self._joint_layout(frame_id, payload.name)
+            position = np.array([e.payload.position for e in group], dtype=np.float64)  # type: ignore[union-attr]
+            velocity = np.array([e.payload.velocity for e in group], dtype=np.float64)  # type: ignore[union-attr]
+            joint_columns: dict[str, Any] = {"header.stamp": stamps}
+            for k in range(len(payload.name)):
+                joint_columns[f"position.{k}"] = position[:, k]
+                joint_columns[f"velocity.{k}"] = velocity[:, k]
+            return stamps, cdr.encode(layout, len(group), joint_columns)
+        return stamps, [self.serialize(e) for e in group]
+
+    def serialize(self, emission: Emission) -> bytes:
+        """One emission through rosbags' serializer (any payload)."""
+        types = self._store.types
+        header = types["std_msgs/msg/Header"](
+            types["builtin_interfaces/msg/Time"](*divmod(emission.stamp_ns, 1_000_000_000)), emission.frame_id)
+        p = emission.payload
+        vector3 = types["geometry_msgs/msg/Vector3"]
+        msgtype = emission.topic.ros_type
+        message: Any
+        if isinstance(p, Vector3Data):
+            message = types[msgtype](header, vector3(p.x, p.y, p.z))
+        elif isinstance(p, AccelData):
+            message = types[msgtype](header, types["geometry_msgs/msg/Accel"](vector3(*p.linear), vector3(*p.angular)))
+        elif isinstance(p, JointStateData):
+            message = types[msgtype](header, list(p.name), np.asarray(p.position, np.float64),
+                                     np.asarray(p.velocity, np.float64), np.zeros(0))
+        elif isinstance(p, ArrayData):
+            data = np.ascontiguousarray(p.data, dtype=np.float64)
+            rows, columns = data.shape if data.ndim == 2 else (1, data.size)
+            dim = types["std_msgs/msg/MultiArrayDimension"]
+            layout = types["std_msgs/msg/MultiArrayLayout"](
+                [dim(",".join(p.row_labels), rows, rows * columns), dim(p.column_label, columns, columns)], 0)
+            message = types[msgtype](layout, data.reshape(-1))
+        elif isinstance(p, MarkerArrayData):
+            message = types[msgtype]([self._marker(header, m) for m in p.markers])
+        else:
+            raise TypeError(f"{emission.topic.name}: no CDR conversion for payload {type(p).__name__}")
+        return bytes(self._store.serialize_cdr(message, msgtype))
+
+    def _marker(self, header: Any, marker: Any) -> Any:
+        t = self._store.types
+        point, vector3 = t["geometry_msgs/msg/Point"], t["geometry_msgs/msg/Vector3"]
+        pose = t["geometry_msgs/msg/Pose"](point(0.0, 0.0, 0.0), t["geometry_msgs/msg/Quaternion"](0.0, 0.0, 0.0, 1.0))
+        color = t["std_msgs/msg/ColorRGBA"](*map(float, marker.color))
+        points = [point(*map(float, row)) for row in np.asarray(marker.points, dtype=np.float64).reshape(-1, 3)]
+        return t["visualization_msgs/msg/Marker"](
+            header=header, ns=marker.namespace, id=int(marker.id), type=int(marker.type), action=0, pose=pose,
+            scale=vector3(*map(float, marker.scale)), color=color,
+            lifetime=t["builtin_interfaces/msg/Duration"](0, 0), frame_locked=False, points=points, colors=[],
+            texture_resource="", texture=t["sensor_msgs/msg/CompressedImage"](
+                t["std_msgs/msg/Header"](t["builtin_interfaces/msg/Time"](0, 0), ""), "", np.zeros(0, np.uint8)),
+            uv_coordinates=[], text="", mesh_resource="",
+            mesh_file=t["visualization_msgs/msg/MeshFile"]("", np.zeros(0, np.uint8)), mesh_use_embedded_materials=False)
