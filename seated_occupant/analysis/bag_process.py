@@ -123,7 +123,7 @@ class ProcessResult:
 
 
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tuple[str, str]:
-    """The acceleration topic to read (given, or the only one of a supported type) and its type."""
+    """The acceleration topic to read (given, else the only IMU, else the only one of a supported type)."""
     info = open_bag(bag, salvage=salvage)
     if topic is not None:
         chosen = info.topic(topic)
@@ -131,7 +131,9 @@ def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tupl
             raise BagError(f"{info.path}: topic {chosen.name} has type {chosen.msgtype}, which is not read as "
                            f"acceleration (supported: {', '.join(ACCELERATION_FIELDS)})")
         return chosen.name, chosen.msgtype
-    candidates = [t for t in info.topics if t.msgtype in ACCELERATION_FIELDS]
+    # An IMU is what the node reads by default (input_type imu); other acceleration types only when alone.
+    candidates = [t for t in info.topics if t.msgtype == "sensor_msgs/msg/Imu"] or [
+        t for t in info.topics if t.msgtype in ACCELERATION_FIELDS]
     present = ", ".join(f"{t.name} ({t.msgtype})" for t in info.topics) or "none"
     if len(candidates) != 1:
         which = "no" if not candidates else "more than one"

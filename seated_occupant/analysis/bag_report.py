@@ -76,6 +76,18 @@ def report_dict(result: ProcessResult, *, options: dict[str, Any], output_dir: P
                        "settings": dataclasses.asdict(result.settings), "options": options,
                        "input_file": str(result.bag.resolve())},
     }
+    welch = result.welch
+    if welch is not None and welch.count:
+        f = np.fft.rfftfreq(welch.segment, 1.0 / result.sample_rate_hz)
+        h1 = np.abs(welch.sxy) / np.maximum(welch.sxx, 1e-300)
+        coherence = np.abs(welch.sxy) ** 2 / np.maximum(welch.sxx * welch.syy, 1e-300)
+        s = result.settings
+        ok = (f >= s.sth_band_low_hz) & (f <= s.sth_band_high_hz) & (coherence > s.sth_coherence_threshold)
+        if ok.any():
+            k = int(np.flatnonzero(ok)[np.argmax(h1[ok])])
+            report["sth_peak_whole_record"] = {"frequency_hz": float(f[k]), "gain": float(h1[k]),
+                                               "coherence": float(coherence[k]), "segments": welch.count,
+                                               "method": "H1, Hann, 50 % overlap, floor z to head vertical"}
     floor = locations.get(sensor)
     if floor and result.metrics:
         m = result.metrics[sensor]
@@ -98,7 +110,7 @@ def summary_row(report: dict[str, Any]) -> str:
         return "-" if value is None else f"{value:.4g}"
 
     dropped = sum(v for k, v in report["input"].items() if k.startswith("dropped"))
-    peak = report.get("sth_peak")
+    peak = report.get("sth_peak") or report.get("sth_peak_whole_record")
     peak_text = "-" if not peak else f"{peak['gain']:.3g} @ {peak['frequency_hz']:.3g} Hz"
     total = report.get("total_value", {}).get("value")
     name = Path(report["file"]).name

@@ -85,8 +85,9 @@ def _check_targets(args: argparse.Namespace) -> None:
 
     names = [_target(args.out, b).name for b in args.bags]
     if len(set(names)) != len(names):
-        raise ParameterError(f"two bags have the same name ({', '.join(sorted(n for n in names if names.count(n) > 1))});"
-                             " their outputs would collide in --out; process them into different folders")
+        twice = ", ".join(sorted({n for n in names if names.count(n) > 1}))
+        raise ParameterError(f"two bags have the same name ({twice}); their outputs would collide in --out; "
+                             "process them into different folders")
     for bag in args.bags:
         target = _target(args.out, bag)
         if not target.exists():

@@ -10,7 +10,7 @@ rare variable-size ones (Float64MultiArray curves, MarkerArray) go through rosba
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -96,24 +96,25 @@ class EmissionEncoder:
             layout = self._fixed(first.topic.ros_type, frame_id)
             return stamps, cdr.encode(layout, len(group), {"header.stamp": stamps, "vector.x": xyz[:, 0],
                                                            "vector.y": xyz[:, 1], "vector.z": xyz[:, 2]})
-        if isinstance(payload, AccelData) and all(e.frame_id == frame_id for e in group):
-            rows = np.array([(*e.payload.linear, *e.payload.angular) for e in group],  # type: ignore[union-attr]
-                            dtype=np.float64).reshape(-1, 6)
-            layout = self._fixed(first.topic.ros_type, frame_id)
-            columns = {"header.stamp": stamps}
+        same_frame = all(e.frame_id == frame_id for e in group)
+        if isinstance(payload, AccelData) and same_frame:
+            accels = [cast(AccelData, e.payload) for e in group]
+            rows = np.array([(*a.linear, *a.angular) for a in accels], dtype=np.float64).reshape(-1, 6)
+            columns: dict[str, Any] = {"header.stamp": stamps}
             for k, path in enumerate(("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")):
                 columns[f"accel.{path}"] = rows[:, k]
-            return stamps, cdr.encode(layout, len(group), columns)
-        if isinstance(payload, JointStateData) and all(e.frame_id == frame_id and e.payload.name == payload.name
-                                                       for e in group):  # type: ignore[union-attr]
-            layout = self._joint_layout(frame_id, payload.name)
-            position = np.array([e.payload.position for e in group], dtype=np.float64)  # type: ignore[union-attr]
-            velocity = np.array([e.payload.velocity for e in group], dtype=np.float64)  # type: ignore[union-attr]
-            joint_columns: dict[str, Any] = {"header.stamp": stamps}
-            for k in range(len(payload.name)):
-                joint_columns[f"position.{k}"] = position[:, k]
-                joint_columns[f"velocity.{k}"] = velocity[:, k]
-            return stamps, cdr.encode(layout, len(group), joint_columns)
+            return stamps, cdr.encode(self._fixed(first.topic.ros_type, frame_id), len(group), columns)
+        if isinstance(payload, JointStateData) and same_frame:
+            joints = [cast(JointStateData, e.payload) for e in group]
+            if all(j.name == payload.name for j in joints):
+                layout = self._joint_layout(frame_id, payload.name)
+                position = np.array([j.position for j in joints], dtype=np.float64)
+                velocity = np.array([j.velocity for j in joints], dtype=np.float64)
+                joint_columns: dict[str, Any] = {"header.stamp": stamps}
+                for k in range(len(payload.name)):
+                    joint_columns[f"position.{k}"] = position[:, k]
+                    joint_columns[f"velocity.{k}"] = velocity[:, k]
+                return stamps, cdr.encode(layout, len(group), joint_columns)
         return stamps, [self.serialize(e) for e in group]
 
     def serialize(self, emission: Emission) -> bytes:
@@ -158,4 +159,5 @@ class EmissionEncoder:
             texture_resource="", texture=t["sensor_msgs/msg/CompressedImage"](
                 t["std_msgs/msg/Header"](t["builtin_interfaces/msg/Time"](0, 0), ""), "", np.zeros(0, np.uint8)),
             uv_coordinates=[], text="", mesh_resource="",
-            mesh_file=t["visualization_msgs/msg/MeshFile"]("", np.zeros(0, np.uint8)), mesh_use_embedded_materials=False)
+            mesh_file=t["visualization_msgs/msg/MeshFile"]("", np.zeros(0, np.uint8)),
+            mesh_use_embedded_materials=False)
