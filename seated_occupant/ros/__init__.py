@@ -1,1 +1,1 @@
-"""ROS 2 adapters (node, conversions, bag playback and recording): the only modules importing rclpy."""
+"""The ROS 2 adapter of the live pipeline (the only rclpy importer besides the replay tools)."""
