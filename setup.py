@@ -43,10 +43,8 @@ setup(
                       # bag tools: message definitions, type hashes and reading (rosbags), MCAP reading
                       # (mcap), chunk compression (zstandard)
                       "rosbags>=0.10", "mcap>=1.1", "zstandard>=0.21"],
-    # mcap-ros2-support and roadprofile are independent references in the bag and road tests;
-    # ros-jazzy-rosgraph-msgs: /clock of replay --clock (the ros2cli installer does not bring it).
-    extras_require={"test": ["pytest", "sympy", "mcap-ros2-support>=0.5", "roadprofile>=1.0",
-                             "ros-jazzy-rosgraph-msgs"]},
+    # mcap-ros2-support and roadprofile are independent references in the bag and road tests.
+    extras_require={"test": ["pytest", "sympy", "mcap-ros2-support>=0.5", "roadprofile>=1.0"]},
     zip_safe=False,
     maintainer="seated_occupant maintainers",
     maintainer_email="maintainers@seated-occupant.invalid",

@@ -3,7 +3,9 @@
 Works on any rosbag2 bag (MCAP or sqlite3 folder) and on a bare .mcap or .db3 file. Harness mode
 (``--record TOPIC... --record-output BAG``) records a node's outputs while playing and stops when every
 recorded topic has a message stamped at or after the last input stamp (exit 0), or after
-``--drain-timeout`` (exit 1, naming the topics that fell short). SIGINT or SIGTERM ends playback, closes
+``--drain-timeout`` (exit 1, naming the topics that fell short). A topic published on a schedule of
+stamp time (metrics every 0.1 s) is complete once its next message would be stamped after the last
+input stamp (its latest stamp plus its median interval). SIGINT or SIGTERM ends playback, closes
 the recorded bag (complete, under its final name) and exits 0, saying so. Bad input exits 2 with one
 line naming the file, topic or option. Progress (elapsed / total bag time) is shown on a terminal only.
 """

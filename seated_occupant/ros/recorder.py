@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections import deque
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -59,6 +60,7 @@ class OutputRecorder:
         self._lock = threading.Lock()
         self.counts: dict[str, int] = dict.fromkeys(self._topics, 0)
         self.latest_stamp_ns: dict[str, int | None] = dict.fromkeys(self._topics, None)
+        self._recent: dict[str, deque[int]] = {t: deque(maxlen=17) for t in self._topics}
         self._subscriptions: dict[str, Any] = {}
         self._has_header: dict[str, bool] = {}
         self._metadata = metadata
@@ -112,16 +114,35 @@ class OutputRecorder:
             if stamp is not None:
                 previous = self.latest_stamp_ns[topic]
                 self.latest_stamp_ns[topic] = stamp if previous is None else max(previous, stamp)
+                self._recent[topic].append(stamp)
+
+    def interval_ns(self, topic: str) -> int | None:
+        """Median stamp interval of the topic's last messages (None before three)."""
+        recent = sorted(self._recent[topic])
+        if len(recent) < 3:
+            return None
+        return int(sorted(b - a for a, b in zip(recent, recent[1:], strict=False))[(len(recent) - 1) // 2])
 
     def short_of(self, last_input_stamp_ns: int | None) -> list[str]:
-        """Topics without a message stamped at or after the last input stamp (any message for headerless)."""
+        """Topics not complete yet: without a message stamped at or after the last input stamp.
+
+        A topic published on a schedule of stamp time (every 0.1 s, say) cannot reach the last input stamp
+        when that falls between two due times; it counts as complete once its next message would be
+        stamped after the last input stamp (latest stamp + its median interval > last input stamp).
+        A topic without a header counts as complete after its first message.
+        """
         with self._lock:
             short = []
             for topic in self._topics:
                 latest = self.latest_stamp_ns[topic]
-                if self.counts[topic] == 0 or (self._has_header.get(topic) and last_input_stamp_ns is not None
-                                               and (latest is None or latest < last_input_stamp_ns)):
+                if self.counts[topic] == 0:
                     short.append(topic)
+                elif not self._has_header.get(topic) or last_input_stamp_ns is None:
+                    continue
+                elif latest is None or latest < last_input_stamp_ns:
+                    interval = self.interval_ns(topic)
+                    if interval is None or latest is None or latest + interval <= last_input_stamp_ns:
+                        short.append(topic)
             return short
 
     def close(self) -> int:
