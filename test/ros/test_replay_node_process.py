@@ -7,7 +7,6 @@ lost on a loaded machine; everything else is the node's default. Independent rea
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
