@@ -14,6 +14,7 @@ the report lists the counts.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import time
 from collections.abc import Callable, Iterator
@@ -104,7 +105,7 @@ class ProcessResult:
     bag: Path
     topic: str
     msgtype: str
-    output_bag: Path
+    output_bag: Path | None
     settings: LiveSettings
     occupant: dict[str, str]
     status: Any
@@ -168,9 +169,9 @@ class _RawReader(AccelerationReader):
             yield self._decode(batch), batch
 
 
-def process_bag(bag: str | Path, output_bag: Path, options: ProcessOptions, *, provenance: dict[str, str],
+def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOptions, *, provenance: dict[str, str],
                 progress: Callable[[float], None] | None = None) -> ProcessResult:
-    """Run the live pipeline over ``bag`` and write ``output_bag``; see the module docstring."""
+    """Run the live pipeline over ``bag`` and write ``output_bag`` (None: no bag, the report data only)."""
     started = time.perf_counter()
     bag = Path(bag)
     topic, msgtype = choose_topic(bag, options.topic, salvage=options.salvage)
@@ -190,21 +191,25 @@ def process_bag(bag: str | Path, output_bag: Path, options: ProcessOptions, *, p
     samples = 0
     written: dict[str, int] = {}
     head_name, trunk_name = T.HEAD_ACCEL.name, T.TRUNK_ACCEL.name
-    with BagWriter(output_bag, custom_data=provenance) as writer:
-        writer.add_topic(TopicSpec(topic, msgtype, offered_qos=tuple(QosProfile.from_dict(q)
-                                                                     for q in reader.topic.offered_qos)
-                                   or (QosProfile(),)))
-        for spec in pipeline.topics:
-            if spec.name != T.DIAGNOSTICS.name:
-                writer.add_topic(TopicSpec(encoder.topic_name(spec.name), spec.ros_type, offered_qos=(_QOS[spec.qos],)))
+    writer = BagWriter(output_bag, custom_data=provenance) if output_bag is not None else None
+    with writer if writer is not None else contextlib.nullcontext():
+        if writer is not None:
+            writer.add_topic(TopicSpec(topic, msgtype, offered_qos=tuple(QosProfile.from_dict(q)
+                                                                         for q in reader.topic.offered_qos)
+                                       or (QosProfile(),)))
+            for spec in pipeline.topics:
+                if spec.name != T.DIAGNOSTICS.name:
+                    writer.add_topic(TopicSpec(encoder.topic_name(spec.name), spec.ros_type,
+                                               offered_qos=(_QOS[spec.qos],)))
         for chunk, raw in reader.chunks():
             out = pipeline.push_many(chunk.stamps_ns, chunk.values, receive_ns=chunk.log_times_ns)
             emissions = [e for e in out.emissions if e.topic.name != T.DIAGNOSTICS.name]
-            batch = encoder.encode(emissions)
-            batch[topic] = (np.fromiter((m.log_time_ns for m in raw), np.int64, len(raw)), [m.data for m in raw])
-            writer.write_batch(batch)
-            for name, (stamps, _) in batch.items():
-                written[name] = written.get(name, 0) + len(stamps)
+            if writer is not None:
+                batch = encoder.encode(emissions)
+                batch[topic] = (np.fromiter((m.log_time_ns for m in raw), np.int64, len(raw)), [m.data for m in raw])
+                writer.write_batch(batch)
+                for name, (stamps, _) in batch.items():
+                    written[name] = written.get(name, 0) + len(stamps)
             samples += len(raw)
             envelopes["floor"].add(chunk.stamps_ns, chunk.values[:, 2])
             head = [(e.stamp_ns, e.payload.linear[2]) for e in emissions if e.topic.name == head_name]  # type: ignore

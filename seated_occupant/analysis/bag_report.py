@@ -60,7 +60,8 @@ def report_dict(result: ProcessResult, *, options: dict[str, Any], output_dir: P
             locations[name] = _location(metrics, "xyz" if name == sensor else "xz")
     report: dict[str, Any] = {
         "file": str(result.bag), "topic": result.topic, "type": result.msgtype,
-        "output_bag": str(output_dir / result.output_bag.name), "samples": result.samples,
+        "output_bag": str(output_dir / result.output_bag.name) if result.output_bag else None,
+        "samples": result.samples,
         "duration_s": result.duration_s, "grid_rate_hz": result.sample_rate_hz,
         "processing_s": result.elapsed_s,
         "input": {k: getattr(status, k) for k in ("received", "used", "dropped_non_finite", "dropped_out_of_range",

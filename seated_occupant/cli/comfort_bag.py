@@ -1,0 +1,98 @@
+"""``comfort BAG``: the comfort command on a rosbag2 bag, through the occupant node's live pipeline.
+
+``cli/comfort.py`` hands over here when its input is a bag (a folder with metadata.yaml, a .mcap or a
+.db3 file). The acceleration topic (``--topic``, default the bag's only IMU) goes through
+:class:`~seated_occupant.live.pipeline.LivePipeline` exactly as the node runs it, so gaps, samples out of
+time order, duplicate stamps and bad values are handled as the node handles them, and the report counts
+them. Printed: the ISO 2631-1 metrics of the floor (or seat) signal and of the model's head and trunk,
+the floor total value and comfort reactions, the STH peak; ``--json`` prints the same as ``process``'s
+report.json (without plots or an output bag).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_bag_options", "is_bag", "main_bag"]
+
+
+def is_bag(path: str) -> bool:
+    """Whether ``path`` is a bag rather than a CSV file (folder with metadata.yaml, .mcap or .db3)."""
+    p = Path(path)
+    return (p.is_dir() and ((p / "metadata.yaml").is_file() or any(p.glob("*.mcap")))) or p.suffix in (".mcap",
+                                                                                                          ".db3")
+
+
+def add_bag_options(parser: argparse.ArgumentParser) -> None:
+    """The options that apply to bags only (the comfort command's parser calls this)."""
+    group = parser.add_argument_group("reading a bag (FILE is a rosbag2 folder, .mcap or .db3)")
+    group.add_argument("--topic", help="acceleration topic (sensor_msgs/Imu or geometry_msgs/AccelStamped); "
+                       "default: the bag's only IMU")
+    group.add_argument("--axes", default="xyz", help="axes of the floor signal to report (default xyz)")
+    group.add_argument("--salvage", action="store_true", help="use what can be read from a damaged bag")
+
+
+def _table(report: dict[str, Any], axes: str) -> str:
+    def fmt(entry: dict[str, Any] | None, digits: int = 4) -> str:
+        value = None if entry is None else entry.get("value")
+        return "-" if value is None else f"{value:.{digits}g}"
+
+    counts = report["input"]
+    dropped = {k.removeprefix("dropped_"): v for k, v in counts.items() if k.startswith("dropped") and v}
+    out = [f"{report['file']}: topic {report['topic']} ({report['type']}), {report['samples']} samples, "
+           f"{report['duration_s']:.6g} s, grid {report['grid_rate_hz']:.6g} Hz",
+           f"  input handled as the occupant node does (same pipeline): used {counts['used']}, dropped "
+           f"{sum(dropped.values())}" + (f" ({', '.join(f'{k} {v}' for k, v in dropped.items())})" if dropped else "")
+           + f", gaps bridged {counts['gaps_bridged']}, gap restarts {counts['gap_restarts']}"]
+    out += [f"  damage: {line}" for line in report["damage"]]
+    out += ["", f"{'location':<9}{'axis':<5}{'a_w':>10}{'MTVV':>10}{'VDV':>10}{'peak':>10}{'CF':>7}{'MSDV':>10}",
+            f"{'':<14}{'m/s^2':>10}{'m/s^2':>10}{'m/s^1.75':>10}{'m/s^2':>10}{'':>7}{'m/s^1.5':>10}"]
+    for location, entry in report["locations"].items():
+        for axis, m in entry["axes"].items():
+            if location in ("floor", "seat") and axis not in axes:
+                continue
+            out.append(f"{location:<9}{axis:<5}{fmt(m['rms']):>10}{fmt(m['mtvv']):>10}{fmt(m['vdv']):>10}"
+                       f"{fmt(m['peak']):>10}{fmt(m['crest_factor'], 3):>7}{fmt(m['msdv']):>10}")
+    out.append("")
+    if "total_value" in report:
+        out.append(f"total value a_v ({report['total_value']['location']} values; Wd, Wd, Wk, k = 1): "
+                   f"{report['total_value']['value']:.4g} m/s^2; comfort: {', '.join(report['comfort'])}")
+    peak = report.get("sth_peak") or report.get("sth_peak_whole_record")
+    if peak:
+        out.append(f"STH peak (model head / floor): {peak['gain']:.3g} at {peak['frequency_hz']:.3g} Hz")
+    out.append("head and trunk: the occupant model's prediction (Wk on x and z; not ISO total values)")
+    return "\n".join(out)
+
+
+def main_bag(args: argparse.Namespace) -> int:
+    """The comfort command on a bag; 0 done, 2 unusable bag or option, 130 on SIGINT."""
+    from seated_occupant import __version__
+    from seated_occupant.analysis.bag_process import ProcessOptions, process_bag
+    from seated_occupant.analysis.bag_report import report_dict
+    from seated_occupant.errors import SeatedOccupantError
+    from seated_occupant.live.parameters import LiveSettings
+
+    axes = "".join(a for a in "xyz" if a in str(args.axes).lower())
+    try:
+        if not axes or set(str(args.axes).lower()) - set("xyz"):
+            raise SeatedOccupantError(f"--axes {args.axes!r}: give one or more of x, y, z")
+        settings = LiveSettings(daily_exposure_h=args.exposure_hours, running_rms_method=args.running)
+        options = {"topic": args.topic, "axes": axes, "salvage": args.salvage,
+                   "exposure_hours": args.exposure_hours, "running": args.running}
+        result = process_bag(args.file, None, ProcessOptions(topic=args.topic, settings=settings,
+                                                             salvage=args.salvage),
+                             provenance={"seated_occupant.version": __version__})
+        report = report_dict(result, options=options, output_dir=Path("."))
+        report["provenance"]["tool"] = "comfort"
+    except SeatedOccupantError as error:
+        print(f"comfort: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("comfort: interrupted", file=sys.stderr)
+        return 130
+    print(json.dumps(report, indent=2) if args.json else _table(report, axes), flush=True)
+    return 0

@@ -1,0 +1,212 @@
+"""``process`` and ``comfort`` on bags, without ROS: output bag topics, types and stamps as the node's, the
+report against independent references (ISO weighting of a sine, the linear model's STH), provenance,
+--force rules, bad input named, damaged bags, bad samples counted, signals, --jobs; and no rclpy import.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rosbags")
+
+BIN = Path(sys.executable).parent
+T0 = 1_767_225_600_000_000_000
+
+
+def _run(*args: object, timeout: float = 300) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([str(a) for a in args], capture_output=True, text=True, timeout=timeout)
+
+
+def _make(path: Path, *args: str) -> Path:
+    made = _run(BIN / "make_bag", path, *args, "--quiet")
+    assert made.returncode == 0, made.stderr
+    return path
+
+
+@pytest.fixture(scope="module")
+def sine_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return _make(tmp_path_factory.mktemp("bags") / "sine", "--signal", "sine", "--frequency", "4",
+                 "--amplitude-mps2", "1.0", "--duration", "20")
+
+
+@pytest.fixture(scope="module")
+def processed(sine_bag: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("out")
+    done = _run(BIN / "process", sine_bag, "--out", out, "--namespace", "car1")
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def _read(bag: Path) -> dict[str, list]:
+    from rosbags.highlevel import AnyReader
+
+    out: dict[str, list] = {}
+    with AnyReader([bag]) as reader:
+        for c, t, raw in reader.messages():
+            out.setdefault(c.topic, []).append((c.msgtype, t, reader.deserialize(raw, c.msgtype)))
+    return out
+
+
+def test_output_bag_has_the_nodes_topics_types_and_stamps(sine_bag: Path, processed: Path) -> None:
+    from seated_occupant.live.topics import DIAGNOSTICS, output_topics
+
+    outputs = _read(processed / "sine" / "outputs")
+    expected = {f"/car1/{t.name}": t.ros_type for t in output_topics() if t is not DIAGNOSTICS}
+    assert {name: msgs[0][0] for name, msgs in outputs.items() if name != "/imu"} == {
+        k: v for k, v in expected.items() if k in outputs}
+    for name in ("occupant/joint_states", "occupant/head/accel", "comfort/floor/rms", "comfort/head/vdv"):
+        assert f"/car1/{name}" in outputs
+    imu_stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, _, m in outputs["/imu"]]
+    assert len(imu_stamps) == 20000
+    head = outputs["/car1/occupant/head/accel"]
+    assert [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, _, m in head] == imu_stamps
+    assert all(t == m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, t, m in head[:50])
+
+
+def test_report_agrees_with_iso_weighting_and_the_linear_model(processed: Path) -> None:
+    from seated_occupant.comfort.weighting import Weighting, analog_response
+    from seated_occupant.occupant.linear import frequency_response, linearize
+    from seated_occupant.occupant.model import load_model
+    from seated_occupant.occupant.parameters import default_occupant_file
+
+    report = json.loads((processed / "sine" / "report.json").read_text())
+    expected_floor = abs(analog_response(Weighting.WK, np.array([4.0]))[0]) / np.sqrt(2)
+    floor_z = report["locations"]["floor"]["axes"]["z"]["rms"]["value"]
+    assert floor_z == pytest.approx(expected_floor, rel=0.01)
+    sth = abs(frequency_response(linearize(load_model()), np.array([4.0]))[0])
+    head_z = report["locations"]["head"]["axes"]["z"]["rms"]["value"]
+    assert head_z == pytest.approx(expected_floor * sth, rel=0.03)  # after the start transient, the linear gain
+    assert report["input"]["used"] == 20000 and report["input"]["dropped_backwards"] == 0
+    provenance = report["provenance"]
+    assert provenance["version"] and provenance["options"]["namespace"] == "car1"
+    assert provenance["occupant"]["sha256"] == hashlib.sha256(Path(default_occupant_file()).read_bytes()).hexdigest()
+    assert provenance["input_file"].endswith("sine")
+    for png in ("time_history.png", "running_rms.png", "sth.png", "weighted_spectra.png"):
+        assert (processed / "sine" / png).stat().st_size > 10_000
+    assert "sine" in (processed / "summary.txt").read_text()
+    assert "seated_occupant.version" in (processed / "sine" / "outputs" / "metadata.yaml").read_text()
+
+
+def test_outputs_are_never_overwritten_without_force(sine_bag: Path, tmp_path: Path) -> None:
+    foreign = tmp_path / "sine"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("mine")
+    refused = _run(BIN / "process", sine_bag, "--out", tmp_path, "--force", "--no-plots")
+    assert refused.returncode == 2 and "not an output of process" in refused.stderr
+    assert (foreign / "notes.txt").read_text() == "mine"
+
+
+def test_bad_input_is_named(sine_bag: Path, tmp_path: Path) -> None:
+    missing = _run(BIN / "process", sine_bag, "--out", tmp_path, "--topic", "/nope")
+    assert missing.returncode == 2 and "/nope" in missing.stderr and "/imu (sensor_msgs/msg/Imu)" in missing.stderr
+    wrong = _run(BIN / "process", sine_bag, "--out", tmp_path, "--topic", "/ground_truth/floor_displacement")
+    assert wrong.returncode == 2 and "geometry_msgs/msg/Vector3Stamped" in wrong.stderr
+    assert "not read as acceleration" in wrong.stderr
+    param = _run(BIN / "process", sine_bag, "--out", tmp_path, "--param", "sth_window_s=-3")
+    assert param.returncode == 2 and "sth_window_s" in param.stderr
+
+
+def test_truncated_bag_is_named_and_salvaged_on_request(sine_bag: Path, tmp_path: Path) -> None:
+    import shutil
+
+    broken = tmp_path / "broken"
+    shutil.copytree(sine_bag, broken)
+    mcap = next(broken.glob("*.mcap"))
+    mcap.write_bytes(mcap.read_bytes()[: int(mcap.stat().st_size * 0.6)])
+    failed = _run(BIN / "process", broken, "--out", tmp_path / "a", "--no-plots")
+    assert failed.returncode == 2 and str(mcap.name) in failed.stderr and "--salvage" in failed.stderr
+    assert not (tmp_path / "a" / "broken").exists()
+    salvaged = _run(BIN / "process", broken, "--out", tmp_path / "b", "--no-plots", "--salvage")
+    assert salvaged.returncode == 0, salvaged.stderr
+    report = json.loads((tmp_path / "b" / "broken" / "report.json").read_text())
+    assert report["damage"] and 0 < report["samples"] < 20000
+
+
+def test_bad_samples_are_counted_as_the_node_counts_them(tmp_path: Path) -> None:
+    from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+
+    n = 12000
+    stamps = T0 + np.arange(n, dtype=np.int64) * 1_000_000
+    stamps[5000] = stamps[4990]  # backwards
+    stamps[6001] = stamps[6000]  # duplicate
+    stamps[8000:] += 2_000_000_000  # a 2 s gap: restart
+    z = 9.80665 + np.sin(2 * np.pi * 3.0 * np.arange(n) / 1000.0)
+    z[7000] = np.nan
+    log_times = T0 + np.arange(n, dtype=np.int64) * 1_000_000
+    bag = tmp_path / "bad"
+    with BagWriter(bag) as writer:
+        writer.add_topic(TopicSpec("/imu", "sensor_msgs/msg/Imu"))
+        writer.write_columns("/imu", log_times, {"header.stamp": stamps, "linear_acceleration.z": z,
+                                                 "orientation.w": 1.0}, strings={"header.frame_id": "imu"})
+    done = _run(BIN / "process", bag, "--out", tmp_path / "out", "--no-plots")
+    assert done.returncode == 0, done.stderr
+    counts = json.loads((tmp_path / "out" / "bad" / "report.json").read_text())["input"]
+    assert counts["dropped_backwards"] == 1 and counts["dropped_duplicate"] == 1
+    assert counts["dropped_non_finite"] == 1 and counts["gap_restarts"] == 1
+    assert counts["used"] == n - 3
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_leaves_no_partial_output_and_exits_130(sig: signal.Signals, tmp_path: Path) -> None:
+    bag = _make(tmp_path / "long", "--signal", "random", "--duration", "240")
+    out = tmp_path / "out"
+    proc = subprocess.Popen([str(BIN / "process"), str(bag), "--out", str(out), "--no-plots"],
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not list(out.glob(".long.partial-*/outputs*")) \
+            and not list(out.glob(".long.partial-*/.outputs*")):
+        time.sleep(0.2)
+    time.sleep(2.0)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "left no output" in err
+    assert not out.exists() or not any(out.iterdir()), list(out.iterdir())
+
+
+def test_jobs_process_bags_in_parallel_with_a_summary(sine_bag: Path, tmp_path: Path) -> None:
+    import shutil
+
+    other = tmp_path / "second"
+    shutil.copytree(sine_bag, other)
+    done = _run(BIN / "process", sine_bag, other, "--out", tmp_path / "out", "--jobs", "2", "--no-plots")
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert sorted(Path(b["file"]).name for b in summary["bags"]) == ["second", "sine"]
+    assert len((tmp_path / "out" / "summary.txt").read_text().splitlines()) == 3
+
+
+def test_comfort_on_a_bag_uses_the_pipeline(sine_bag: Path) -> None:
+    from seated_occupant.comfort.weighting import Weighting, analog_response
+
+    done = _run(BIN / "comfort", sine_bag, "--json")
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    expected = abs(analog_response(Weighting.WK, np.array([4.0]))[0]) / np.sqrt(2)
+    assert report["locations"]["floor"]["axes"]["z"]["rms"]["value"] == pytest.approx(expected, rel=0.01)
+    assert report["input"]["used"] == 20000 and "as the occupant node" in report["input_handling"]
+    table = _run(BIN / "comfort", sine_bag, "--axes", "z")
+    assert table.returncode == 0 and "same pipeline" in table.stdout and "head" in table.stdout
+    missing = _run(BIN / "comfort", sine_bag, "--topic", "/nope")
+    assert missing.returncode == 2 and "/imu (sensor_msgs/msg/Imu)" in missing.stderr
+
+
+def test_bag_tools_import_no_rclpy(sine_bag: Path, tmp_path: Path) -> None:
+    code = ("import sys\nfrom seated_occupant.cli import process, comfort, bag_info\n"
+            f"assert process.main([{str(sine_bag)!r}, '--out', {str(tmp_path)!r}, '--no-plots']) == 0\n"
+            f"assert comfort.main([{str(sine_bag)!r}]) == 0\n"
+            f"assert bag_info.main([{str(sine_bag)!r}]) == 0\n"
+            "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('rclpy', 'rosidl_runtime_py'))\n"
+            "print('ROS:', ','.join(bad))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "ROS:"
