@@ -110,6 +110,9 @@ def _parser() -> argparse.ArgumentParser:
     evaluation.add_argument("--running", default="linear", choices=("linear", "exponential"),
                             help="running r.m.s. for MTVV: ISO 2631-1 Eq. 2 (linear, default) or Eq. 3")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
+    from seated_occupant.cli.comfort_bag import add_bag_options
+
+    add_bag_options(parser)  # FILE may be a bag: run through the node's live pipeline (cli/comfort_bag.py)
     return parser
 
 
@@ -270,6 +273,10 @@ def _table(report: dict[str, Any]) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (0 success, 2 unusable input)."""
     args = _parser().parse_args(argv)
+    from seated_occupant.cli.comfort_bag import is_bag, main_bag
+
+    if is_bag(args.file):
+        return main_bag(args)
     from seated_occupant.comfort.assessment import Axis, MeasurementLocation, assess_record
     from seated_occupant.comfort.metrics import RunningRmsMethod
     from seated_occupant.comfort.records import AccelerationUnit, read_acceleration_csv, remove_offsets
