@@ -47,6 +47,10 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--force", action="store_true", help="replace this tool's earlier output for a bag")
     parser.add_argument("--jobs", type=int, default=1, metavar="N", help="bags processed at once (default 1)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--compare", type=Path, metavar="LIVE_BAG",
+                        help="afterwards, compare a live node's recorded outputs (replay --record) of the same bag "
+                             "with the offline ones: same stamps, max difference / r.m.s. per topic (exit 1 if "
+                             "stamps differ or a difference exceeds 1e-9 of the r.m.s.)")
     return parser
 
 
@@ -204,6 +208,8 @@ def main(argv: list[str] | None = None) -> int:
              f"{Path(report['output_bag']).parent}")
 
     try:
+        if args.compare is not None and len(args.bags) != 1:
+            raise SeatedOccupantError("--compare takes one input bag (the one the live run replayed)")
         if args.jobs < 1:
             raise SeatedOccupantError(f"--jobs {args.jobs}: must be at least 1")
         settings = _settings(args)
@@ -228,7 +234,29 @@ def main(argv: list[str] | None = None) -> int:
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (args.out / "summary.txt").write_text("\n".join(rows) + "\n")
     print("\n".join(rows))
-    return 0
+    return _compare(args.compare, Path(finished[0]["output_bag"])) if args.compare is not None else 0
+
+
+def _compare(live: Path, offline: Path) -> int:
+    """Print the live-versus-offline comparison; 1 when stamps differ or a value is off by over 1e-9 r.m.s."""
+    from seated_occupant.analysis.compare_outputs import compare_output_bags
+    from seated_occupant.errors import SeatedOccupantError
+
+    try:
+        results = compare_output_bags(live, offline)
+    except SeatedOccupantError as error:
+        _say(f"error: --compare: {error}")
+        return 2
+    bad = [r for r in results if not r.same_stamps or r.relative_difference > 1e-9]
+    print(f"\nlive node outputs ({live}) against offline processing, {len(results)} topic(s):")
+    for r in results:
+        verdict = "same stamps" if r.same_stamps else "STAMPS DIFFER"
+        print(f"  {r.topic:<36} {r.live:>7} live {r.offline:>7} offline  {verdict}, max difference "
+              f"{r.relative_difference:.2g} x r.m.s.")
+    if not results:
+        _say(f"error: --compare: {live} shares no topic with the offline outputs")
+        return 1
+    return 1 if bad else 0
 
 
 if __name__ == "__main__":
