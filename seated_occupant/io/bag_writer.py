@@ -53,7 +53,7 @@ from seated_occupant.io.bag_metadata import (
     qos_profiles_yaml,
     to_yaml,
 )
-from seated_occupant.io.mcap_format import McapFileWriter, message_records
+from seated_occupant.io.mcap_format import MESSAGE_HEADER, OP_MESSAGE, McapFileWriter, message_records
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -102,7 +102,7 @@ class BagWriter:
     """Writes one rosbag2 bag (MCAP storage) atomically; see the module docstring for the API."""
 
     def __init__(self, path: str | os.PathLike[str], *, force: bool = False, compression: str = "zstd",
-                 compression_level: int = 3, chunk_size: int = 768 * 1024,
+                 compression_level: int = 1, chunk_size: int = 768 * 1024,
                  custom_data: Mapping[str, str] | None = None,
                  mcap_metadata: Mapping[str, Mapping[str, str]] | None = None) -> None:
         self.path = Path(path)
@@ -204,6 +204,66 @@ class BagWriter:
         self.write_batch({topic: (log_times_ns, self.encode_columns(topic, log_times_ns, values, strings=strings,
                                                                     stamp_field=stamp_field))})
 
+    def write_aligned(self, log_times_ns: ArrayLike,
+                      topics: Mapping[str, tuple[Mapping[str, ArrayLike | float], Mapping[str, str] | None]], *,
+                      stamp_field: str | None = "header.stamp") -> None:
+        """Messages of several fixed-layout topics sharing every stamp, from columns (the fastest path).
+
+        ``topics`` maps a topic to (values by field path, strings); each message's header stamp is its log
+        time unless given. The CDR is encoded straight into the MCAP records, in time order, one message
+        of each topic (in mapping order) per stamp.
+        """
+        self._flush_single()
+        times = np.asarray(log_times_ns, np.int64)
+        n = times.shape[0]
+        if n == 0:
+            return
+        if n > 1 and not bool(np.all(times[1:] >= times[:-1])):
+            raise ParameterError(f"{self.path}: log times of one batch must not decrease")
+        entries = []
+        for name, (values, strings) in topics.items():
+            t = self._topic(name)
+            key = tuple(sorted((strings or {}).items()))
+            if key not in t.layouts:
+                t.layouts[key] = cdr.fixed_layout(t.spec.msgtype, dict(key), store=self._store)
+            columns: dict[str, Any] = dict(values)
+            if stamp_field is not None and stamp_field not in columns:
+                columns[stamp_field] = times
+            entries.append((t, t.layouts[key], columns))
+        widths = [MESSAGE_HEADER.itemsize + layout.size for _, layout, _ in entries]
+        buf = np.empty((n, sum(widths)), np.uint8)
+        headers = self._headers(times)
+        raw_headers = headers.view(np.uint8).reshape(n, MESSAGE_HEADER.itemsize)
+        col = 0
+        for (t, layout, columns), width in zip(entries, widths, strict=True):
+            self._header_columns(headers, t, width, n)
+            buf[:, col : col + MESSAGE_HEADER.itemsize] = raw_headers
+            cdr.encode(layout, n, columns, out=buf[:, col + MESSAGE_HEADER.itemsize : col + width])
+            col += width
+        self._add_interleaved(buf, widths, [t for t, _, _ in entries], times)
+
+    @staticmethod
+    def _headers(times: np.ndarray) -> np.ndarray:
+        headers = np.empty(times.shape[0], MESSAGE_HEADER)
+        headers["opcode"] = OP_MESSAGE
+        headers["log_time"] = times
+        headers["publish_time"] = times  # publish time = log time
+        return headers
+
+    @staticmethod
+    def _header_columns(headers: np.ndarray, topic: _Topic, width: int, n: int) -> None:
+        headers["length"] = width - 9
+        headers["channel"] = topic.channel_id
+        headers["sequence"] = (topic.count + np.arange(n)).astype("<u4")
+        topic.count += n
+
+    def _add_interleaved(self, buf: np.ndarray, widths: list[int], topics: list[_Topic], times: np.ndarray) -> None:
+        n = times.shape[0]
+        starts = np.concatenate(([0], np.cumsum(widths[:-1]))).astype(np.int64)
+        offsets = (np.arange(n, dtype=np.int64)[:, None] * buf.shape[1] + starts[None, :]).reshape(-1)
+        channel = np.tile(np.array([t.channel_id for t in topics], np.uint16), n)
+        self._mcap.add_records(buf.reshape(-1), channel, np.repeat(times, len(topics)), offsets)
+
     def encode_columns(self, topic: str, log_times_ns: ArrayLike, values: Mapping[str, ArrayLike | float], *,
                        strings: Mapping[str, str] | None = None, stamp_field: str | None = "header.stamp"
                        ) -> np.ndarray:
@@ -219,46 +279,57 @@ class BagWriter:
         return cdr.encode(t.layouts[key], times.shape[0], columns)
 
     def _write_merged(self, batch: Mapping[str, tuple[np.ndarray, Payloads]]) -> None:
-        parts: list[tuple[_Topic, np.ndarray, np.ndarray, np.ndarray]] = []  # topic, times, flat, lengths
-        fixed_rows: list[np.ndarray] = []
+        items: list[tuple[_Topic, np.ndarray, Payloads, np.ndarray]] = []  # topic, times, payloads, sequence
         for name, (times, payloads) in batch.items():
             t = self._topic(name)
             n = times.shape[0]
             if n == 0:
                 continue
-            seq = (t.count + np.arange(n)).astype(np.uint32)
+            if len(payloads) != n:
+                raise ParameterError(f"{self.path}: topic {t.spec.qualified_name}: {len(payloads)} payloads for "
+                                     f"{n} stamps")
+            if n > 1 and not bool(np.all(times[1:] >= times[:-1])):
+                raise ParameterError(f"{self.path}: topic {t.spec.qualified_name}: log times within one batch "
+                                     "must not decrease")
+            items.append((t, times, payloads, (t.count + np.arange(n)).astype("<u4")))
             t.count += n
+        if not items:
+            return
+        fixed = all(isinstance(p, np.ndarray) and p.ndim == 2 and p.dtype == np.uint8 for _, _, p, _ in items)
+        times0 = items[0][1]
+        if fixed and all(it[1] is times0 or np.array_equal(it[1], times0) for it in items[1:]):
+            self._write_interleaved(items)
+            return
+        parts = []
+        for t, times, payloads, seq in items:
             if isinstance(payloads, np.ndarray) and payloads.ndim == 2 and payloads.dtype == np.uint8:
-                if payloads.shape[0] != n:
-                    raise ParameterError(f"{self.path}: topic {name}: {payloads.shape[0]} payloads for {n} stamps")
                 rows = message_records(t.channel_id, seq, times, payloads)
-                fixed_rows.append(rows)
-                parts.append((t, times, rows.reshape(-1), np.full(n, rows.shape[1], np.int64)))
+                parts.append((t, times, rows.reshape(-1), np.full(times.shape[0], rows.shape[1], np.int64)))
             else:
-                if len(payloads) != n:
-                    raise ParameterError(f"{self.path}: topic {name}: {len(payloads)} payloads for {n} stamps")
                 recs = [message_records(t.channel_id, seq[k : k + 1], times[k : k + 1],
                                         np.frombuffer(bytes(p), np.uint8)[None, :]).reshape(-1)
                         for k, p in enumerate(payloads)]
-                fixed_rows.append(np.empty((0, 0), np.uint8))
                 parts.append((t, times, np.concatenate(recs), np.array([r.shape[0] for r in recs], np.int64)))
-        if not parts:
-            return
-        if any(not np.all(np.diff(times) >= 0) for _, times, _, _ in parts):
-            raise ParameterError(f"{self.path}: log times within a topic of one batch must not decrease")
-        same_times = all(p[1].shape == parts[0][1].shape and np.array_equal(p[1], parts[0][1]) for p in parts[1:])
-        if same_times and all(r.size for r in fixed_rows):
-            # Every topic stamped alike: time order is one record of each topic per stamp, a plain hstack.
-            n = parts[0][1].shape[0]
-            widths = np.array([r.shape[1] for r in fixed_rows], np.int64)
-            data = np.concatenate(fixed_rows, axis=1).reshape(-1)
-            offsets = (np.arange(n, dtype=np.int64)[:, None] * widths.sum()
-                       + np.concatenate(([0], np.cumsum(widths[:-1])))[None, :]).reshape(-1)
-            channel = np.tile(np.array([p[0].channel_id for p in parts], np.uint16), n)
-            log_time = np.repeat(parts[0][1], len(parts))
-            self._mcap.add_records(data, channel, log_time, offsets)
-            return
         self._merge_gather(parts)
+
+    def _write_interleaved(self, items: list[tuple[_Topic, np.ndarray, Payloads, np.ndarray]]) -> None:
+        """Every topic stamped alike: time order is one record of each topic per stamp, built in place."""
+        times = items[0][1]
+        n = times.shape[0]
+        widths = [MESSAGE_HEADER.itemsize + p.shape[1] for _, _, p, _ in items]  # type: ignore[union-attr]
+        buf = np.empty((n, sum(widths)), np.uint8)
+        headers = self._headers(times)
+        raw_headers = headers.view(np.uint8).reshape(n, MESSAGE_HEADER.itemsize)
+        col = 0
+        for (t, _, payloads, seq), width in zip(items, widths, strict=True):
+            assert isinstance(payloads, np.ndarray)
+            headers["length"] = width - 9
+            headers["channel"] = t.channel_id
+            headers["sequence"] = seq
+            buf[:, col : col + MESSAGE_HEADER.itemsize] = raw_headers
+            buf[:, col + MESSAGE_HEADER.itemsize : col + width] = payloads
+            col += width
+        self._add_interleaved(buf, widths, [it[0] for it in items], times)
 
     def _merge_gather(self, parts: list[tuple[_Topic, np.ndarray, np.ndarray, np.ndarray]]) -> None:
         times = np.concatenate([p[1] for p in parts])
@@ -326,6 +397,7 @@ class BagWriter:
             return
         self._closed = True
         try:
+            self._mcap.close()
             self._stream.close()
         finally:
             shutil.rmtree(self._tmp, ignore_errors=True)
