@@ -18,7 +18,7 @@ from rcl_interfaces.msg import ParameterType as RosParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
@@ -29,9 +29,16 @@ from seated_occupant.live.outputs import EventLevel, PipelineOutput
 from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSettings, ParameterSpec, ParameterType
 from seated_occupant.live.pipeline import LivePipeline, warm_up
 from seated_occupant.live.topics import DIAGNOSTICS
-from seated_occupant.ros.messages import diagnostic_array, message_class, qos_profile, stamp_ns, to_message
+from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile, stamp_ns
 
-__all__ = ["OccupantNode", "parameter_descriptor"]
+__all__ = ["INPUT_QOS", "OccupantNode", "parameter_descriptor"]
+
+#: Sensor-data QoS (best effort, volatile) with a queue of 100 instead of rclpy's 5: at 1 kHz, 5 samples are
+#: 5 ms of slack, less than a Python process can be sure of on a busy machine.
+INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
+                       durability=DurabilityPolicy.VOLATILE)
+
+_MAX_DRAIN = 200  # messages taken in one callback before the executor runs the other callbacks
 
 _ROS_TYPE = {ParameterType.BOOL: RosParameterType.PARAMETER_BOOL,
              ParameterType.INTEGER: RosParameterType.PARAMETER_INTEGER,
@@ -78,6 +85,7 @@ class OccupantNode(Node):
             for topic in self._pipeline.topics if topic is not DIAGNOSTICS}
         self._diagnostics_pub = self.create_publisher(message_class(DIAGNOSTICS.ros_type), DIAGNOSTICS.name,
                                                       qos_profile(DIAGNOSTICS.qos))
+        self._convert = Converter()
         self._reset_srv = self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._last_input: float | None = None
@@ -87,8 +95,9 @@ class OccupantNode(Node):
         self._diagnostics_timer = self.create_timer(1.0, self._on_diagnostics,
                                                     clock=Clock(clock_type=ClockType.STEADY_TIME))
         imu = settings.input_type == "imu"
+        self._drained = 0
         self._subscription = self.create_subscription(
-            Imu if imu else AccelStamped, "imu", self._on_imu if imu else self._on_accel, qos_profile_sensor_data,
+            Imu if imu else AccelStamped, "imu", self._on_imu if imu else self._on_accel, INPUT_QOS,
             qos_overriding_options=QoSOverridingOptions.with_default_policies())
         kind = "sensor_msgs/msg/Imu" if imu else "geometry_msgs/msg/AccelStamped"
         self.get_logger().info(
@@ -108,17 +117,40 @@ class OccupantNode(Node):
         self._reporter.times.record(time.perf_counter() - start)
 
     def _on_imu(self, msg: Imu) -> None:
-        a = msg.linear_acceleration
-        self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
+        while msg is not None:
+            a = msg.linear_acceleration
+            self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
+            msg = self._take_queued()
 
     def _on_accel(self, msg: AccelStamped) -> None:
-        a = msg.accel.linear
-        self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
+        while msg is not None:
+            a = msg.accel.linear
+            self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
+            msg = self._take_queued()
+
+    def _take_queued(self) -> Any:
+        """The next message already waiting in the subscription's queue, or None.
+
+        At 1 kHz and more, one executor round per message costs more than the message itself; taking what
+        is queued inside the callback (as the executor does, one sample at a time, each published before
+        the next is taken) keeps up under load. Bounded, so timers and services still get their turn.
+        """
+        self._drained += 1
+        if self._drained >= _MAX_DRAIN:
+            self._drained = 0
+            return None
+        handle = self._subscription.handle
+        with handle:
+            taken = handle.take_message(self._subscription.msg_type, False)
+        if taken is None:
+            self._drained = 0
+            return None
+        return taken[0]
 
     def _publish(self, out: PipelineOutput) -> None:
-        publishers = self._publishers_by_topic
+        publishers, convert = self._publishers_by_topic, self._convert
         for emission in out.emissions:
-            publishers[emission.topic.name].publish(to_message(emission))
+            publishers[emission.topic.name].publish(convert(emission))
         logger = self.get_logger()
         for event in out.events:
             if event.level >= EventLevel.ERROR:
