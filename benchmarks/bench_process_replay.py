@@ -1,4 +1,4 @@
-"""Bag tools benchmark, process and replay (make_bag has bench_bags.py): offline ``process`` of 1 h of 1 kHz IMU, replay timing at 1 kHz.
+"""Process and replay benchmark (make_bag has bench_bags.py): ``process`` of 1 h of 1 kHz IMU; replay timing.
 
     python benchmarks/bench_process_replay.py                  # both parts
     python benchmarks/bench_process_replay.py --only replay --replay-seconds 30
