@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import itertools
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,7 +27,7 @@ import numpy as np
 
 from seated_occupant.errors import BagError
 from seated_occupant.io.bag_metadata import QosProfile
-from seated_occupant.io.bag_reader import ACCELERATION_FIELDS, AccelChunk, AccelerationReader, RawMessage, open_bag
+from seated_occupant.io.bag_reader import ACCELERATION_FIELDS, AccelerationReader, iter_messages, open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
 from seated_occupant.io.emission_cdr import EmissionEncoder
 from seated_occupant.live import topics as T
@@ -49,7 +50,7 @@ class ProcessOptions:
     namespace: str = ""
     settings: LiveSettings = field(default_factory=LiveSettings)
     salvage: bool = False
-    chunk_size: int = 20_000
+    chunk_size: int = 5_000
 
 
 class _Envelope:
@@ -152,23 +153,6 @@ def occupant_provenance(settings: LiveSettings) -> dict[str, str]:
     return {"file": str(path.resolve()), "sha256": digest}
 
 
-class _RawReader(AccelerationReader):
-    """The bags branch's acceleration reader, also handing out each chunk's raw messages (copied to the output)."""
-
-    def chunks(self) -> Iterator[tuple[AccelChunk, list[RawMessage]]]:
-        from seated_occupant.io.bag_reader import iter_messages
-
-        batch: list[RawMessage] = []
-        for message in iter_messages(self.info.path, [self.topic.name], salvage=self.salvage,
-                                     problems=self.problems, info=self.info):
-            batch.append(message)
-            if len(batch) >= self.chunk_size:
-                yield self._decode(batch), batch
-                batch = []
-        if batch:
-            yield self._decode(batch), batch
-
-
 def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOptions, *, provenance: dict[str, str],
                 progress: Callable[[float], None] | None = None) -> ProcessResult:
     """Run the live pipeline over ``bag`` and write ``output_bag`` (None: no bag, the report data only)."""
@@ -178,8 +162,11 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     settings = options.settings
     if settings.input_type != ("imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped"):
         settings = settings.replace(input_type="imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped")
-    reader = _RawReader(bag, topic, chunk_size=options.chunk_size, salvage=options.salvage)
+    reader = AccelerationReader(bag, topic, chunk_size=options.chunk_size, salvage=options.salvage)
     info = reader.info
+    # The input's recorded bytes go to the output bag unchanged: a second stream of the same topic, taken
+    # in step with the decoded chunks (both in file order).
+    raw_stream = iter_messages(info.path, [topic], salvage=options.salvage, problems=[], info=info)
     pipeline = LivePipeline(settings)
     prefix = "/" + "/".join(p for p in options.namespace.strip("/").split("/") if p) + "/"
     encoder = EmissionEncoder(prefix.replace("//", "/"))
@@ -201,7 +188,8 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                 if spec.name != T.DIAGNOSTICS.name:
                     writer.add_topic(TopicSpec(encoder.topic_name(spec.name), spec.ros_type,
                                                offered_qos=(_QOS[spec.qos],)))
-        for chunk, raw in reader.chunks():
+        for chunk in reader:
+            raw = list(itertools.islice(raw_stream, chunk.stamps_ns.shape[0]))
             out = pipeline.push_many(chunk.stamps_ns, chunk.values, receive_ns=chunk.log_times_ns)
             emissions = [e for e in out.emissions if e.topic.name != T.DIAGNOSTICS.name]
             if writer is not None:
@@ -210,7 +198,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                 writer.write_batch(batch)
                 for name, (stamps, _) in batch.items():
                     written[name] = written.get(name, 0) + len(stamps)
-            samples += len(raw)
+            samples += chunk.stamps_ns.shape[0]
             envelopes["floor"].add(chunk.stamps_ns, chunk.values[:, 2])
             head = [(e.stamp_ns, e.payload.linear[2]) for e in emissions if e.topic.name == head_name]  # type: ignore
             trunk = [(e.stamp_ns, e.payload.linear[2]) for e in emissions if e.topic.name == trunk_name]  # type: ignore
