@@ -127,23 +127,28 @@ def bench_process(hours: float, work: Path) -> None:
             "    for c, ts, raw in r.messages():\n"
             "        r.deserialize(raw, c.msgtype); n += 1\n"
             "print(n, time.perf_counter() - t)\n")
-    baseline = subprocess.run([sys.executable, "-c", code, str(bag_path)], capture_output=True, text=True, check=True)
-    count, base_s = baseline.stdout.split()
-    print(f"baseline, rosbags AnyReader deserialize-all: {count} messages in {float(base_s):.1f} s")
+    baseline = subprocess.Popen([sys.executable, "-c", code, str(bag_path)], stdout=subprocess.PIPE, text=True)
+    assert baseline.stdout is not None
+    count, base_s = baseline.stdout.read().split()
+    _, _, base_usage = os.wait4(baseline.pid, 0)
+    print(f"baseline, rosbags AnyReader deserialize-all: {count} messages in {float(base_s):.1f} s, "
+          f"peak RSS {_peak_rss_mb(base_usage):.0f} MB")
 
     out = work / "process_out"
     cmd = [sys.executable, "-m", "seated_occupant.cli.process", str(bag_path), "--out", str(out), "--force"]
     start = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    output, _ = proc.communicate()
+    assert proc.stdout is not None
+    output = proc.stdout.read()
+    _, status, usage = os.wait4(proc.pid, 0)  # this child's own peak RSS
     elapsed = time.perf_counter() - start
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if proc.returncode != 0:
+    if status != 0:
         print(output)
-        raise SystemExit(f"process failed with exit code {proc.returncode}")
+        raise SystemExit(f"process failed (wait status {status})")
     print(f"process end to end: {elapsed:.1f} s for {hours:g} h ({hours * 3600 / elapsed:.0f} x real time; "
           f"target <= {60 * hours:.0f} s); ratio to the AnyReader baseline {elapsed / float(base_s):.2f}")
-    print(f"process peak RSS (largest child so far): {_peak_rss_mb(usage):.0f} MB (aim < 300 MB)")
+    print(f"process peak RSS: {_peak_rss_mb(usage):.0f} MB (aim < 300 MB; the imports and the compiled pipeline "
+          "alone take about 250 MB)")
 
 
 def main() -> int:
