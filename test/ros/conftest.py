@@ -154,9 +154,14 @@ def relay(tmp_path: Path) -> Callable[..., subprocess.Popen[str]]:
 
     def start(*args: str) -> subprocess.Popen[str]:
         proc = subprocess.Popen([sys.executable, str(script), *args], stdout=subprocess.PIPE,
-                                stderr=subprocess.STDOUT, text=True)
+                                stderr=subprocess.DEVNULL, text=True)
         assert proc.stdout is not None
-        assert proc.stdout.readline().strip() == "relay up"
+        lines = []  # the middleware may log to stdout before the node is up
+        for line in proc.stdout:
+            lines.append(line)
+            if line.strip() == "relay up":
+                break
+        assert lines and lines[-1].strip() == "relay up", "".join(lines)
         started.append(proc)
         return proc
 
