@@ -13,6 +13,8 @@ normally its header stamp, and the publish time is the same)::
         bag.write_batch({"/imu": (stamps_ns, payloads)})              # many: (n,) int64 and (n, size) uint8
         bag.write_columns("/imu", stamps_ns, {"linear_acceleration.z": az},    # numpy arrays -> CDR
                           strings={"header.frame_id": "imu_link"})
+        bag.write_aligned(stamps_ns, {"/imu": ({"linear_acceleration.z": az}, {"header.frame_id": "imu_link"}),
+                                      "/truth": ({"vector.z": z}, None)})  # several topics, same stamps: fastest
     # leaving the block normally: out/road_bag/ holds metadata.yaml and road_bag_0.mcap
 
 - ``TopicSpec(name, msgtype, offered_qos=..., msgdef=None, type_hash=None)``: the MCAP schema text
@@ -127,10 +129,14 @@ class BagWriter:
             shutil.rmtree(self._tmp)
         self._tmp.mkdir()
         self.file_name = f"{self.path.name}_0.mcap"
-        self._stream = open(self._tmp / self.file_name, "wb", buffering=1 << 20)
-        self._mcap = McapFileWriter(self._stream, profile="ros2", library=f"seated_occupant {__version__}",
-                                    compression=self._compression, compression_level=compression_level,
-                                    chunk_size=chunk_size)
+        try:
+            self._stream = open(self._tmp / self.file_name, "wb", buffering=1 << 20)
+            self._mcap = McapFileWriter(self._stream, profile="ros2", library=f"seated_occupant {__version__}",
+                                        compression=self._compression, compression_level=compression_level,
+                                        chunk_size=chunk_size)
+        except BaseException:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            raise
         self._closed = False
 
     # --- topics ---------------------------------------------------------------------------------------
