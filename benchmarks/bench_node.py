@@ -10,12 +10,14 @@ stamp into a JointState and publishes it on occupant/joint_states); a probe that
 occupant/joint_states and records receive time - stamp. All input QoS reliable keep-last 1000.
 
 Measured:
+0. In-process CPU time per sample of the pipeline and the message conversions (no DDS).
 1. 1 kHz for ``--drop-seconds`` (60 s): messages lost, per-message processing p50 / p99 of the node's
    callback (conversion, pipeline, every publish), CPU share of one core of the node process.
 2. Latency publish -> occupant/joint_states receive, 1 kHz, node and echo three times each, interleaved;
    medians of the p50 and p99 compared.
 3. Highest rate held without loss (best of three per rate), node and echo.
-4. 2 kHz with every output at its fastest (metrics and markers every 10 ms, STH every 0.1 s).
+4. 2 kHz with every output at its fastest (metrics and markers every 10 ms, STH every 0.1 s), with a sink
+   process subscribed (raw) to every other output so that the node publishes them all.
 5. The same node spun by rclpy.experimental.EventsExecutor: latency, loss, and whether SIGINT stops it.
 """
 
@@ -118,6 +120,24 @@ def run_probe(expected: int, out: str) -> None:
     rclpy.try_shutdown()
 
 
+def run_sink() -> None:
+    """Subscribes (raw, nothing deserialised) to every output but the joint states, so that the node
+    really publishes all of them (it skips topics without subscribers)."""
+    import rclpy
+
+    from seated_occupant.live.topics import DIAGNOSTICS, JOINT_STATES, output_topics
+    from seated_occupant.ros.messages import message_class, qos_profile
+
+    rclpy.init()
+    node = rclpy.create_node("bench_sink")
+    for topic in output_topics():
+        if topic not in (JOINT_STATES, DIAGNOSTICS):
+            node.create_subscription(message_class(topic.ros_type), "/" + topic.name, lambda msg: None,
+                                     qos_profile(topic.qos), raw=True)
+    print("ready", flush=True)
+    _spin_until_shutdown(node)
+
+
 def run_echo() -> None:
     import rclpy
     from sensor_msgs.msg import Imu, JointState
@@ -176,6 +196,36 @@ def run_node(out: str, extra: list[str]) -> None:
         Path(out).write_text(json.dumps(stats))
 
 
+def in_process_cost(n: int = 20000) -> dict[str, float]:
+    """CPU time per input sample of the node's work without DDS: pipeline, conversions, and both with every
+    output at its fastest. process_time, so other load on the machine counts less than in wall time."""
+    import numpy as np
+
+    from seated_occupant.live.parameters import LiveSettings
+    from seated_occupant.live.pipeline import LivePipeline, warm_up
+    from seated_occupant.ros.messages import Converter
+
+    warm_up()
+    stamps = (10**18 + np.arange(n) * 1_000_000).tolist()
+    z = (9.80665 + 0.5 * np.sin(np.arange(n) * 2 * np.pi * 4 / 1000.0)).tolist()
+    out: dict[str, float] = {}
+    for label, settings in (("default", LiveSettings()), ("fastest", LiveSettings(
+            metrics_period_s=0.01, marker_period_s=0.01, sth_update_s=0.1))):
+        pipeline, convert = LivePipeline(settings), Converter()
+        start = time.process_time()
+        emissions = [pipeline.push(s, 0.0, 0.0, v).emissions for s, v in zip(stamps, z, strict=True)]
+        middle = time.process_time()
+        for batch in emissions:
+            for e in batch:
+                convert(e)
+        end = time.process_time()
+        out[f"pipeline_us_{label}"] = 1e6 * (middle - start) / n
+        out[f"convert_us_{label}"] = 1e6 * (end - middle) / n
+        out[f"messages_per_sample_{label}"] = sum(len(b) for b in emissions) / n
+    print(json.dumps(out), flush=True)
+    return out
+
+
 def _start(args: list[str]) -> subprocess.Popen[str]:
     return subprocess.Popen([sys.executable, __file__, *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)
@@ -190,7 +240,7 @@ def _wait_ready(proc: subprocess.Popen[str]) -> None:
 
 
 def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None = None,
-          executor: str = "single") -> dict[str, float]:
+          executor: str = "single", sink: bool = False) -> dict[str, float]:
     """One run: the target (node or echo), a probe, a paced publisher. Returns losses and latencies."""
     import signal
 
@@ -200,11 +250,18 @@ def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None 
         target = _start(["node", node_out, *(node_params or [])] if kind == "node" else ["echo"])
         os.environ.pop("BENCH_EXECUTOR")
         _wait_ready(target)
+        sink_proc = _start(["sink"]) if sink else None
+        if sink_proc is not None:
+            _wait_ready(sink_proc)
+            time.sleep(2.0)  # discovery of about 40 subscriptions
         n = int(rate * seconds)
         probe = _start(["probe", str(n), probe_out])
         publisher = _start(["publisher", str(rate), str(seconds)])
         publisher.wait(timeout=seconds * 5 + 120)
         probe.wait(timeout=seconds * 5 + 120)
+        if sink_proc is not None:
+            os.killpg(sink_proc.pid, signal.SIGINT)
+            sink_proc.wait(timeout=60)
         os.killpg(target.pid, signal.SIGINT)
         try:
             target.wait(timeout=30)
@@ -226,7 +283,7 @@ def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None 
 
 
 def main() -> int:
-    if len(sys.argv) > 1 and sys.argv[1] in ("publisher", "probe", "echo", "node"):
+    if len(sys.argv) > 1 and sys.argv[1] in ("publisher", "probe", "echo", "node", "sink"):
         mode, rest = sys.argv[1], sys.argv[2:]
         if mode == "publisher":
             run_publisher(float(rest[0]), float(rest[1]))
@@ -234,18 +291,27 @@ def main() -> int:
             run_probe(int(rest[0]), rest[1])
         elif mode == "echo":
             run_echo()
+        elif mode == "sink":
+            run_sink()
         else:
             run_node(rest[0], rest[1:])
         return 0
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="short runs")
+    parser.add_argument("--cost-only", action="store_true", help="only the in-process cost per sample")
+    parser.add_argument("--latency-only", action="store_true", help="only steps 0 and 2 (latency beside the echo)")
     args = parser.parse_args()
+    print("0. in-process CPU cost per sample (no DDS)", flush=True)
+    cost = in_process_cost()
+    if args.cost_only:
+        return 0
     os.environ.setdefault("ROS_DOMAIN_ID", "91")
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     drop_s, latency_s, rate_s = (5.0, 3.0, 2.0) if args.quick else (60.0, 10.0, 4.0)
-    report: dict[str, object] = {}
-    print("1. 1 kHz, reliable, node", flush=True)
-    report["drop_1khz"] = trial("node", 1000.0, drop_s)
+    report: dict[str, object] = {"in_process": cost}
+    if not args.latency_only:
+        print("1. 1 kHz, reliable, node", flush=True)
+        report["drop_1khz"] = trial("node", 1000.0, drop_s)
     print("2. latency at 1 kHz, echo and node interleaved, three each", flush=True)
     runs: dict[str, list[dict[str, float]]] = {"echo": [], "node": []}
     for _ in range(3):
@@ -256,6 +322,9 @@ def main() -> int:
     summary["ratio_p50"] = summary["node"]["latency_p50_ms"] / summary["echo"]["latency_p50_ms"]  # type: ignore[assignment]
     summary["ratio_p99"] = summary["node"]["latency_p99_ms"] / summary["echo"]["latency_p99_ms"]  # type: ignore[assignment]
     report["latency"] = summary
+    if args.latency_only:
+        print(json.dumps(report, indent=2))
+        return 0
     print("3. highest rate without loss (best of three)", flush=True)
     highest: dict[str, float] = {}
     for kind in ("echo", "node"):
@@ -267,7 +336,7 @@ def main() -> int:
     report["highest_rate_hz"] = highest
     print("4. 2 kHz with every output at its fastest", flush=True)
     report["all_outputs_2khz"] = trial("node", 2000.0, latency_s, ["metrics_period_s=0.01", "marker_period_s=0.01",
-                                                                  "sth_update_s=0.1"])
+                                                                  "sth_update_s=0.1"], sink=True)
     print("5. the node under rclpy.experimental.EventsExecutor, 1 kHz, three runs", flush=True)
     events = [trial("node", 1000.0, latency_s, executor="events") for _ in range(3)]
     report["events_executor"] = {

@@ -74,6 +74,11 @@ class Harness:
         self.spin_until(lambda: self.imu.get_subscription_count() > 0, "node subscribed")
         for subscription in self.peer.subscriptions:
             self.spin_until(lambda s=subscription: s.get_publisher_count() > 0, f"{subscription.topic_name} matched")
+        # The node publishes only to topics with subscribers: wait until its side has matched ours too.
+        watched = {s.topic_name for s in self.peer.subscriptions}
+        for publisher in self.node.publishers:
+            if publisher.topic_name in watched and publisher.topic_name != "/diagnostics":
+                self.spin_until(lambda p=publisher: p.get_subscription_count() > 0, f"{publisher.topic_name} seen")
 
     def send(self, stamps: np.ndarray, accel: np.ndarray, batch: int = 50) -> None:
         status = self.node.pipeline.status
@@ -153,6 +158,7 @@ def test_bad_input_is_counted_in_diagnostics_and_outputs_resume(ros: Any) -> Non
     accel[102] = [0.0, 0.0, 5e6]
     stamps[200] = stamps[150]  # backwards
     stamps[301] = stamps[300]  # duplicate
+    accel[600:605, 2] = 5e4  # a 5000 g shock throws the occupant out of range: restart from equilibrium
     node = OccupantNode(context=ros, parameter_overrides=RELIABLE_INPUT)
     h = Harness(ros, node)
     h.watch("/occupant/joint_states", JointState)
@@ -176,6 +182,7 @@ def test_bad_input_is_counted_in_diagnostics_and_outputs_resume(ros: Any) -> Non
     assert values["dropped_non_finite"] == "2" and values["dropped_out_of_range"] == "1"
     assert values["dropped_duplicate"] == "1" and values["dropped_backwards"] == "1"
     assert values["gap_restarts"] == "1" and int(values["gaps_bridged"]) >= 1  # the hole of samples 100-102
+    assert int(values["divergence_restarts"]) >= 1
     # The period that saw the drops and the gap reported them as WARN.
     warned = [m.status[0].message for m in h.received["/diagnostics"] if m.status[0].level == b"\x01"]
     assert any("dropped" in text for text in warned) and any("restart" in text for text in warned), warned
@@ -221,6 +228,8 @@ def test_parameters_service_namespaces_and_sim_time(ros: Any) -> None:
         clock.publish(ClockMsg(clock=time_msg(sim)))
         h.spin_until(lambda: passenger.get_clock().now().nanoseconds == sim, "sim time reached the node")
         h.spin_until(lambda: other.get_subscription_count() > 0, "passenger subscribed")
+        joints = next(p for p in passenger.publishers if p.topic_name == "/passenger/occupant/joint_states")
+        h.spin_until(lambda: joints.get_subscription_count() > 0, "passenger joint states matched")
         other.publish(Imu())  # stamp 0
         h.settle("/passenger/occupant/joint_states", 1)
         assert stamp_ns(h.received["/passenger/occupant/joint_states"][0].header.stamp) == sim
