@@ -8,6 +8,7 @@ writer. Every DDS test runs in the domain the suite conftest chose (ROS_DOMAIN_I
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 from collections.abc import Callable, Sequence
@@ -167,11 +168,14 @@ def relay(tmp_path: Path) -> Callable[..., subprocess.Popen[str]]:
 
     yield start  # type: ignore[misc]
     for proc in started:
-        proc.send_signal(2)
+        proc.send_signal(signal.SIGINT)
         try:
-            proc.wait(timeout=30)
+            proc.wait(timeout=20)
         except subprocess.TimeoutExpired:
-            proc.kill()
+            proc.kill()  # never leave a relay behind on a shared machine
+            proc.wait(timeout=20)
+        if proc.stdout is not None:
+            proc.stdout.close()
 
 
 @pytest.fixture
