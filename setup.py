@@ -62,6 +62,8 @@ setup(
             f"make_bag = {PACKAGE}.cli.make_bag:main",
             f"bag_info = {PACKAGE}.cli.bag_info:main",
             f"occupant_node = {PACKAGE}.cli.occupant_node:main",
+            f"replay = {PACKAGE}.cli.replay:main",
+            f"process = {PACKAGE}.cli.process:main",
         ],
     },
 )
