@@ -40,7 +40,11 @@ setup(
     ],
     package_data={PACKAGE: ["py.typed"]},
     install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "matplotlib>=3.6"],
-    extras_require={"test": ["pytest", "sympy"]},
+    extras_require={
+        "test": ["pytest", "sympy", "rosbags", "mcap"],
+        # Fleet processing on Dask (the `fleet` command): distributed engine and the Parquet table.
+        "fleet": ["dask>=2024.1", "distributed>=2024.1", "pyarrow>=14"],
+    },
     zip_safe=False,
     maintainer="seated_occupant maintainers",
     maintainer_email="maintainers@seated-occupant.invalid",
@@ -51,6 +55,7 @@ setup(
         "console_scripts": [
             f"model_report = {PACKAGE}.cli.model_report:main",
             f"comfort = {PACKAGE}.cli.comfort:main",
+            f"fleet = {PACKAGE}.cli.fleet:main",
         ],
     },
 )

@@ -33,3 +33,7 @@ class SolverError(SeatedOccupantError, RuntimeError):
 
 class DivergenceError(SolverError):
     """A simulated state left the physically meaningful region or became non-finite."""
+
+
+class ClusterError(SeatedOccupantError, RuntimeError):
+    """A compute cluster (Dask scheduler and workers) is unreachable, has no workers or runs another version."""

@@ -1,0 +1,84 @@
+"""Part files: one Parquet file per finished recording, written atomically and at most once.
+
+Dask may run a task twice (a worker lost after finishing, a speculative rerun). The part is written to a
+temporary file in the same folder and then hard-linked to its final name, which fails if the name exists:
+the first complete write wins and a second write of the same task changes nothing. A reader therefore
+sees a whole part or none. File systems without hard links fall back to a rename guarded by an existence
+check (the same outcome unless two writers race within microseconds).
+"""
+
+from __future__ import annotations
+
+import os
+import uuid
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from seated_occupant.fleet.schema import COLUMN_NAMES, arrow_schema
+
+if TYPE_CHECKING:
+    import pyarrow as pa
+
+__all__ = ["PART_SUFFIX", "part_path", "write_part", "read_part", "rows_table"]
+
+PART_SUFFIX = ".parquet"
+
+
+def part_path(parts_dir: str | Path, key: str) -> Path:
+    """Where the part file of task ``key`` lives."""
+    return Path(parts_dir) / f"{key}{PART_SUFFIX}"
+
+
+def rows_table(rows: Sequence[dict[str, Any]]) -> pa.Table:
+    """Rows (dicts with every column) as a table of the results schema."""
+    import pyarrow as pa
+
+    schema = arrow_schema()
+    columns = {name: [row.get(name) for row in rows] for name in COLUMN_NAMES}
+    return pa.Table.from_pydict(columns, schema=schema)
+
+
+def write_part(parts_dir: str | Path, key: str, rows: Sequence[dict[str, Any]]) -> bool:
+    """Write the rows of task ``key`` unless its part exists; True if this call created it."""
+    import pyarrow.parquet as pq
+
+    final = part_path(parts_dir, key)
+    if final.exists():
+        return False
+    final.parent.mkdir(parents=True, exist_ok=True)
+    temporary = final.with_name(f".{final.name}.{uuid.uuid4().hex}.tmp")
+    try:
+        pq.write_table(rows_table(rows), temporary)
+        with open(temporary, "rb") as stream:
+            os.fsync(stream.fileno())
+        try:
+            os.link(temporary, final)
+        except FileExistsError:
+            return False
+        except OSError:  # no hard links on this file system
+            if final.exists():
+                return False
+            os.replace(temporary, final)
+        return True
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def read_part(path: str | Path) -> pa.Table:
+    """A part file as a table of the results schema."""
+    import pyarrow.parquet as pq
+
+    return pq.read_table(path, schema=arrow_schema())
+
+
+def remove_parts(paths: Iterable[Path]) -> int:
+    """Remove part files (of failed recordings to retry, or all with --force); how many were removed."""
+    removed = 0
+    for path in paths:
+        try:
+            path.unlink()
+            removed += 1
+        except FileNotFoundError:
+            pass
+    return removed
