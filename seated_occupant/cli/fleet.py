@@ -62,7 +62,7 @@ def _parser() -> argparse.ArgumentParser:
                     "comfort results with one row per recording and location, and a summary folder of plots.",
         epilog="Resumable: each finished recording is one part file in DIR/parts; running the same command again "
                "skips recordings already done (same path, size and modification time, same options, occupant "
-               "file and package version) and retries failed ones; --force redoes all. On a cluster "
+               "file and package version) and retries failed ones (--skip-failed: not); --force redoes all. On a cluster "
                "(--scheduler) every worker must see the recordings and DIR under the same paths and run the same "
                "seated_occupant version. Exit codes: 0 all ok, 1 some recordings failed (see their rows), "
                "2 bad input or cluster, 130 interrupted.",
@@ -78,6 +78,8 @@ def _parser() -> argparse.ArgumentParser:
                             help="also write each recording's output bag, report and plots to DIR/reports/")
     processing.add_argument("--force", action="store_true",
                             help="redo every recording, and write into a folder that is not fleet output")
+    processing.add_argument("--skip-failed", action="store_true",
+                            help="do not retry recordings that failed in an earlier run (default: retry them)")
     where = parser.add_argument_group("where it runs")
     where.add_argument("--workers", type=_positive_int, metavar="N",
                        help="LocalCluster worker processes, one thread each (default: one per core)")
@@ -107,7 +109,8 @@ def run(argv: list[str] | None = None, *, processor: str = DEFAULT_PROCESSOR) ->
 
     config = FleetConfig(
         inputs=tuple(args.inputs), list_files=tuple(args.list_files), out_dir=args.out, occupant_file=args.occupant,
-        processor=processor, reports=args.reports, force=args.force, progress=args.progress,
+        processor=processor, reports=args.reports, force=args.force, retry_failed=not args.skip_failed,
+        progress=args.progress,
         cluster=ClusterSettings(scheduler=args.scheduler, workers=args.workers, allowed_failures=args.allowed_failures,
                                 connect_timeout_s=args.connect_timeout),
     )

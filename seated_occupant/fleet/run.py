@@ -57,6 +57,7 @@ class FleetConfig:
         processor: ``module:function`` processing one recording (default: the process pipeline).
         reports: also write each recording's output bag, report and plots.
         force: redo every recording, and write into a folder that is not fleet output.
+        retry_failed: redo recordings whose earlier run failed or killed its workers (otherwise skip them too).
         cluster: where to run.
         progress: progress line on stderr (None: when stderr is a terminal).
     """
@@ -69,6 +70,7 @@ class FleetConfig:
     processor: str = DEFAULT_PROCESSOR
     reports: bool = False
     force: bool = False
+    retry_failed: bool = True
     cluster: ClusterSettings = field(default_factory=ClusterSettings)
     progress: bool | None = None
 
@@ -168,14 +170,14 @@ def _set_sigint(handler: Any) -> None:
         signal.signal(signal.SIGINT, handler)
 
 
-def _pending(tasks: Sequence[FleetTask], parts_dir: Path, *, force: bool) -> list[FleetTask]:
-    """Tasks to run: all with ``force``; otherwise those without a part, or whose part is not ok (retried)."""
+def _pending(tasks: Sequence[FleetTask], parts_dir: Path, *, force: bool, retry_failed: bool) -> list[FleetTask]:
+    """Tasks to run: all with ``force``; otherwise those without a part, and those whose part is not ok."""
     todo = []
     for task in tasks:
         path = part_path(parts_dir, task.key)
         if path.exists() and not force:
             status = read_part(path).column("status")[0].as_py()
-            if status == Status.OK.value:
+            if status == Status.OK.value or not retry_failed:
                 continue
         remove_parts([path])
         todo.append(task)
@@ -207,7 +209,7 @@ def run_fleet(config: FleetConfig, *, stream: TextIO = sys.stderr,
         "recordings": len(tasks), "started_utc": datetime.now(timezone.utc).isoformat(), "state": "running",
     }
     _write_manifest(out_dir, manifest)
-    todo = _pending(tasks, parts_dir, force=config.force)
+    todo = _pending(tasks, parts_dir, force=config.force, retry_failed=config.retry_failed)
     keys = [t.key for t in tasks]
     by_key = {t.key: t for t in tasks}
     interrupted = False

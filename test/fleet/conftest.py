@@ -1,0 +1,99 @@
+"""Fleet test fixtures: a generated fleet of small recordings (a few corrupt) and the stand-in processor.
+
+The stand-in (fleet_standin.py) is test code, not the process pipeline: see its docstring.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import NamedTuple
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+# Dask workers import the stand-in by name: this folder must be importable here and in worker processes.
+if str(HERE) not in sys.path:
+    sys.path.insert(0, str(HERE))
+os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (str(HERE), os.environ.get("PYTHONPATH", "")) if p)
+
+pytest.importorskip("distributed", reason="fleet tests need the fleet extra: pip install -e .[fleet]")
+pytest.importorskip("pyarrow", reason="fleet tests need the fleet extra: pip install -e .[fleet]")
+pytest.importorskip("rosbags", reason="fleet tests write their recordings with rosbags")
+pytest.importorskip("mcap", reason="the stand-in processor reads recordings with mcap")
+
+import fleet_standin  # noqa: E402
+
+from seated_occupant.fleet.cluster import ClusterSettings  # noqa: E402
+
+ROAD_CLASSES = ("A", "B", "C", "D", "E")
+
+
+class Fleet(NamedTuple):
+    root: Path
+    good: tuple[Path, ...]  # recordings the stand-in processes
+    corrupt: dict[Path, str]  # recording -> a word its error text contains
+
+
+def _make_fleet(root: Path) -> Fleet:
+    good = []
+    for i in range(25):
+        road_class = ROAD_CLASSES[i % len(ROAD_CLASSES)]
+        speed = 10.0 + 5.0 * (i % 5)
+        drive = root / f"week{i % 3}" / f"drive_{i:02d}_{road_class}"
+        drive.parent.mkdir(parents=True, exist_ok=True)
+        good.append(fleet_standin.write_bag(drive, duration_s=10.0 + (i % 11), rate_hz=100.0, road_class=road_class,
+                                            speed_mps=speed, seed=i))
+    bare = root / "bare"
+    bare.mkdir()
+    for i in range(2):  # bare .mcap files: no metadata.yaml, so no road class or speed
+        target = bare / f"loose_{i}.mcap"
+        shutil.copy(next((good[i]).glob("*.mcap")), target)
+        good.append(target)
+    corrupt: dict[Path, str] = {}
+    truncated = fleet_standin.write_bag(root / "bad" / "truncated", duration_s=12.0, rate_hz=100.0, seed=90)
+    storage = next(truncated.glob("*.mcap"))
+    storage.write_bytes(storage.read_bytes()[: storage.stat().st_size // 2])
+    corrupt[truncated] = ""
+    garbage = root / "bad" / "garbage.mcap"
+    garbage.write_bytes(b"this is not an mcap file\n" * 100)
+    corrupt[garbage] = ""
+    wrong = fleet_standin.write_bag(root / "bad" / "wrong_topic", duration_s=10.0, rate_hz=100.0, seed=91,
+                                    topic="/other/imu")
+    corrupt[wrong] = "/other/imu"
+    return Fleet(root, tuple(good), corrupt)
+
+
+@pytest.fixture(scope="session")
+def fleet(tmp_path_factory: pytest.TempPathFactory) -> Fleet:
+    """30 recordings of 10-20 s at 100 Hz: 25 bag folders (road classes A-E, speeds 10-30 m/s), 2 bare .mcap
+    files, and 3 corrupt ones (truncated, not MCAP, wrong topic). Read-only: tests copy it if they modify it."""
+    return _make_fleet(tmp_path_factory.mktemp("fleet"))
+
+
+@pytest.fixture(scope="session")
+def crash_recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A recording whose processing kills the worker each time (the stand-in's 'crash' name)."""
+    return fleet_standin.write_bag(tmp_path_factory.mktemp("crash") / "crash_drive", duration_s=10.0, rate_hz=100.0)
+
+
+@pytest.fixture(scope="session")
+def shared_cluster() -> Iterator[ClusterSettings]:
+    """A LocalCluster kept warm for the session, reached as an existing scheduler (saves a start per run)."""
+    from distributed import LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
+                           host="127.0.0.1", silence_logs=logging.ERROR)
+    try:
+        yield ClusterSettings(scheduler=cluster.scheduler_address)
+    finally:
+        cluster.close()
+
+
+@pytest.fixture(scope="session")
+def standin_processor() -> str:
+    return fleet_standin.PROCESSOR

@@ -1,0 +1,174 @@
+"""The fleet on a Dask LocalCluster (2 worker processes): rows, errors, resume, worker deaths.
+
+The per-recording work is the STAND-IN processor (fleet_standin.py), not the process pipeline: these tests
+cover the fleet machinery; rows equal to `process` are checked where `process` exists.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+import signal
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import fleet_standin
+import pytest
+from conftest import Fleet
+
+from seated_occupant.fleet.cluster import Cluster, ClusterSettings
+from seated_occupant.fleet.run import FleetConfig, FleetResult, run_fleet
+from seated_occupant.fleet.schema import LOCATIONS, RUN_TIME_COLUMNS
+from seated_occupant.fleet.table import read_table
+from seated_occupant.occupant.parameters import default_occupant_file
+
+LOCAL = ClusterSettings(workers=2)
+
+
+def _config(fleet: Fleet, out: Path, **changes: Any) -> FleetConfig:
+    settings = {"inputs": [str(fleet.root)], "out_dir": str(out), "processor": fleet_standin.PROCESSOR,
+                "cluster": LOCAL, "progress": False}
+    settings.update(changes)
+    return FleetConfig(**settings)
+
+
+def comparable(rows: list[dict[str, Any]]) -> list[tuple]:
+    """Rows without the run-time columns, in a fixed order (row order is not part of the result)."""
+    keep = [(k, v) for k, v in sorted(rows[0].items()) if k not in RUN_TIME_COLUMNS] if rows else []
+    names = [k for k, _ in keep]
+    return sorted((tuple(row[n] for n in names) for row in rows), key=repr)
+
+
+@pytest.fixture(scope="module")
+def first_run(fleet: Fleet, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, FleetResult]:
+    out = tmp_path_factory.mktemp("fleet_out") / "out"
+    return out, run_fleet(_config(fleet, out), stream=io.StringIO())
+
+
+def _close(a: float | None, b: float | None) -> bool:
+    if a is None or b is None:
+        return a is b
+    return math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-15)
+
+
+def test_every_row_equals_the_processor_report(fleet: Fleet, first_run: tuple[Path, FleetResult]) -> None:
+    out, result = first_run
+    assert result.recordings == 30 and result.counts == {"ok": 27, "failed": 3, "worker died": 0}
+    assert result.exit_code == 1  # the table is complete, but some recordings failed
+    rows = read_table(out).to_pylist()
+    assert len(rows) == 27 * 3 + 3
+    pairs = [(r["recording"], r["location"]) for r in rows]
+    assert len(set(pairs)) == len(pairs)
+    by_pair = {(r["recording"], r["location"]): r for r in rows}
+    for recording in fleet.good:
+        report = fleet_standin.process(str(recording), options={}, occupant_file=str(default_occupant_file()),
+                                       report_dir=None)
+        for location in LOCATIONS:
+            row = by_pair[(str(recording.resolve()), location)]
+            entry = report["locations"][location]
+            assert row["status"] == "ok" and row["error"] == ""
+            for axis in "xyz":
+                metrics = entry["axes"].get(axis, {}).get("metrics", {})
+                for column, name in (("a_w", "rms"), ("vdv", "vdv"), ("mtvv", "mtvv"), ("crest_factor", "crest_factor")):
+                    expected = metrics[name]["value"] if name in metrics else None
+                    assert _close(row[f"{column}_{axis}"], expected), (recording, location, column, axis)
+            health = entry.get("health")
+            assert _close(row["a8"], health["a8"]["value"] if health else None)
+            assert _close(row["daily_vdv"], health["daily_vdv"]["value"] if health else None)
+            assert _close(row["sth_peak_gain"], report["sth_peak"]["gain"])
+            assert _close(row["duration_s"], report["duration_s"])
+            assert row["road_class"] == report["recording_metadata"]["road_class"]
+            assert _close(row["speed_mps"], report["recording_metadata"]["speed_mps"])
+    floor = [r for r in rows if r["location"] == "floor"]
+    assert all(r["a8"] is not None for r in floor)
+    assert all(r["a8"] is None for r in rows if r["location"] in ("head", "trunk"))
+
+
+def test_corrupt_recordings_carry_their_errors(fleet: Fleet, first_run: tuple[Path, FleetResult]) -> None:
+    out, _ = first_run
+    rows = {r["recording"]: r for r in read_table(out).to_pylist() if r["status"] != "ok"}
+    assert set(rows) == {str(p.resolve()) for p in fleet.corrupt}
+    for path, word in fleet.corrupt.items():
+        row = rows[str(path.resolve())]
+        assert row["status"] == "failed" and row["location"] is None
+        assert str(path.resolve()) in row["error"] and word in row["error"]
+
+
+def test_summary_folder(first_run: tuple[Path, FleetResult]) -> None:
+    out, _ = first_run
+    names = sorted(p.name for p in (out / "summary").iterdir())
+    assert names == ["exposure_distribution.png", "sth_peak.png", "summary.txt", "worst_recordings.png"]
+    text = (out / "summary" / "summary.txt").read_text()
+    assert "30 recording(s): 27 ok, 3 failed, 0 worker died" in text and "garbage.mcap" in text
+
+
+def test_second_run_redoes_only_failures_and_nothing_with_skip_failed(
+        fleet: Fleet, first_run: tuple[Path, FleetResult], shared_cluster: ClusterSettings) -> None:
+    out, _ = first_run
+    before = read_table(out).to_pylist()
+    parts = {p.name: p.stat().st_mtime_ns for p in (out / "parts").iterdir() if p.name in
+             {f"{r['task_key']}.parquet" for r in before if r["status"] == "ok"}}
+    table_mtime = (out / "results.parquet").stat().st_mtime_ns
+    skipped = run_fleet(_config(fleet, out, retry_failed=False), stream=io.StringIO())
+    assert (skipped.processed, skipped.skipped) == (0, 30)
+    assert (out / "results.parquet").stat().st_mtime_ns == table_mtime  # nothing at all was rewritten
+    retried = run_fleet(_config(fleet, out, cluster=shared_cluster), stream=io.StringIO())
+    assert (retried.processed, retried.skipped) == (3, 27)  # failed ones are retried (and fail the same way)
+    assert comparable(read_table(out).to_pylist()) == comparable(before)
+    assert {p.name: p.stat().st_mtime_ns for p in (out / "parts").iterdir() if p.name in parts} == parts
+
+
+def test_other_occupant_redoes_the_work(fleet: Fleet, shared_cluster: ClusterSettings, tmp_path: Path) -> None:
+    occupant = tmp_path / "occupant.yaml"
+    occupant.write_text(default_occupant_file().read_text().replace("name:", "# renamed\nname:"))
+    just_two = [str(fleet.good[0]), str(fleet.good[1])]
+    result = run_fleet(_config(fleet, tmp_path / "two", inputs=just_two, cluster=shared_cluster), stream=io.StringIO())
+    again = run_fleet(_config(fleet, tmp_path / "two", inputs=just_two, occupant_file=str(occupant),
+                              cluster=shared_cluster), stream=io.StringIO())
+    assert (result.processed, again.processed) == (2, 2)
+    rows = read_table(tmp_path / "two").to_pylist()
+    assert len(rows) == 6 and {r["occupant_file"] for r in rows} == {str(occupant.resolve())}
+    forced = run_fleet(_config(fleet, tmp_path / "two", inputs=just_two, occupant_file=str(occupant), force=True,
+                               cluster=shared_cluster), stream=io.StringIO())
+    assert forced.processed == 2
+
+
+def test_worker_killed_mid_run_leaves_table_complete(fleet: Fleet, first_run: tuple[Path, FleetResult],
+                                                     tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(fleet_standin.DELAY_ENV, "0.15")
+    out = tmp_path / "killed"
+    killed: list[int] = []
+
+    def kill_one_worker_soon(cluster: Cluster) -> None:
+        pid = next(iter(cluster.worker_pids().values()))
+
+        def kill() -> None:
+            deadline = time.monotonic() + 30
+            while time.monotonic() < deadline and len(list((out / "parts").glob("*.parquet"))) < 4:
+                time.sleep(0.05)
+            os.kill(pid, signal.SIGKILL)
+            killed.append(pid)
+
+        threading.Thread(target=kill, daemon=True).start()
+
+    result = run_fleet(_config(fleet, out), stream=io.StringIO(), on_cluster=kill_one_worker_soon)
+    assert killed, "no worker was killed"
+    assert result.counts == {"ok": 27, "failed": 3, "worker died": 0}
+    rows = read_table(out).to_pylist()
+    pairs = [(r["recording"], r["location"]) for r in rows]
+    assert len(pairs) == len(set(pairs)) == 84
+    assert comparable(rows) == comparable(read_table(first_run[0]).to_pylist())
+
+
+def test_recording_that_keeps_killing_workers_gets_a_worker_died_row(
+        fleet: Fleet, crash_recording: Path, tmp_path: Path) -> None:
+    inputs = [str(crash_recording), str(fleet.good[3])]
+    result = run_fleet(_config(fleet, tmp_path / "crash", inputs=inputs,
+                               cluster=ClusterSettings(workers=2, allowed_failures=0)), stream=io.StringIO())
+    assert result.counts == {"ok": 1, "failed": 0, "worker died": 1}
+    died = [r for r in read_table(tmp_path / "crash").to_pylist() if r["status"] == "worker died"]
+    assert len(died) == 1 and died[0]["recording"] == str(crash_recording.resolve())
+    assert "died" in died[0]["error"] and died[0]["location"] is None

@@ -1,0 +1,185 @@
+"""Fleet building blocks without a cluster: discovery, task keys, write-once parts, rows, consolidation."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+from datetime import datetime, timezone
+from pathlib import Path
+
+import pytest
+from conftest import Fleet
+
+from seated_occupant import __version__
+from seated_occupant.errors import ConfigFileError, ParameterError
+from seated_occupant.fleet.inputs import RecordingKind, discover, recording_at
+from seated_occupant.fleet.parts import part_path, read_part, write_part
+from seated_occupant.fleet.rows import RunTime, failure_row, rows_from_report
+from seated_occupant.fleet.schema import COLUMN_NAMES, LOCATIONS, Status
+from seated_occupant.fleet.table import consolidate
+from seated_occupant.fleet.tasks import make_tasks, run_identity, task_key
+from seated_occupant.occupant.parameters import default_occupant_file
+
+RUNTIME = RunTime("test", datetime(2026, 1, 1, tzinfo=timezone.utc), 0.5)
+
+
+def test_discovery_finds_bag_folders_and_bare_mcap_recursively(fleet: Fleet) -> None:
+    found = discover([str(fleet.root)])
+    paths = {Path(r.path) for r in found}
+    assert paths == {p.resolve() for p in (*fleet.good, *fleet.corrupt)}
+    assert len(found) == 30
+    kinds = {Path(r.path).name: r.kind for r in found}
+    assert kinds["loose_0.mcap"] is RecordingKind.MCAP_FILE
+    assert kinds["drive_00_A"] is RecordingKind.BAG_FOLDER
+    # a bag folder's .mcap is part of it, never a recording of its own
+    assert not any(p.parent.name.startswith("drive_") for p in paths if p.suffix == ".mcap")
+    bag = recording_at(fleet.good[0])
+    assert bag.size_bytes == sum(f.stat().st_size for f in fleet.good[0].iterdir())
+
+
+def test_discovery_dedupes_and_reads_list_files(fleet: Fleet, tmp_path: Path) -> None:
+    listing = tmp_path / "drives.txt"
+    relative = os.path.relpath(fleet.good[1], tmp_path)
+    listing.write_text(f"# this week's drives\n\n{fleet.good[0]}\n{relative}\n{fleet.good[0]}\n")
+    link = tmp_path / "same_bag"
+    link.symlink_to(fleet.good[0])
+    found = discover([str(fleet.good[0]), str(link)], list_files=[str(listing)])
+    assert [Path(r.path) for r in found] == [fleet.good[0].resolve(), fleet.good[1].resolve()]
+
+
+@pytest.mark.parametrize("case, words", [
+    ("missing", ["no such file or folder"]),
+    ("text_file", ["not a recording", "notes.txt"]),
+    ("empty_folder", ["no recording in this folder or below"]),
+    ("bag_without_storage", ["no storage file"]),
+    ("empty_list", ["names no recording"]),
+    ("list_names_missing", ["line 2", "no such file or folder"]),
+    ("nothing", ["no input"]),
+])
+def test_bad_input_is_one_clear_error(tmp_path: Path, case: str, words: list[str]) -> None:
+    inputs: list[str] = []
+    lists: list[str] = []
+    if case == "missing":
+        inputs = [str(tmp_path / "nope")]
+    elif case == "text_file":
+        (tmp_path / "notes.txt").write_text("hello")
+        inputs = [str(tmp_path / "notes.txt")]
+    elif case == "empty_folder":
+        (tmp_path / "empty").mkdir()
+        inputs = [str(tmp_path / "empty")]
+    elif case == "bag_without_storage":
+        (tmp_path / "bag").mkdir()
+        (tmp_path / "bag" / "metadata.yaml").write_text("rosbag2_bagfile_information: {}\n")
+        inputs = [str(tmp_path / "bag")]
+    elif case in ("empty_list", "list_names_missing"):
+        listing = tmp_path / "list.txt"
+        listing.write_text("# nothing\n" if case == "empty_list" else "# one\nmissing_drive\n")
+        lists = [str(listing)]
+    with pytest.raises(ParameterError) as error:
+        discover(inputs, list_files=lists)
+    message = str(error.value)
+    assert "\n" not in message
+    for word in words:
+        assert word in message
+
+
+def test_unreadable_list_file_names_it(tmp_path: Path) -> None:
+    with pytest.raises(ConfigFileError, match="missing.txt"):
+        discover([], list_files=[str(tmp_path / "missing.txt")])
+
+
+def test_task_key_changes_with_everything_that_changes_a_row(fleet: Fleet, tmp_path: Path) -> None:
+    occupant = tmp_path / "occupant.yaml"
+    shutil.copy(default_occupant_file(), occupant)
+    bag = tmp_path / "bag"
+    shutil.copytree(fleet.good[0], bag)
+    base = run_identity({}, occupant_file=occupant, processor="m:f")
+    key = task_key(recording_at(bag), base)
+    assert key == task_key(recording_at(bag), run_identity({}, occupant_file=occupant, processor="m:f"))
+    assert base.package_version == __version__
+    assert key != task_key(recording_at(bag), run_identity({"topic": "/imu"}, occupant_file=occupant, processor="m:f"))
+    assert key != task_key(recording_at(bag), run_identity({}, occupant_file=occupant, processor="m:g"))
+    edited = re.sub(r"^(head_mass:\s+)6\.67", r"\g<1>6.5", occupant.read_text(), flags=re.MULTILINE)
+    assert edited != occupant.read_text()
+    occupant.write_text(edited)
+    assert key != task_key(recording_at(bag), run_identity({}, occupant_file=occupant, processor="m:f"))
+    storage = next(bag.glob("*.mcap"))
+    os.utime(storage, ns=(storage.stat().st_atime_ns, storage.stat().st_mtime_ns + 10**9))
+    assert key != task_key(recording_at(bag), base)
+
+
+def _task(fleet: Fleet, tmp_path: Path, index: int = 0):  # noqa: ANN202 - test helper
+    run = run_identity({"a": 1}, occupant_file=default_occupant_file(), processor="m:f")
+    return make_tasks((recording_at(fleet.good[index]),), run, parts_dir=tmp_path / "parts", reports_dir=None)[0]
+
+
+def _report(scale: float = 1.0) -> dict:
+    def location(health: bool) -> dict:
+        entry: dict = {"axes": {a: {"metrics": {"rms": {"value": scale * (i + 1)}, "vdv": {"value": 2.0 * scale},
+                                                 "mtvv": {"value": 3.0 * scale}, "crest_factor": {"value": 4.0}}}
+                                for i, a in enumerate("xyz")}}
+        if health:
+            entry.update(total_value={"value": 0.7}, motion_sickness={"msdv": {"value": 0.05}},
+                         comfort={"reactions": ["a little uncomfortable", "fairly uncomfortable"]},
+                         health={"a8": {"value": 0.6}, "a8_eu_2002_44": "above action", "daily_vdv": {"value": 9.5},
+                                 "vdv_eu_2002_44": "above action"})
+        else:
+            entry["weighted_rss"] = {"value": 0.9}
+        return entry
+
+    return {"duration_s": 12.0, "sample_rate_hz": 100.0, "samples": {"processed": 1200, "dropped": 3, "invalid": 1},
+            "locations": {"floor": location(True), "trunk": location(False), "head": location(False)},
+            "sth_peak": {"frequency_hz": 4.2, "gain": 2.5},
+            "recording_metadata": {"road_class": "C", "speed_mps": 20.0}}
+
+
+def test_rows_hold_what_the_report_says(fleet: Fleet, tmp_path: Path) -> None:
+    task = _task(fleet, tmp_path)
+    rows = rows_from_report(task, _report(), RUNTIME)
+    assert [r["location"] for r in rows] == list(LOCATIONS)
+    floor, trunk, head = rows
+    assert set(floor) == set(COLUMN_NAMES)
+    assert (floor["a_w_x"], floor["a_w_y"], floor["a_w_z"]) == (1.0, 2.0, 3.0)
+    assert (floor["a8"], floor["daily_vdv"], floor["total_value"], floor["msdv_z"]) == (0.6, 9.5, 0.7, 0.05)
+    assert floor["comfort_band"] == "a little uncomfortable; fairly uncomfortable"
+    assert (floor["dropped_samples"], floor["invalid_samples"], floor["n_samples"]) == (3, 1, 1200)
+    # quantities a location does not define are null, not zero
+    assert head["a8"] is None and head["daily_vdv"] is None and head["total_value"] is None
+    assert head["weighted_rss"] == 0.9 and trunk["comfort_band"] is None
+    assert all(r["sth_peak_gain"] == 2.5 and r["road_class"] == "C" and r["speed_mps"] == 20.0 for r in rows)
+    assert floor["options"] == '{"a":1}' and floor["package_version"] == __version__
+    broken = _report()
+    del broken["locations"]["head"]
+    with pytest.raises(KeyError, match="head"):
+        rows_from_report(task, broken, RUNTIME)
+
+
+def test_part_is_written_once_atomically(fleet: Fleet, tmp_path: Path) -> None:
+    task = _task(fleet, tmp_path)
+    rows = rows_from_report(task, _report(), RUNTIME)
+    assert write_part(task.parts_dir, task.key, rows)
+    path = part_path(task.parts_dir, task.key)
+    before = (path.read_bytes(), path.stat().st_mtime_ns)
+    # Dask running the task again: a different result must not replace the first
+    assert not write_part(task.parts_dir, task.key, rows_from_report(task, _report(scale=2.0), RUNTIME))
+    assert (path.read_bytes(), path.stat().st_mtime_ns) == before
+    assert read_part(path).to_pylist() == rows
+    assert sorted(os.listdir(task.parts_dir)) == [path.name]  # no temporary left behind
+
+
+def test_consolidation_one_row_per_recording_and_location(fleet: Fleet, tmp_path: Path) -> None:
+    tasks = [_task(fleet, tmp_path, i) for i in range(3)]
+    write_part(tasks[0].parts_dir, tasks[0].key, rows_from_report(tasks[0], _report(), RUNTIME))
+    write_part(tasks[1].parts_dir, tasks[1].key, [failure_row(tasks[1], Status.FAILED, "corrupt", RUNTIME)])
+    stale = _task(fleet, tmp_path, 2)
+    write_part(stale.parts_dir, "0" * 32, rows_from_report(stale, _report(), RUNTIME))  # another run's part
+    table = consolidate(tmp_path, tmp_path / "parts", [t.key for t in tasks])
+    rows = table.to_pylist()
+    assert len(rows) == 4
+    pairs = [(r["recording"], r["location"]) for r in rows]
+    assert len(set(pairs)) == len(pairs)
+    failed = [r for r in rows if r["status"] == "failed"]
+    assert len(failed) == 1 and failed[0]["location"] is None and failed[0]["error"] == "corrupt"
+    assert (tmp_path / "results.csv").read_text().splitlines()[0].split(",")[0] == '"recording"'
+    assert len((tmp_path / "results.csv").read_text().splitlines()) == 5
