@@ -62,8 +62,9 @@ def _parser() -> argparse.ArgumentParser:
                     "comfort results with one row per recording and location, and a summary folder of plots.",
         epilog="Resumable: each finished recording is one part file in DIR/parts; running the same command again "
                "skips recordings already done (same path, size and modification time, same options, occupant "
-               "file and package version) and retries failed ones (--skip-failed: not); --force redoes all. On a cluster "
-               "(--scheduler) every worker must see the recordings and DIR under the same paths and run the same "
+               "file and package version) and retries failed ones (--skip-failed: not); --force redoes all. On a "
+               "cluster (--scheduler) every worker must see the recordings and DIR under the same paths and run the "
+               "same "
                "seated_occupant version. Exit codes: 0 all ok, 1 some recordings failed (see their rows), "
                "2 bad input or cluster, 130 interrupted.",
     )

@@ -1,4 +1,7 @@
-"""The fleet command with the stand-in processor (test support; see fleet_standin.py): python run_fleet_standin.py ARGS."""
+"""The fleet command with the stand-in processor (test support, see fleet_standin.py).
+
+    python run_fleet_standin.py ARGS...
+"""
 
 from __future__ import annotations
 

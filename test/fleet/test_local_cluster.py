@@ -72,7 +72,8 @@ def test_every_row_equals_the_processor_report(fleet: Fleet, first_run: tuple[Pa
             assert row["status"] == "ok" and row["error"] == ""
             for axis in "xyz":
                 metrics = entry["axes"].get(axis, {}).get("metrics", {})
-                for column, name in (("a_w", "rms"), ("vdv", "vdv"), ("mtvv", "mtvv"), ("crest_factor", "crest_factor")):
+                for column, name in (("a_w", "rms"), ("vdv", "vdv"), ("mtvv", "mtvv"),
+                                     ("crest_factor", "crest_factor")):
                     expected = metrics[name]["value"] if name in metrics else None
                     assert _close(row[f"{column}_{axis}"], expected), (recording, location, column, axis)
             health = entry.get("health")
