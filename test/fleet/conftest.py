@@ -5,13 +5,14 @@ The stand-in (fleet_standin.py) is test code, not the process pipeline: see its 
 
 from __future__ import annotations
 
+import io
 import logging
 import os
 import shutil
 import sys
 from collections.abc import Iterator
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import pytest
 
@@ -29,6 +30,8 @@ pytest.importorskip("mcap", reason="the stand-in processor reads recordings with
 import fleet_standin  # noqa: E402
 
 from seated_occupant.fleet.cluster import ClusterSettings  # noqa: E402
+from seated_occupant.fleet.run import FleetConfig, FleetResult, run_fleet  # noqa: E402
+from seated_occupant.fleet.schema import RUN_TIME_COLUMNS  # noqa: E402
 
 ROAD_CLASSES = ("A", "B", "C", "D", "E")
 
@@ -94,6 +97,22 @@ def shared_cluster() -> Iterator[ClusterSettings]:
         cluster.close()
 
 
+def fleet_config(fleet: Fleet, out: Path, **changes: Any) -> FleetConfig:
+    """The fleet over every recording with the stand-in, on a 2-worker LocalCluster unless changed."""
+    settings: dict[str, Any] = {"inputs": [str(fleet.root)], "out_dir": str(out), "processor": fleet_standin.PROCESSOR,
+                                "cluster": ClusterSettings(workers=2), "progress": False}
+    settings.update(changes)
+    return FleetConfig(**settings)
+
+
+def comparable(rows: list[dict[str, Any]]) -> list[tuple[Any, ...]]:
+    """Rows without the run-time columns, in a fixed order (row order is not part of the result)."""
+    names = sorted(k for k in rows[0] if k not in RUN_TIME_COLUMNS) if rows else []
+    return sorted((tuple(row[n] for n in names) for row in rows), key=repr)
+
+
 @pytest.fixture(scope="session")
-def standin_processor() -> str:
-    return fleet_standin.PROCESSOR
+def first_run(fleet: Fleet, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, FleetResult]:
+    """The whole fleet once on a fresh 2-worker LocalCluster (the uninterrupted reference)."""
+    out = tmp_path_factory.mktemp("fleet_out") / "out"
+    return out, run_fleet(fleet_config(fleet, out), stream=io.StringIO())

@@ -13,39 +13,16 @@ import signal
 import threading
 import time
 from pathlib import Path
-from typing import Any
 
 import fleet_standin
 import pytest
-from conftest import Fleet
+from conftest import Fleet, comparable, fleet_config
 
 from seated_occupant.fleet.cluster import Cluster, ClusterSettings
-from seated_occupant.fleet.run import FleetConfig, FleetResult, run_fleet
-from seated_occupant.fleet.schema import LOCATIONS, RUN_TIME_COLUMNS
+from seated_occupant.fleet.run import FleetResult, run_fleet
+from seated_occupant.fleet.schema import LOCATIONS
 from seated_occupant.fleet.table import read_table
 from seated_occupant.occupant.parameters import default_occupant_file
-
-LOCAL = ClusterSettings(workers=2)
-
-
-def _config(fleet: Fleet, out: Path, **changes: Any) -> FleetConfig:
-    settings = {"inputs": [str(fleet.root)], "out_dir": str(out), "processor": fleet_standin.PROCESSOR,
-                "cluster": LOCAL, "progress": False}
-    settings.update(changes)
-    return FleetConfig(**settings)
-
-
-def comparable(rows: list[dict[str, Any]]) -> list[tuple]:
-    """Rows without the run-time columns, in a fixed order (row order is not part of the result)."""
-    keep = [(k, v) for k, v in sorted(rows[0].items()) if k not in RUN_TIME_COLUMNS] if rows else []
-    names = [k for k, _ in keep]
-    return sorted((tuple(row[n] for n in names) for row in rows), key=repr)
-
-
-@pytest.fixture(scope="module")
-def first_run(fleet: Fleet, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, FleetResult]:
-    out = tmp_path_factory.mktemp("fleet_out") / "out"
-    return out, run_fleet(_config(fleet, out), stream=io.StringIO())
 
 
 def _close(a: float | None, b: float | None) -> bool:
@@ -113,10 +90,10 @@ def test_second_run_redoes_only_failures_and_nothing_with_skip_failed(
     parts = {p.name: p.stat().st_mtime_ns for p in (out / "parts").iterdir() if p.name in
              {f"{r['task_key']}.parquet" for r in before if r["status"] == "ok"}}
     table_mtime = (out / "results.parquet").stat().st_mtime_ns
-    skipped = run_fleet(_config(fleet, out, retry_failed=False), stream=io.StringIO())
+    skipped = run_fleet(fleet_config(fleet, out, retry_failed=False), stream=io.StringIO())
     assert (skipped.processed, skipped.skipped) == (0, 30)
     assert (out / "results.parquet").stat().st_mtime_ns == table_mtime  # nothing at all was rewritten
-    retried = run_fleet(_config(fleet, out, cluster=shared_cluster), stream=io.StringIO())
+    retried = run_fleet(fleet_config(fleet, out, cluster=shared_cluster), stream=io.StringIO())
     assert (retried.processed, retried.skipped) == (3, 27)  # failed ones are retried (and fail the same way)
     assert comparable(read_table(out).to_pylist()) == comparable(before)
     assert {p.name: p.stat().st_mtime_ns for p in (out / "parts").iterdir() if p.name in parts} == parts
@@ -126,13 +103,14 @@ def test_other_occupant_redoes_the_work(fleet: Fleet, shared_cluster: ClusterSet
     occupant = tmp_path / "occupant.yaml"
     occupant.write_text(default_occupant_file().read_text().replace("name:", "# renamed\nname:"))
     just_two = [str(fleet.good[0]), str(fleet.good[1])]
-    result = run_fleet(_config(fleet, tmp_path / "two", inputs=just_two, cluster=shared_cluster), stream=io.StringIO())
-    again = run_fleet(_config(fleet, tmp_path / "two", inputs=just_two, occupant_file=str(occupant),
+    result = run_fleet(fleet_config(fleet, tmp_path / "two", inputs=just_two, cluster=shared_cluster),
+                       stream=io.StringIO())
+    again = run_fleet(fleet_config(fleet, tmp_path / "two", inputs=just_two, occupant_file=str(occupant),
                               cluster=shared_cluster), stream=io.StringIO())
     assert (result.processed, again.processed) == (2, 2)
     rows = read_table(tmp_path / "two").to_pylist()
     assert len(rows) == 6 and {r["occupant_file"] for r in rows} == {str(occupant.resolve())}
-    forced = run_fleet(_config(fleet, tmp_path / "two", inputs=just_two, occupant_file=str(occupant), force=True,
+    forced = run_fleet(fleet_config(fleet, tmp_path / "two", inputs=just_two, occupant_file=str(occupant), force=True,
                                cluster=shared_cluster), stream=io.StringIO())
     assert forced.processed == 2
 
@@ -155,7 +133,7 @@ def test_worker_killed_mid_run_leaves_table_complete(fleet: Fleet, first_run: tu
 
         threading.Thread(target=kill, daemon=True).start()
 
-    result = run_fleet(_config(fleet, out), stream=io.StringIO(), on_cluster=kill_one_worker_soon)
+    result = run_fleet(fleet_config(fleet, out), stream=io.StringIO(), on_cluster=kill_one_worker_soon)
     assert killed, "no worker was killed"
     assert result.counts == {"ok": 27, "failed": 3, "worker died": 0}
     rows = read_table(out).to_pylist()
@@ -167,7 +145,7 @@ def test_worker_killed_mid_run_leaves_table_complete(fleet: Fleet, first_run: tu
 def test_recording_that_keeps_killing_workers_gets_a_worker_died_row(
         fleet: Fleet, crash_recording: Path, tmp_path: Path) -> None:
     inputs = [str(crash_recording), str(fleet.good[3])]
-    result = run_fleet(_config(fleet, tmp_path / "crash", inputs=inputs,
+    result = run_fleet(fleet_config(fleet, tmp_path / "crash", inputs=inputs,
                                cluster=ClusterSettings(workers=2, allowed_failures=0)), stream=io.StringIO())
     assert result.counts == {"ok": 1, "failed": 0, "worker died": 1}
     died = [r for r in read_table(tmp_path / "crash").to_pylist() if r["status"] == "worker died"]

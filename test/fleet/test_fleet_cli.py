@@ -1,0 +1,154 @@
+"""The fleet command: one-line errors, SIGINT and resume, and a `dask scheduler` with two `dask worker`s over TCP.
+
+The per-recording work is the STAND-IN processor (fleet_standin.py), not the process pipeline.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import fleet_standin
+import pytest
+from conftest import HERE, Fleet, comparable
+
+from seated_occupant.cli.fleet import main, run
+from seated_occupant.errors import ClusterError
+from seated_occupant.fleet import cluster as fleet_cluster
+from seated_occupant.fleet.run import FleetResult
+from seated_occupant.fleet.table import read_table
+
+RUNNER = HERE / "run_fleet_standin.py"
+
+
+def _one_error_line(capsys: pytest.CaptureFixture[str]) -> str:
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("fleet: error: ")
+    return lines[0]
+
+
+@pytest.mark.parametrize("case, words", [
+    ("no_input", ["no input"]),
+    ("not_a_recording", ["not a recording", "notes.txt"]),
+    ("foreign_out", ["not empty", "--force"]),
+])
+def test_bad_input_exits_2_with_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str], fleet: Fleet,
+                                         case: str, words: list[str]) -> None:
+    out = tmp_path / "out"
+    argv = ["--out", str(out)]
+    if case == "not_a_recording":
+        (tmp_path / "notes.txt").write_text("hello")
+        argv.append(str(tmp_path / "notes.txt"))
+    elif case == "foreign_out":
+        out.mkdir()
+        (out / "thesis.tex").write_text("mine")
+        argv.append(str(fleet.good[0]))
+    assert main(argv) == 2
+    line = _one_error_line(capsys)
+    for word in words:
+        assert word in line
+    if case == "foreign_out":
+        assert sorted(p.name for p in out.iterdir()) == ["thesis.tex"]
+
+
+def test_unreachable_scheduler_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str], fleet: Fleet) -> None:
+    with socket.socket() as probe:  # a port nobody listens on
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    code = run([str(fleet.good[0]), "--out", str(tmp_path / "out"), "--scheduler", f"tcp://127.0.0.1:{port}",
+                "--connect-timeout", "2"], processor=fleet_standin.PROCESSOR)
+    assert code == 2
+    line = _one_error_line(capsys)
+    assert f"tcp://127.0.0.1:{port}" in line and "cannot reach the Dask scheduler" in line
+
+
+def test_workers_of_another_version_are_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    class Client:
+        def run(self, function: object) -> dict[str, dict[str, str]]:
+            return {"tcp://10.0.0.2:4000": {"version": "0.0.1", "host": "rig2", "location": "/opt"},
+                    "tcp://10.0.0.3:4000": {"version": fleet_cluster.__version__, "host": "rig3", "location": "/opt"}}
+
+    with pytest.raises(ClusterError, match=r"worker tcp://10\.0\.0\.2:4000 \(rig2\) has 0\.0\.1") as error:
+        fleet_cluster._check_versions(Client(), "--scheduler tcp://head:8786")
+    assert "rig3" not in str(error.value)
+
+
+def test_sigint_stops_cleanly_and_resume_equals_uninterrupted(
+        fleet: Fleet, first_run: tuple[Path, FleetResult], tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    command = [sys.executable, str(RUNNER), str(fleet.root), "--out", str(out), "--workers", "2", "--no-progress"]
+    env = {**os.environ, fleet_standin.DELAY_ENV: "0.15"}
+    process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and len(list((out / "parts").glob("*.parquet"))) < 5:
+            assert process.poll() is None, process.communicate()
+            time.sleep(0.05)
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 130, err
+    assert "interrupted" in err.splitlines()[-1]
+    partial = read_table(out).to_pylist()  # a valid table of the finished recordings
+    recordings = {r["recording"] for r in partial}
+    assert 5 <= len(recordings) < 30
+    assert len(partial) == len({(r["recording"], r["location"]) for r in partial})
+    assert sorted(p.name for p in (out / "parts").iterdir()) == sorted(f"{r['task_key']}.parquet" for r in partial
+                                                                         if r["location"] in (None, "floor"))
+    resumed = subprocess.run(command, capture_output=True, text=True, timeout=180)
+    assert resumed.returncode == 1, resumed.stderr  # complete; the corrupt recordings failed
+    done_ok = len({r["recording"] for r in partial if r["status"] == "ok"})  # failed ones are retried
+    assert f"{done_ok} already done" in resumed.stderr
+    assert comparable(read_table(out).to_pylist()) == comparable(read_table(first_run[0]).to_pylist())
+
+
+@pytest.fixture()
+def tcp_cluster(tmp_path: Path) -> Iterator[str]:
+    """`dask scheduler` and two `dask worker` processes on localhost TCP; yields the scheduler address."""
+    dask = Path(sys.executable).parent / "dask"
+    if not dask.exists():
+        pytest.skip(f"no dask command beside {sys.executable}")
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    logs = tmp_path / "dask_logs"
+    logs.mkdir()
+    started = [subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                 "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=open(logs / "scheduler", "w"))]
+    try:
+        for i in range(2):
+            started.append(subprocess.Popen([str(dask), "worker", address, "--nthreads", "1", "--no-dashboard",
+                                             "--name", f"rig{i}", "--no-nanny"], stdout=subprocess.DEVNULL,
+                                            stderr=open(logs / f"worker{i}", "w")))
+        yield address
+    finally:
+        for process in started:
+            process.terminate()
+        for process in started:
+            try:
+                process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                process.kill()
+
+
+def test_dask_scheduler_and_two_workers_over_tcp(fleet: Fleet, first_run: tuple[Path, FleetResult],
+                                                 tmp_path: Path, tcp_cluster: str) -> None:
+    out = tmp_path / "out"
+    command = [sys.executable, str(RUNNER), str(fleet.root), "--out", str(out), "--scheduler", tcp_cluster,
+               "--connect-timeout", "30", "--no-progress"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=180)
+    assert done.returncode == 1, done.stderr
+    assert f"scheduler {tcp_cluster}, 2 worker(s)" in done.stderr
+    rows = read_table(out).to_pylist()
+    assert comparable(rows) == comparable(read_table(first_run[0]).to_pylist())
+    assert len({r["worker"] for r in rows if r["status"] == "ok"}) == 2  # both workers took recordings
