@@ -16,7 +16,7 @@ from seated_occupant.errors import ConfigFileError, ParameterError
 from seated_occupant.fleet.inputs import RecordingKind, discover, recording_at
 from seated_occupant.fleet.parts import part_path, read_part, write_part
 from seated_occupant.fleet.rows import RunTime, failure_row, rows_from_report
-from seated_occupant.fleet.schema import COLUMN_NAMES, LOCATIONS, Status
+from seated_occupant.fleet.schema import COLUMN_NAMES, COLUMNS, LOCATIONS, Status
 from seated_occupant.fleet.table import consolidate
 from seated_occupant.fleet.tasks import make_tasks, run_identity, task_key
 from seated_occupant.occupant.parameters import default_occupant_file
@@ -183,3 +183,11 @@ def test_consolidation_one_row_per_recording_and_location(fleet: Fleet, tmp_path
     assert len(failed) == 1 and failed[0]["location"] is None and failed[0]["error"] == "corrupt"
     assert (tmp_path / "results.csv").read_text().splitlines()[0].split(",")[0] == '"recording"'
     assert len((tmp_path / "results.csv").read_text().splitlines()) == 5
+
+
+def test_readme_column_table_equals_the_schema(repo_root: Path) -> None:
+    text = (repo_root / "README.md").read_text()
+    section = text[text.index("### Results table"):]
+    rows = [line for line in section.splitlines() if line.startswith("| `")]
+    documented = [tuple(cell.strip() for cell in line.strip("|").split("|")) for line in rows]
+    assert documented == [(f"`{c.name}`", c.kind, c.unit, c.meaning) for c in COLUMNS]
