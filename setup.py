@@ -39,9 +39,13 @@ setup(
         *_share_tree("bags"),
     ],
     package_data={PACKAGE: ["py.typed"]},
-    install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "matplotlib>=3.6"],
+    install_requires=["setuptools", "numpy>=1.24", "scipy>=1.10", "numba>=0.58", "pyyaml>=6", "matplotlib>=3.6",
+                      # bag tools: message definitions, type hashes and reading (rosbags), MCAP reading
+                      # (mcap), chunk compression (zstandard)
+                      "rosbags>=0.10", "mcap>=1.1", "zstandard>=0.21"],
     extras_require={
-        "test": ["pytest", "sympy", "rosbags", "mcap"],
+        # mcap-ros2-support and roadprofile are independent references in the bag and road tests.
+        "test": ["pytest", "sympy", "mcap-ros2-support>=0.5", "roadprofile>=1.0"],
         # Fleet processing on Dask (the `fleet` command): distributed engine and the Parquet table.
         "fleet": ["dask>=2024.1", "distributed>=2024.1", "pyarrow>=14"],
     },
@@ -55,6 +59,11 @@ setup(
         "console_scripts": [
             f"model_report = {PACKAGE}.cli.model_report:main",
             f"comfort = {PACKAGE}.cli.comfort:main",
+            f"occupant_node = {PACKAGE}.cli.occupant_node:main",
+            f"make_bag = {PACKAGE}.cli.make_bag:main",
+            f"bag_info = {PACKAGE}.cli.bag_info:main",
+            f"replay = {PACKAGE}.cli.replay:main",
+            f"process = {PACKAGE}.cli.process:main",
             f"fleet = {PACKAGE}.cli.fleet:main",
         ],
     },
