@@ -73,7 +73,13 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--list", action="append", default=[], metavar="FILE", dest="list_files",
                         help="text file naming inputs, one per line (# comments; relative to the file); repeatable")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder (created; resumed if fleet output)")
-    processing = parser.add_argument_group("processing (as process)")
+    processing = parser.add_argument_group("processing (the options of process, applied to every recording)")
+    processing.add_argument("--topic", help="acceleration topic (sensor_msgs/Imu or geometry_msgs/AccelStamped); "
+                            "default: each recording's only one")
+    processing.add_argument("--namespace", default="", help="namespace of the output topics (--reports)")
+    processing.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                            help="a node parameter (repeatable), e.g. sth_window_s=30; YAML values")
+    processing.add_argument("--salvage", action="store_true", help="process what can be read from a damaged bag")
     processing.add_argument("--occupant", metavar="FILE", help="occupant parameter file (default: the shipped one)")
     processing.add_argument("--reports", action="store_true",
                             help="also write each recording's output bag, report and plots to DIR/reports/")
@@ -108,8 +114,10 @@ def run(argv: list[str] | None = None, *, processor: str = DEFAULT_PROCESSOR) ->
     from seated_occupant.fleet.cluster import ClusterSettings
     from seated_occupant.fleet.run import INTERRUPTED, FleetConfig, run_fleet
 
+    options = {"topic": args.topic, "namespace": args.namespace, "param": list(args.param), "salvage": args.salvage}
     config = FleetConfig(
-        inputs=tuple(args.inputs), list_files=tuple(args.list_files), out_dir=args.out, occupant_file=args.occupant,
+        options=options, inputs=tuple(args.inputs), list_files=tuple(args.list_files), out_dir=args.out,
+        occupant_file=args.occupant,
         processor=processor, reports=args.reports, force=args.force, retry_failed=not args.skip_failed,
         progress=args.progress,
         cluster=ClusterSettings(scheduler=args.scheduler, workers=args.workers, allowed_failures=args.allowed_failures,

@@ -1,16 +1,19 @@
 """The one call from a fleet task into the per-recording ``process`` pipeline.
 
-:func:`process_recording` is the default processor of every fleet task. It must run exactly what
-``process BAG`` runs (same topics, options and occupant file) and return its report dictionary, which
-:func:`seated_occupant.fleet.rows.rows_from_report` turns into rows. The fields read from the report:
+:func:`process_recording` is the default processor of every fleet task. It runs exactly what ``process
+BAG`` runs, the same function (:func:`seated_occupant.cli.process.process_one`) with the same topic,
+namespace, node parameters, occupant file and salvage options, and returns process's JSON report (the
+``report.json`` that ``process`` writes) plus the recording's own metadata. Then
+:func:`seated_occupant.fleet.rows.rows_from_report` turns it into rows. Without ``--reports`` the output bag
+goes to a temporary folder and is deleted; with it the output folder of ``process`` (output bag, report.json,
+plots) goes to ``report_dir``.
 
-    duration_s, sample_rate_hz                 of the floor signal
-    samples: {processed, dropped, invalid}     counts
-    locations: {floor|trunk|head: <comfort --json fields: axes.<x|y|z>.metrics.{rms, vdv, mtvv,
-               crest_factor}.value, total_value | weighted_rss, motion_sickness.msdv, comfort.reactions,
-               health.{a8, a8_eu_2002_44, daily_vdv, vdv_eu_2002_44}>}
-    sth_peak: {frequency_hz, gain}
-    recording_metadata: {road_class, speed_mps}   where the recording carries them
+The report fields fleet reads (see :mod:`seated_occupant.analysis.bag_report`): ``duration_s``,
+``grid_rate_hz``, ``samples``, ``input`` (counts), ``locations.<floor|seat|trunk|head>`` (``exposure_s``,
+``axes.<x|y|z>.<rms|vdv|mtvv|crest_factor|msdv>.value``), ``total_value``, ``comfort``,
+``sth_peak_whole_record`` (or the live ``sth_peak``), ``provenance.settings.daily_exposure_h``.
+``recording_metadata`` (``road_class``, ``speed_mps``) is added here from the bag's custom_data, where the
+recording carries them (``make_bag`` writes ``road_class`` and ``speed_m_s``).
 
 A processor is named ``module:function`` (:data:`DEFAULT_PROCESSOR`) so a worker imports it by name; it is
 called as ``function(path, options=..., occupant_file=..., report_dir=...)`` and raises on a recording it
@@ -19,33 +22,65 @@ cannot process (the message becomes the row's error text).
 
 from __future__ import annotations
 
+import argparse
 import importlib
+import shutil
+import tempfile
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 from seated_occupant.errors import ParameterError
 
-__all__ = ["DEFAULT_PROCESSOR", "Processor", "load_processor", "process_recording"]
+__all__ = ["DEFAULT_PROCESSOR", "PROCESS_OPTIONS", "Processor", "load_processor", "process_recording"]
 
 Processor = Callable[..., Mapping[str, Any]]
 DEFAULT_PROCESSOR = "seated_occupant.fleet.adapter:process_recording"
+#: The process options a fleet passes through, with their defaults (process's own).
+PROCESS_OPTIONS: Mapping[str, Any] = {"topic": None, "namespace": "", "param": [], "salvage": False}
 
 
-class ProcessPipelineMissing(RuntimeError):
-    """The ``process`` library function is not part of this installation."""
+def _recording_metadata(path: str) -> dict[str, Any]:
+    """Road class and vehicle speed from the bag's custom_data, where it carries them."""
+    from seated_occupant.errors import BagError
+    from seated_occupant.io.bag_reader import open_bag
+
+    try:
+        custom = open_bag(path).custom_data
+    except BagError:
+        return {}
+    speed = custom.get("speed_m_s", custom.get("speed_mps"))
+    try:
+        speed_mps = float(speed) if speed not in (None, "") else None
+    except ValueError:
+        speed_mps = None
+    return {"road_class": custom.get("road_class") or None, "speed_mps": speed_mps}
 
 
 def process_recording(path: str, *, options: Mapping[str, Any], occupant_file: str,
                       report_dir: str | None) -> Mapping[str, Any]:
     """Run the ``process`` pipeline on one recording and return its report dictionary.
 
-    ``report_dir``: where ``process`` writes the output bag, report and plots (``--reports``), or None for
-    the report dictionary only.
+    ``report_dir``: where ``process`` writes its output folder for this recording (output bag, report.json,
+    plots; ``--reports``), or None to keep the report dictionary only.
     """
-    # The process pipeline (issue 8) has not landed on this branch: say so instead of inventing numbers.
-    raise ProcessPipelineMissing(
-        f"{path}: the per-recording process pipeline (seated_occupant process, issue 8) is not installed in "
-        "this version of seated_occupant; fleet cannot compute comfort rows without it")
+    from seated_occupant.cli import process
+
+    unknown = sorted(set(options) - set(PROCESS_OPTIONS))
+    if unknown:
+        raise ParameterError(f"fleet options: unknown {', '.join(unknown)}; known: {', '.join(PROCESS_OPTIONS)}")
+    chosen = {**PROCESS_OPTIONS, **options}
+    out = Path(report_dir) if report_dir is not None else Path(tempfile.mkdtemp(prefix="fleet_process_"))
+    args = argparse.Namespace(bags=[path], out=out, topic=chosen["topic"], namespace=chosen["namespace"],
+                              param=list(chosen["param"]), occupant=occupant_file, salvage=chosen["salvage"],
+                              force=True, jobs=1, no_plots=report_dir is None)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        report = process.process_one(path, args, process._settings(args), False)
+    finally:
+        if report_dir is None:
+            shutil.rmtree(out, ignore_errors=True)
+    return {**report, "recording_metadata": _recording_metadata(path)}
 
 
 def load_processor(name: str) -> Processor:

@@ -29,7 +29,7 @@ from typing import Any, TextIO
 
 from seated_occupant import __version__
 from seated_occupant.errors import ParameterError
-from seated_occupant.fleet.adapter import DEFAULT_PROCESSOR
+from seated_occupant.fleet.adapter import DEFAULT_PROCESSOR, PROCESS_OPTIONS
 from seated_occupant.fleet.cluster import Cluster, ClusterSettings, connect
 from seated_occupant.fleet.inputs import discover
 from seated_occupant.fleet.parts import part_path, read_part, remove_parts, write_part
@@ -52,7 +52,8 @@ class FleetConfig:
         inputs: bag folders, .mcap files and folders to search.
         list_files: text files naming more inputs, one per line.
         out_dir: the output folder.
-        options: processing options passed to ``process`` for every recording (plain JSON values).
+        options: process options for every recording (:data:`~seated_occupant.fleet.adapter.PROCESS_OPTIONS`:
+            topic, namespace, param, salvage); left out ones take process's defaults.
         occupant_file: occupant parameter file (None: the shipped one).
         processor: ``module:function`` processing one recording (default: the process pipeline).
         reports: also write each recording's output bag, report and plots.
@@ -196,7 +197,12 @@ def run_fleet(config: FleetConfig, *, stream: TextIO = sys.stderr,
     recordings = discover(config.inputs, list_files=config.list_files)
     out_dir = Path(config.out_dir).expanduser().resolve()
     _check_out_dir(out_dir, force=config.force)
-    run = run_identity(config.options, occupant_file=config.occupant_file or default_occupant_file(),
+    unknown = sorted(set(config.options) - set(PROCESS_OPTIONS))
+    if unknown:
+        raise ParameterError(f"fleet options {', '.join(unknown)}: unknown; known: {', '.join(PROCESS_OPTIONS)}")
+    # Defaults filled in, so that leaving an option out and giving its default are the same run.
+    options = {**PROCESS_OPTIONS, **config.options}
+    run = run_identity(options, occupant_file=config.occupant_file or default_occupant_file(),
                        processor=config.processor)
     parts_dir = out_dir / "parts"
     reports_dir = out_dir / "reports" if config.reports else None

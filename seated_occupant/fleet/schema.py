@@ -1,9 +1,9 @@
 """The fleet results table: one column table drives the Parquet schema, the CSV header and the README.
 
-Exactly one row per (recording, location) for a processed recording (locations ``floor``, ``trunk``,
-``head``), and one row with an empty location for a recording that failed (``status`` says how, ``error``
-says why). Values are SI; a quantity a location does not define (A(8) and daily VDV on the head, the ISO
-total value on the trunk) is null, never zero.
+Exactly one row per (recording, location) for a processed recording (the locations ``process`` reports:
+``floor``, ``trunk`` and ``head``, or ``seat`` alone for a seat-surface sensor), and one row with an empty
+location for a recording that failed (``status`` says how, ``error`` says why). Values are SI; a quantity a
+location does not define (A(8) and daily VDV on the head, the total value on the trunk) is null, never zero.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Column", "COLUMNS", "COLUMN_NAMES", "LOCATIONS", "RUN_TIME_COLUMNS", "Status", "arrow_schema"]
 
-LOCATIONS = ("floor", "trunk", "head")
+LOCATIONS = ("floor", "seat", "trunk", "head")  # row order within a recording
 AXES = ("x", "y", "z")
 
 
@@ -46,31 +46,33 @@ COLUMNS: tuple[Column, ...] = (
     Column("recording_size_bytes", "int64", "B", "size of the recording's files when processed"),
     Column("recording_mtime", "timestamp", "", "latest modification time of the recording's files"),
     Column("task_key", "string", "", "hash of the recording identity and the run digest (the part file's name)"),
-    Column("location", "string", "", "floor, trunk or head; empty on a failed recording's row"),
+    Column("location", "string", "", "floor, seat, trunk or head; empty on a failed recording's row"),
     Column("status", "string", "", "ok, failed or worker died"),
     Column("error", "string", "", "why the recording failed (empty when ok)"),
     Column("duration_s", "float64", "s", "duration of the processed signal"),
     Column("sample_rate_hz", "float64", "Hz", "sample rate of the floor signal"),
     Column("n_samples", "int64", "", "floor samples processed"),
-    Column("dropped_samples", "int64", "", "samples dropped (out of order, duplicate stamps)"),
-    Column("invalid_samples", "int64", "", "samples rejected as invalid (non-finite, beyond physical limits)"),
+    Column("dropped_samples", "int64", "", "samples dropped for their stamps (out of order, duplicate, none)"),
+    Column("invalid_samples", "int64", "", "samples dropped as invalid (non-finite, beyond physical limits)"),
+    Column("gaps_bridged", "int64", "", "gaps in the stamps bridged by the pipeline"),
+    Column("model_restarts", "int64", "", "restarts of the model (long gaps, divergence)"),
     *_per_axis("a_w", "m/s^2", "frequency-weighted r.m.s."),
     *_per_axis("vdv", "m/s^1.75", "vibration dose value"),
     *_per_axis("mtvv", "m/s^2", "maximum transient vibration value"),
     *_per_axis("crest_factor", "1", "crest factor"),
-    Column("msdv_z", "float64", "m/s^1.5", "motion sickness dose value (Wf, vertical); seat locations only"),
-    Column("total_value", "float64", "m/s^2", "ISO 2631-1 total value a_v; null where it is not one"),
-    Column("weighted_rss", "float64", "m/s^2", "root-sum-square of the weighted r.m.s. (every location)"),
+    Column("msdv_z", "float64", "m/s^1.5", "motion sickness dose value (Wf), vertical axis"),
+    Column("total_value", "float64", "m/s^2", "total value a_v of the sensor location (floor or seat); null elsewhere"),
     Column("comfort_band", "string", "", "ISO 2631-1 C.2.3 reactions containing a_v, joined with '; '"),
-    Column("a8", "float64", "m/s^2", "daily exposure A(8); null where the location defines none"),
+    Column("a8", "float64", "m/s^2", "daily exposure A(8) at the sensor location (k = 1.4, 1.4, 1; the "
+           "daily_exposure_h setting); null at head and trunk"),
     Column("a8_eu_zone", "string", "", "A(8) against the EU 2002/44/EC action and limit values"),
-    Column("daily_vdv", "float64", "m/s^1.75", "daily VDV; null where the location defines none"),
+    Column("daily_vdv", "float64", "m/s^1.75", "daily VDV at the sensor location; null at head and trunk"),
     Column("daily_vdv_eu_zone", "string", "", "daily VDV against the EU 2002/44/EC action and limit values"),
-    Column("sth_peak_frequency_hz", "float64", "Hz", "estimated seat-to-head transmissibility peak frequency "
-           "(of the recording, on each of its rows)"),
-    Column("sth_peak_gain", "float64", "1", "estimated STH peak magnitude (of the recording)"),
+    Column("sth_peak_frequency_hz", "float64", "Hz", "seat-to-head transmissibility peak frequency over the whole "
+           "recording (process's whole-record H1, else its last live window), on each of the recording's rows"),
+    Column("sth_peak_gain", "float64", "1", "STH peak magnitude, as the frequency"),
     Column("road_class", "string", "", "ISO 8608 road class the recording carries in its metadata, if any"),
-    Column("speed_mps", "float64", "m/s", "vehicle speed the recording carries (metadata or speed topic mean)"),
+    Column("speed_mps", "float64", "m/s", "vehicle speed the recording carries in its metadata, if any"),
     Column("package_version", "string", "", "seated_occupant version that produced the row"),
     Column("occupant_file", "string", "", "occupant parameter file"),
     Column("occupant_sha256", "string", "", "SHA-256 of the occupant file"),

@@ -1,7 +1,4 @@
-"""Fleet test fixtures: a generated fleet of small recordings (a few corrupt) and the stand-in processor.
-
-The stand-in (fleet_standin.py) is test code, not the process pipeline: see its docstring.
-"""
+"""Fleet test fixtures: a fleet of small recordings made with make_bag (a few corrupt), runs of it."""
 
 from __future__ import annotations
 
@@ -24,10 +21,8 @@ os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (str(HERE), os.environ.get
 
 pytest.importorskip("distributed", reason="fleet tests need the fleet extra: pip install -e .[fleet]")
 pytest.importorskip("pyarrow", reason="fleet tests need the fleet extra: pip install -e .[fleet]")
-pytest.importorskip("rosbags", reason="fleet tests write their recordings with rosbags")
-pytest.importorskip("mcap", reason="the stand-in processor reads recordings with mcap")
 
-import fleet_standin  # noqa: E402
+import fleet_testing  # noqa: E402
 
 from seated_occupant.fleet.cluster import ClusterSettings  # noqa: E402
 from seated_occupant.fleet.run import FleetConfig, FleetResult, run_fleet  # noqa: E402
@@ -49,8 +44,8 @@ def _make_fleet(root: Path) -> Fleet:
         speed = 10.0 + 5.0 * (i % 5)
         drive = root / f"week{i % 3}" / f"drive_{i:02d}_{road_class}"
         drive.parent.mkdir(parents=True, exist_ok=True)
-        good.append(fleet_standin.write_bag(drive, duration_s=10.0 + (i % 11), rate_hz=100.0, road_class=road_class,
-                                            speed_mps=speed, seed=i))
+        good.append(fleet_testing.make_road_bag(drive, duration_s=10.0 + (i % 11), road_class=road_class,
+                                                speed_mps=speed, seed=i))
     bare = root / "bare"
     bare.mkdir()
     for i in range(2):  # bare .mcap files: no metadata.yaml, so no road class or speed
@@ -58,30 +53,31 @@ def _make_fleet(root: Path) -> Fleet:
         shutil.copy(next((good[i]).glob("*.mcap")), target)
         good.append(target)
     corrupt: dict[Path, str] = {}
-    truncated = fleet_standin.write_bag(root / "bad" / "truncated", duration_s=12.0, rate_hz=100.0, seed=90)
+    truncated = fleet_testing.make_road_bag(root / "bad" / "truncated", duration_s=12.0, road_class="C",
+                                            speed_mps=20.0, seed=90)
     storage = next(truncated.glob("*.mcap"))
     storage.write_bytes(storage.read_bytes()[: storage.stat().st_size // 2])
-    corrupt[truncated] = ""
+    corrupt[truncated] = "truncated"
     garbage = root / "bad" / "garbage.mcap"
     garbage.write_bytes(b"this is not an mcap file\n" * 100)
-    corrupt[garbage] = ""
-    wrong = fleet_standin.write_bag(root / "bad" / "wrong_topic", duration_s=10.0, rate_hz=100.0, seed=91,
-                                    topic="/other/imu")
-    corrupt[wrong] = "/other/imu"
+    corrupt[garbage] = "garbage.mcap"
+    corrupt[fleet_testing.make_bag_without_acceleration(root / "bad" / "no_imu")] = "/driver/notes"
     return Fleet(root, tuple(good), corrupt)
 
 
 @pytest.fixture(scope="session")
 def fleet(tmp_path_factory: pytest.TempPathFactory) -> Fleet:
-    """30 recordings of 10-20 s at 100 Hz: 25 bag folders (road classes A-E, speeds 10-30 m/s), 2 bare .mcap
-    files, and 3 corrupt ones (truncated, not MCAP, wrong topic). Read-only: tests copy it if they modify it."""
+    """30 recordings of 10-20 s at 100 Hz: 25 make_bag road bags (ISO 8608 classes A-E, 10-30 m/s), 2 bare .mcap
+    files, and 3 corrupt ones (truncated, not MCAP, no acceleration topic). Read-only: tests copy it if they
+    modify it."""
     return _make_fleet(tmp_path_factory.mktemp("fleet"))
 
 
 @pytest.fixture(scope="session")
 def crash_recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A recording whose processing kills the worker each time (the stand-in's 'crash' name)."""
-    return fleet_standin.write_bag(tmp_path_factory.mktemp("crash") / "crash_drive", duration_s=10.0, rate_hz=100.0)
+    """A recording whose processing kills the worker each time (the test processor's 'crash' name)."""
+    return fleet_testing.make_road_bag(tmp_path_factory.mktemp("crash") / "crash_drive", duration_s=10.0,
+                                       road_class="B", speed_mps=15.0, seed=7)
 
 
 @pytest.fixture(scope="session")
@@ -98,16 +94,16 @@ def shared_cluster() -> Iterator[ClusterSettings]:
 
 
 def fleet_config(fleet: Fleet, out: Path, **changes: Any) -> FleetConfig:
-    """The fleet over every recording with the stand-in, on a 2-worker LocalCluster unless changed."""
-    settings: dict[str, Any] = {"inputs": [str(fleet.root)], "out_dir": str(out), "processor": fleet_standin.PROCESSOR,
+    """The fleet over every recording with the test processor, on a 2-worker LocalCluster unless changed."""
+    settings: dict[str, Any] = {"inputs": [str(fleet.root)], "out_dir": str(out), "processor": fleet_testing.PROCESSOR,
                                 "cluster": ClusterSettings(workers=2), "progress": False}
     settings.update(changes)
     return FleetConfig(**settings)
 
 
-def comparable(rows: list[dict[str, Any]]) -> list[tuple[Any, ...]]:
-    """Rows without the run-time columns, in a fixed order (row order is not part of the result)."""
-    names = sorted(k for k in rows[0] if k not in RUN_TIME_COLUMNS) if rows else []
+def comparable(rows: list[dict[str, Any]], *, ignore: tuple[str, ...] = ()) -> list[tuple[Any, ...]]:
+    """Rows without the run-time columns (and ``ignore``), in a fixed order (row order is not a result)."""
+    names = sorted(k for k in rows[0] if k not in RUN_TIME_COLUMNS + ignore) if rows else []
     return sorted((tuple(row[n] for n in names) for row in rows), key=repr)
 
 

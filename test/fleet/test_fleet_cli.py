@@ -1,6 +1,6 @@
 """The fleet command: one-line errors, SIGINT and resume, and a `dask scheduler` with two `dask worker`s over TCP.
 
-The per-recording work is the STAND-IN processor (fleet_standin.py), not the process pipeline.
+Each recording runs the process pipeline (fleet_testing.process: the pipeline plus test hooks).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
-import fleet_standin
+import fleet_testing
 import pytest
 from conftest import HERE, Fleet, comparable
 
@@ -24,7 +24,7 @@ from seated_occupant.fleet import cluster as fleet_cluster
 from seated_occupant.fleet.run import FleetResult
 from seated_occupant.fleet.table import read_table
 
-RUNNER = HERE / "run_fleet_standin.py"
+RUNNER = HERE / "run_fleet_testing.py"
 
 
 def _one_error_line(capsys: pytest.CaptureFixture[str]) -> str:
@@ -63,7 +63,7 @@ def test_unreachable_scheduler_is_one_line(tmp_path: Path, capsys: pytest.Captur
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
     code = run([str(fleet.good[0]), "--out", str(tmp_path / "out"), "--scheduler", f"tcp://127.0.0.1:{port}",
-                "--connect-timeout", "2"], processor=fleet_standin.PROCESSOR)
+                "--connect-timeout", "2"], processor=fleet_testing.PROCESSOR)
     assert code == 2
     line = _one_error_line(capsys)
     assert f"tcp://127.0.0.1:{port}" in line and "cannot reach the Dask scheduler" in line
@@ -84,7 +84,7 @@ def test_sigint_stops_cleanly_and_resume_equals_uninterrupted(
         fleet: Fleet, first_run: tuple[Path, FleetResult], tmp_path: Path) -> None:
     out = tmp_path / "out"
     command = [sys.executable, str(RUNNER), str(fleet.root), "--out", str(out), "--workers", "2", "--no-progress"]
-    env = {**os.environ, fleet_standin.DELAY_ENV: "0.15"}
+    env = {**os.environ, fleet_testing.DELAY_ENV: "0.15"}
     process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 90

@@ -1,26 +1,27 @@
 """The fleet on a Dask LocalCluster (2 worker processes): rows, errors, resume, worker deaths.
 
-The per-recording work is the STAND-IN processor (fleet_standin.py), not the process pipeline: these tests
-cover the fleet machinery; rows equal to `process` are checked where `process` exists.
+Each recording runs the process pipeline (through fleet_testing.process, which adds test hooks only); its
+rows are checked against the report.json of the `process` command run on the same recording.
 """
 
 from __future__ import annotations
 
 import io
+import json
 import math
 import os
 import signal
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
-import fleet_standin
 import pytest
 from conftest import Fleet, comparable, fleet_config
 
+from seated_occupant.cli import process as process_cli
 from seated_occupant.fleet.cluster import Cluster, ClusterSettings
 from seated_occupant.fleet.run import FleetResult, run_fleet
-from seated_occupant.fleet.schema import LOCATIONS
 from seated_occupant.fleet.table import read_table
 from seated_occupant.occupant.parameters import default_occupant_file
 
@@ -31,7 +32,19 @@ def _close(a: float | None, b: float | None) -> bool:
     return math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-15)
 
 
-def test_every_row_equals_the_processor_report(fleet: Fleet, first_run: tuple[Path, FleetResult]) -> None:
+@pytest.fixture(scope="module")
+def process_reports(fleet: Fleet, tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict[str, Any]]:
+    """report.json of the `process` command (2 jobs, no plots) for every good recording, by resolved path."""
+    out = tmp_path_factory.mktemp("process_out")
+    code = process_cli.main([*map(str, fleet.good), "--out", str(out), "--jobs", "2", "--no-plots"])
+    assert code == 0
+    reports = [json.loads(p.read_text()) for p in out.glob("*/report.json")]
+    assert len(reports) == len(fleet.good)
+    return {str(Path(r["file"]).resolve()): r for r in reports}
+
+
+def test_every_row_equals_what_process_reports(fleet: Fleet, first_run: tuple[Path, FleetResult],
+                                               process_reports: dict[str, dict[str, Any]]) -> None:
     out, result = first_run
     assert result.recordings == 30 and result.counts == {"ok": 27, "failed": 3, "worker died": 0}
     assert result.exit_code == 1  # the table is complete, but some recordings failed
@@ -41,28 +54,37 @@ def test_every_row_equals_the_processor_report(fleet: Fleet, first_run: tuple[Pa
     assert len(set(pairs)) == len(pairs)
     by_pair = {(r["recording"], r["location"]): r for r in rows}
     for recording in fleet.good:
-        report = fleet_standin.process(str(recording), options={}, occupant_file=str(default_occupant_file()),
-                                       report_dir=None)
-        for location in LOCATIONS:
+        report = process_reports[str(recording.resolve())]
+        assert sorted(report["locations"]) == ["floor", "head", "trunk"]
+        for location, entry in report["locations"].items():
             row = by_pair[(str(recording.resolve()), location)]
-            entry = report["locations"][location]
             assert row["status"] == "ok" and row["error"] == ""
             for axis in "xyz":
-                metrics = entry["axes"].get(axis, {}).get("metrics", {})
+                metrics = entry["axes"].get(axis, {})
                 for column, name in (("a_w", "rms"), ("vdv", "vdv"), ("mtvv", "mtvv"),
                                      ("crest_factor", "crest_factor")):
                     expected = metrics[name]["value"] if name in metrics else None
                     assert _close(row[f"{column}_{axis}"], expected), (recording, location, column, axis)
-            health = entry.get("health")
-            assert _close(row["a8"], health["a8"]["value"] if health else None)
-            assert _close(row["daily_vdv"], health["daily_vdv"]["value"] if health else None)
-            assert _close(row["sth_peak_gain"], report["sth_peak"]["gain"])
-            assert _close(row["duration_s"], report["duration_s"])
-            assert row["road_class"] == report["recording_metadata"]["road_class"]
-            assert _close(row["speed_mps"], report["recording_metadata"]["speed_mps"])
-    floor = [r for r in rows if r["location"] == "floor"]
-    assert all(r["a8"] is not None for r in floor)
-    assert all(r["a8"] is None for r in rows if r["location"] in ("head", "trunk"))
+            assert _close(row["msdv_z"], entry["axes"]["z"]["msdv"]["value"])
+            assert _close(row["sth_peak_gain"], report["sth_peak_whole_record"]["gain"])
+            assert _close(row["sth_peak_frequency_hz"], report["sth_peak_whole_record"]["frequency_hz"])
+            assert _close(row["duration_s"], report["duration_s"]) and row["n_samples"] == report["samples"]
+            assert _close(row["sample_rate_hz"], report["grid_rate_hz"])
+            assert row["dropped_samples"] == row["invalid_samples"] == 0
+        floor = by_pair[(str(recording.resolve()), "floor")]
+        assert _close(floor["total_value"], report["total_value"]["value"])
+        assert floor["comfort_band"] == "; ".join(report["comfort"])
+        # A(8) by ISO 2631-1 from the reported a_w: k = 1.4, 1.4, 1, the record representing 8 h
+        assert math.isclose(floor["a8"], max(1.4 * floor["a_w_x"], 1.4 * floor["a_w_y"], floor["a_w_z"]))
+        for location in ("head", "trunk"):
+            other = by_pair[(str(recording.resolve()), location)]
+            assert other["a8"] is None and other["daily_vdv"] is None and other["total_value"] is None
+        if recording.suffix != ".mcap":  # make_bag's metadata: the class and speed the bag was made with
+            index = int(recording.name.split("_")[1])
+            assert floor["road_class"] == recording.name[-1]
+            assert floor["speed_mps"] == 10.0 + 5.0 * (index % 5)
+        else:
+            assert floor["road_class"] is None and floor["speed_mps"] is None
 
 
 def test_corrupt_recordings_carry_their_errors(fleet: Fleet, first_run: tuple[Path, FleetResult]) -> None:
@@ -81,6 +103,7 @@ def test_summary_folder(first_run: tuple[Path, FleetResult]) -> None:
     assert names == ["exposure_distribution.png", "sth_peak.png", "summary.txt", "worst_recordings.png"]
     text = (out / "summary" / "summary.txt").read_text()
     assert "30 recording(s): 27 ok, 3 failed, 0 worker died" in text and "garbage.mcap" in text
+    assert "drive_" in text  # the worst recordings are listed
 
 
 def test_second_run_redoes_only_failures_and_nothing_with_skip_failed(
@@ -116,30 +139,33 @@ def test_other_occupant_redoes_the_work(fleet: Fleet, shared_cluster: ClusterSet
 
 
 def test_worker_killed_mid_run_leaves_table_complete(fleet: Fleet, first_run: tuple[Path, FleetResult],
-                                                     tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv(fleet_standin.DELAY_ENV, "0.15")
+                                                     tmp_path: Path) -> None:
     out = tmp_path / "killed"
+    inputs = [*fleet.good[:10], next(iter(fleet.corrupt))]
     killed: list[int] = []
 
     def kill_one_worker_soon(cluster: Cluster) -> None:
         pid = next(iter(cluster.worker_pids().values()))
 
         def kill() -> None:
-            deadline = time.monotonic() + 30
-            while time.monotonic() < deadline and len(list((out / "parts").glob("*.parquet"))) < 4:
-                time.sleep(0.05)
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline and len(list((out / "parts").glob("*.parquet"))) < 2:
+                time.sleep(0.02)
             os.kill(pid, signal.SIGKILL)
             killed.append(pid)
 
         threading.Thread(target=kill, daemon=True).start()
 
-    result = run_fleet(fleet_config(fleet, out), stream=io.StringIO(), on_cluster=kill_one_worker_soon)
+    result = run_fleet(fleet_config(fleet, out, inputs=[str(p) for p in inputs]), stream=io.StringIO(),
+                       on_cluster=kill_one_worker_soon)
     assert killed, "no worker was killed"
-    assert result.counts == {"ok": 27, "failed": 3, "worker died": 0}
+    assert result.counts == {"ok": 10, "failed": 1, "worker died": 0}
     rows = read_table(out).to_pylist()
     pairs = [(r["recording"], r["location"]) for r in rows]
-    assert len(pairs) == len(set(pairs)) == 84
-    assert comparable(rows) == comparable(read_table(first_run[0]).to_pylist())
+    assert len(pairs) == len(set(pairs)) == 31
+    names = {str(p.resolve()) for p in inputs}
+    reference = [r for r in read_table(first_run[0]).to_pylist() if r["recording"] in names]
+    assert comparable(rows) == comparable(reference)
 
 
 def test_recording_that_keeps_killing_workers_gets_a_worker_died_row(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import shutil
@@ -16,7 +17,7 @@ from seated_occupant.errors import ConfigFileError, ParameterError
 from seated_occupant.fleet.inputs import RecordingKind, discover, recording_at
 from seated_occupant.fleet.parts import part_path, read_part, write_part
 from seated_occupant.fleet.rows import RunTime, failure_row, rows_from_report
-from seated_occupant.fleet.schema import COLUMN_NAMES, COLUMNS, LOCATIONS, Status
+from seated_occupant.fleet.schema import COLUMN_NAMES, COLUMNS, Status
 from seated_occupant.fleet.table import consolidate
 from seated_occupant.fleet.tasks import make_tasks, run_identity, task_key
 from seated_occupant.occupant.parameters import default_occupant_file
@@ -110,49 +111,56 @@ def test_task_key_changes_with_everything_that_changes_a_row(fleet: Fleet, tmp_p
 
 
 def _task(fleet: Fleet, tmp_path: Path, index: int = 0):  # noqa: ANN202 - test helper
-    run = run_identity({"a": 1}, occupant_file=default_occupant_file(), processor="m:f")
+    run = run_identity({"topic": None}, occupant_file=default_occupant_file(), processor="m:f")
     return make_tasks((recording_at(fleet.good[index]),), run, parts_dir=tmp_path / "parts", reports_dir=None)[0]
 
 
 def _report(scale: float = 1.0) -> dict:
-    def location(health: bool) -> dict:
-        entry: dict = {"axes": {a: {"metrics": {"rms": {"value": scale * (i + 1)}, "vdv": {"value": 2.0 * scale},
-                                                 "mtvv": {"value": 3.0 * scale}, "crest_factor": {"value": 4.0}}}
-                                for i, a in enumerate("xyz")}}
-        if health:
-            entry.update(total_value={"value": 0.7}, motion_sickness={"msdv": {"value": 0.05}},
-                         comfort={"reactions": ["a little uncomfortable", "fairly uncomfortable"]},
-                         health={"a8": {"value": 0.6}, "a8_eu_2002_44": "above action", "daily_vdv": {"value": 9.5},
-                                 "vdv_eu_2002_44": "above action"})
-        else:
-            entry["weighted_rss"] = {"value": 0.9}
-        return entry
+    """A report of process's shape (seated_occupant.analysis.bag_report.report_dict)."""
+    def location(axes: str) -> dict:
+        return {"exposure_s": 12.0, "axes": {a: {"rms": {"value": scale * ("xyz".index(a) + 1)},
+                                                 "vdv": {"value": 2.0 * scale * ("xyz".index(a) + 1)},
+                                                 "mtvv": {"value": 3.0 * scale}, "crest_factor": {"value": 4.0},
+                                                 "msdv": {"value": 0.05}} for a in axes}}
 
-    return {"duration_s": 12.0, "sample_rate_hz": 100.0, "samples": {"processed": 1200, "dropped": 3, "invalid": 1},
-            "locations": {"floor": location(True), "trunk": location(False), "head": location(False)},
-            "sth_peak": {"frequency_hz": 4.2, "gain": 2.5},
+    return {"duration_s": 12.0, "grid_rate_hz": 100.0, "samples": 1200,
+            "input": {"received": 1204, "used": 1200, "dropped_non_finite": 1, "dropped_out_of_range": 0,
+                      "dropped_backwards": 2, "dropped_duplicate": 1, "dropped_no_stamp": 0, "gaps_bridged": 1,
+                      "gap_restarts": 0, "divergence_restarts": 0},
+            "locations": {"floor": location("xyz"), "trunk": location("xz"), "head": location("xz")},
+            "total_value": {"value": 0.7, "location": "floor"},
+            "comfort": ["a little uncomfortable", "fairly uncomfortable"],
+            "sth_peak": {"frequency_hz": 4.0, "gain": 2.4},
+            "sth_peak_whole_record": {"frequency_hz": 4.2, "gain": 2.5},
+            "provenance": {"settings": {"daily_exposure_h": 4.0}},
             "recording_metadata": {"road_class": "C", "speed_mps": 20.0}}
 
 
 def test_rows_hold_what_the_report_says(fleet: Fleet, tmp_path: Path) -> None:
     task = _task(fleet, tmp_path)
     rows = rows_from_report(task, _report(), RUNTIME)
-    assert [r["location"] for r in rows] == list(LOCATIONS)
+    assert [r["location"] for r in rows] == ["floor", "trunk", "head"]
     floor, trunk, head = rows
     assert set(floor) == set(COLUMN_NAMES)
     assert (floor["a_w_x"], floor["a_w_y"], floor["a_w_z"]) == (1.0, 2.0, 3.0)
-    assert (floor["a8"], floor["daily_vdv"], floor["total_value"], floor["msdv_z"]) == (0.6, 9.5, 0.7, 0.05)
+    assert (head["a_w_x"], head["a_w_y"], head["a_w_z"]) == (1.0, None, 3.0)  # planar occupant: no y
+    assert (floor["total_value"], floor["msdv_z"]) == (0.7, 0.05)
     assert floor["comfort_band"] == "a little uncomfortable; fairly uncomfortable"
-    assert (floor["dropped_samples"], floor["invalid_samples"], floor["n_samples"]) == (3, 1, 1200)
+    assert (floor["n_samples"], floor["dropped_samples"], floor["invalid_samples"]) == (1200, 3, 1)
+    assert (floor["sth_peak_frequency_hz"], floor["sth_peak_gain"]) == (4.2, 2.5)  # whole record, not live window
+    # ISO 2631-1 daily exposure over 4 h (the setting), k = 1.4, 1.4, 1: the governing axis is z for a_w
+    # (1.4 * 2 < 3) and for VDV (1.4 * 4 < 6)
+    assert math.isclose(floor["a8"], 3.0 * math.sqrt(4.0 / 8.0))
+    assert math.isclose(floor["daily_vdv"], 6.0 * (4 * 3600.0 / 12.0) ** 0.25)
+    assert floor["a8_eu_zone"] == "at or above the exposure limit value"  # 2.1 > 1.15
+    assert floor["daily_vdv_eu_zone"] == "at or above the exposure limit value"  # 35 > 21
     # quantities a location does not define are null, not zero
     assert head["a8"] is None and head["daily_vdv"] is None and head["total_value"] is None
-    assert head["weighted_rss"] == 0.9 and trunk["comfort_band"] is None
-    assert all(r["sth_peak_gain"] == 2.5 and r["road_class"] == "C" and r["speed_mps"] == 20.0 for r in rows)
-    assert floor["options"] == '{"a":1}' and floor["package_version"] == __version__
-    broken = _report()
-    del broken["locations"]["head"]
-    with pytest.raises(KeyError, match="head"):
-        rows_from_report(task, broken, RUNTIME)
+    assert trunk["comfort_band"] is None
+    assert all(r["road_class"] == "C" and r["speed_mps"] == 20.0 for r in rows)
+    assert floor["package_version"] == __version__
+    with pytest.raises(ValueError, match="no metrics"):
+        rows_from_report(task, {**_report(), "locations": {}}, RUNTIME)
 
 
 def test_part_is_written_once_atomically(fleet: Fleet, tmp_path: Path) -> None:
