@@ -83,12 +83,16 @@ def test_workers_of_another_version_are_refused(monkeypatch: pytest.MonkeyPatch)
 def test_sigint_stops_cleanly_and_resume_equals_uninterrupted(
         fleet: Fleet, first_run: tuple[Path, FleetResult], tmp_path: Path) -> None:
     out = tmp_path / "out"
-    command = [sys.executable, str(RUNNER), str(fleet.root), "--out", str(out), "--workers", "2", "--no-progress"]
-    env = {**os.environ, fleet_testing.DELAY_ENV: "0.15"}
+    chosen = [*fleet.good[:11], *fleet.corrupt]  # 14 recordings, named in a list file
+    listing = tmp_path / "drives.txt"
+    listing.write_text("".join(f"{p}\n" for p in chosen))
+    command = [sys.executable, str(RUNNER), "--list", str(listing), "--out", str(out), "--workers", "2",
+               "--no-progress"]
+    env = {**os.environ, fleet_testing.DELAY_ENV: "0.1"}
     process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and len(list((out / "parts").glob("*.parquet"))) < 5:
+        while time.monotonic() < deadline and len(list((out / "parts").glob("*.parquet"))) < 4:
             assert process.poll() is None, process.communicate()
             time.sleep(0.05)
         process.send_signal(signal.SIGINT)
@@ -100,7 +104,7 @@ def test_sigint_stops_cleanly_and_resume_equals_uninterrupted(
     assert "interrupted" in err.splitlines()[-1]
     partial = read_table(out).to_pylist()  # a valid table of the finished recordings
     recordings = {r["recording"] for r in partial}
-    assert 5 <= len(recordings) < 30
+    assert 4 <= len(recordings) < len(chosen)
     assert len(partial) == len({(r["recording"], r["location"]) for r in partial})
     assert sorted(p.name for p in (out / "parts").iterdir()) == sorted(f"{r['task_key']}.parquet" for r in partial
                                                                          if r["location"] in (None, "floor"))
@@ -108,7 +112,9 @@ def test_sigint_stops_cleanly_and_resume_equals_uninterrupted(
     assert resumed.returncode == 1, resumed.stderr  # complete; the corrupt recordings failed
     done_ok = len({r["recording"] for r in partial if r["status"] == "ok"})  # failed ones are retried
     assert f"{done_ok} already done" in resumed.stderr
-    assert comparable(read_table(out).to_pylist()) == comparable(read_table(first_run[0]).to_pylist())
+    names = {str(p.resolve()) for p in chosen}
+    uninterrupted = [r for r in read_table(first_run[0]).to_pylist() if r["recording"] in names]
+    assert comparable(read_table(out).to_pylist()) == comparable(uninterrupted)
 
 
 @pytest.fixture()
@@ -132,8 +138,9 @@ def tcp_cluster(tmp_path: Path) -> Iterator[str]:
                                             stderr=open(logs / f"worker{i}", "w")))
         yield address
     finally:
-        for process in started:
-            process.terminate()
+        for process in started[1:]:
+            process.kill()  # single-process workers (no nanny): nothing left behind
+        started[0].terminate()
         for process in started:
             try:
                 process.wait(timeout=20)
