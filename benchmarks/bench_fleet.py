@@ -2,8 +2,8 @@
 
 Run from the repository root: PYTHONPATH=. .venv/bin/python benchmarks/bench_fleet.py [--recordings 200]
 
-Measured in one run, on the same generated recordings (rosbag2 MCAP, IMU at --rate-hz, --seconds each):
-  serial      the processor called in a plain loop in this process (no Dask): the baseline per recording.
+Measured in one run, on the same recordings (make_bag ISO 8608 road bags, IMU at --rate-hz, --seconds each):
+  serial      process_one called in a plain loop in this process (no Dask): the baseline per recording.
   fleet 1     the fleet on a LocalCluster with 1 worker process (Dask overhead = fleet 1 / serial).
   fleet 2     the same with 2 worker processes (scaling = fleet 2 / fleet 1; aim >= 1.8 on 2 free cores).
   process -j2 `process --jobs 2` on the same recordings, where the process command exists.
@@ -11,10 +11,8 @@ Measured in one run, on the same generated recordings (rosbag2 MCAP, IMU at --ra
               fleet bookkeeping (part file per task) sustain, i.e. the per-task overhead.
 and, on paper, the bytes a task moves (pickled task to the worker, pickled outcome back).
 
-Each fleet run starts its own cluster (start-up included, as a user sees it) and writes a fresh output
-folder. The processor is the process pipeline; where this installation has none, the stand-in of the
-tests (test/fleet/fleet_standin.py) is used and the output says so: its numbers then measure the fleet
-machinery around a per-recording task of similar size, not `process`.
+Each fleet run starts its own cluster (start-up included, as a user sees it; also given from the cluster
+being up) and writes a fresh output folder. The processor is the process pipeline (fleet's default).
 """
 
 from __future__ import annotations
@@ -33,43 +31,32 @@ from pathlib import Path
 from typing import Any
 
 REPO = Path(__file__).resolve().parent.parent
-STANDIN = REPO / "test" / "fleet"
-sys.path.insert(0, str(STANDIN))
-# LocalCluster workers import the processors by name: the stand-in's folder and the repository (benchmarks.*)
-os.environ["PYTHONPATH"] = os.pathsep.join([str(STANDIN), str(REPO), os.environ.get("PYTHONPATH", "")])
+# LocalCluster workers import the no-op processor by name (benchmarks.bench_fleet)
+os.environ["PYTHONPATH"] = os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])
 
 NOOP_PROCESSOR = "benchmarks.bench_fleet:noop_process"
 
 
 def noop_process(path: str, *, options: Any, occupant_file: str, report_dir: str | None) -> dict[str, Any]:
-    """A processor doing nothing: the fleet's own cost per task."""
-    location = {"axes": {a: {"metrics": {"rms": {"value": 0.1}}} for a in "xyz"}}
-    return {"duration_s": 0.0, "samples": {"processed": 0}, "locations": dict.fromkeys(("floor", "trunk", "head"),
-                                                                                        location)}
-
-
-def _processor() -> tuple[str, bool]:
-    """The processor to measure and whether it is the real process pipeline."""
-    from seated_occupant.fleet import adapter
-
-    try:
-        adapter.process_recording(str(REPO), options={}, occupant_file="", report_dir=None)
-    except adapter.ProcessPipelineMissing:
-        import fleet_standin
-
-        return fleet_standin.PROCESSOR, False
-    except Exception:  # noqa: BLE001 - the real pipeline refusing a folder that is not a bag is expected
-        pass
-    return adapter.DEFAULT_PROCESSOR, True
+    """A processor doing nothing: the fleet's own cost per task (a report of process's shape)."""
+    location = {"exposure_s": 0.0, "axes": {a: {"rms": {"value": 0.0}} for a in "xz"}}
+    return {"duration_s": 0.0, "samples": 0, "grid_rate_hz": 0.0, "input": {},
+            "locations": dict.fromkeys(("floor", "trunk", "head"), location)}
 
 
 def _make(folder: Path, count: int, seconds: float, rate_hz: float) -> list[Path]:
-    import fleet_standin
+    from seated_occupant.cli import make_bag
 
-    classes = "ABCDE"
-    return [fleet_standin.write_bag(folder / f"drive_{i:04d}", duration_s=seconds, rate_hz=rate_hz,
-                                    road_class=classes[i % 5], speed_mps=10.0 + 2.0 * (i % 10), seed=i)
-            for i in range(count)]
+    paths = []
+    for i in range(count):
+        path = folder / f"drive_{i:04d}"
+        code = make_bag.main([str(path), "--signal", "road", "--class", "ABCDE"[i % 5], "--speed",
+                              f"{10 + 2 * (i % 10)}", "--duration", f"{seconds:g}", "--rate", f"{rate_hz:g}",
+                              "--seed", str(i), "--quiet"])
+        if code != 0:
+            raise SystemExit(f"make_bag {path} exited {code}")
+        paths.append(path)
+    return paths
 
 
 def _fleet(recordings: list[Path], out: Path, processor: str, workers: int) -> tuple[float, float, float]:
@@ -123,10 +110,10 @@ def _bytes_per_task(recording: Path) -> tuple[int, int]:
 
     run = run_identity({}, occupant_file=default_occupant_file(), processor=NOOP_PROCESSOR)
     task = make_tasks((recording_at(recording),), run, parts_dir=Path("/shared/fleet/out/parts"), reports_dir=None)[0]
-    import fleet_standin
+    from seated_occupant.fleet.adapter import process_recording
 
-    report = fleet_standin.process(str(recording), options={}, occupant_file=str(default_occupant_file()),
-                                   report_dir=None)
+    report = process_recording(str(recording), options={}, occupant_file=str(default_occupant_file()),
+                               report_dir=None)
     rows = rows_from_report(task, report, RunTime("tcp://10.0.0.1:40000", datetime.now(timezone.utc), 1.0))
     outcome = TaskOutcome(task.key, "ok", 60.0, rows, True)
     return len(cloudpickle.dumps(task, protocol=pickle.HIGHEST_PROTOCOL)), len(pickle.dumps(outcome, protocol=5))
@@ -135,13 +122,14 @@ def _bytes_per_task(recording: Path) -> tuple[int, int]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--recordings", type=int, default=200)
-    parser.add_argument("--seconds", type=float, default=30.0, help="signal per recording (default 30 s)")
-    parser.add_argument("--rate-hz", type=float, default=500.0, help="IMU rate (default 500 Hz)")
+    parser.add_argument("--seconds", type=float, default=20.0, help="signal per recording (default 20 s)")
+    parser.add_argument("--rate-hz", type=float, default=200.0, help="IMU rate (default 200 Hz)")
     parser.add_argument("--noop-tasks", type=int, default=400)
     args = parser.parse_args()
-    processor, real = _processor()
-    print(f"processor: {processor}" + ("" if real else "  (STAND-IN: the process pipeline is not installed; these "
-                                                           "numbers measure the fleet machinery, not process)"))
+    from seated_occupant.fleet.adapter import DEFAULT_PROCESSOR
+
+    processor = DEFAULT_PROCESSOR
+    print(f"processor: {processor} (process's process_one per recording)")
     work = Path(tempfile.mkdtemp(prefix="bench_fleet_"))
     try:
         start = time.perf_counter()
@@ -151,14 +139,14 @@ def main() -> None:
         serial_s, hours = _serial(recordings, processor)
         one_s, one_up_s, _ = _fleet(recordings, work / "out1", processor, 1)
         two_s, two_up_s, _ = _fleet(recordings, work / "out2", processor, 2)
-        jobs_s = _process_jobs(recordings, work / "process") if real else None
+        jobs_s = _process_jobs(recordings, work / "process")
         n = len(recordings)
         print(f"{'run':<22}{'wall s':>9}{'recordings/s':>14}{'h signal/s':>12}{'vs serial':>11}")
         for name, seconds in (("serial loop (no Dask)", serial_s), ("fleet, 1 worker", one_s),
                               ("  from cluster up", one_up_s), ("fleet, 2 workers", two_s),
                               ("  from cluster up", two_up_s), ("process --jobs 2", jobs_s)):
             if seconds is None:
-                print(f"{name:<22}{'not run (no process pipeline)' if not real else 'failed':>46}")
+                print(f"{name:<22}{'failed':>46}")
                 continue
             print(f"{name:<22}{seconds:>9.2f}{n / seconds:>14.3g}{hours / seconds:>12.3g}{serial_s / seconds:>11.3g}")
         print(f"scaling: fleet 2 workers / 1 worker = {one_s / two_s:.3g} x with start-up, "
