@@ -6,7 +6,7 @@ Output folder layout (``--out DIR``)::
     parts/KEY.parquet one part file per finished recording (see parts.py)
     results.parquet   the consolidated table (schema.py), results.csv the same rows
     summary/          plots and summary.txt (summary.py)
-    reports/NAME-KEY/ per-recording output bag, report and plots (--reports only)
+    reports/NAME-KEY/NAME/ process's output folder per recording: outputs/, report.json, plots (--reports)
 
 A folder that is not empty and has no ``fleet.json`` is refused (``--force`` writes into it anyway, and
 still replaces only the files above). SIGINT stops the run: running tasks are cancelled, every finished
@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from seated_occupant import __version__
-from seated_occupant.errors import ParameterError
+from seated_occupant.errors import ClusterError, ParameterError
 from seated_occupant.fleet.adapter import DEFAULT_PROCESSOR, PROCESS_OPTIONS
 from seated_occupant.fleet.cluster import Cluster, ClusterSettings, connect
 from seated_occupant.fleet.inputs import discover
@@ -247,6 +247,7 @@ def _run_on_cluster(config: FleetConfig, todo: Sequence[FleetTask], by_key: Mapp
                     progress: _Progress, stream: TextIO, on_cluster: Callable[[Cluster], None] | None) -> bool:
     """Process ``todo`` on the cluster, writing each outcome's part; True if SIGINT stopped it."""
     from distributed import as_completed
+    from distributed.comm.core import CommClosedError
 
     cluster = connect(config.cluster)
     futures: list[Any] = []
@@ -266,6 +267,10 @@ def _run_on_cluster(config: FleetConfig, todo: Sequence[FleetTask], by_key: Mapp
                 write_part(parts_dir, task.key, outcome.rows)
             progress.update(outcome.status, outcome.duration_s)
             future.release()
+    except CommClosedError as error:  # the scheduler went away mid-run
+        raise ClusterError(f"{cluster.description}: lost the connection ({type(error).__name__}: {error}); "
+                           f"{progress.done} recording(s) finished and kept in {parts_dir}; run the same command "
+                           "again to resume") from None
     except KeyboardInterrupt:
         _set_sigint(signal.SIG_IGN)  # a second Ctrl-C must not break the clean stop
         progress.close()

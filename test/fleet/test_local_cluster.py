@@ -177,3 +177,18 @@ def test_recording_that_keeps_killing_workers_gets_a_worker_died_row(
     died = [r for r in read_table(tmp_path / "crash").to_pylist() if r["status"] == "worker died"]
     assert len(died) == 1 and died[0]["recording"] == str(crash_recording.resolve())
     assert "died" in died[0]["error"] and died[0]["location"] is None
+
+
+def test_reports_holds_process_output_per_recording(fleet: Fleet, shared_cluster: ClusterSettings,
+                                                    tmp_path: Path) -> None:
+    out = tmp_path / "with_reports"
+    result = run_fleet(fleet_config(fleet, out, inputs=[str(fleet.good[2])], reports=True, cluster=shared_cluster),
+                       stream=io.StringIO())
+    assert result.counts["ok"] == 1
+    (folder,) = (out / "reports").iterdir()
+    (report_file,) = folder.glob("*/report.json")
+    report = json.loads(report_file.read_text())
+    assert (report_file.parent / "outputs" / "metadata.yaml").is_file()
+    assert sorted(p.name for p in report_file.parent.glob("*.png"))  # process's plots
+    floor = next(r for r in read_table(out).to_pylist() if r["location"] == "floor")
+    assert _close(floor["a_w_z"], report["locations"]["floor"]["axes"]["z"]["rms"]["value"])
