@@ -1,166 +1,179 @@
-"""Bag tools benchmark: offline ``process`` of 1 h of 1 kHz IMU, and replay timing at 1 kHz.
+"""Speed of make_bag (synthetic IMU + ground truth into MCAP) against rosbags per-message baselines, same run.
 
-    python benchmarks/bench_bags.py                 # both parts (process needs about a minute or two)
-    python benchmarks/bench_bags.py --only replay --replay-seconds 30
-    python benchmarks/bench_bags.py --only process --hours 1
+Run from the repository root:
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_bags.py [--hours 1] [--baseline-s 600] [--rate 1000]
 
-process: end-to-end wall time (read, model, metrics, write every output at full rate) and the peak RSS of
-the worker, against a baseline in the same run: rosbags' AnyReader reading and deserializing every
-message of the same bag (no model). Target: 60 s per hour of 1 kHz input, peak RSS under 300 MB.
-
-replay: publish-time error (actual publish time minus the scheduled time from the bag's log times)
-p50 / p99 / max over a 1 kHz IMU bag, against a baseline in the same run: the same schedule kept by the
-same sleep without publishing (the timer floor of this machine). Replay runs over real DDS with a
-subscriber attached (ROS_DOMAIN_ID from the environment; set a private one).
+Prints:
+  (1) ours: the make_bag path for an ISO 8608 class C road at 20 m/s through the IRI Golden Car, ``--hours``
+      at ``--rate``: signal generation (road, quarter car, IMU model with noise) and the bag write
+      (vectorised CDR, MCAP records built with numpy, zstd level 1 in two threads, metadata.yaml) of the
+      IMU and its five ground-truth/speed topics, 6 messages per sample; wall time, messages per second;
+  (2) baseline, rosbags per message: for ``--baseline-s`` of the same IMU data, a plain loop building each
+      sensor_msgs/msg/Imu with rosbags' types, ``serialize_cdr`` and rosbags' Writer (MCAP storage), IMU
+      alone, scaled to the hour of (1);
+  (3) baseline, pre-serialized: the same rosbags Writer given bytes serialized beforehand (the write alone);
+  ratios of (2) and (3), per hour, to (1) with six times the messages;
+  (4) reading it back: ``AccelerationReader`` over the whole /imu topic of (1) (indexed chunks, vectorised
+      CDR decoding), against rosbags' AnyReader deserializing each /imu message of the same bag for
+      ``--baseline-s`` (scaled to the hour); peak RSS of the process.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import resource
-import subprocess
-import sys
+import shutil
 import tempfile
-import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-T0_NS = 1_700_000_000_000_000_000
+from seated_occupant.io import roads, signals
+from seated_occupant.io.bag_metadata import SENSOR_DATA_QOS
+from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+from seated_occupant.io.synthetic_bag import DEFAULT_START_NS, ImuModel, write_signal_bag
 
 
-def write_imu_bag(path: Path, seconds: float, rate_hz: float = 1000.0) -> int:
-    """A road-like IMU bag (band-limited noise on z plus gravity) written with the package's BagWriter."""
-    from seated_occupant.io.bag_metadata import SENSOR_DATA_QOS
-    from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+def _rosbags_per_message(out: Path, stamps: np.ndarray, accel: np.ndarray) -> float:
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
 
-    n = int(round(seconds * rate_hz))
-    rng = np.random.default_rng(8)
-    with BagWriter(path, force=True) as bag:
-        bag.add_topic(TopicSpec("/imu", "sensor_msgs/msg/Imu", offered_qos=(SENSOR_DATA_QOS,)))
-        step = 600_000
-        for start in range(0, n, step):
-            k = np.arange(start, min(n, start + step))
-            stamps = T0_NS + np.round(k * (1e9 / rate_hz)).astype(np.int64)
-            z = 9.80665 + 0.8 * np.sin(2 * np.pi * 4.0 * k / rate_hz) + 0.3 * rng.standard_normal(k.size)
-            bag.write_columns("/imu", stamps, {"orientation.w": 1.0, "linear_acceleration.z": z},
-                              strings={"header.frame_id": "imu_link"})
-    return n
-
-
-def _percentiles(values: np.ndarray) -> str:
-    p50, p99 = np.percentile(values, [50, 99]) * 1e6
-    return f"p50 {p50:8.1f} us   p99 {p99:8.1f} us   max {values.max() * 1e6:8.1f} us"
-
-
-def bench_replay(seconds: float, work: Path) -> None:
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from sensor_msgs.msg import Imu
-
-    from seated_occupant.io.bag_source import open_bag_source
-    from seated_occupant.ros.replay import PlaybackStats, Player, ReplayOptions
-
-    bag_path = work / "replay_bag"
-    n = write_imu_bag(bag_path, seconds)
-    # Baseline: the schedule kept by the same Event.wait sleep, nothing published.
-    stop = threading.Event()
-    errors = np.empty(n)
-    wall0 = time.perf_counter()
-    for k in range(n):
-        target = wall0 + k * 1e-3
-        remaining = target - time.perf_counter()
-        if remaining > 0:
-            stop.wait(remaining)
-        errors[k] = time.perf_counter() - target
-    print(f"baseline, sleep only      {n} ticks at 1 kHz: {_percentiles(errors)}")
-
-    rclpy.init()
-    node = rclpy.create_node("bench_replay")
-    listener = rclpy.create_node("bench_listener")
-    received = [0]
-    listener.create_subscription(Imu, "/imu", lambda _: received.__setitem__(0, received[0] + 1),
-                                 QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT))
-    executor = SingleThreadedExecutor()
-    executor.add_node(listener)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
-    try:
-        with open_bag_source(bag_path) as bag:
-            player = Player(node, bag, ReplayOptions(), stop=stop, note=print)
-            deadline = time.monotonic() + 30
-            while player.subscription_counts()["/imu"] == 0 and time.monotonic() < deadline:
-                time.sleep(0.05)
-            start = time.perf_counter()
-            stats = player.play(PlaybackStats())
-            elapsed = time.perf_counter() - start
-        time.sleep(1.0)
-        replay_errors = np.frombuffer(stats.timing_errors_s, dtype=np.float64)
-        print(f"replay, publish over DDS  {stats.published} msgs at 1 kHz: {_percentiles(replay_errors)}")
-        print(f"  played {seconds:g} s of bag time in {elapsed:.2f} s wall; subscriber received {received[0]} "
-              f"(best-effort QoS as the bag offers); p99 ratio replay/baseline "
-              f"{np.percentile(replay_errors, 99) / max(np.percentile(errors, 99), 1e-9):.2f}")
-    finally:
-        executor.shutdown()
-        spinner.join(timeout=5)
-        node.destroy_node()
-        listener.destroy_node()
-        rclpy.try_shutdown()
-
-
-def _peak_rss_mb(pid_usage: resource.struct_rusage) -> float:
-    return pid_usage.ru_maxrss / 1024.0
-
-
-def bench_process(hours: float, work: Path) -> None:
-    bag_path = work / "process_bag"
+    store = get_typestore(Stores.ROS2_JAZZY)
+    imu_t, header_t, time_t = store.types["sensor_msgs/msg/Imu"], store.types["std_msgs/msg/Header"], \
+        store.types["builtin_interfaces/msg/Time"]
+    quat_t, vec_t = store.types["geometry_msgs/msg/Quaternion"], store.types["geometry_msgs/msg/Vector3"]
+    no_cov = np.array([-1.0, 0, 0, 0, 0, 0, 0, 0, 0])
+    cov = np.zeros(9)
     start = time.perf_counter()
-    n = write_imu_bag(bag_path, hours * 3600.0)
-    print(f"wrote {n} IMU samples ({hours:g} h at 1 kHz) in {time.perf_counter() - start:.1f} s")
+    with Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conn = writer.add_connection("/imu", "sensor_msgs/msg/Imu", typestore=store)
+        for stamp, (ax, ay, az) in zip(stamps.tolist(), accel.tolist(), strict=True):
+            sec, nsec = divmod(stamp, 1_000_000_000)
+            msg = imu_t(header=header_t(stamp=time_t(sec=sec, nanosec=nsec), frame_id="imu_link"),
+                        orientation=quat_t(x=0.0, y=0.0, z=0.0, w=0.0), orientation_covariance=no_cov,
+                        angular_velocity=vec_t(x=0.0, y=0.0, z=0.0), angular_velocity_covariance=no_cov,
+                        linear_acceleration=vec_t(x=ax, y=ay, z=az), linear_acceleration_covariance=cov)
+            writer.write(conn, stamp, store.serialize_cdr(msg, "sensor_msgs/msg/Imu"))
+    return time.perf_counter() - start
 
-    code = ("import sys, time\nfrom rosbags.highlevel import AnyReader\nfrom pathlib import Path\n"
-            "t = time.perf_counter(); n = 0\n"
-            "with AnyReader([Path(sys.argv[1])]) as r:\n"
-            "    for c, ts, raw in r.messages():\n"
-            "        r.deserialize(raw, c.msgtype); n += 1\n"
-            "print(n, time.perf_counter() - t)\n")
-    baseline = subprocess.run([sys.executable, "-c", code, str(bag_path)], capture_output=True, text=True, check=True)
-    count, base_s = baseline.stdout.split()
-    print(f"baseline, rosbags AnyReader deserialize-all: {count} messages in {float(base_s):.1f} s")
 
-    out = work / "process_out"
-    cmd = [sys.executable, "-m", "seated_occupant.cli.process", str(bag_path), "--out", str(out), "--force"]
+def _rosbags_preserialized(out: Path, stamps: np.ndarray, payloads: list[bytes]) -> float:
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
     start = time.perf_counter()
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    output, _ = proc.communicate()
-    elapsed = time.perf_counter() - start
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if proc.returncode != 0:
-        print(output)
-        raise SystemExit(f"process failed with exit code {proc.returncode}")
-    print(f"process end to end: {elapsed:.1f} s for {hours:g} h ({hours * 3600 / elapsed:.0f} x real time; "
-          f"target <= {60 * hours:.0f} s); ratio to the AnyReader baseline {elapsed / float(base_s):.2f}")
-    print(f"process peak RSS (largest child so far): {_peak_rss_mb(usage):.0f} MB (aim < 300 MB)")
+    with Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conn = writer.add_connection("/imu", "sensor_msgs/msg/Imu", typestore=store)
+        for stamp, data in zip(stamps.tolist(), payloads, strict=True):
+            writer.write(conn, stamp, data)
+    return time.perf_counter() - start
 
 
-def main() -> int:
+def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", choices=("process", "replay"))
     parser.add_argument("--hours", type=float, default=1.0)
-    parser.add_argument("--replay-seconds", type=float, default=30.0)
+    parser.add_argument("--rate", type=float, default=1000.0)
+    parser.add_argument("--baseline-s", type=float, default=600.0, help="seconds of IMU data for the baselines")
+    parser.add_argument("--keep", type=Path, default=None, help="keep our bag here (default: a temporary folder)")
     args = parser.parse_args()
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    with tempfile.TemporaryDirectory(prefix="bench_bags_") as tmp:
-        work = Path(tmp)
-        if args.only in (None, "process"):
-            bench_process(args.hours, work)
-        if args.only in (None, "replay"):
-            bench_replay(args.replay_seconds, work)
-    return 0
+    duration = args.hours * 3600.0
+    work = Path(tempfile.mkdtemp(prefix="bench_bags-"))
+    try:
+        # (1) ours, the make_bag path.
+        t0 = time.perf_counter()
+        rng = np.random.default_rng(0)
+        spec = roads.RoadSpec(roads.class_gd0("C"))
+        sig = signals.drive([signals.Segment(20.0 * duration, spec, 20.0)], rate_hz=args.rate, rng=rng)
+        imu = ImuModel(noise_std_mps2=0.01)
+        t1 = time.perf_counter()
+        out = args.keep or work / "ours"
+        write_signal_bag(str(out), sig, imu, rng=rng, custom_data={"benchmark": "bench_bags"}, force=True)
+        t2 = time.perf_counter()
+        n = sig.acceleration.shape[0]
+        size = sum(f.stat().st_size for f in out.iterdir())
+        ours_s = t2 - t0
+        print(f"(1) ours: {duration:g} s at {args.rate:g} Hz = {n} samples x 6 topics = {6 * n} messages, "
+              f"{size / 1e6:.0f} MB (zstd 1)")
+        print(f"    signal {t1 - t0:6.2f} s   write {t2 - t1:6.2f} s   total {ours_s:6.2f} s   "
+              f"({6 * n / (t2 - t1) / 1e6:.2f} M messages/s written)")
+
+        # (1b) ours, the IMU topic alone (like for like with the baselines).
+        all_stamps = DEFAULT_START_NS + np.round(np.arange(n) * (1e9 / args.rate)).astype(np.int64)
+        readings = imu.read(sig.acceleration, np.random.default_rng(1))
+        start = time.perf_counter()
+        with BagWriter(work / "ours_imu", compression="zstd") as bag:
+            bag.add_topic(TopicSpec("imu", "sensor_msgs/msg/Imu", offered_qos=(SENSOR_DATA_QOS,)))
+            for a in range(0, n, 20_000):
+                bag.write_aligned(all_stamps[a : a + 20_000], {"imu": ({
+                    "orientation_covariance.0": -1.0, "angular_velocity_covariance.0": -1.0,
+                    **{f"linear_acceleration.{ax}": readings[a : a + 20_000, i] for i, ax in enumerate("xyz")}},
+                    {"header.frame_id": "imu_link"})})
+        imu_only_s = time.perf_counter() - start
+        del readings, all_stamps
+        print(f"(1b) ours, /imu alone from the same samples: write {imu_only_s:6.2f} s")
+
+        # Baselines on the first --baseline-s of the same IMU data, IMU topic only.
+        nb = min(n, int(round(args.baseline_s * args.rate)))
+        stamps = DEFAULT_START_NS + np.round(np.arange(nb) * (1e9 / args.rate)).astype(np.int64)
+        accel = imu.read(sig.acceleration[:nb], np.random.default_rng(1))
+        del sig
+        per_message = _rosbags_per_message(work / "base_a", stamps, accel)
+        with_bytes = [bytes(m) for m in _serialize_all(stamps, accel)]
+        preserialized = _rosbags_preserialized(work / "base_b", stamps, with_bytes)
+        scale = n / nb
+        print(f"(2) rosbags per message (build + serialize_cdr + Writer), IMU only: {per_message:6.2f} s for "
+              f"{nb} messages = {per_message * scale:7.1f} s per {duration:g} s of IMU")
+        print(f"(3) rosbags Writer, pre-serialized bytes, IMU only:              {preserialized:6.2f} s for "
+              f"{nb} messages = {preserialized * scale:7.1f} s per {duration:g} s of IMU")
+        print(f"ratios per {duration:g} s: baseline (2) / ours = {per_message * scale / ours_s:5.1f} x, "
+              f"(3) / ours = {preserialized * scale / ours_s:5.1f} x (ours writes 6 topics, the baselines 1); "
+              f"/imu alone: (2) / (1b) = {per_message * scale / imu_only_s:5.1f} x, "
+              f"(3) / (1b) = {preserialized * scale / imu_only_s:5.1f} x")
+        # (4) reading our bag back.
+        from rosbags.highlevel import AnyReader
+
+        from seated_occupant.io.bag_reader import AccelerationReader
+
+        start = time.perf_counter()
+        total, checksum = 0, 0.0
+        for chunk in AccelerationReader(out, "/imu", chunk_size=10_000):
+            total += chunk.values.shape[0]
+            checksum += float(chunk.values[:, 2].sum())
+        read_s = time.perf_counter() - start
+        start = time.perf_counter()
+        count = 0
+        with AnyReader([out]) as reader:
+            imu_conns = [c for c in reader.connections if c.topic == "/imu"]
+            for connection, _, raw in reader.messages(connections=imu_conns):
+                msg: Any = reader.deserialize(raw, connection.msgtype)
+                checksum -= msg.linear_acceleration.z
+                count += 1
+                if count >= nb:
+                    break
+        any_s = time.perf_counter() - start
+        print(f"(4) read /imu back: AccelerationReader {read_s:6.2f} s for {total} samples; rosbags AnyReader + "
+              f"deserialize {any_s:6.2f} s for {count} = {any_s * total / count:7.1f} s per {duration:g} s; "
+              f"ratio {any_s * total / count / read_s:5.1f} x")
+        target = 30.0 * args.hours
+        print(f"target: 1 h of 1 kHz IMU with ground truth in <= 30 s: {ours_s:.1f} s per {duration:g} s "
+              f"({'met' if ours_s <= target else 'NOT met'})")
+        print(f"peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def _serialize_all(stamps: np.ndarray, accel: np.ndarray) -> list[memoryview]:
+    from seated_occupant.io import cdr
+
+    layout = cdr.fixed_layout("sensor_msgs/msg/Imu", {"header.frame_id": "imu_link"})
+    rows = cdr.encode(layout, stamps.shape[0], {"header.stamp": stamps, "linear_acceleration.x": accel[:, 0],
+                                                "linear_acceleration.y": accel[:, 1],
+                                                "linear_acceleration.z": accel[:, 2]})
+    return [memoryview(r) for r in rows]
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()

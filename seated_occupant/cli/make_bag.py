@@ -44,6 +44,19 @@ def _positive(what: str, unit: str = "") -> Any:
     return parse
 
 
+def _nonnegative(what: str, unit: str = "", *, integer: bool = False) -> Any:
+    def parse(text: str) -> float | int:
+        try:
+            value: float | int = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if integer else 'a number'} ({what})") \
+                from None
+        if not (math.isfinite(value) and value >= 0):
+            raise argparse.ArgumentTypeError(f"{what} {text}{unit}: must be finite and >= 0")
+        return value
+    return parse
+
+
 def _triple(what: str) -> Any:
     def parse(text: str) -> tuple[float, ...]:
         parts = text.split(",")
@@ -67,7 +80,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="IMU rate, 100 to 2000 Hz (default 1000)")
     p.add_argument("--duration", type=_positive("--duration", " s"), default=60.0, metavar="S",
                    help="record length (default 60 s; a drive lasts as long as its segments)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0): same seed, same messages")
+    p.add_argument("--seed", type=_nonnegative("--seed", integer=True), default=0,
+                   help="random seed, an integer >= 0 (default 0): same seed, same messages")
     amp = p.add_argument_group("sine, sweeps and stepped sine")
     amp.add_argument("--frequency", type=_positive("--frequency", " Hz"), metavar="HZ", help="sine frequency")
     amp.add_argument("--amplitude-mm", type=_positive("--amplitude-mm", " mm"), metavar="MM",
@@ -102,12 +116,15 @@ def _parser() -> argparse.ArgumentParser:
     imu.add_argument("--topic", default="imu", help="IMU topic (default imu)")
     imu.add_argument("--frame-id", default="imu_link", help="IMU frame (default imu_link)")
     imu.add_argument("--no-gravity", action="store_true", help="leave gravity out (default: REP-145 +g on z)")
-    imu.add_argument("--noise", type=float, default=0.0, metavar="STD", help="white noise std per axis, m/s^2")
+    imu.add_argument("--noise", type=_nonnegative("--noise", " m/s^2"), default=0.0, metavar="STD",
+                     help="white noise std per axis, m/s^2")
     imu.add_argument("--bias", type=_triple("X,Y,Z"), default=(0.0, 0.0, 0.0), metavar="X,Y,Z", help="m/s^2")
     imu.add_argument("--tilt", type=_triple("ROLL,PITCH"), default=(0.0, 0.0), metavar="ROLL,PITCH",
                      help="mounting tilt, degrees")
     out = p.add_argument_group("output")
     out.add_argument("--compression", choices=("zstd", "none"), default="zstd", help="MCAP chunk compression")
+    out.add_argument("--compression-level", type=int, choices=range(1, 23), default=1, metavar="1-22",
+                     help="zstd level (default 1, fast; 19 for the smallest files)")
     out.add_argument("--start-ns", type=int, default=None, metavar="NS",
                      help="first stamp, ns since the epoch (default 2026-01-01T00:00:00Z)")
     out.add_argument("--force", action="store_true", help="replace an existing bag at OUT")
@@ -249,17 +266,23 @@ def _run(args: argparse.Namespace) -> int:
 
     from seated_occupant import __version__
     from seated_occupant.errors import SeatedOccupantError
+    from seated_occupant.io import signals
     from seated_occupant.io.synthetic_bag import DEFAULT_START_NS, ImuModel, write_signal_bag
 
     try:
         if not 100.0 <= args.rate <= 2000.0:
             raise ValueError(f"--rate {args.rate:g} Hz: must be within 100 to 2000 Hz")
+        if args.signal not in ("drive", "stepped-sine") and args.duration * args.rate > signals.MAX_SAMPLES:
+            raise ValueError(f"--duration {args.duration:g} s at --rate {args.rate:g} Hz: "
+                             f"{args.duration * args.rate:.3g} samples, more than the {signals.MAX_SAMPLES:.3g} "
+                             "make_bag holds in memory")
         rng = np.random.default_rng(args.seed)
         imu = ImuModel(gravity=not args.no_gravity, noise_std_mps2=args.noise, bias_mps2=tuple(args.bias),
                        roll_rad=math.radians(args.tilt[0]), pitch_rad=math.radians(args.tilt[1]),
                        frame_id=args.frame_id)
         sig, meta = build_signal(args, rng)
-        options = {k: v for k, v in vars(args).items() if k not in ("out", "force", "quiet")}
+        options = {k: v for k, v in vars(args).items() if k not in ("out", "force", "quiet", "compression",
+                                                                     "compression_level")}
         custom = {"generator": "seated_occupant make_bag", "package_version": __version__, "signal": args.signal,
                   "seed": str(args.seed), "rate_hz": repr(args.rate), "gravity": str(imu.gravity).lower(),
                   "noise_std_mps2": repr(imu.noise_std_mps2), "bias_mps2": ",".join(map(repr, imu.bias_mps2)),
@@ -271,7 +294,8 @@ def _run(args: argparse.Namespace) -> int:
                 print(f"\rmake_bag: {fraction * 100:5.1f} %", end="", file=sys.stderr, flush=True)
         write_signal_bag(args.out, sig, imu, rng=rng, custom_data=custom,
                          start_ns=DEFAULT_START_NS if args.start_ns is None else args.start_ns,
-                         imu_topic=args.topic, compression=args.compression, force=args.force, progress=progress)
+                         imu_topic=args.topic, compression=args.compression, compression_level=args.compression_level,
+                         force=args.force, progress=progress)
         if progress is not None:
             print(file=sys.stderr)
     except (SeatedOccupantError, ValueError) as exc:

@@ -14,8 +14,11 @@ This module knows nothing of ROS; :mod:`seated_occupant.io.bag_writer` puts a ro
 from __future__ import annotations
 
 import struct
+import threading
 import zlib
+from collections import deque
 from collections.abc import Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import BinaryIO
 
@@ -93,20 +96,20 @@ class McapFileWriter:
     """Writes one MCAP file to an open binary stream; call :meth:`finish` once at the end.
 
     ``compression`` is ``"zstd"`` or ``""`` (none); ``chunk_size`` the uncompressed bytes per chunk.
+    ``chunk_crc`` computes the CRC-32 of each chunk's records; off by default, as in rosbag2's MCAP plugin
+    (``noChunkCRC``): zlib's CRC costs as much as zstd level 1 here, and a crc of 0 means "not computed".
     """
 
     def __init__(self, stream: BinaryIO, *, profile: str, library: str, compression: str = "zstd",
-                 compression_level: int = 3, chunk_size: int = 768 * 1024) -> None:
+                 compression_level: int = 1, chunk_size: int = 768 * 1024, chunk_crc: bool = False) -> None:
         if compression not in ("zstd", ""):
             raise ValueError(f"MCAP chunk compression {compression!r}: use 'zstd' or '' (none)")
         self._out = stream
         self._compression = compression
         self._chunk_size = int(chunk_size)
-        self._compressor = None
-        if compression == "zstd":
-            import zstandard
-
-            self._compressor = zstandard.ZstdCompressor(level=compression_level)
+        self._level = compression_level
+        self._chunk_crc = chunk_crc
+        self._local = threading.local()  # a ZstdCompressor is not thread-safe: one per worker thread
         self._pos = 0
         self._schemas: dict[int, bytes] = {}
         self._channels: dict[int, bytes] = {}
@@ -114,9 +117,17 @@ class McapFileWriter:
         self._metadata: list[tuple[int, int, str]] = []
         self._counts: dict[int, int] = {}
         self._pending = _Pending()
+        self._pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="mcap-chunk")
+        self._inflight: deque[tuple[Future[tuple[int, bytes | memoryview]], np.ndarray, np.ndarray, np.ndarray,
+                                    int]] = deque()
+        self._max_inflight = 4
         self._start_ns: int | None = None
         self._end_ns: int | None = None
         self._write(MAGIC + record(OP_HEADER, _string(profile) + _string(library)))
+
+    def close(self) -> None:
+        """Stop the compression threads without finishing the file (after an error)."""
+        self._pool.shutdown(cancel_futures=True)
 
     def _write(self, data: bytes | memoryview) -> None:
         self._out.write(data)
@@ -143,23 +154,37 @@ class McapFileWriter:
 
         ``data`` is the flat uint8 bytes of the records, ``offset`` the start of each record in it, and
         ``channel`` / ``log_time`` (int64 ns) the record's channel and log time, one entry per record.
+        The writer may keep views of ``data`` until the chunks are written: do not modify it afterwards.
         """
         n = int(log_time.shape[0])
         if n == 0:
             return
-        base = int(self._pending.data.shape[0])
-        self._pending = _Pending(
-            data=np.concatenate([self._pending.data, data]),
-            channel=np.concatenate([self._pending.channel, np.asarray(channel, np.uint16)]),
-            log_time=np.concatenate([self._pending.log_time, np.asarray(log_time, np.int64)]),
-            offset=np.concatenate([self._pending.offset, base + np.asarray(offset, np.int64)]),
-        )
+        channel = np.asarray(channel, np.uint16)
+        log_time = np.asarray(log_time, np.int64)
+        offset = np.asarray(offset, np.int64)
         ids, counts = np.unique(np.asarray(channel), return_counts=True)
         for ch, count in zip(ids.tolist(), counts.tolist(), strict=True):
             self._counts[ch] = self._counts.get(ch, 0) + count
         first, last = int(np.min(log_time)), int(np.max(log_time))
         self._start_ns = first if self._start_ns is None else min(self._start_ns, first)
         self._end_ns = last if self._end_ns is None else max(self._end_ns, last)
+        held = self._pending
+        if held.offset.shape[0]:
+            # Complete the held partial chunk with the head of the new records (a copy of under one chunk);
+            # the rest is chunked straight from ``data`` without copying it.
+            k = int(np.searchsorted(offset, self._chunk_size - int(held.data.shape[0])))
+            head_end = int(offset[k]) if k < n else int(data.shape[0])
+            base = int(held.data.shape[0])
+            self._pending = _Pending(data=np.concatenate([held.data, data[:head_end]]),
+                                     channel=np.concatenate([held.channel, channel[:k]]),
+                                     log_time=np.concatenate([held.log_time, log_time[:k]]),
+                                     offset=np.concatenate([held.offset, base + offset[:k]]))
+            if k >= n:
+                self._flush(final=False)
+                return
+            self._flush(final=True)
+            data, channel, log_time, offset = data[head_end:], channel[k:], log_time[k:], offset[k:] - head_end
+        self._pending = _Pending(data=data, channel=channel, log_time=log_time, offset=offset)
         self._flush(final=False)
 
     def _flush(self, *, final: bool) -> None:
@@ -187,33 +212,57 @@ class McapFileWriter:
     def _write_chunk(self, pending: _Pending, a: int, b: int) -> None:
         byte0 = int(pending.offset[a])
         byte1 = int(pending.offset[b]) if b < pending.offset.shape[0] else int(pending.data.shape[0])
-        records = pending.data[byte0:byte1].data
-        crc = zlib.crc32(records)
-        payload = self._compressor.compress(records) if self._compressor is not None else records
-        times = pending.log_time[a:b]
+        records = pending.data[byte0:byte1]
+        job = self._pool.submit(self._pack, records)  # CRC and zstd release the GIL: two cores at work
+        self._inflight.append((job, pending.log_time[a:b], pending.channel[a:b], pending.offset[a:b] - byte0,
+                               byte1 - byte0))
+        self._drain(self._max_inflight)
+
+    def _pack(self, records: np.ndarray) -> tuple[int, bytes | memoryview]:
+        view = records.data
+        crc = zlib.crc32(view) if self._chunk_crc else 0
+        if self._compression != "zstd":
+            return crc, view
+        compressor = getattr(self._local, "zstd", None)
+        if compressor is None:
+            import zstandard
+
+            compressor = self._local.zstd = zstandard.ZstdCompressor(level=self._level)
+        return crc, compressor.compress(view)
+
+    def _drain(self, keep: int) -> None:
+        while len(self._inflight) > keep:
+            job, times, channels, offsets, size = self._inflight.popleft()
+            crc, payload = job.result()
+            self._emit_chunk(times, channels, offsets, size, crc, payload)
+
+    def _emit_chunk(self, times: np.ndarray, channels: np.ndarray, offsets: np.ndarray, size: int, crc: int,
+                    payload: bytes | memoryview) -> None:
         start_ns, end_ns = int(times.min()), int(times.max())
-        head = struct.pack("<QQQI", start_ns, end_ns, len(records), crc) + _string(self._compression)
+        head = struct.pack("<QQQI", start_ns, end_ns, size, crc) + _string(self._compression)
         content_len = len(head) + 8 + len(payload)
         chunk_offset = self._pos
         self._write(struct.pack("<BQ", OP_CHUNK, content_len) + head + struct.pack("<Q", len(payload)))
         self._write(payload)
         chunk_length = self._pos - chunk_offset
         index_offsets, index_start = {}, self._pos
-        channels, offsets = pending.channel[a:b], pending.offset[a:b] - byte0
-        for ch in np.unique(channels).tolist():
-            mask = channels == ch
-            pairs = np.empty((int(mask.sum()), 2), "<u8")
-            pairs[:, 0] = times[mask]
-            pairs[:, 1] = offsets[mask]
-            body = struct.pack("<HI", ch, pairs.nbytes) + pairs.tobytes()
-            index_offsets[int(ch)] = self._pos
-            self._write(record(OP_MESSAGE_INDEX, body))
+        order = np.argsort(channels, kind="stable")  # one sort, then one contiguous run per channel
+        pairs = np.empty((order.shape[0], 2), "<u8")
+        pairs[:, 0] = times[order]
+        pairs[:, 1] = offsets[order]
+        ids, starts = np.unique(channels[order], return_index=True)
+        bounds = [*starts.tolist(), order.shape[0]]
+        for k, ch in enumerate(ids.tolist()):
+            run = pairs[bounds[k] : bounds[k + 1]]
+            index_offsets[ch] = self._pos
+            self._write(record(OP_MESSAGE_INDEX, struct.pack("<HI", ch, run.nbytes) + run.tobytes()))
         self._chunks.append(_ChunkInfo(start_ns, end_ns, chunk_offset, chunk_length, index_offsets,
-                                       self._pos - index_start, self._compression, len(payload), len(records)))
+                                       self._pos - index_start, self._compression, len(payload), size))
 
     def add_metadata(self, name: str, entries: Mapping[str, str]) -> None:
         """Metadata record (name and a string map), indexed in the summary."""
         self._flush(final=True)
+        self._drain(0)
         rec = record(OP_METADATA, _string(name) + _string_map(entries))
         self._metadata.append((self._pos, len(rec), name))
         self._write(rec)
@@ -231,6 +280,8 @@ class McapFileWriter:
     def finish(self) -> None:
         """Write the remaining chunk, data end, summary, summary offsets, footer and magic."""
         self._flush(final=True)
+        self._drain(0)
+        self._pool.shutdown()
         self._write(record(OP_DATA_END, struct.pack("<I", 0)))  # 0: data section CRC not computed
         summary_start = self._pos
         summary = bytearray()

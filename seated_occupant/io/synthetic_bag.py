@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -77,9 +78,9 @@ class ImuModel:
     def read(self, vertical_accel: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """(n, 3) specific force in the sensor frame, m/s^2."""
         n = vertical_accel.shape[0]
-        force = np.zeros((n, 3))
-        force[:, 2] = vertical_accel + (STANDARD_GRAVITY if self.gravity else 0.0)
-        reading = force @ self.rotation()  # row-wise R^T f
+        vertical = vertical_accel + (STANDARD_GRAVITY if self.gravity else 0.0)
+        # R^T f for f = (0, 0, vertical): the sensor axes' z components (a (n,3)@(3,3) matmul is 10x slower).
+        reading = vertical[:, None] * self.rotation()[2][None, :]
         reading += np.asarray(self.bias_mps2)
         if self.noise_std_mps2 > 0:
             reading += rng.normal(0.0, self.noise_std_mps2, (n, 3))
@@ -88,7 +89,7 @@ class ImuModel:
 
 def write_signal_bag(out: str, signal: FloorSignal, imu: ImuModel, *, rng: np.random.Generator,
                      custom_data: Mapping[str, str], start_ns: int = DEFAULT_START_NS, imu_topic: str = "imu",
-                     compression: str = "zstd", force: bool = False,
+                     compression: str = "zstd", compression_level: int = 1, force: bool = False,
                      progress: Callable[[float], None] | None = None) -> None:
     """Write ``signal`` as read by ``imu`` plus its ground truth to the bag folder ``out`` (atomically)."""
     n = signal.acceleration.shape[0]
@@ -106,36 +107,30 @@ def write_signal_bag(out: str, signal: FloorSignal, imu: ImuModel, *, rng: np.ra
                    TopicSpec("vehicle/speed", "geometry_msgs/msg/TwistStamped", offered_qos=(RELIABLE_QOS,))]
     variance = imu.noise_std_mps2**2
     mcap_meta = {"seated_occupant": dict(custom_data)}
-    with BagWriter(out, force=force, compression=compression, custom_data=custom_data,
+    with BagWriter(out, force=force, compression=compression, compression_level=compression_level,
+                   custom_data=custom_data,
                    mcap_metadata=mcap_meta) as bag:
         for spec in topics:
             bag.add_topic(spec)
         base = {"header.frame_id": "base_link"}
+        imu_strings = {"header.frame_id": imu.frame_id}
         for a in range(0, n, BATCH_SAMPLES):
             b = min(n, a + BATCH_SAMPLES)
-            t = stamps[a:b]
-            batch = {
-                imu_topic: bag.encode_columns(imu_topic, t, {
-                    "orientation_covariance.0": -1.0, "angular_velocity_covariance.0": -1.0,
-                    "linear_acceleration.x": readings[a:b, 0], "linear_acceleration.y": readings[a:b, 1],
-                    "linear_acceleration.z": readings[a:b, 2], "linear_acceleration_covariance.0": variance,
-                    "linear_acceleration_covariance.4": variance, "linear_acceleration_covariance.8": variance},
-                    strings={"header.frame_id": imu.frame_id}),
-                gt + "floor_displacement": bag.encode_columns(gt + "floor_displacement", t,
-                                                              {"vector.z": signal.displacement[a:b]}, strings=base),
-                gt + "floor_velocity": bag.encode_columns(gt + "floor_velocity", t, {"vector.z": signal.velocity[a:b]},
-                                                          strings=base),
-                gt + "floor_acceleration": bag.encode_columns(gt + "floor_acceleration", t,
-                                                              {"accel.linear.z": signal.acceleration[a:b]},
-                                                              strings=base),
+            columns: dict[str, tuple[dict[str, Any], dict[str, str]]] = {
+                imu_topic: ({"orientation_covariance.0": -1.0, "angular_velocity_covariance.0": -1.0,
+                             "linear_acceleration.x": readings[a:b, 0], "linear_acceleration.y": readings[a:b, 1],
+                             "linear_acceleration.z": readings[a:b, 2], "linear_acceleration_covariance.0": variance,
+                             "linear_acceleration_covariance.4": variance,
+                             "linear_acceleration_covariance.8": variance}, imu_strings),
+                gt + "floor_displacement": ({"vector.z": signal.displacement[a:b]}, base),
+                gt + "floor_velocity": ({"vector.z": signal.velocity[a:b]}, base),
+                gt + "floor_acceleration": ({"accel.linear.z": signal.acceleration[a:b]}, base),
             }
             if road:
                 assert signal.distance is not None and signal.road is not None and signal.speed is not None
-                batch[gt + "road_profile"] = bag.encode_columns(
-                    gt + "road_profile", t, {"point.x": signal.distance[a:b], "point.z": signal.road[a:b]},
-                    strings={"header.frame_id": "road"})
-                batch["vehicle/speed"] = bag.encode_columns("vehicle/speed", t, {"twist.linear.x": signal.speed[a:b]},
-                                                            strings=base)
-            bag.write_batch({name: (t, payloads) for name, payloads in batch.items()})
+                columns[gt + "road_profile"] = ({"point.x": signal.distance[a:b], "point.z": signal.road[a:b]},
+                                                {"header.frame_id": "road"})
+                columns["vehicle/speed"] = ({"twist.linear.x": signal.speed[a:b]}, base)
+            bag.write_aligned(stamps[a:b], columns)
             if progress is not None:
                 progress(b / n)
