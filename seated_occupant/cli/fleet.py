@@ -105,7 +105,11 @@ def _parser() -> argparse.ArgumentParser:
 
 def run(argv: list[str] | None = None, *, processor: str = DEFAULT_PROCESSOR) -> int:
     """The command with a chosen processor (``module:function``); :func:`main` uses the process pipeline."""
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.scheduler is not None and args.workers is not None:
+        parser.error(f"--workers {args.workers}: sets the LocalCluster's size; with --scheduler {args.scheduler} the "
+                     "cluster's own workers are used (start more with `dask worker`)")
     missing = [name for name in _EXTRA if importlib.util.find_spec(name) is None]
     if missing:
         print(f"fleet: error: needs {', '.join(missing)}: pip install 'seated_occupant[fleet]'", file=sys.stderr)

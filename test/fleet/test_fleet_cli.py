@@ -34,6 +34,14 @@ def _one_error_line(capsys: pytest.CaptureFixture[str]) -> str:
     return lines[0]
 
 
+def test_workers_with_scheduler_is_refused(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main(["x", "--out", str(tmp_path), "--workers", "3", "--scheduler", "tcp://head:8786"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "--workers 3" in err and "tcp://head:8786" in err
+
+
 @pytest.mark.parametrize("case, words", [
     ("no_input", ["no input"]),
     ("not_a_recording", ["not a recording", "notes.txt"]),
