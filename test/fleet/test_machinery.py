@@ -199,3 +199,29 @@ def test_readme_column_table_equals_the_schema(repo_root: Path) -> None:
     rows = [line for line in section.splitlines() if line.startswith("| `")]
     documented = [tuple(cell.strip() for cell in line.strip("|").split("|")) for line in rows]
     assert documented == [(f"`{c.name}`", c.kind, c.unit, c.meaning) for c in COLUMNS]
+
+
+def test_summary_of_a_fleet_that_only_failed(fleet: Fleet, tmp_path: Path) -> None:
+    from seated_occupant.fleet.summary import write_summary
+
+    task = _task(fleet, tmp_path)
+    written = write_summary([failure_row(task, Status.FAILED, "corrupt MCAP", RUNTIME)], tmp_path / "summary")
+    assert [p.name for p in written] == ["summary.txt"]  # no plot of values that do not exist
+    text = (tmp_path / "summary" / "summary.txt").read_text()
+    assert "1 recording(s): 0 ok, 1 failed, 0 worker died" in text and "corrupt MCAP" in text
+
+
+def test_dashboard_address_only_with_bokeh(monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib.util
+
+    from seated_occupant.fleet.cluster import Cluster
+
+    class Client:
+        dashboard_link = "http://127.0.0.1:8787/status"
+
+    cluster = Cluster(Client(), None, "test")
+    real_find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name: None if name == "bokeh" else real_find_spec(name))
+    assert cluster.dashboard is None
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name: object() if name == "bokeh" else real_find_spec(name))
+    assert cluster.dashboard == "http://127.0.0.1:8787/status"
