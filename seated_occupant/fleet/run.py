@@ -273,9 +273,7 @@ def _run_on_cluster(config: FleetConfig, todo: Sequence[FleetTask], by_key: Mapp
                            "again to resume") from None
     except KeyboardInterrupt:
         _set_sigint(signal.SIG_IGN)  # a second Ctrl-C must not break the clean stop
-        progress.close()
-        print(f"fleet: interrupted: {progress.done} of {len(todo)} recording(s) finished in this run and kept; "
-              "stopping the workers", file=stream, flush=True)
+        progress.close()  # the command's closing line says what was kept: one line for the interruption
         try:
             cluster.client.cancel(futures, force=True)
         except Exception:  # noqa: BLE001 - the cluster is being torn down anyway

@@ -97,19 +97,21 @@ def test_sigint_stops_cleanly_and_resume_equals_uninterrupted(
     command = [sys.executable, str(RUNNER), "--list", str(listing), "--out", str(out), "--workers", "2",
                "--no-progress"]
     env = {**os.environ, fleet_testing.DELAY_ENV: "0.1"}
-    process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # its own process group, signalled as a whole: what Ctrl-C on a terminal does (workers get it too)
+    process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
     try:
         deadline = time.monotonic() + 90
         while time.monotonic() < deadline and len(list((out / "parts").glob("*.parquet"))) < 4:
             assert process.poll() is None, process.communicate()
             time.sleep(0.05)
-        process.send_signal(signal.SIGINT)
+        os.killpg(process.pid, signal.SIGINT)
         _, err = process.communicate(timeout=60)
     finally:
         if process.poll() is None:
             process.kill()
     assert process.returncode == 130, err
-    assert "interrupted" in err.splitlines()[-1]
+    assert "interrupted" in err.splitlines()[-1] and len(err.splitlines()) == 2  # start line, closing line
     partial = read_table(out).to_pylist()  # a valid table of the finished recordings
     recordings = {r["recording"] for r in partial}
     assert 4 <= len(recordings) < len(chosen)
