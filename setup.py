@@ -45,9 +45,13 @@ setup(
                       # (mcap), chunk compression (zstandard); mcap-ros2-support carries the rosdep key
                       # that installs mcap and zstandard (package.xml)
                       "rosbags>=0.10", "mcap>=1.1", "zstandard>=0.21", "mcap-ros2-support>=0.5"],
-    # ruff and mypy are pinned: test/test_style.py runs them, and a new release must not break CI.
-    # roadprofile is an independent reference in the road tests.
-    extras_require={"test": ["pytest", "sympy", "ruff==0.17.5", "mypy==2.4.1", "roadprofile>=1.0"]},
+    extras_require={
+        # ruff and mypy are pinned: test/test_style.py runs them, and a new release must not break CI.
+        # roadprofile is an independent reference in the road tests.
+        "test": ["pytest", "sympy", "ruff==0.17.5", "mypy==2.4.1", "roadprofile>=1.0"],
+        # Fleet processing on Dask (the `fleet` command): distributed engine and the Parquet table.
+        "fleet": ["dask>=2024.1", "distributed>=2024.1", "pyarrow>=14"],
+    },
     zip_safe=False,
     maintainer="seated_occupant maintainers",
     maintainer_email="maintainers@seated-occupant.invalid",
@@ -64,6 +68,7 @@ setup(
             f"occupant_node = {PACKAGE}.cli.occupant_node:main",
             f"replay = {PACKAGE}.cli.replay:main",
             f"process = {PACKAGE}.cli.process:main",
+            f"fleet = {PACKAGE}.cli.fleet:main",
         ],
     },
 )

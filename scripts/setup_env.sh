@@ -7,8 +7,9 @@
 #    colcon with colcon-ros, the real `ros2` CLI). Where that script is missing, a plain venv gets the
 #    rclpy wheels and colcon from PyPI only; without the ros2 CLI the `ros2 run` tests then skip, saying why.
 # 2. The node's message packages not in the installer (visualization_msgs, rosgraph_msgs).
-# 3. `pip install -e .[test]`: the package (numpy, scipy, numba, pyyaml, ruamel.yaml, matplotlib, rosbags,
-#    mcap) plus pytest, sympy, ruff, mypy and roadprofile.
+# 3. `pip install -e .[test,fleet]`: the package (numpy, scipy, numba, pyyaml, ruamel.yaml, matplotlib,
+#    rosbags, mcap) plus pytest, sympy, ruff, mypy and roadprofile, and the fleet extra (dask, distributed,
+#    pyarrow).
 #
 # Idempotent: a stamp in the venv holds a hash of everything the set-up depends on; when it matches and
 # the package imports, the script returns at once. PYTHON picks the interpreter for a new venv (python3).
@@ -67,8 +68,8 @@ fi
 echo "setup_env: installing the node's message packages (visualization_msgs, rosgraph_msgs, std_srvs)"
 "$venv/bin/python" -m pip install -q ros-jazzy-visualization-msgs ros-jazzy-rosgraph-msgs ros-jazzy-std-srvs
 
-echo "setup_env: pip install -e '${repo}[test]' (seated_occupant, pytest, sympy)"
-"$venv/bin/python" -m pip install -q -e "${repo}[test]"
+echo "setup_env: pip install -e '${repo}[test,fleet]' (seated_occupant, pytest, sympy, dask, distributed, pyarrow)"
+"$venv/bin/python" -m pip install -q -e "${repo}[test,fleet]"
 
 echo "$want" >"$stamp"
 echo "setup_env: done in $((SECONDS - start)) s; activate with: source $venv/bin/activate"

@@ -54,3 +54,7 @@ class BagError(SeatedOccupantError, ValueError):
 
 class OutputExistsError(SeatedOccupantError, FileExistsError):
     """An output path exists already and ``force`` (``--force``) was not given; nothing was changed."""
+
+
+class ClusterError(SeatedOccupantError, RuntimeError):
+    """A compute cluster (Dask scheduler and workers) is unreachable, has no workers or runs another version."""

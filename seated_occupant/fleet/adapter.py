@@ -1,0 +1,98 @@
+"""The one call from a fleet task into the per-recording ``process`` pipeline.
+
+:func:`process_recording` is the default processor of every fleet task. It runs exactly what ``process
+BAG`` runs, the same function (:func:`seated_occupant.cli.process.process_one`) with the same topic,
+namespace, node parameters, occupant file and salvage options, and returns process's JSON report (the
+``report.json`` that ``process`` writes) plus the recording's own metadata. Then
+:func:`seated_occupant.fleet.rows.rows_from_report` turns it into rows. Without ``--reports`` the output bag
+goes to a temporary folder and is deleted; with it the output folder of ``process`` (output bag, report.json,
+plots) goes to ``report_dir``.
+
+The report fields fleet reads (see :mod:`seated_occupant.analysis.bag_report`): ``duration_s``,
+``grid_rate_hz``, ``samples``, ``input`` (counts), ``locations.<floor|seat|trunk|head>`` (``exposure_s``,
+``axes.<x|y|z>.<rms|vdv|mtvv|crest_factor|msdv>.value``), ``total_value``, ``comfort``,
+``sth_peak_whole_record`` (or the live ``sth_peak``), ``provenance.settings.daily_exposure_h``.
+``recording_metadata`` (``road_class``, ``speed_mps``) is added here from the bag's custom_data, where the
+recording carries them (``make_bag`` writes ``road_class`` and ``speed_m_s``).
+
+A processor is named ``module:function`` (:data:`DEFAULT_PROCESSOR`) so a worker imports it by name; it is
+called as ``function(path, options=..., occupant_file=..., report_dir=...)`` and raises on a recording it
+cannot process (the message becomes the row's error text).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import shutil
+import tempfile
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+from seated_occupant.errors import ParameterError
+
+__all__ = ["DEFAULT_PROCESSOR", "PROCESS_OPTIONS", "Processor", "load_processor", "process_recording"]
+
+Processor = Callable[..., Mapping[str, Any]]
+DEFAULT_PROCESSOR = "seated_occupant.fleet.adapter:process_recording"
+#: The process options a fleet passes through, with their defaults (process's own).
+PROCESS_OPTIONS: Mapping[str, Any] = {"topic": None, "namespace": "", "param": [], "salvage": False}
+
+
+def _recording_metadata(path: str) -> dict[str, Any]:
+    """Road class and vehicle speed from the bag's custom_data, where it carries them."""
+    from seated_occupant.errors import BagError
+    from seated_occupant.io.bag_reader import open_bag
+
+    try:
+        custom = open_bag(path).custom_data
+    except BagError:
+        return {}
+    speed = custom.get("speed_m_s", custom.get("speed_mps"))
+    try:
+        speed_mps = float(speed) if speed not in (None, "") else None
+    except ValueError:
+        speed_mps = None
+    return {"road_class": custom.get("road_class") or None, "speed_mps": speed_mps}
+
+
+def process_recording(path: str, *, options: Mapping[str, Any], occupant_file: str,
+                      report_dir: str | None) -> Mapping[str, Any]:
+    """Run the ``process`` pipeline on one recording and return its report dictionary.
+
+    ``report_dir``: where ``process`` writes its output folder for this recording (output bag, report.json,
+    plots; ``--reports``), or None to keep the report dictionary only.
+    """
+    from seated_occupant.cli import process
+
+    unknown = sorted(set(options) - set(PROCESS_OPTIONS))
+    if unknown:
+        raise ParameterError(f"fleet options: unknown {', '.join(unknown)}; known: {', '.join(PROCESS_OPTIONS)}")
+    chosen = {**PROCESS_OPTIONS, **options}
+    out = Path(report_dir) if report_dir is not None else Path(tempfile.mkdtemp(prefix="fleet_process_"))
+    args = argparse.Namespace(bags=[path], out=out, topic=chosen["topic"], namespace=chosen["namespace"],
+                              param=list(chosen["param"]), occupant=occupant_file, salvage=chosen["salvage"],
+                              force=True, jobs=1, no_plots=report_dir is None)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        report = process.process_one(path, args, process._settings(args), False)
+    finally:
+        if report_dir is None:
+            shutil.rmtree(out, ignore_errors=True)
+    return {**report, "recording_metadata": _recording_metadata(path)}
+
+
+def load_processor(name: str) -> Processor:
+    """The function named ``module:function`` (imported on the worker that runs the task)."""
+    module_name, _, function_name = name.partition(":")
+    if not module_name or not function_name:
+        raise ParameterError(f"processor {name!r}: expected 'module:function'")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as error:
+        raise ParameterError(f"processor {name!r}: cannot import {module_name!r} ({error})") from None
+    function = getattr(module, function_name, None)
+    if not callable(function):
+        raise ParameterError(f"processor {name!r}: {module_name} has no function {function_name!r}")
+    return function
