@@ -14,8 +14,9 @@ CSV records are read by :mod:`seated_occupant.io.records`. The names below are i
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from seated_occupant._lazy import lazy_exports
 
 if TYPE_CHECKING:
     from seated_occupant.comfort.assessment import assess_comfort, assess_health, assess_record, comfort_reactions
@@ -39,7 +40,6 @@ _HOMES = {
                          "estimate_transmissibility"),
     "weighting": ("Weighting", "analog_response", "apply_weighting", "design_weighting"),
 }
-_MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
 __all__ = [
     "Axis",
     "AxisMetrics",
@@ -63,14 +63,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    module = _MODULE_OF.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _HOMES)

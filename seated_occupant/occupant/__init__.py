@@ -20,8 +20,9 @@ The names below are imported on first use (module ``__getattr__``): importing
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from seated_occupant._lazy import lazy_exports
 
 if TYPE_CHECKING:
     from seated_occupant.occupant.linear import Output, frequency_response, linearize, natural_modes, response_peak
@@ -49,7 +50,6 @@ _HOMES = {
     "stepper": ("InputKind", "OccupantStepper", "Response", "StepperSettings", "simulate_base_acceleration",
                 "simulate_base_displacement"),
 }
-_MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
 __all__ = [
     "Backrest",
     "ContactModel",
@@ -73,14 +73,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    module = _MODULE_OF.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _HOMES)
