@@ -70,4 +70,5 @@ def test_lazy_tables_list_every_public_name_once() -> None:
     import seated_occupant.occupant as occupant
 
     for package in (comfort, occupant):
-        assert sorted(package._MODULE_OF) == package.__all__  # the literal list and the table agree
+        names = [name for names in package._HOMES.values() for name in names]
+        assert sorted(names) == package.__all__  # the literal list and the table agree, each name once
