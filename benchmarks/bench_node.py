@@ -300,7 +300,17 @@ def main() -> int:
     parser.add_argument("--quick", action="store_true", help="short runs")
     parser.add_argument("--cost-only", action="store_true", help="only the in-process cost per sample")
     parser.add_argument("--latency-only", action="store_true", help="only steps 0 and 2 (latency beside the echo)")
+    parser.add_argument("--all-outputs-only", action="store_true",
+                        help="only step 4 (2 kHz with every output at its fastest), three runs")
     args = parser.parse_args()
+    if args.all_outputs_only:
+        os.environ.setdefault("ROS_DOMAIN_ID", "91")
+        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        print("4. 2 kHz with every output at its fastest, three runs", flush=True)
+        for _ in range(3):
+            trial("node", 2000.0, 10.0, ["metrics_period_s=0.01", "marker_period_s=0.01", "sth_update_s=0.1"],
+                  sink=True)
+        return 0
     print("0. in-process CPU cost per sample (no DDS)", flush=True)
     cost = in_process_cost()
     if args.cost_only:
