@@ -19,16 +19,11 @@ import math
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
+
+from seated_occupant.cli._common import Parser
 
 _SUBCOMMANDS = ("modes", "frf", "sweep", "posture", "stiffness", "veering", "identify")
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors and exit code 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
 def _number_list(*, unit: str, what: str, positive: bool = True) -> Callable[[str], list[float]]:
@@ -59,7 +54,7 @@ def _positive(*, unit: str, what: str, integer: bool = False) -> Callable[[str],
 
 
 def _parser() -> argparse.ArgumentParser:
-    common = _Parser(add_help=False)
+    common = Parser(add_help=False)
     common.add_argument("--occupant", type=Path, default=None,
                         help="occupant YAML file (default: the shipped file with a fixed backrest, the paper's model)")
     common.add_argument("--backrest", choices=("fixed", "moving"), default=None,
@@ -67,15 +62,15 @@ def _parser() -> argparse.ArgumentParser:
     common.add_argument("--out", type=Path, default=None, help="output folder (default out/analyze/SUBCOMMAND)")
     common.add_argument("--json", action="store_true", help="print the JSON document instead of the summary")
     common.add_argument("--force", action="store_true",
-                        help="replace the output folder even if this package did not write it")
+                        help="write into the output folder even if this package did not make it (its files stay)")
     common.add_argument("--no-plots", action="store_true", help="write the JSON only")
-    parser = _Parser(prog="analyze", description="The analyses of Bae & Kang (2018) on the occupant model, "
+    parser = Parser(prog="analyze", description="The analyses of Bae & Kang (2018) on the occupant model, "
                      "with PNG figures and JSON.",
                      epilog="Each subcommand writes SUBCOMMAND.json and its PNG figures into --out (default "
                      "out/analyze/SUBCOMMAND), replacing a folder only if this package wrote it (or it is empty) "
                      "unless --force. Exit codes: 0 done, 1 solver or fit failed (nothing written), 2 bad input, "
                      "130 interrupted. 'analyze SUBCOMMAND --help' lists its options.")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND", parser_class=Parser)
     sub.add_parser("modes", parents=[common], help="natural frequencies, damping, energy shares, mode shapes (Fig. 3)")
     frf = sub.add_parser("frf", parents=[common], help="linear frequency responses, both backrests (Fig. 4)")
     frf.add_argument("--outputs", default=None, help="comma-separated outputs (default all): head_vertical "
@@ -112,7 +107,7 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _identify_parser(sub: Any, common: _Parser) -> None:
+def _identify_parser(sub: Any, common: Parser) -> None:
     identify = sub.add_parser("identify", parents=[common],
                               help="fit stiffness and damping to target frequencies and an STH curve (Eqs. 10-13)")
     source = identify.add_mutually_exclusive_group()

@@ -9,20 +9,16 @@ naming the file; ``--salvage`` describes the readable part of a damaged MCAP fil
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Sequence
 from datetime import datetime, timezone
-from typing import Any, NoReturn
+from typing import Any
 
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+from seated_occupant.cli._common import Parser, emit, to_json
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="bag_info", description="Describe a rosbag2 bag folder (MCAP or sqlite3) or a bare .mcap file.")
+    p = Parser(prog="bag_info", description="Describe a rosbag2 bag folder (MCAP or sqlite3) or a bare .mcap file.")
     p.add_argument("bag", metavar="BAG")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--salvage", action="store_true", help="describe the readable part of a damaged MCAP file")
@@ -62,8 +58,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                 "offered_qos_profiles": list(t.offered_qos)} for t in info.topics],
                     "custom_data": dict(info.custom_data),
                     "mcap_metadata": {k: dict(v) for k, v in info.mcap_metadata.items()}}
-        print(json.dumps(document, indent=2))
-        return 0
+        return emit("bag_info", to_json(document))
     width = max([len(t.name) for t in info.topics] + [5])
     lines = [f"Files:             {', '.join(f.name for f in info.files)}",
              f"Bag size:          {size / 1e6:.3f} MB",
@@ -80,11 +75,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         lines.extend(f"  {k}: {v}" for k, v in info.custom_data.items())
     if info.mcap_metadata:
         lines.append(f"MCAP metadata:     {', '.join(info.mcap_metadata)}")
-    try:
-        print("\n".join(lines))
-    except BrokenPipeError:
-        return 1
-    return 0
+    return emit("bag_info", "\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -12,10 +12,11 @@ report.json (without plots or an output bag).
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any
+
+from seated_occupant.cli._common import emit, to_json
 
 __all__ = ["add_bag_options", "is_bag", "main_bag"]
 
@@ -94,5 +95,4 @@ def main_bag(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("comfort: interrupted", file=sys.stderr)
         return 130
-    print(json.dumps(report, indent=2) if args.json else _table(report, axes), flush=True)
-    return 0
+    return emit("comfort", to_json(report) if args.json else _table(report, axes))

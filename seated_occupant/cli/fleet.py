@@ -10,18 +10,11 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import sys
-from typing import NoReturn
 
+from seated_occupant.cli._common import Parser
 from seated_occupant.fleet.adapter import DEFAULT_PROCESSOR
 
 _EXTRA = ("dask", "distributed", "pyarrow")
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (exit code 2)."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
 def _positive_int(text: str) -> int:
@@ -55,7 +48,7 @@ def _seconds(text: str) -> float:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(
+    parser = Parser(
         prog="fleet",
         description="Process every recording of a fleet (bag folders, .mcap files, folders searched recursively, "
                     "lists) with the process pipeline on a Dask cluster, into one Parquet table (and CSV) of "

@@ -19,17 +19,14 @@ import math
 import signal
 import sys
 from collections.abc import Sequence
-from typing import Any, NoReturn
+from typing import Any
+
+from seated_occupant.cli._common import Parser
 
 DRIVE_HELP = ("LENGTH_M:CLASS:SPEED_M_S, CLASS an ISO 8608 letter A-H, a Gd(n0) in m^3 (e.g. 1e-4) or smooth; "
               "repeatable, in driving order")
 BUMP_HELP = "POSITION_M:HEIGHT_MM:LENGTH_M (negative height for a pothole), raised-cosine shape; repeatable"
 QUARTER_CARS = ("golden", "sedan")
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
 def _positive(what: str, unit: str = "") -> Any:
@@ -71,7 +68,7 @@ def _triple(what: str) -> Any:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="make_bag", description="Write a synthetic seat-floor IMU bag (rosbag2 folder, MCAP storage) "
+    p = Parser(prog="make_bag", description="Write a synthetic seat-floor IMU bag (rosbag2 folder, MCAP storage) "
                 "with its ground truth, reproducible from --seed.")
     p.add_argument("out", metavar="OUT", help="bag folder to create (refused if it exists, unless --force)")
     p.add_argument("--signal", required=True,

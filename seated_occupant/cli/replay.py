@@ -21,14 +21,11 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 from types import FrameType
-from typing import Any, NoReturn
+from typing import Any
+
+from seated_occupant.cli._common import Parser
 
 _PROG = "replay"
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
 def _positive(what: str, *, allow_zero: bool = False) -> Callable[[str], float]:
@@ -52,7 +49,7 @@ def _remap(text: str) -> tuple[str, str]:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog=_PROG, description="Publish a rosbag2 bag's topics with their recorded timing, "
+    parser = Parser(prog=_PROG, description="Publish a rosbag2 bag's topics with their recorded timing, "
                      "optionally recording a node's outputs into a bag (harness mode).")
     parser.add_argument("bag", metavar="BAG", help="rosbag2 folder (MCAP or sqlite3) or a .mcap / .db3 file")
     play = parser.add_argument_group("playback")
