@@ -39,7 +39,7 @@ NOOP_PROCESSOR = "benchmarks.bench_fleet:noop_process"
 
 def noop_process(path: str, *, options: Any, occupant_file: str, report_dir: str | None) -> dict[str, Any]:
     """A processor doing nothing: the fleet's own cost per task (a report of process's shape)."""
-    location = {"exposure_s": 0.0, "axes": {a: {"rms": {"value": 0.0}} for a in "xz"}}
+    location = {"measured_s": 0.0, "axes": {a: {"metrics": {"rms": {"value": 0.0}}} for a in "xz"}}
     return {"duration_s": 0.0, "samples": 0, "grid_rate_hz": 0.0, "input": {},
             "locations": dict.fromkeys(("floor", "trunk", "head"), location)}
 

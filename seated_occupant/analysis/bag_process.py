@@ -7,6 +7,9 @@ types and stamps, except ``/diagnostics`` (stamped by the node's wall clock, so 
 equivalent). Memory stays flat: only decimated min/max envelopes, the metric time series and Welch
 sums are kept for the report (:mod:`.bag_report`).
 
+``process_recording`` is ``process`` on one recording as a library call (the command and the fleet
+call it): the output folder built atomically (output bag optional), the JSON report and plots.
+
 Input handling is the node's (the same pipeline): samples out of time order, duplicate stamps,
 non-finite or out-of-range values are dropped and counted, gaps are bridged or restart the model, and
 the report lists the counts.
@@ -17,15 +20,16 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import itertools
+import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from seated_occupant.errors import BagError
+from seated_occupant.errors import BagError, OutputExistsError, ParameterError
 from seated_occupant.io.bag_metadata import QosProfile
 from seated_occupant.io.bag_reader import ACCELERATION_FIELDS, AccelerationReader, iter_messages, open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
@@ -34,7 +38,8 @@ from seated_occupant.live import topics as T
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import LivePipeline
 
-__all__ = ["ProcessOptions", "ProcessResult", "choose_topic", "occupant_provenance", "process_bag"]
+__all__ = ["REPORT_FILE", "ProcessOptions", "ProcessResult", "choose_topic", "live_settings", "made_by",
+           "occupant_provenance", "output_name", "process_bag", "process_recording"]
 
 _ENVELOPE_BINS = 2000
 _QOS = {T.QosKind.RELIABLE: QosProfile(depth=100), T.QosKind.LATCHED: QosProfile(depth=1, durability="transient_local"),
@@ -236,3 +241,101 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         running_rms={k: ((np.asarray(s, np.int64) - info.start_ns) * 1e-9, np.asarray(v)) for k, (s, v) in
                      series.items()},
         welch=welch, sth_peak=sth_peak, linear_sth=linear_sth)
+
+
+# ---- the library entry point of ``process`` (the command and the fleet call it) ---------------------------
+
+REPORT_FILE = "report.json"
+
+
+def live_settings(params: Sequence[str] = (), *, occupant_file: str | Path | None = None) -> LiveSettings:
+    """The pipeline settings from ``NAME=VALUE`` node parameters (YAML values) and an occupant file."""
+    import yaml
+
+    values: dict[str, Any] = {}
+    for item in params:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip():
+            raise ParameterError(f"--param {item!r}: expected NAME=VALUE")
+        try:
+            values[name.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise ParameterError(f"--param {item!r}: the value is not a YAML scalar") from None
+    if occupant_file:
+        if not Path(occupant_file).is_file():
+            raise ParameterError(f"--occupant {occupant_file}: no such file")
+        values["occupant_file"] = str(Path(occupant_file).resolve())
+    return LiveSettings.from_mapping(values)
+
+
+def output_name(bag: str | Path) -> str:
+    """The name of a recording's output folder (the bag folder's or .mcap file's name)."""
+    return Path(bag).name.removesuffix(".mcap") or "bag"
+
+
+def made_by(folder: Path, tool: str) -> bool:
+    """Whether ``folder`` is an output folder ``tool`` wrote (its report says so), or an empty folder."""
+    try:
+        report = json.loads((folder / REPORT_FILE).read_text())
+        return bool(report["provenance"]["tool"] == tool)
+    except (OSError, ValueError, KeyError, TypeError):
+        return folder.is_dir() and not any(folder.iterdir())
+
+
+def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: str | None = None,
+                      namespace: str = "", params: Sequence[str] = (), occupant_file: str | Path | None = None,
+                      salvage: bool = False, write_bag: bool = True, plots: bool = True, force: bool = False,
+                      tool: str = "process", progress: Callable[[float, float], None] | None = None) -> dict[str, Any]:
+    """Run ``process`` on one recording and return its JSON report (see :mod:`.bag_report`).
+
+    ``out_dir``: the recording's output folder (``outputs/`` bag, ``report.json``, plots), built under a
+    temporary name beside it and renamed when complete, so it is whole or absent; an existing one is replaced
+    only with ``force`` and only where ``tool`` made it (OutputExistsError otherwise). None: nothing is
+    written, the report only. ``write_bag`` / ``plots``: leave out the output bag or the plots.
+    ``params``, ``occupant_file``: the node parameters (``NAME=VALUE``) and occupant file; ``progress`` is
+    called with (seconds done, seconds in the bag).
+    """
+    import os
+    import shutil
+
+    from seated_occupant import __version__
+    from seated_occupant.analysis.bag_report import report_dict, write_plots
+
+    settings = live_settings(params, occupant_file=occupant_file)
+    options = {"topic": topic, "namespace": namespace, "param": list(params),
+               "occupant": None if occupant_file is None else str(occupant_file), "salvage": salvage}
+    provenance = {"seated_occupant.tool": tool, "seated_occupant.input": str(Path(bag).resolve()),
+                  "seated_occupant.options": json.dumps(options), "seated_occupant.version": __version__}
+    process_options = ProcessOptions(topic=topic, namespace=namespace, settings=settings, salvage=salvage)
+    report_progress: Callable[[float], None] | None = None
+    if progress is not None:
+        info = open_bag(bag, salvage=salvage)
+        total_s = (info.end_ns - info.start_ns) * 1e-9
+        report_progress = lambda done_s: progress(done_s, total_s)  # noqa: E731 - a closure over the total
+    if out_dir is None:
+        result = process_bag(bag, None, process_options, provenance=provenance, progress=report_progress)
+        report = report_dict(result, options=options, output_dir=Path("."))
+        report["provenance"]["tool"] = tool
+        return report
+    out_dir = Path(out_dir)
+    if out_dir.exists() and (not force or not made_by(out_dir, tool)):
+        raise OutputExistsError(f"{out_dir}: exists; pass --force to replace it" if not force else
+                                f"{out_dir}: not an output of {tool} (no {REPORT_FILE} made by it); not replacing "
+                                "it even with --force")
+    staging = out_dir.parent / f".{out_dir.name}.partial-{os.getpid()}"
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    try:
+        result = process_bag(bag, staging / "outputs" if write_bag else None, process_options,
+                             provenance=provenance, progress=report_progress)
+        report = report_dict(result, options=options, output_dir=out_dir)
+        report["provenance"]["tool"] = tool
+        if plots:
+            report["plots"] = [str(out_dir / p.name) for p in write_plots(result, staging)]
+        (staging / REPORT_FILE).write_text(json.dumps(report, indent=2) + "\n")
+        if out_dir.exists():
+            shutil.rmtree(out_dir)  # checked above: this tool's own earlier output, and force
+        os.replace(staging, out_dir)
+        return report
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)

@@ -1,17 +1,19 @@
 """The report of an offline-processed bag: JSON summary and PNG plots (matplotlib, Agg).
 
-JSON: per location (floor or seat, head, trunk) and axis the comfort command's metrics (a_w, MTVV, VDV,
-crest factor, MSDV, the MTVV and VDV ratios), the floor total value a_v with its comfort reactions,
-the live STH peak, the input counts (used, dropped and why, gaps bridged, restarts) and provenance
-(package version, occupant file and SHA-256, settings, options, input file). Plots: time histories of
-floor and head vertical acceleration (min/max envelopes), running r.m.s., the whole-record STH (H1)
-with its coherence against the linear model, and Wk-weighted acceleration spectra of floor and head.
+JSON: per location (``floor`` or ``seat``, ``trunk``, ``head``) exactly the comfort command's assessment of
+a record (:meth:`seated_occupant.comfort.assessment.RecordAssessment.as_dict`: per-axis metrics with their
+weightings, the total value or the weighted RSS, MSDV, comfort reactions, and at the sensor location the
+health assessment: A(8) and daily VDV against the EU 2002/44/EC values, the ISO 2631-1 Annex B zone) plus
+``measured_s``; the live and the whole-record STH peak; the pipeline's accounting (``input``: every count,
+``accounting``: dropped, invalid, gaps bridged, model restarts, resets) and provenance (package version,
+occupant file and SHA-256, settings, options, input file). Plots: time histories of floor and head vertical
+acceleration (min/max envelopes), running r.m.s., the whole-record STH (H1) with its coherence against the
+linear model, and Wk-weighted acceleration spectra of floor and head.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 from typing import Any
 
@@ -20,58 +22,59 @@ import numpy as np
 from seated_occupant import __version__
 from seated_occupant.analysis.bag_process import ProcessResult
 
-__all__ = ["report_dict", "summary_row", "write_plots", "SUMMARY_HEADER"]
+__all__ = ["SUMMARY_HEADER", "accounting", "location_report", "report_dict", "summary_row", "total_value",
+           "write_plots"]
 
-_AXES = "xyz"
+#: Where each of the pipeline's locations is, in the comfort command's terms (it decides the verdicts).
+_LOCATIONS = {"floor": "SEAT_FLOOR", "seat": "SEAT_SURFACE", "head": "OCCUPANT_HEAD", "trunk": "OCCUPANT_TRUNK"}
+_INPUT_COUNTS = ("received", "used", "dropped_non_finite", "dropped_out_of_range", "dropped_backwards",
+                 "dropped_duplicate", "dropped_no_stamp", "zero_stamps", "gaps_bridged", "gap_restarts",
+                 "divergence_restarts", "resets")
 
 
-def _finite(value: float) -> float | None:
-    return float(value) if math.isfinite(value) else None
+def location_report(name: str, metrics: Any, *, daily_exposure_s: float) -> dict[str, Any] | None:
+    """One location's entry: the comfort command's assessment layout (``RecordAssessment.as_dict``) of the
+    pipeline's metrics, with ``measured_s`` (the time covered at the location); None where nothing was measured.
+    """
+    from seated_occupant.comfort.assessment import Axis, MeasurementLocation, assess_metrics
+
+    if not metrics.axes:
+        return None
+    assessment = assess_metrics({Axis(a): m for a, m in metrics.axes.items()},
+                                location=MeasurementLocation[_LOCATIONS[name]],
+                                motion_sickness=metrics.motion_sickness, exposure_s=daily_exposure_s)
+    return {"measured_s": metrics.exposure_s, **assessment.as_dict()}
 
 
-def _location(metrics: Any, axes: str) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    exposure = metrics.exposure_s
-    for axis in axes:
-        i = _AXES.index(axis)
-        rms, mtvv, vdv = metrics.rms[i], metrics.mtvv[i], metrics.vdv[i]
-        out[axis] = {
-            "rms": {"value": _finite(rms), "unit": "m/s^2"}, "mtvv": {"value": _finite(mtvv), "unit": "m/s^2"},
-            "vdv": {"value": _finite(vdv), "unit": "m/s^1.75"},
-            "crest_factor": {"value": _finite(metrics.crest_factor[i]), "unit": "1"},
-            "peak": {"value": _finite(metrics.crest_factor[i] * rms), "unit": "m/s^2"},
-            "msdv": {"value": _finite(metrics.msdv[i]), "unit": "m/s^1.5"},
-            "mtvv_ratio": {"value": _finite(mtvv / rms) if rms > 0 else None, "unit": "1"},
-            "vdv_ratio": {"value": _finite(vdv / (rms * exposure ** 0.25)) if rms > 0 and exposure > 0 else None,
-                          "unit": "1"},
-        }
-    return {"exposure_s": exposure, "axes": out}
+def accounting(status: Any) -> dict[str, int]:
+    """The pipeline's sample accounting in totals (the ``input`` block has every count)."""
+    return {"dropped_samples": status.dropped_backwards + status.dropped_duplicate + status.dropped_no_stamp,
+            "invalid_samples": status.dropped_non_finite + status.dropped_out_of_range,
+            "gaps_bridged": status.gaps_bridged, "model_restarts": status.gap_restarts + status.divergence_restarts,
+            "resets": status.resets}
 
 
 def report_dict(result: ProcessResult, *, options: dict[str, Any], output_dir: Path) -> dict[str, Any]:
     """The JSON report of one processed bag."""
-    from seated_occupant.comfort.assessment import comfort_reactions
-
     status = result.status
-    sensor = "floor" if result.settings.model_driven else "seat"
     locations: dict[str, Any] = {}
-    if result.metrics:
-        for name, metrics in result.metrics.items():
-            locations[name] = _location(metrics, "xyz" if name == sensor else "xz")
+    for name, metrics in (result.metrics or {}).items():
+        entry = location_report(name, metrics, daily_exposure_s=result.settings.daily_exposure_h * 3600.0)
+        if entry is not None:
+            locations[name] = entry
     report: dict[str, Any] = {
         "file": str(result.bag), "topic": result.topic, "type": result.msgtype,
         "output_bag": str(output_dir / result.output_bag.name) if result.output_bag else None,
         "samples": result.samples,
         "duration_s": result.duration_s, "grid_rate_hz": result.sample_rate_hz,
         "processing_s": result.elapsed_s,
-        "input": {k: getattr(status, k) for k in ("received", "used", "dropped_non_finite", "dropped_out_of_range",
-                                                   "dropped_backwards", "dropped_duplicate", "dropped_no_stamp",
-                                                   "zero_stamps", "gaps_bridged", "gap_restarts",
-                                                   "divergence_restarts")},
+        "input": {k: getattr(status, k) for k in _INPUT_COUNTS},
+        "accounting": accounting(status),
         "input_handling": "as the occupant node: out-of-order and duplicate stamps, non-finite and out-of-range "
                           "samples are dropped and counted; gaps up to max_gap_s are bridged, longer ones restart "
                           "the model and the running r.m.s.",
-        "damage": result.problems, "locations": locations, "sth_peak": result.sth_peak,
+        "damage": result.problems, "sensor": "floor" if result.settings.model_driven else "seat",
+        "locations": locations, "sth_peak": result.sth_peak,
         "messages_written": result.messages_written,
         "provenance": {"package": "seated_occupant", "version": __version__, "occupant": result.occupant,
                        "settings": dataclasses.asdict(result.settings), "options": options,
@@ -89,13 +92,6 @@ def report_dict(result: ProcessResult, *, options: dict[str, Any], output_dir: P
             report["sth_peak_whole_record"] = {"frequency_hz": float(f[k]), "gain": float(h1[k]),
                                                "coherence": float(coherence[k]), "segments": welch.count,
                                                "method": "H1, Hann, 50 % overlap, floor z to head vertical"}
-    floor = locations.get(sensor)
-    if floor and result.metrics:
-        m = result.metrics[sensor]
-        total = math.sqrt(sum(v * v for v in m.rms))
-        report["total_value"] = {"value": total, "unit": "m/s^2", "k": {"x": 1.0, "y": 1.0, "z": 1.0},
-                                 "weightings": {"x": "Wd", "y": "Wd", "z": "Wk"}, "location": sensor}
-        report["comfort"] = [r.label for r in comfort_reactions(total)]
     return report
 
 
@@ -107,16 +103,23 @@ def summary_row(report: dict[str, Any]) -> str:
     """One line of the summary table."""
     def z(location: str) -> str:
         axes = report["locations"].get(location, {}).get("axes", {})
-        value = axes.get("z", {}).get("rms", {}).get("value")
+        value = axes.get("z", {}).get("metrics", {}).get("rms", {}).get("value")
         return "-" if value is None else f"{value:.4g}"
 
     dropped = sum(v for k, v in report["input"].items() if k.startswith("dropped"))
     peak = report.get("sth_peak") or report.get("sth_peak_whole_record")
     peak_text = "-" if not peak else f"{peak['gain']:.3g} @ {peak['frequency_hz']:.3g} Hz"
-    total = report.get("total_value", {}).get("value")
+    total = total_value(report)
     name = Path(report["file"]).name
     return (f"{name[:31]:<32}{report['duration_s']:>11.1f}{report['samples']:>10}{dropped:>9}{z('floor'):>12}"
             f"{z('head'):>11}{'-' if total is None else f'{total:.3g}':>8}{peak_text:>16}")
+
+
+def total_value(report: dict[str, Any]) -> float | None:
+    """The sensor location's ISO total value a_v in a report (m/s^2), or None where it has none."""
+    entry = report["locations"].get(report.get("sensor", "floor"), {})
+    value = entry.get("total_value", {}).get("value")
+    return None if value is None else float(value)
 
 
 def _linear_curve(result: ProcessResult, frequencies: np.ndarray) -> np.ndarray:

@@ -52,15 +52,23 @@ def _table(report: dict[str, Any], axes: str) -> str:
     out += ["", f"{'location':<9}{'axis':<5}{'a_w':>10}{'MTVV':>10}{'VDV':>10}{'peak':>10}{'CF':>7}{'MSDV':>10}",
             f"{'':<14}{'m/s^2':>10}{'m/s^2':>10}{'m/s^1.75':>10}{'m/s^2':>10}{'':>7}{'m/s^1.5':>10}"]
     for location, entry in report["locations"].items():
-        for axis, m in entry["axes"].items():
+        msdv = (entry.get("motion_sickness") or {}).get("msdv")
+        for axis, a in entry["axes"].items():
             if location in ("floor", "seat") and axis not in axes:
                 continue
+            m = a["metrics"]
             out.append(f"{location:<9}{axis:<5}{fmt(m['rms']):>10}{fmt(m['mtvv']):>10}{fmt(m['vdv']):>10}"
-                       f"{fmt(m['peak']):>10}{fmt(m['crest_factor'], 3):>7}{fmt(m['msdv']):>10}")
+                       f"{fmt(m['peak']):>10}{fmt(m['crest_factor'], 3):>7}{fmt(msdv if axis == 'z' else None):>10}")
     out.append("")
-    if "total_value" in report:
-        out.append(f"total value a_v ({report['total_value']['location']} values; Wd, Wd, Wk, k = 1): "
-                   f"{report['total_value']['value']:.4g} m/s^2; comfort: {', '.join(report['comfort'])}")
+    sensor = report["locations"].get(report.get("sensor", "floor"), {})
+    if "total_value" in sensor:
+        out.append(f"total value a_v ({report.get('sensor', 'floor')} values; Wd, Wd, Wk, k = 1): "
+                   f"{fmt(sensor['total_value'])} m/s^2; comfort: {', '.join(sensor['comfort']['reactions'])}")
+    if "health" in sensor:
+        h = sensor["health"]
+        out.append(f"health ({h['exposure_h']:g} h): A(8) {fmt(h['a8'])} m/s^2, {h['a8_eu_2002_44']}; daily VDV "
+                   f"{fmt(h['daily_vdv'])} m/s^1.75, {h['vdv_eu_2002_44']}; ISO 2631-1 Annex B: "
+                   f"{h['iso_caution_zone_rms']['zone']}")
     peak = report.get("sth_peak") or report.get("sth_peak_whole_record")
     if peak:
         out.append(f"STH peak (model head / floor): {peak['gain']:.3g} at {peak['frequency_hz']:.3g} Hz")

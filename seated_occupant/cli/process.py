@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import shutil
 import signal
 import sys
 from collections.abc import Callable
@@ -24,7 +22,7 @@ from types import FrameType
 from typing import Any, NoReturn
 
 _PROG = "process"
-REPORT = "report.json"
+REPORT = "report.json"  # bag_process.REPORT_FILE (not imported here: --help loads no numpy)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -59,32 +57,19 @@ def _say(text: str) -> None:
 
 
 def _settings(args: argparse.Namespace) -> Any:
-    import yaml
+    from seated_occupant.analysis.bag_process import live_settings
 
-    from seated_occupant.errors import ParameterError
-    from seated_occupant.live.parameters import LiveSettings
-
-    values: dict[str, Any] = {}
-    for item in args.param:
-        name, sep, text = item.partition("=")
-        if not sep or not name.strip():
-            raise ParameterError(f"--param {item!r}: expected NAME=VALUE")
-        try:
-            values[name.strip()] = yaml.safe_load(text)
-        except yaml.YAMLError:
-            raise ParameterError(f"--param {item!r}: the value is not a YAML scalar") from None
-    if args.occupant:
-        if not Path(args.occupant).is_file():
-            raise ParameterError(f"--occupant {args.occupant}: no such file")
-        values["occupant_file"] = str(Path(args.occupant).resolve())
-    return LiveSettings.from_mapping(values)
+    return live_settings(args.param, occupant_file=args.occupant)
 
 
 def _target(out: Path, bag: str) -> Path:
-    return out / (Path(bag).name.removesuffix(".mcap") or "bag")
+    from seated_occupant.analysis.bag_process import output_name
+
+    return out / output_name(bag)
 
 
 def _check_targets(args: argparse.Namespace) -> None:
+    from seated_occupant.analysis.bag_process import made_by
     from seated_occupant.errors import OutputExistsError, ParameterError
 
     names = [_target(args.out, b).name for b in args.bags]
@@ -98,24 +83,18 @@ def _check_targets(args: argparse.Namespace) -> None:
             continue
         if not args.force:
             raise OutputExistsError(f"{target}: exists; pass --force to replace it")
-        if not _made_by_us(target):
+        if not made_by(target, _PROG):
             raise OutputExistsError(f"{target}: not an output of process (no {REPORT} made by it); not replacing it "
                                     "even with --force")
-
-
-def _made_by_us(target: Path) -> bool:
-    try:
-        report = json.loads((target / REPORT).read_text())
-        return bool(report["provenance"]["tool"] == _PROG)
-    except (OSError, ValueError, KeyError, TypeError):
-        return target.is_dir() and not any(target.iterdir())
 
 
 class _Progress:
     def __init__(self, name: str, total_s: float, enabled: bool) -> None:
         self.name, self.total_s, self.enabled = name, max(total_s, 1e-9), enabled
 
-    def __call__(self, done_s: float) -> None:
+    def __call__(self, done_s: float, total_s: float | None = None) -> None:
+        if total_s is not None:
+            self.total_s = max(total_s, 1e-9)
         if self.enabled:
             fraction = min(1.0, done_s / self.total_s)
             bar = "#" * int(30 * fraction)
@@ -127,62 +106,38 @@ class _Progress:
             sys.stderr.write("\n")
 
 
-def process_one(bag: str, args: argparse.Namespace, settings: Any, show_progress: bool) -> dict[str, Any]:
-    """Process one bag into its output folder (atomically); returns its JSON report."""
-    from seated_occupant.analysis.bag_process import ProcessOptions, process_bag
-    from seated_occupant.analysis.bag_report import report_dict, write_plots
-    from seated_occupant.io.bag_reader import open_bag
+def process_one(bag: str, args: argparse.Namespace, show_progress: bool) -> dict[str, Any]:
+    """Process one bag into its output folder (atomically, ``process_recording``); returns its JSON report."""
+    from seated_occupant.analysis.bag_process import process_recording
 
-    target = _target(args.out, bag)
-    staging = args.out / f".{target.name}.partial-{os.getpid()}"
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir(parents=True)
-    try:
-        info = open_bag(bag, salvage=args.salvage)
-        progress = _Progress(Path(bag).name, (info.end_ns - info.start_ns) * 1e-9, show_progress)
-        options = {"topic": args.topic, "namespace": args.namespace, "param": args.param, "occupant": args.occupant,
-                   "salvage": args.salvage}
-        provenance = {"seated_occupant.tool": _PROG, "seated_occupant.input": str(Path(bag).resolve()),
-                      "seated_occupant.options": json.dumps(options)}
-        from seated_occupant import __version__
-
-        provenance["seated_occupant.version"] = __version__
-        result = process_bag(bag, staging / "outputs", ProcessOptions(
-            topic=args.topic, namespace=args.namespace, settings=settings, salvage=args.salvage),
-            provenance=provenance, progress=progress)
-        progress.done()
-        report = report_dict(result, options=options, output_dir=target)
-        report["provenance"]["tool"] = _PROG
-        if not args.no_plots:
-            report["plots"] = [str(target / p.name) for p in write_plots(result, staging)]
-        (staging / REPORT).write_text(json.dumps(report, indent=2) + "\n")
-        if target.exists():
-            shutil.rmtree(target)  # checked before starting: our own earlier output, and --force
-        os.replace(staging, target)
-        return report
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    progress = _Progress(Path(bag).name, 0.0, show_progress)
+    report = process_recording(bag, out_dir=_target(args.out, bag), topic=args.topic, namespace=args.namespace,
+                               params=args.param, occupant_file=args.occupant, salvage=args.salvage,
+                               plots=not args.no_plots, force=args.force, tool=_PROG,
+                               progress=progress if show_progress else None)
+    progress.done()
+    return report
 
 
-def _worker(bag: str, args: argparse.Namespace, settings: Any) -> dict[str, Any]:
+def _worker(bag: str, args: argparse.Namespace) -> dict[str, Any]:
     signal.signal(signal.SIGTERM, _raise_interrupt)
-    return process_one(bag, args, settings, False)
+    return process_one(bag, args, False)
 
 
 def _raise_interrupt(number: int, frame: FrameType | None) -> None:
     raise KeyboardInterrupt(signal.Signals(number).name)
 
 
-def _run(args: argparse.Namespace, settings: Any, done: Callable[[dict[str, Any]], None]) -> None:
+def _run(args: argparse.Namespace, done: Callable[[dict[str, Any]], None]) -> None:
     if args.jobs <= 1 or len(args.bags) == 1:
         for bag in args.bags:
-            done(process_one(bag, args, settings, sys.stderr.isatty()))
+            done(process_one(bag, args, sys.stderr.isatty()))
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     with ProcessPoolExecutor(max_workers=args.jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [pool.submit(_worker, bag, args, settings) for bag in args.bags]
+        futures = [pool.submit(_worker, bag, args) for bag in args.bags]
         try:
             for future in as_completed(futures):
                 done(future.result())
@@ -196,7 +151,7 @@ def _run(args: argparse.Namespace, settings: Any, done: Callable[[dict[str, Any]
 def main(argv: list[str] | None = None) -> int:
     """Entry point; 0 done, 2 unusable input, 130 interrupted."""
     args = _parser().parse_args(argv)
-    from seated_occupant.analysis.bag_report import SUMMARY_HEADER, summary_row
+    from seated_occupant.analysis.bag_report import SUMMARY_HEADER, summary_row, total_value
     from seated_occupant.errors import SeatedOccupantError
 
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
@@ -212,10 +167,10 @@ def main(argv: list[str] | None = None) -> int:
             raise SeatedOccupantError("--compare takes one input bag (the one the live run replayed)")
         if args.jobs < 1:
             raise SeatedOccupantError(f"--jobs {args.jobs}: must be at least 1")
-        settings = _settings(args)
+        _settings(args)  # a bad --param or --occupant is refused before any bag starts
         _check_targets(args)
         args.out.mkdir(parents=True, exist_ok=True)
-        _run(args, settings, done)
+        _run(args, done)
     except SeatedOccupantError as error:
         _say(f"error: {error}")
         return 2
@@ -228,8 +183,8 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, previous)
     rows = [SUMMARY_HEADER] + [summary_row(r) for r in finished]
     summary = {"tool": _PROG, "bags": [{"file": r["file"], "report": str(Path(r["output_bag"]).parent / REPORT),
-                                        "total_value": r.get("total_value"), "sth_peak": r.get("sth_peak"),
-                                        "input": r["input"]} for r in finished],
+                                        "total_value": total_value(r), "sth_peak": r.get("sth_peak"),
+                                        "input": r["input"], "accounting": r["accounting"]} for r in finished],
                "provenance": finished[0]["provenance"] if finished else {}}
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (args.out / "summary.txt").write_text("\n".join(rows) + "\n")

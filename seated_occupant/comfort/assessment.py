@@ -25,7 +25,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 from typing import Any, NamedTuple
@@ -51,7 +51,7 @@ __all__ = [
     "DEFAULT_WEIGHTINGS", "HEALTH_K", "COMFORT_K", "REFERENCE_DURATION_S",
     "EU_A8_ACTION", "EU_A8_LIMIT", "EU_VDV_ACTION", "EU_VDV_LIMIT", "CAUTION_ZONE_RMS_8H", "CAUTION_ZONE_VDV",
     "caution_zone_rms_bounds", "comfort_reactions", "assess_health", "assess_comfort", "rms_ratio",
-    "seat_transmissibility", "assess_record", "total_value_caveat", "check_settle_time",
+    "seat_transmissibility", "assess_record", "assess_metrics", "total_value_caveat", "check_settle_time",
 ]
 
 
@@ -369,27 +369,48 @@ def assess_record(acceleration: Mapping[Axis, ArrayLike], sample_rate_hz: float,
     stream.update(data, outputs=False)
     stream.flush(outputs=False)
     metrics = stream.metrics()
-    per_axis = {a: metrics[a.value] for a in axes}
-    notes = [location.note]
-    if stream.settle_samples:
-        notes.append(f"first {stream.settle_samples / stream.sample_rate_hz:g} s weighted but not measured (settling)")
-    off_default = [f"{a.value}: {chosen[a].label}" for a in axes if chosen[a] is not default[a]]
+    settling = ([f"first {stream.settle_samples / stream.sample_rate_hz:g} s weighted but not measured (settling)"]
+                if stream.settle_samples else [])
+    return assess_metrics({a: metrics[a.value] for a in axes}, location=location,
+                          motion_sickness=metrics["z (Wf)"] if sickness else None, exposure_s=exposure_s,
+                          notes=settling)
+
+
+def assess_metrics(axes: Mapping[Axis, AxisMetrics], *, location: MeasurementLocation = MeasurementLocation.SEAT_FLOOR,
+                   motion_sickness: AxisMetrics | None = None, exposure_s: float = REFERENCE_DURATION_S,
+                   notes: Sequence[str] = ()) -> RecordAssessment:
+    """The assessment of metrics already measured (e.g. by the live pipeline), as :func:`assess_record` gives it.
+
+    ``axes``: per-axis metrics, each with its weighting; ``motion_sickness``: the vertical Wf channel of a seat
+    location (MSDV), or None; ``notes``: lines about the measurement, placed after the location's note.
+    """
+    if not axes:
+        raise InputSignalError("assessment: need the metrics of at least one axis")
+    per_axis = {a: axes[a] for a in Axis if a in axes}
+    default = {a: Weighting.WK for a in Axis} if location.is_occupant else DEFAULT_WEIGHTINGS
+    unweighted = [m.name for m in per_axis.values() if m.weighting is None]
+    if unweighted:
+        raise ParameterError(f"assessment: channel(s) {', '.join(unweighted)} carry no frequency weighting")
+    chosen = {a: m.weighting for a, m in per_axis.items() if m.weighting is not None}
+    all_notes = [location.note, *notes]
+    off_default = [f"{a.value}: {w.label}" for a, w in chosen.items() if w is not default[a]]
     if off_default:
-        notes.append("non-default weightings " + ", ".join(off_default))
+        all_notes.append("non-default weightings " + ", ".join(off_default))
     health = comfort = None
     caveat = total_value_caveat(location, chosen)
     if not location.is_occupant:
         health = assess_health(per_axis, exposure_s=exposure_s)
         if off_default:
-            notes.append("health figures use the chosen weightings; ISO 2631-1 and 2002/44/EC define them for "
-                         "Wd (x, y) and Wk (z), so with other weightings they are indicative only")
+            all_notes.append("health figures use the chosen weightings; ISO 2631-1 and 2002/44/EC define them for "
+                             "Wd (x, y) and Wk (z), so with other weightings they are indicative only")
         if caveat is None:
             comfort = assess_comfort(per_axis)
         else:
-            notes.append(f"no comfort assessment: {caveat}")
-        if len(axes) < 3:
-            notes.append(f"health{' and comfort' if comfort else ''} from axes {', '.join(a.value for a in axes)} only")
+            all_notes.append(f"no comfort assessment: {caveat}")
+        if len(per_axis) < 3:
+            all_notes.append(f"health{' and comfort' if comfort else ''} from axes "
+                             f"{', '.join(a.value for a in per_axis)} only")
     rss = math.sqrt(sum(m.rms ** 2 for m in per_axis.values()))
-    return RecordAssessment(location=location, axes=per_axis, motion_sickness=metrics["z (Wf)"] if sickness else None,
-                            health=health, comfort=comfort, notes=tuple(notes), weighted_rss=rss,
-                            total_value_caveat=caveat)
+    return RecordAssessment(location=location, axes=per_axis,
+                            motion_sickness=None if location.is_occupant else motion_sickness, health=health,
+                            comfort=comfort, notes=tuple(all_notes), weighted_rss=rss, total_value_caveat=caveat)

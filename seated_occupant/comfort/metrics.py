@@ -176,6 +176,34 @@ class AxisMetrics:
         return self.rms * math.sqrt(self.duration_s)
 
     @classmethod
+    def over_segments(cls, parts: Sequence[AxisMetrics]) -> AxisMetrics:
+        """The metrics of one channel over several measured segments (e.g. between restarts), as one record.
+
+        r.m.s. values from the summed squares, VDV from the summed fourth powers, means weighted by samples,
+        MTVV and peaks as maxima; ``unweighted_peak_about_mean`` is bounded from the segments' own means (the
+        samples are gone), so it may exceed the exact value. One part is returned as it is.
+        """
+        if not parts:
+            raise InputSignalError("metrics over segments: need at least one segment")
+        first = parts[0]
+        if len(parts) == 1:
+            return first
+        n = sum(p.n_samples for p in parts)
+        mean = sum(p.unweighted_mean * p.n_samples for p in parts) / n
+        mean_square = sum(p.unweighted_rms ** 2 * p.n_samples for p in parts) / n
+        return cls(
+            name=first.name, weighting=first.weighting, sample_rate_hz=first.sample_rate_hz, n_samples=n,
+            tau_s=first.tau_s, running_method=first.running_method,
+            rms=math.sqrt(sum(p.rms ** 2 * p.n_samples for p in parts) / n),
+            mtvv_linear=max(p.mtvv_linear for p in parts), mtvv_exponential=max(p.mtvv_exponential for p in parts),
+            vdv=sum(p.vdv ** 4 for p in parts) ** 0.25, peak=max(p.peak for p in parts), unweighted_mean=mean,
+            unweighted_rms=math.sqrt(mean_square),
+            unweighted_rms_about_mean=math.sqrt(max(mean_square - mean ** 2, 0.0)),
+            unweighted_peak=max(p.unweighted_peak for p in parts),
+            unweighted_peak_about_mean=max(p.unweighted_peak_about_mean + abs(p.unweighted_mean - mean) for p in parts),
+        )
+
+    @classmethod
     def from_totals(cls, totals: streaming.ChannelTotals, *, name: str, weighting: Weighting | None,
                     sample_rate_hz: float, tau_s: float, running_method: RunningRmsMethod) -> AxisMetrics:
         """Metrics from a channel's accumulated sums; raises InputSignalError on a too-short record."""

@@ -1,17 +1,18 @@
 """The one call from a fleet task into the per-recording ``process`` pipeline.
 
 :func:`process_recording` is the default processor of every fleet task. It runs exactly what ``process
-BAG`` runs, the same function (:func:`seated_occupant.cli.process.process_one`) with the same topic,
-namespace, node parameters, occupant file and salvage options, and returns process's JSON report (the
-``report.json`` that ``process`` writes) plus the recording's own metadata. Then
-:func:`seated_occupant.fleet.rows.rows_from_report` turns it into rows. Without ``--reports`` the output bag
-goes to a temporary folder and is deleted; with it the output folder of ``process`` (output bag, report.json,
-plots) goes to ``report_dir``.
+BAG`` runs, the same library call (:func:`seated_occupant.analysis.bag_process.process_recording`) with the
+same topic, namespace, node parameters, occupant file and salvage options, and returns process's JSON report
+(the ``report.json`` that ``process`` writes) plus the recording's own metadata. Then
+:func:`seated_occupant.fleet.rows.rows_from_report` turns it into rows. Without ``--reports`` nothing is
+written (no output bag, no plots); with it the output folder of ``process`` (output bag, report.json, plots)
+goes to ``report_dir``.
 
 The report fields fleet reads (see :mod:`seated_occupant.analysis.bag_report`): ``duration_s``,
-``grid_rate_hz``, ``samples``, ``input`` (counts), ``locations.<floor|seat|trunk|head>`` (``exposure_s``,
-``axes.<x|y|z>.<rms|vdv|mtvv|crest_factor|msdv>.value``), ``total_value``, ``comfort``,
-``sth_peak_whole_record`` (or the live ``sth_peak``), ``provenance.settings.daily_exposure_h``.
+``grid_rate_hz``, ``samples``, ``accounting`` (dropped, invalid, gaps bridged, model restarts), ``sensor``,
+``locations.<floor|seat|trunk|head>`` (the comfort command's layout: ``axes.<x|y|z>.metrics.<rms|vdv|mtvv|
+crest_factor>.value``, ``motion_sickness.msdv``, ``total_value``, ``comfort.reactions``, ``health.a8``,
+``health.daily_vdv`` and their EU zones), ``sth_peak_whole_record`` (or the live ``sth_peak``).
 ``recording_metadata`` (``road_class``, ``speed_mps``) is added here from the bag's custom_data, where the
 recording carries them (``make_bag`` writes ``road_class`` and ``speed_m_s``).
 
@@ -22,10 +23,7 @@ cannot process (the message becomes the row's error text).
 
 from __future__ import annotations
 
-import argparse
 import importlib
-import shutil
-import tempfile
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -61,25 +59,23 @@ def process_recording(path: str, *, options: Mapping[str, Any], occupant_file: s
                       report_dir: str | None) -> Mapping[str, Any]:
     """Run the ``process`` pipeline on one recording and return its report dictionary.
 
-    ``report_dir``: where ``process`` writes its output folder for this recording (output bag, report.json,
-    plots; ``--reports``), or None to keep the report dictionary only.
+    ``report_dir``: where ``process``'s output folder for this recording goes (output bag, report.json,
+    plots; ``--reports``; replaced when a rerun redoes the recording), or None to compute the report only
+    (no output bag, no plots, nothing written).
     """
-    from seated_occupant.cli import process
+    from seated_occupant.analysis import bag_process
 
     unknown = sorted(set(options) - set(PROCESS_OPTIONS))
     if unknown:
         raise ParameterError(f"fleet options: unknown {', '.join(unknown)}; known: {', '.join(PROCESS_OPTIONS)}")
     chosen = {**PROCESS_OPTIONS, **options}
-    out = Path(report_dir) if report_dir is not None else Path(tempfile.mkdtemp(prefix="fleet_process_"))
-    args = argparse.Namespace(bags=[path], out=out, topic=chosen["topic"], namespace=chosen["namespace"],
-                              param=list(chosen["param"]), occupant=occupant_file, salvage=chosen["salvage"],
-                              force=True, jobs=1, no_plots=report_dir is None)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        report = process.process_one(path, args, process._settings(args), False)
-    finally:
-        if report_dir is None:
-            shutil.rmtree(out, ignore_errors=True)
+    out_dir = None
+    if report_dir is not None:
+        Path(report_dir).mkdir(parents=True, exist_ok=True)
+        out_dir = Path(report_dir) / bag_process.output_name(path)
+    report = bag_process.process_recording(
+        path, out_dir=out_dir, topic=chosen["topic"], namespace=chosen["namespace"], params=list(chosen["param"]),
+        occupant_file=occupant_file, salvage=chosen["salvage"], force=True, tool="process")
     return {**report, "recording_metadata": _recording_metadata(path)}
 
 

@@ -1,10 +1,10 @@
 """Rows of the results table from one recording's report (or from its failure).
 
 The report is process's JSON report (see :mod:`seated_occupant.fleet.adapter` for the fields read): per
-location and axis the comfort metrics, the input counts, the total value and comfort reactions, the STH
-peak, plus the recording's own metadata. A row holds what the report says, so a recording's rows equal what
-``process`` reports for it. The one derived pair is A(8) and daily VDV of the sensor location, which the
-report does not carry: they follow from its a_w and VDV by the ISO 2631-1 rule (:func:`_health`).
+location the comfort command's assessment (per-axis metrics, MSDV, total value and comfort reactions, and at
+the sensor location the health assessment: A(8) and daily VDV with their EU 2002/44/EC zones), the
+pipeline's accounting, the STH peak, plus the recording's own metadata. A row holds what the report says,
+copied, never recomputed, so a recording's rows equal what ``process`` reports for it.
 """
 
 from __future__ import annotations
@@ -65,46 +65,26 @@ def failure_row(task: FleetTask, status: Status, error: str, runtime: RunTime) -
 
 
 def _axis_value(entry: Mapping[str, Any], axis: str, metric: str) -> float | None:
-    return _number(entry.get("axes", {}).get(axis, {}).get(metric))
-
-
-def _health(entry: Mapping[str, Any], daily_exposure_s: float) -> Row:
-    """A(8) and daily VDV of the sensor location, from process's a_w and VDV (ISO 2631-1 k factors).
-
-    The same arithmetic as :func:`seated_occupant.comfort.assessment.assess_health` (and the node's A(8)):
-    the governing k-weighted axis, the record taken as representative of ``daily_exposure_s``.
-    """
-    from seated_occupant.comfort.assessment import (
-        EU_A8_ACTION,
-        EU_A8_LIMIT,
-        EU_VDV_ACTION,
-        EU_VDV_LIMIT,
-        HEALTH_K,
-        REFERENCE_DURATION_S,
-        Axis,
-        ExposureZone,
-    )
-
-    k_rms = [HEALTH_K[Axis(a)] * v for a in AXES if (v := _axis_value(entry, a, "rms")) is not None]
-    k_vdv = [HEALTH_K[Axis(a)] * v for a in AXES if (v := _axis_value(entry, a, "vdv")) is not None]
-    measured_s = _number(entry.get("exposure_s"))
-    if not k_rms or not k_vdv or not measured_s:
-        return {}
-    a8 = max(k_rms) * math.sqrt(daily_exposure_s / REFERENCE_DURATION_S)
-    daily_vdv = max(k_vdv) * (daily_exposure_s / measured_s) ** 0.25
-    return {"a8": a8, "a8_eu_zone": ExposureZone.of(a8, EU_A8_ACTION, EU_A8_LIMIT).value,
-            "daily_vdv": daily_vdv, "daily_vdv_eu_zone": ExposureZone.of(daily_vdv, EU_VDV_ACTION, EU_VDV_LIMIT).value}
+    return _number(entry.get("axes", {}).get(axis, {}).get("metrics", {}).get(metric))
 
 
 def _location_fields(entry: Mapping[str, Any]) -> Row:
-    """Per-axis columns of one location from process's report entry."""
+    """The columns of one location, copied from process's report entry (the comfort command's layout)."""
     fields: Row = {}
     for axis in AXES:
         fields[f"a_w_{axis}"] = _axis_value(entry, axis, "rms")
         fields[f"vdv_{axis}"] = _axis_value(entry, axis, "vdv")
         fields[f"mtvv_{axis}"] = _axis_value(entry, axis, "mtvv")
         fields[f"crest_factor_{axis}"] = _axis_value(entry, axis, "crest_factor")
-    fields["msdv_z"] = _axis_value(entry, "z", "msdv")
+    fields["msdv_z"] = _number((entry.get("motion_sickness") or {}).get("msdv"))
+    fields["total_value"] = _number(entry.get("total_value"))
+    reactions = (entry.get("comfort") or {}).get("reactions")
+    fields["comfort_band"] = "; ".join(reactions) if reactions else None
+    health = entry.get("health") or {}
+    fields["a8"] = _number(health.get("a8"))
+    fields["a8_eu_zone"] = health.get("a8_eu_2002_44")
+    fields["daily_vdv"] = _number(health.get("daily_vdv"))
+    fields["daily_vdv_eu_zone"] = health.get("vdv_eu_2002_44")
     return fields
 
 
@@ -121,21 +101,15 @@ def rows_from_report(task: FleetTask, report: Mapping[str, Any], runtime: RunTim
     unknown = sorted(set(locations) - set(LOCATIONS))
     if unknown:
         raise KeyError(f"the report has location(s) {', '.join(unknown)}, which fleet does not know")
-    counts = report.get("input", {})
+    counts = report.get("accounting") or {}
     sth = report.get("sth_peak_whole_record") or report.get("sth_peak") or {}
     vehicle = report.get("recording_metadata") or {}
-    total = report.get("total_value") or {}
-    sensor = total.get("location", "floor")
-    settings = report.get("provenance", {}).get("settings", {})
-    daily_exposure_s = 3600.0 * float(settings.get("daily_exposure_h", 8.0))
     shared = {
         "status": Status.OK.value, "duration_s": _number(report.get("duration_s")),
         "sample_rate_hz": _number(report.get("grid_rate_hz")), "n_samples": _count(report.get("samples")),
-        "dropped_samples": sum(int(counts.get(k, 0)) for k in ("dropped_backwards", "dropped_duplicate",
-                                                               "dropped_no_stamp")),
-        "invalid_samples": sum(int(counts.get(k, 0)) for k in ("dropped_non_finite", "dropped_out_of_range")),
-        "gaps_bridged": _count(counts.get("gaps_bridged")),
-        "model_restarts": int(counts.get("gap_restarts", 0)) + int(counts.get("divergence_restarts", 0)),
+        "dropped_samples": _count(counts.get("dropped_samples")),
+        "invalid_samples": _count(counts.get("invalid_samples")),
+        "gaps_bridged": _count(counts.get("gaps_bridged")), "model_restarts": _count(counts.get("model_restarts")),
         "sth_peak_frequency_hz": _number(sth.get("frequency_hz")), "sth_peak_gain": _number(sth.get("gain")),
         "road_class": vehicle.get("road_class") or None, "speed_mps": _number(vehicle.get("speed_mps")),
     }
@@ -145,10 +119,5 @@ def rows_from_report(task: FleetTask, report: Mapping[str, Any], runtime: RunTim
         row.update(shared)
         row.update(_location_fields(locations[name]))
         row["location"] = name
-        if name == sensor:
-            row["total_value"] = _number(total)
-            comfort = report.get("comfort")
-            row["comfort_band"] = "; ".join(comfort) if comfort else None
-            row.update(_health(locations[name], daily_exposure_s))
         rows.append(row)
     return rows

@@ -60,7 +60,8 @@ COLUMNS: tuple[Column, ...] = (
     *_per_axis("vdv", "m/s^1.75", "vibration dose value"),
     *_per_axis("mtvv", "m/s^2", "maximum transient vibration value"),
     *_per_axis("crest_factor", "1", "crest factor"),
-    Column("msdv_z", "float64", "m/s^1.5", "motion sickness dose value (Wf), vertical axis"),
+    Column("msdv_z", "float64", "m/s^1.5", "motion sickness dose value (Wf), vertical axis, at the sensor "
+           "location; null at head and trunk (as the comfort command)"),
     Column("total_value", "float64", "m/s^2", "total value a_v of the sensor location (floor or seat); null elsewhere"),
     Column("comfort_band", "string", "", "ISO 2631-1 C.2.3 reactions containing a_v, joined with '; '"),
     Column("a8", "float64", "m/s^2", "daily exposure A(8) at the sensor location (k = 1.4, 1.4, 1; the "

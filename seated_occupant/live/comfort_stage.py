@@ -15,6 +15,8 @@ fourth powers, MSDV from the summed squares, MTVV and peak as maxima, exposure t
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import NamedTuple
 
 import numpy as np
@@ -50,22 +52,34 @@ class LocationMetrics(NamedTuple):
     crest_factor: tuple[float, float, float]
     msdv: tuple[float, float, float]
     exposure_s: float
+    #: The ISO 2631-1 metrics of each axis over the covered time (x, y, z or x, z; the location's weightings),
+    #: for :func:`seated_occupant.comfort.assessment.assess_metrics`; empty where not measured.
+    axes: Mapping[str, AxisMetrics] = MappingProxyType({})
+    #: The vertical axis with Wf (MSDV) at the sensor location; None at head and trunk.
+    motion_sickness: AxisMetrics | None = None
 
 
 class _Dose:
     """Doses of one channel over the finished segments."""
 
-    __slots__ = ("n", "sum_sq", "vdv4", "mtvv", "peak")
+    __slots__ = ("n", "sum_sq", "vdv4", "mtvv", "peak", "parts")
 
     def __init__(self) -> None:
         self.n, self.sum_sq, self.vdv4, self.mtvv, self.peak = 0, 0.0, 0.0, 0.0, 0.0
+        self.parts: list[AxisMetrics] = []
 
     def add(self, m: AxisMetrics) -> None:
+        self.parts.append(m)
         self.n += m.n_samples
         self.sum_sq += m.rms * m.rms * m.n_samples
         self.vdv4 += m.vdv ** 4
         self.mtvv = max(self.mtvv, m.mtvv)
         self.peak = max(self.peak, m.peak)
+
+    def whole(self, m: AxisMetrics | None) -> AxisMetrics | None:
+        """The channel's metrics over the finished segments and ``m`` (the current one, if measured)."""
+        parts = self.parts + ([m] if m is not None else [])
+        return AxisMetrics.over_segments(parts) if parts else None
 
     def combined(self, m: AxisMetrics | None) -> tuple[int, float, float, float, float]:
         """(n, rms, vdv, mtvv, peak) over the finished segments and ``m`` (the current one, if measured)."""
@@ -196,9 +210,13 @@ class ComfortStage:
             values: dict[str, list[float]] = {k: [0.0, 0.0, 0.0] for k in
                                               ("rms", "running_rms", "mtvv", "vdv", "crest_factor", "msdv")}
             exposure = 0.0
+            whole: dict[str, AxisMetrics] = {}
             for a in axes:
                 i = "xyz".index(a)
                 name = f"{location}_{a}"
+                measured = self._doses[name].whole(None if current is None else current[name])
+                if measured is not None:
+                    whole[a] = measured
                 n, rms, vdv, mtvv, peak = self._doses[name].combined(None if current is None else current[name])
                 n_wf, rms_wf, *_ = self._doses[name + "_wf"].combined(
                     None if current is None else current[name + "_wf"])
@@ -207,8 +225,13 @@ class ComfortStage:
                 values["running_rms"][i] = running.get(name, 0.0)
                 values["crest_factor"][i] = peak / rms if rms > 0.0 else 0.0  # no vibration on the axis
                 values["msdv"][i] = rms_wf * math.sqrt(n_wf / self.rate_hz)
+            sickness = None
+            if location == self.sensor:
+                wf = f"{location}_z_wf"
+                sickness = self._doses[wf].whole(None if current is None else current[wf])
             out[location] = LocationMetrics(**{k: (v[0], v[1], v[2]) for k, v in values.items()},
-                                            exposure_s=exposure)
+                                            exposure_s=exposure, axes=MappingProxyType(whole),
+                                            motion_sickness=sickness)
         return out
 
     def exposure(self, sensor: LocationMetrics, daily_exposure_h: float) -> tuple[float, float, float]:

@@ -80,12 +80,30 @@ def test_report_agrees_with_iso_weighting_and_the_linear_model(processed: Path) 
 
     report = json.loads((processed / "sine" / "report.json").read_text())
     expected_floor = abs(analog_response(Weighting.WK, np.array([4.0]))[0]) / np.sqrt(2)
-    floor_z = report["locations"]["floor"]["axes"]["z"]["rms"]["value"]
+    floor_z = report["locations"]["floor"]["axes"]["z"]["metrics"]["rms"]["value"]
     assert floor_z == pytest.approx(expected_floor, rel=0.01)
     sth = abs(frequency_response(linearize(load_model()), np.array([4.0]))[0])
-    head_z = report["locations"]["head"]["axes"]["z"]["rms"]["value"]
+    head_z = report["locations"]["head"]["axes"]["z"]["metrics"]["rms"]["value"]
     assert head_z == pytest.approx(expected_floor * sth, rel=0.03)  # after the start transient, the linear gain
     assert report["input"]["used"] == 20000 and report["input"]["dropped_backwards"] == 0
+    assert report["accounting"] == {"dropped_samples": 0, "invalid_samples": 0, "gaps_bridged": 0,
+                                    "model_restarts": 0, "resets": 0}
+    # the comfort command's health assessment at the floor (ISO 2631-1 k = 1.4, 1.4, 1; 8 h; EU 2002/44/EC)
+    floor = report["locations"]["floor"]
+    rms = {a: floor["axes"][a]["metrics"]["rms"]["value"] for a in "xyz"}
+    health = floor["health"]
+    assert health["a8"]["value"] == pytest.approx(max(1.4 * rms["x"], 1.4 * rms["y"], rms["z"]), rel=1e-12)
+    assert health["a8_eu_2002_44"] == ("below the exposure action value" if health["a8"]["value"] < 0.5 else
+                                       "at or above the exposure action value, below the limit value")
+    vdv = max(k * floor["axes"][a]["metrics"]["vdv"]["value"] for a, k in zip("xyz", (1.4, 1.4, 1.0), strict=True))
+    assert health["daily_vdv"]["value"] == pytest.approx(vdv * (8 * 3600 / floor["measured_s"]) ** 0.25, rel=1e-9)
+    assert floor["total_value"]["value"] == pytest.approx(np.sqrt(sum(v * v for v in rms.values())), rel=1e-12)
+    assert floor["comfort"]["reactions"] and floor["motion_sickness"]["msdv"]["value"] > 0
+    for occupant in ("head", "trunk"):  # the comfort command's verdict rules: none on the occupant
+        entry = report["locations"][occupant]
+        assert sorted(entry["axes"]) == ["x", "z"]
+        assert "health" not in entry and "comfort" not in entry and "total_value" not in entry
+        assert entry["weighted_rss"]["iso_total_value"] is False
     provenance = report["provenance"]
     assert provenance["version"] and provenance["options"]["namespace"] == "car1"
     assert provenance["occupant"]["sha256"] == hashlib.sha256(Path(default_occupant_file()).read_bytes()).hexdigest()
@@ -192,7 +210,7 @@ def test_comfort_on_a_bag_uses_the_pipeline(sine_bag: Path) -> None:
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)
     expected = abs(analog_response(Weighting.WK, np.array([4.0]))[0]) / np.sqrt(2)
-    assert report["locations"]["floor"]["axes"]["z"]["rms"]["value"] == pytest.approx(expected, rel=0.01)
+    assert report["locations"]["floor"]["axes"]["z"]["metrics"]["rms"]["value"] == pytest.approx(expected, rel=0.01)
     assert report["input"]["used"] == 20000 and "as the occupant node" in report["input_handling"]
     table = _run(BIN / "comfort", sine_bag, "--axes", "z")
     assert table.returncode == 0 and "same pipeline" in table.stdout and "head" in table.stdout

@@ -366,3 +366,25 @@ def test_stream_refuses_a_chunk_of_the_wrong_width_before_it_starts(width: int) 
     with pytest.raises(InputSignalError, match=rf"shape \(10, {width}\); expected \(n, 3\)"):
         stream.update(np.zeros((10, width)))
     assert stream.n_samples == 0
+
+
+def test_metrics_over_segments_equal_those_of_the_joined_record() -> None:
+    from seated_occupant.comfort.metrics import AxisMetrics
+
+    fs = 200.0
+    first = np.random.default_rng(3).normal(0.5, 1.0, 800)
+    second = 3.0 * np.sin(2 * math.pi * 2.0 * np.arange(1200) / fs) - 1.0
+    joined = np.concatenate([first, second])
+    parts = [axis_metrics(first, fs, weighting=None), axis_metrics(second, fs, weighting=None)]
+    whole = AxisMetrics.over_segments(parts)
+    assert whole.n_samples == joined.size and whole.duration_s == pytest.approx(joined.size / fs)
+    assert whole.rms == pytest.approx(np.sqrt(np.mean(joined ** 2)), rel=1e-9)
+    assert whole.vdv == pytest.approx((np.sum(joined ** 4) / fs) ** 0.25, rel=1e-9)
+    assert whole.peak == pytest.approx(np.max(np.abs(joined)), rel=1e-12)
+    assert whole.mtvv == max(p.mtvv for p in parts)  # the running r.m.s. restarts with each segment
+    assert whole.unweighted_mean == pytest.approx(np.mean(joined), rel=1e-9)
+    assert whole.unweighted_rms_about_mean == pytest.approx(np.std(joined), rel=1e-9)
+    assert whole.unweighted_peak_about_mean >= np.max(np.abs(joined - np.mean(joined))) * (1 - 1e-12)
+    assert AxisMetrics.over_segments(parts[:1]) is parts[0]
+    with pytest.raises(InputSignalError, match="at least one segment"):
+        AxisMetrics.over_segments([])

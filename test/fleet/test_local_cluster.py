@@ -60,20 +60,26 @@ def test_every_row_equals_what_process_reports(fleet: Fleet, first_run: tuple[Pa
             row = by_pair[(str(recording.resolve()), location)]
             assert row["status"] == "ok" and row["error"] == ""
             for axis in "xyz":
-                metrics = entry["axes"].get(axis, {})
+                metrics = entry["axes"].get(axis, {}).get("metrics", {})
                 for column, name in (("a_w", "rms"), ("vdv", "vdv"), ("mtvv", "mtvv"),
                                      ("crest_factor", "crest_factor")):
                     expected = metrics[name]["value"] if name in metrics else None
                     assert _close(row[f"{column}_{axis}"], expected), (recording, location, column, axis)
-            assert _close(row["msdv_z"], entry["axes"]["z"]["msdv"]["value"])
+            sickness = entry.get("motion_sickness")
+            assert _close(row["msdv_z"], sickness["msdv"]["value"] if sickness else None)
             assert _close(row["sth_peak_gain"], report["sth_peak_whole_record"]["gain"])
             assert _close(row["sth_peak_frequency_hz"], report["sth_peak_whole_record"]["frequency_hz"])
             assert _close(row["duration_s"], report["duration_s"]) and row["n_samples"] == report["samples"]
             assert _close(row["sample_rate_hz"], report["grid_rate_hz"])
             assert row["dropped_samples"] == row["invalid_samples"] == 0
         floor = by_pair[(str(recording.resolve()), "floor")]
-        assert _close(floor["total_value"], report["total_value"]["value"])
-        assert floor["comfort_band"] == "; ".join(report["comfort"])
+        sensor = report["locations"]["floor"]
+        assert _close(floor["total_value"], sensor["total_value"]["value"])
+        assert floor["comfort_band"] == "; ".join(sensor["comfort"]["reactions"])
+        assert _close(floor["a8"], sensor["health"]["a8"]["value"]) and floor["a8_eu_zone"] == sensor["health"][
+            "a8_eu_2002_44"]
+        assert _close(floor["daily_vdv"], sensor["health"]["daily_vdv"]["value"])
+        assert floor["daily_vdv_eu_zone"] == sensor["health"]["vdv_eu_2002_44"]
         # A(8) by ISO 2631-1 from the reported a_w: k = 1.4, 1.4, 1, the record representing 8 h
         assert math.isclose(floor["a8"], max(1.4 * floor["a_w_x"], 1.4 * floor["a_w_y"], floor["a_w_z"]))
         for location in ("head", "trunk"):
@@ -191,4 +197,4 @@ def test_reports_holds_process_output_per_recording(fleet: Fleet, shared_cluster
     assert (report_file.parent / "outputs" / "metadata.yaml").is_file()
     assert sorted(p.name for p in report_file.parent.glob("*.png"))  # process's plots
     floor = next(r for r in read_table(out).to_pylist() if r["location"] == "floor")
-    assert _close(floor["a_w_z"], report["locations"]["floor"]["axes"]["z"]["rms"]["value"])
+    assert _close(floor["a_w_z"], report["locations"]["floor"]["axes"]["z"]["metrics"]["rms"]["value"])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import os
 import re
 import shutil
@@ -118,18 +117,19 @@ def _task(fleet: Fleet, tmp_path: Path, index: int = 0):  # noqa: ANN202 - test 
 def _report(scale: float = 1.0) -> dict:
     """A report of process's shape (seated_occupant.analysis.bag_report.report_dict)."""
     def location(axes: str) -> dict:
-        return {"exposure_s": 12.0, "axes": {a: {"rms": {"value": scale * ("xyz".index(a) + 1)},
-                                                 "vdv": {"value": 2.0 * scale * ("xyz".index(a) + 1)},
-                                                 "mtvv": {"value": 3.0 * scale}, "crest_factor": {"value": 4.0},
-                                                 "msdv": {"value": 0.05}} for a in axes}}
+        return {"measured_s": 12.0, "axes": {a: {"weighting": "Wk", "metrics": {
+            "rms": {"value": scale * ("xyz".index(a) + 1)}, "vdv": {"value": 2.0 * scale * ("xyz".index(a) + 1)},
+            "mtvv": {"value": 3.0 * scale}, "crest_factor": {"value": 4.0}}} for a in axes}}
 
-    return {"duration_s": 12.0, "grid_rate_hz": 100.0, "samples": 1200,
-            "input": {"received": 1204, "used": 1200, "dropped_non_finite": 1, "dropped_out_of_range": 0,
-                      "dropped_backwards": 2, "dropped_duplicate": 1, "dropped_no_stamp": 0, "gaps_bridged": 1,
-                      "gap_restarts": 0, "divergence_restarts": 0},
-            "locations": {"floor": location("xyz"), "trunk": location("xz"), "head": location("xz")},
-            "total_value": {"value": 0.7, "location": "floor"},
-            "comfort": ["a little uncomfortable", "fairly uncomfortable"],
+    floor = {**location("xyz"), "total_value": {"value": 0.7, "unit": "m/s^2"},
+             "comfort": {"reactions": ["a little uncomfortable", "fairly uncomfortable"]},
+             "motion_sickness": {"msdv": {"value": 0.05}},
+             "health": {"a8": {"value": 2.1}, "a8_eu_2002_44": "at or above the exposure limit value",
+                        "daily_vdv": {"value": 35.0}, "vdv_eu_2002_44": "at or above the exposure limit value"}}
+    return {"duration_s": 12.0, "grid_rate_hz": 100.0, "samples": 1200, "sensor": "floor",
+            "accounting": {"dropped_samples": 3, "invalid_samples": 1, "gaps_bridged": 1, "model_restarts": 0,
+                           "resets": 0},
+            "locations": {"floor": floor, "trunk": location("xz"), "head": location("xz")},
             "sth_peak": {"frequency_hz": 4.0, "gain": 2.4},
             "sth_peak_whole_record": {"frequency_hz": 4.2, "gain": 2.5},
             "provenance": {"settings": {"daily_exposure_h": 4.0}},
@@ -148,14 +148,12 @@ def test_rows_hold_what_the_report_says(fleet: Fleet, tmp_path: Path) -> None:
     assert floor["comfort_band"] == "a little uncomfortable; fairly uncomfortable"
     assert (floor["n_samples"], floor["dropped_samples"], floor["invalid_samples"]) == (1200, 3, 1)
     assert (floor["sth_peak_frequency_hz"], floor["sth_peak_gain"]) == (4.2, 2.5)  # whole record, not live window
-    # ISO 2631-1 daily exposure over 4 h (the setting), k = 1.4, 1.4, 1: the governing axis is z for a_w
-    # (1.4 * 2 < 3) and for VDV (1.4 * 4 < 6)
-    assert math.isclose(floor["a8"], 3.0 * math.sqrt(4.0 / 8.0))
-    assert math.isclose(floor["daily_vdv"], 6.0 * (4 * 3600.0 / 12.0) ** 0.25)
-    assert floor["a8_eu_zone"] == "at or above the exposure limit value"  # 2.1 > 1.15
-    assert floor["daily_vdv_eu_zone"] == "at or above the exposure limit value"  # 35 > 21
+    # A(8), daily VDV and their zones copied from the report's health assessment, not recomputed
+    assert (floor["a8"], floor["daily_vdv"]) == (2.1, 35.0)
+    assert floor["a8_eu_zone"] == floor["daily_vdv_eu_zone"] == "at or above the exposure limit value"
     # quantities a location does not define are null, not zero
     assert head["a8"] is None and head["daily_vdv"] is None and head["total_value"] is None
+    assert head["msdv_z"] is None and head["a8_eu_zone"] is None
     assert trunk["comfort_band"] is None
     assert all(r["road_class"] == "C" and r["speed_mps"] == 20.0 for r in rows)
     assert floor["package_version"] == __version__

@@ -237,3 +237,24 @@ def test_an_input_rate_too_low_for_the_metrics_is_an_error_not_a_crash(model) ->
     assert any(e.level.name == "ERROR" and "no comfort metrics" in e.text for e in out.events)
     assert pipeline.status.metrics.startswith("no comfort metrics") and pipeline.metrics() is None
     assert sum(e.topic.name == "occupant/head/accel" for e in out.emissions) == n  # the model still runs
+
+
+def test_metrics_carry_each_axis_over_the_whole_record_across_a_restart() -> None:
+    stamps, accel, receive = messy_input()
+    pipeline = LivePipeline(LiveSettings())
+    pipeline.push_many(stamps, accel, receive_ns=receive)
+    assert pipeline.status.gap_restarts == 1
+    metrics = pipeline.metrics()
+    assert metrics is not None
+    for name, location in metrics.items():
+        axes = "xyz" if name == "floor" else "xz"
+        assert "".join(sorted(location.axes)) == axes
+        for axis in axes:
+            i, whole = "xyz".index(axis), location.axes[axis]
+            assert whole.rms == pytest.approx(location.rms[i], rel=1e-12)
+            assert whole.vdv == pytest.approx(location.vdv[i], rel=1e-12)
+            assert whole.mtvv == pytest.approx(location.mtvv[i], rel=1e-12)
+            assert whole.duration_s == pytest.approx(location.exposure_s, rel=1e-12)
+    sickness = metrics["floor"].motion_sickness
+    assert sickness is not None and sickness.msdv == pytest.approx(metrics["floor"].msdv[2], rel=1e-12)
+    assert metrics["head"].motion_sickness is None and metrics["trunk"].motion_sickness is None
