@@ -193,7 +193,9 @@ def test_consolidation_one_row_per_recording_and_location(fleet: Fleet, tmp_path
 
 def test_readme_column_table_equals_the_schema(repo_root: Path) -> None:
     text = (repo_root / "README.md").read_text()
-    section = text[text.index("### Results table"):]
+    start = text.index("### Results table")
+    end = text.find("\n## ", start)  # the table's own section only: later sections have tables too
+    section = text[start:end if end != -1 else None]
     rows = [line for line in section.splitlines() if line.startswith("| `")]
     documented = [tuple(cell.strip() for cell in line.strip("|").split("|")) for line in rows]
     assert documented == [(f"`{c.name}`", c.kind, c.unit, c.meaning) for c in COLUMNS]
