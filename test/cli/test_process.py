@@ -228,3 +228,27 @@ def test_bag_tools_import_no_rclpy(sine_bag: Path, tmp_path: Path) -> None:
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "ROS:"
+
+
+def test_process_recording_is_the_library_call_of_process(sine_bag: Path, processed: Path, tmp_path: Path) -> None:
+    from seated_occupant.analysis.bag_process import process_recording
+    from seated_occupant.errors import OutputExistsError
+
+    before = sorted(p.name for p in sine_bag.parent.iterdir())
+    only = process_recording(sine_bag, namespace="car1")  # no out_dir: the report only, nothing written
+    assert only["output_bag"] is None and "plots" not in only and only["provenance"]["tool"] == "process"
+    assert sorted(p.name for p in sine_bag.parent.iterdir()) == before
+    command = json.loads((processed / "sine" / "report.json").read_text())
+    assert only["locations"] == command["locations"] and only["accounting"] == command["accounting"]
+    folder = tmp_path / "sine"
+    process_recording(sine_bag, out_dir=folder, write_bag=False, plots=False)
+    assert sorted(p.name for p in folder.iterdir()) == ["report.json"]  # no output bag, no plots
+    with pytest.raises(OutputExistsError, match="--force"):
+        process_recording(sine_bag, out_dir=folder)
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("keep")
+    with pytest.raises(OutputExistsError, match="not an output of process"):
+        process_recording(sine_bag, out_dir=foreign, force=True)
+    assert (foreign / "notes.txt").read_text() == "keep" and sorted(p.name for p in tmp_path.iterdir()) == [
+        "foreign", "sine"]  # no staging folder left behind
