@@ -43,7 +43,7 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 from functools import lru_cache
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -121,6 +121,10 @@ class Weighting(Enum):
     def label(self) -> str:
         """Conventional name, e.g. ``"Wk"``."""
         return "W" + self.name[1].lower()
+
+    def __reduce_ex__(self, protocol: object) -> tuple[Any, ...]:
+        # Pickle by name: the values hold NaN (never equal to itself), so the default lookup by value fails.
+        return getattr, (type(self), self.name)
 
 
 def parse_weighting(name: str | Weighting) -> Weighting:

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from types import MappingProxyType
 from typing import NamedTuple
 
 import numpy as np
@@ -54,7 +53,7 @@ class LocationMetrics(NamedTuple):
     exposure_s: float
     #: The ISO 2631-1 metrics of each axis over the covered time (x, y, z or x, z; the location's weightings),
     #: for :func:`seated_occupant.comfort.assessment.assess_metrics`; empty where not measured.
-    axes: Mapping[str, AxisMetrics] = MappingProxyType({})
+    axes: Mapping[str, AxisMetrics] = {}  # never mutated; a plain dict pickles (worker processes)
     #: The vertical axis with Wf (MSDV) at the sensor location; None at head and trunk.
     motion_sickness: AxisMetrics | None = None
 
@@ -230,7 +229,7 @@ class ComfortStage:
                 wf = f"{location}_z_wf"
                 sickness = self._doses[wf].whole(None if current is None else current[wf])
             out[location] = LocationMetrics(**{k: (v[0], v[1], v[2]) for k, v in values.items()},
-                                            exposure_s=exposure, axes=MappingProxyType(whole),
+                                            exposure_s=exposure, axes=whole,
                                             motion_sickness=sickness)
         return out
 

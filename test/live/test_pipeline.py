@@ -258,3 +258,7 @@ def test_metrics_carry_each_axis_over_the_whole_record_across_a_restart() -> Non
     sickness = metrics["floor"].motion_sickness
     assert sickness is not None and sickness.msdv == pytest.approx(metrics["floor"].msdv[2], rel=1e-12)
     assert metrics["head"].motion_sickness is None and metrics["trunk"].motion_sickness is None
+    import pickle
+
+    copy = pickle.loads(pickle.dumps(metrics))  # worker processes hand metrics back (weightings by name)
+    assert copy["floor"].axes["z"] == metrics["floor"].axes["z"] and copy["floor"].rms == metrics["floor"].rms
