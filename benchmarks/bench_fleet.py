@@ -3,7 +3,7 @@
 Run from the repository root: PYTHONPATH=. .venv/bin/python benchmarks/bench_fleet.py [--recordings 200]
 
 Measured in one run, on the same recordings (make_bag ISO 8608 road bags, IMU at --rate-hz, --seconds each):
-  serial      process_one called in a plain loop in this process (no Dask): the baseline per recording.
+  serial      the fleet's processor (process_recording) in a plain loop in this process (no Dask): the baseline.
   fleet 1     the fleet on a LocalCluster with 1 worker process (Dask overhead = fleet 1 / serial).
   fleet 2     the same with 2 worker processes (scaling = fleet 2 / fleet 1; aim >= 1.8 on 2 free cores).
   process -j2 `process --jobs 2` on the same recordings, where the process command exists.
@@ -129,7 +129,7 @@ def main() -> None:
     from seated_occupant.fleet.adapter import DEFAULT_PROCESSOR
 
     processor = DEFAULT_PROCESSOR
-    print(f"processor: {processor} (process's process_one per recording)")
+    print(f"processor: {processor} (process's process_recording per recording)")
     work = Path(tempfile.mkdtemp(prefix="bench_fleet_"))
     try:
         start = time.perf_counter()
