@@ -3,7 +3,7 @@
 Run from the repository root: PYTHONPATH=. .venv/bin/python benchmarks/bench_fleet.py [--recordings 200]
 
 Measured in one run, on the same recordings (make_bag ISO 8608 road bags, IMU at --rate-hz, --seconds each):
-  serial      process_one called in a plain loop in this process (no Dask): the baseline per recording.
+  serial      the fleet's processor (process_recording) in a plain loop in this process (no Dask): the baseline.
   fleet 1     the fleet on a LocalCluster with 1 worker process (Dask overhead = fleet 1 / serial).
   fleet 2     the same with 2 worker processes (scaling = fleet 2 / fleet 1; aim >= 1.8 on 2 free cores).
   process -j2 `process --jobs 2` on the same recordings, where the process command exists.
@@ -39,7 +39,7 @@ NOOP_PROCESSOR = "benchmarks.bench_fleet:noop_process"
 
 def noop_process(path: str, *, options: Any, occupant_file: str, report_dir: str | None) -> dict[str, Any]:
     """A processor doing nothing: the fleet's own cost per task (a report of process's shape)."""
-    location = {"exposure_s": 0.0, "axes": {a: {"rms": {"value": 0.0}} for a in "xz"}}
+    location = {"measured_s": 0.0, "axes": {a: {"metrics": {"rms": {"value": 0.0}}} for a in "xz"}}
     return {"duration_s": 0.0, "samples": 0, "grid_rate_hz": 0.0, "input": {},
             "locations": dict.fromkeys(("floor", "trunk", "head"), location)}
 
@@ -129,7 +129,7 @@ def main() -> None:
     from seated_occupant.fleet.adapter import DEFAULT_PROCESSOR
 
     processor = DEFAULT_PROCESSOR
-    print(f"processor: {processor} (process's process_one per recording)")
+    print(f"processor: {processor} (process's process_recording per recording)")
     work = Path(tempfile.mkdtemp(prefix="bench_fleet_"))
     try:
         start = time.perf_counter()
