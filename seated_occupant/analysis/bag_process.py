@@ -124,6 +124,14 @@ class ProcessResult:
     linear_sth: np.ndarray | None
 
 
+def _payloads(raw: list[Any]) -> np.ndarray | list[bytes]:
+    """The recorded messages as an (n, size) uint8 array when all have one size (the writer's fast path)."""
+    sizes = {len(m.data) for m in raw}
+    if len(sizes) != 1:
+        return [m.data for m in raw]
+    return np.frombuffer(b"".join(m.data for m in raw), np.uint8).reshape(len(raw), sizes.pop())
+
+
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tuple[str, str]:
     """The acceleration topic to read (given, else the only IMU, else the only one of a supported type)."""
     info = open_bag(bag, salvage=salvage)
@@ -190,29 +198,28 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                                                offered_qos=(_QOS[spec.qos],)))
         for chunk in reader:
             raw = list(itertools.islice(raw_stream, chunk.stamps_ns.shape[0]))
-            out = pipeline.push_many(chunk.stamps_ns, chunk.values, receive_ns=chunk.log_times_ns)
+            out = pipeline.push_columns(chunk.stamps_ns, chunk.values, receive_ns=chunk.log_times_ns)
             emissions = [e for e in out.emissions if e.topic.name != T.DIAGNOSTICS.name]
+            blocks = {b.topic.name: b for b in out.blocks}
             if writer is not None:
-                batch = encoder.encode(emissions)
-                batch[topic] = (np.fromiter((m.log_time_ns for m in raw), np.int64, len(raw)), [m.data for m in raw])
+                batch = encoder.encode_blocks(out.blocks)
+                batch.update(encoder.encode(emissions))
+                batch[topic] = (np.fromiter((m.log_time_ns for m in raw), np.int64, len(raw)), _payloads(raw))
                 writer.write_batch(batch)
                 for name, (stamps, _) in batch.items():
                     written[name] = written.get(name, 0) + len(stamps)
             samples += chunk.stamps_ns.shape[0]
             envelopes["floor"].add(chunk.stamps_ns, chunk.values[:, 2])
-            head = [(e.stamp_ns, e.payload.linear[2]) for e in emissions if e.topic.name == head_name]  # type: ignore
-            trunk = [(e.stamp_ns, e.payload.linear[2]) for e in emissions if e.topic.name == trunk_name]  # type: ignore
-            for key, rows in (("head", head), ("trunk", trunk)):
-                if rows:
-                    arr = np.asarray(rows)
-                    envelopes[key].add(arr[:, 0].astype(np.int64), arr[:, 1])
-            if head and pipeline.status.grid_rate_hz:
+            for key, name in (("head", head_name), ("trunk", trunk_name)):
+                if name in blocks:
+                    envelopes[key].add(blocks[name].stamps_ns, blocks[name].columns["accel.linear.z"])
+            if head_name in blocks and pipeline.status.grid_rate_hz:
                 if welch is None:
                     welch = _Welch(int(round(pipeline.status.grid_rate_hz / settings.sth_resolution_hz)))
-                head_by_stamp = dict(head)
-                keep = np.fromiter((s in head_by_stamp for s in chunk.stamps_ns.tolist()), bool, len(chunk.stamps_ns))
-                welch.add(chunk.values[keep, 2], np.fromiter((head_by_stamp[s] for s in chunk.stamps_ns[keep].tolist()),
-                                                             np.float64, int(keep.sum())))
+                head_stamps = blocks[head_name].stamps_ns  # increasing: a subset of the chunk's stamps
+                at = np.minimum(np.searchsorted(head_stamps, chunk.stamps_ns), head_stamps.size - 1)
+                keep = head_stamps[at] == chunk.stamps_ns
+                welch.add(chunk.values[keep, 2], blocks[head_name].columns["accel.linear.z"][at[keep]])
             for e in emissions:
                 name = e.topic.name
                 if name.endswith("/running_rms"):

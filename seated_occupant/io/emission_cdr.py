@@ -15,7 +15,15 @@ from typing import Any, cast
 import numpy as np
 
 from seated_occupant.io import cdr
-from seated_occupant.live.outputs import AccelData, ArrayData, Emission, JointStateData, MarkerArrayData, Vector3Data
+from seated_occupant.live.outputs import (
+    AccelData,
+    ArrayData,
+    Emission,
+    JointStateData,
+    MarkerArrayData,
+    SampleBlock,
+    Vector3Data,
+)
 
 __all__ = ["EmissionEncoder"]
 
@@ -85,6 +93,19 @@ class EmissionEncoder:
         for emission in emissions:
             groups.setdefault(emission.topic.name, []).append(emission)
         return {self.topic_name(name): self._encode_group(group) for name, group in groups.items()}
+
+    def encode_blocks(self, blocks: Iterable[SampleBlock]) -> Batch:
+        """Serialize per-sample blocks column by column: ``{topic: (stamps, (n, size) uint8)}``."""
+        batch: Batch = {}
+        for block in blocks:
+            if block.joint_names:
+                layout = self._joint_layout(block.frame_id, block.joint_names)
+            else:
+                layout = self._fixed(block.topic.ros_type, block.frame_id)
+            columns: dict[str, Any] = {"header.stamp": block.stamps_ns, **block.columns}
+            batch[self.topic_name(block.topic.name)] = (
+                block.stamps_ns, cdr.encode(layout, block.stamps_ns.shape[0], columns))
+        return batch
 
     def _encode_group(self, group: list[Emission]) -> tuple[np.ndarray, np.ndarray | list[bytes]]:
         stamps = np.fromiter((e.stamp_ns for e in group), dtype=np.int64, count=len(group))

@@ -101,6 +101,8 @@ class ComfortStage:
         self._method = RunningRmsMethod(settings.running_rms_method)
         self._doses = {spec.name: _Dose() for spec in self._specs}
         self._buffer: list[tuple[float, ...]] = []
+        self._blocks: list[np.ndarray] = []  # grid rows of push_many (and the row buffer before them), in order
+        self._block_rows = 0
         self._last: tuple[float, tuple[float, ...]] | None = None
         self._origin, self._next_k = 0.0, 0
         self._sth: StreamingTransmissibility | None = None
@@ -140,15 +142,55 @@ class ComfortStage:
                 self._buffer.append(tuple(a + w * ((b - a) / span) for a, b in zip(v0, values, strict=True)))
                 self._next_k += 1
         self._last = (t_s, values)
-        if len(self._buffer) >= _FLUSH_ROWS:
+        if len(self._buffer) + self._block_rows >= _FLUSH_ROWS:
             self.flush()
+
+    def push_many(self, t_s: np.ndarray, values: np.ndarray) -> None:
+        """Rows (n, len(COLUMNS)) at stamps ``t_s`` (n,) s, increasing: the same grid rows, bit for bit, as n
+        calls of :meth:`push_one` (the same interpolation formula, element by element in numpy)."""
+        n = t_s.shape[0]
+        if n == 0:
+            return
+        if self._last is None:
+            self.push_one(float(t_s[0]), tuple(values[0].tolist()))
+            t_s, values = t_s[1:], values[1:]
+            if t_s.shape[0] == 0:
+                return
+        self._take_buffer()
+        t0, v0 = self._last  # type: ignore[misc]
+        times = np.concatenate(([t0], t_s))
+        rows = np.vstack([np.asarray(v0, dtype=np.float64)[None, :], values])
+        rate, origin = self.rate_hz, self._origin
+        # Grid points origin + k / rate up to the last stamp (the scalar loop's test, tk <= t_s, per point).
+        last_k = self._next_k + max(0, int((t_s[-1] - origin) * rate) - self._next_k + 2)
+        ks = np.arange(self._next_k, last_k + 1)
+        tk = origin + ks / rate
+        tk = tk[tk <= t_s[-1]]
+        if tk.size:
+            j = np.searchsorted(times, tk, side="left")  # first stamp at or after each grid point
+            a, b = rows[j - 1], rows[j]
+            span = (times[j] - times[j - 1])[:, None]
+            w = (tk - times[j - 1])[:, None]
+            self._blocks.append(a + w * ((b - a) / span))
+            self._block_rows += tk.size
+            self._next_k += tk.size
+        self._last = (float(t_s[-1]), tuple(values[-1].tolist()))
+        if self._block_rows + len(self._buffer) >= _FLUSH_ROWS:
+            self.flush()
+
+    def _take_buffer(self) -> None:
+        if self._buffer:
+            self._blocks.append(np.array(self._buffer, dtype=np.float64))
+            self._block_rows += len(self._buffer)
+            self._buffer.clear()
 
     def flush(self) -> None:
         """Feed the buffered grid rows to the metric streams and the STH."""
-        if not self._buffer:
+        self._take_buffer()
+        if not self._blocks:
             return
-        values = np.array(self._buffer, dtype=np.float64)
-        self._buffer.clear()
+        values = self._blocks[0] if len(self._blocks) == 1 else np.concatenate(self._blocks)
+        self._blocks, self._block_rows = [], 0
         self.grid_samples += values.shape[0]
         # Only the columns the channels read: the stream's start window is exactly that wide.
         self._stream.update(np.ascontiguousarray(values[:, :self._stream.n_inputs]), outputs=False)
@@ -169,6 +211,7 @@ class ComfortStage:
         self._last = None
         self._origin, self._next_k = 0.0, 0
         self._buffer.clear()
+        self._blocks, self._block_rows = [], 0
         if self._sth is not None:
             self._sth.reset()
 

@@ -15,8 +15,9 @@ import numpy as np
 
 from seated_occupant.live.topics import TopicSpec
 
-__all__ = ["AccelData", "ArrayData", "Emission", "EventLevel", "JointStateData", "MarkerArrayData", "MarkerData",
-           "PipelineEvent", "PipelineOutput", "Vector3Data", "MARKER_LINE_LIST", "MARKER_SPHERE_LIST"]
+__all__ = ["AccelData", "ArrayData", "ColumnarOutput", "Emission", "EventLevel", "JointStateData", "MarkerArrayData",
+           "MarkerData", "PipelineEvent", "PipelineOutput", "SampleBlock", "Vector3Data", "MARKER_LINE_LIST",
+           "MARKER_SPHERE_LIST"]
 
 
 class JointStateData(NamedTuple):
@@ -108,3 +109,60 @@ class PipelineOutput(NamedTuple):
 
     emissions: tuple[Emission, ...]
     events: tuple[PipelineEvent, ...]
+
+
+class SampleBlock(NamedTuple):
+    """The messages of one per-sample topic over a chunk, as columns: what n emissions of it hold.
+
+    ``columns`` maps the dotted field paths of the message (``accel.linear.z``, ``position.3``) to (n,)
+    float64 arrays; the fields not given are zero. ``joint_names`` is JointState's ``name`` (else empty).
+    """
+
+    topic: TopicSpec
+    frame_id: str
+    stamps_ns: np.ndarray  # (n,) int64
+    columns: dict[str, np.ndarray]
+    joint_names: tuple[str, ...] = ()
+
+    def emissions(self) -> list[Emission]:
+        """The block as one :class:`Emission` per message (what ``push`` gives sample by sample)."""
+        stamps = self.stamps_ns.tolist()
+        c = self.columns
+        if self.joint_names:
+            k = len(self.joint_names)
+            position = np.column_stack([c[f"position.{i}"] for i in range(k)])
+            velocity = np.column_stack([c[f"velocity.{i}"] for i in range(k)])
+            return [Emission(self.topic, s, self.frame_id, JointStateData(self.joint_names, p, v))
+                    for s, p, v in zip(stamps, position, velocity, strict=True)]
+        zero = np.zeros(len(stamps))
+        lx, ly, lz, ax, ay, az = (c.get(f"accel.{p}", zero).tolist() for p in (
+            "linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z"))
+        return [Emission(self.topic, s, self.frame_id, AccelData((a, b, d), (e, f, g)))
+                for s, a, b, d, e, f, g in zip(stamps, lx, ly, lz, ax, ay, az, strict=True)]
+
+
+class ColumnarOutput(NamedTuple):
+    """What ``push_columns`` produced: the per-sample topics as :class:`SampleBlock` s (all stamped alike, one
+    row per published sample), the rarer messages as emissions, and events.
+
+    ``emission_rows[i]`` is how many block rows precede ``emissions[i]`` in publish order: the node's order
+    is, per sample, the block rows (in block order), then the sample's other messages.
+    """
+
+    blocks: tuple[SampleBlock, ...]
+    emissions: tuple[Emission, ...]
+    emission_rows: tuple[int, ...]
+    events: tuple[PipelineEvent, ...]
+
+    def expand(self) -> PipelineOutput:
+        """The same messages as one emission each, in publish order."""
+        per_topic = [b.emissions() for b in self.blocks]
+        ordered: list[Emission] = []
+        rare = 0
+        for row, messages in enumerate(zip(*per_topic, strict=True)):
+            while rare < len(self.emissions) and self.emission_rows[rare] <= row:
+                ordered.append(self.emissions[rare])
+                rare += 1
+            ordered.extend(messages)
+        ordered.extend(self.emissions[rare:])
+        return PipelineOutput(tuple(ordered), self.events)

@@ -9,6 +9,8 @@ API::
     out = pipeline.push(stamp_ns, ax, ay, az, receive_ns=now_ns)   # one sample (sensor frame, m/s^2)
     out = pipeline.push(..., on_sample=publish)                    # live: the sample's own messages first
     out = pipeline.push_many(stamps_ns, accel, receive_ns=now_ns)  # (n,) int ns and (n, 3): same result
+    cols = pipeline.push_columns(stamps_ns, accel)  # the same, per-sample topics as numpy column blocks:
+    cols.blocks                      # SampleBlock per topic (stamps_ns, columns by field path); cols.expand()
     for emission in out.emissions:   # publish in this order (joint states first)
         emission.topic.name, emission.topic.ros_type, emission.stamp_ns, emission.frame_id, emission.payload
     for event in out.events:         # log these (gap restarts, divergence, comfort band changes, ...)
@@ -28,9 +30,11 @@ from equilibrium, the running r.m.s. and the STH window (doses carry on). An int
 restarts the occupant from equilibrium at that sample and is counted.
 
 Schedules run on input-stamp time only: a scheduled output falls due at the first sample whose stamp
-reaches it, and is stamped with that sample's stamp. ``push_many`` is ``push`` in a loop, so chunked and
+reaches it, and is stamped with that sample's stamp. ``push_many`` / ``push_columns`` take runs of clean
+samples between two scheduled outputs as arrays (stepper, resampler and metric streams in one call each)
+and every other sample as ``push`` does, with the same arithmetic in the same order, so chunked and
 one-at-a-time input give identical emissions (``test/live/test_pipeline.py`` checks it). Cost: about
-25 us per sample with every output on (the compiled metric streams take grid rows in blocks).
+25 us per sample one at a time with every output on; a few us per sample in chunks.
 """
 
 from __future__ import annotations
@@ -58,11 +62,13 @@ from seated_occupant.live.comfort_stage import ComfortStage, LocationMetrics
 from seated_occupant.live.outputs import (
     AccelData,
     ArrayData,
+    ColumnarOutput,
     Emission,
     EventLevel,
     JointStateData,
     PipelineEvent,
     PipelineOutput,
+    SampleBlock,
     Vector3Data,
 )
 from seated_occupant.live.parameters import LiveSettings
@@ -190,19 +196,105 @@ class LivePipeline:
     def push_many(self, stamps_ns: np.ndarray, accel: np.ndarray, *,
                   receive_ns: int | np.ndarray | None = None) -> PipelineOutput:
         """A chunk: stamps (n,) int ns, sensor-frame samples (n, 3) m/s^2, receive times (scalar or (n,)) for
-        zero stamps. The same as n calls of :meth:`push` (it makes them), in one output."""
+        zero stamps. The same as n calls of :meth:`push`, in one output (:meth:`push_columns`, expanded)."""
+        return self.push_columns(stamps_ns, accel, receive_ns=receive_ns).expand()
+
+    def push_columns(self, stamps_ns: np.ndarray, accel: np.ndarray, *,
+                     receive_ns: int | np.ndarray | None = None) -> ColumnarOutput:
+        """:meth:`push_many` with the per-sample topics (joint states, head and trunk acceleration) as numpy
+        columns, one :class:`~seated_occupant.live.outputs.SampleBlock` per topic, instead of an object per
+        message (the offline processor encodes them straight to CDR).
+
+        Runs of clean samples (finite, in range, stamped, increasing, no long gap) between two scheduled
+        outputs go through the stepper and the comfort stage as arrays; any other sample takes the
+        one-sample path. Both do the same arithmetic in the same order, so the messages are identical.
+        """
         stamps = np.asarray(stamps_ns).reshape(-1)
         samples = np.asarray(accel, dtype=np.float64).reshape(-1, 3)
         if samples.shape[0] != stamps.shape[0]:
             raise InputSignalError(f"floor samples: {stamps.shape[0]} stamps but {samples.shape[0]} samples")
         if not np.issubdtype(stamps.dtype, np.integer):
             raise InputSignalError(f"floor samples: stamps must be integer nanoseconds, got dtype {stamps.dtype}")
-        received = None if receive_ns is None else np.broadcast_to(np.asarray(receive_ns), stamps.shape).tolist()
-        emissions: list[Emission] = []
+        stamps = stamps.astype(np.int64, copy=False)
+        n = stamps.shape[0]
+        received = None if receive_ns is None else np.broadcast_to(np.asarray(receive_ns), stamps.shape)
+        sink = _Columns()
         events: list[PipelineEvent] = []
-        for k, (stamp, row) in enumerate(zip(stamps.tolist(), samples.tolist(), strict=True)):
-            self._take(stamp, row[0], row[1], row[2], None if received is None else received[k], emissions, events)
-        return PipelineOutput(tuple(emissions), tuple(events))
+        good = np.isfinite(samples).all(axis=1) & (np.abs(samples).max(axis=1, initial=0.0) <= MAX_ACCELERATION_MPS2)
+        good &= stamps != 0
+        step = np.diff(stamps)
+        follows = np.zeros(n, dtype=bool)  # sample k continues a clean run from sample k - 1
+        follows[1:] = good[1:] & good[:-1] & (step > 0) & (step <= self._max_gap_ns)
+        breaks = np.flatnonzero(~follows)
+        i = 0
+        while i < n:
+            last = self._last_ns
+            if not (good[i] and self._fast_ready() and last is not None and 0 < int(stamps[i]) - last
+                    <= self._max_gap_ns):
+                self._take_one(int(stamps[i]), samples[i], None if received is None else int(received[i]), sink, events)
+                i += 1
+                continue
+            end = int(breaks[np.searchsorted(breaks, i, side="right")]) if breaks[-1] > i else n
+            due = [v for v in self._next.values() if v is not None]
+            if due:  # stop at the first sample a scheduled output falls due at (its output follows it)
+                end = min(end, i + int(np.searchsorted(stamps[i:end], min(due), side="left")) + 1)
+            self._take_run(stamps[i:end], samples[i:end], sink, events)
+            i = end
+        return sink.output(self.settings.frame_id, events)
+
+    def _fast_ready(self) -> bool:
+        """Whether the array path applies: the grid rate is known (or has failed) and the first sample is in."""
+        return (self._origin_ns is not None and (self._comfort is not None or bool(self._no_metrics))
+                and (self._linear_sent or self._stepper is None))
+
+    def _take_one(self, stamp: int, row: np.ndarray, receive_ns: int | None, sink: _Columns,
+                  events: list[PipelineEvent]) -> None:
+        emissions: list[Emission] = []
+        ax, ay, az = row.tolist()
+        self._take(stamp, ax, ay, az, receive_ns, emissions, events, None, sink)
+        sink.add_emissions(emissions)
+
+    def _take_run(self, stamps: np.ndarray, accel: np.ndarray, sink: _Columns, events: list[PipelineEvent]) -> None:
+        """Clean samples (see :meth:`push_columns`), in arrays; a scheduled output falls due at the last at most."""
+        m = stamps.shape[0]
+        assert self._origin_ns is not None and self._last_ns is not None
+        r = self._rot
+        ax, ay, az = accel[:, 0], accel[:, 1], accel[:, 2]
+        fx = r[0, 0] * ax + r[0, 1] * ay + r[0, 2] * az
+        fy = r[1, 0] * ax + r[1, 1] * ay + r[1, 2] * az
+        fz = r[2, 0] * ax + r[2, 1] * ay + r[2, 2] * az
+        if self._specific_force:
+            fz = fz - self._gravity
+        t = (stamps - self._origin_ns) * 1e-9
+        values = np.zeros((m, 8))
+        values[:, 0], values[:, 1], values[:, 2] = fx, fy, fz
+        if self._stepper is not None:
+            try:
+                table = self._stepper.push_many(t, fz).table
+            except DivergenceError:  # state untouched: the one-sample path restarts at the right sample
+                for k in range(m):
+                    self._take_one(int(stamps[k]), accel[k], None, sink, events)
+                return
+            every = self.settings.publish_every_n_samples
+            publish = np.flatnonzero((self._counter + np.arange(m)) % every == 0)
+            if publish.size:
+                sink.add_rows(stamps[publish], table[publish])
+            values[:, 3:] = table[:, [_HEAD_X, _HEAD_Z, _TRUNK_X, _TRUNK_Z, _BASE]]
+            self._last_row = table[-1].tolist()
+        if self._rate_hz is not None:
+            intervals = np.diff(stamps, prepend=self._last_ns)
+            self.status.gaps_bridged += int(np.count_nonzero(intervals > BRIDGED_GAP_FACTOR * 1e9 / self._rate_hz))
+        st = self.status
+        st.received += m
+        st.used += m
+        self._counter += m
+        self._last_ns = st.last_stamp_ns = int(stamps[-1])
+        st.recent_stamps_ns.extend(stamps[-(st.recent_stamps_ns.maxlen or m):].tolist())
+        if self._comfort is not None:
+            self._comfort.push_many(t, values)
+        emissions: list[Emission] = []
+        self._scheduled(int(stamps[-1]), emissions, events)
+        sink.add_emissions(emissions)
 
     def metrics(self) -> dict[str, LocationMetrics] | None:
         """Metrics of every location (``floor``/``seat``, ``head``, ``trunk``) over the covered time so far,
@@ -242,8 +334,9 @@ class LivePipeline:
 
     def _take(self, stamp: int, ax: float, ay: float, az: float, receive_ns: int | None,
               emissions: list[Emission], events: list[PipelineEvent],
-              on_sample: Callable[[list[Emission]], None] | None = None) -> None:
-        """Classify, transform and process one sample (no maths in the node: all of it is here)."""
+              on_sample: Callable[[list[Emission]], None] | None = None, sink: _Columns | None = None) -> None:
+        """Classify, transform and process one sample (no maths in the node: all of it is here); the sample's
+        own messages go to ``sink`` as block rows when given."""
         st = self.status
         st.received += 1
         if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(az)):
@@ -290,7 +383,11 @@ class LivePipeline:
             row = self._step(t, fz, stamp, events)
             self._last_row = row
             if self._counter % self.settings.publish_every_n_samples == 0:
-                self._per_sample(stamp, row, emissions)
+                if sink is not None:
+                    sink.add_rows(np.array([stamp], dtype=np.int64), np.array([row]))
+                    self._linear_once(stamp, emissions)
+                else:
+                    self._per_sample(stamp, row, emissions)
                 if on_sample is not None:
                     on_sample(emissions)
                     emissions.clear()
@@ -337,9 +434,12 @@ class LivePipeline:
             (row[_HEAD_X], 0.0, row[_HEAD_Z]), (0.0, -row[_C["head_angular_accel"]], 0.0))))
         emissions.append(Emission(T.TRUNK_ACCEL, stamp, frame, AccelData(
             (row[_TRUNK_X], 0.0, row[_TRUNK_Z]), (0.0, -row[_C["trunk_angular_accel"]], 0.0))))
+        self._linear_once(stamp, emissions)
+
+    def _linear_once(self, stamp: int, emissions: list[Emission]) -> None:
         if not self._linear_sent:
             self._linear_sent = True
-            emissions.append(Emission(T.STH_LINEAR, stamp, frame, self._linear_sth()))
+            emissions.append(Emission(T.STH_LINEAR, stamp, self.settings.frame_id, self._linear_sth()))
 
     def _linear_sth(self) -> ArrayData:
         assert self.model is not None
@@ -459,6 +559,43 @@ class LivePipeline:
             self._vector(T.STH_PEAK.name, stamp_ns, (peak.frequency_hz, peak.gain, mean_coherence), emissions)
         emissions.append(Emission(T.STH_CURVE, stamp_ns, s.frame_id,
                                   ArrayData(("frequency_hz", "gain", "phase_rad", "coherence"), "bin", curve)))
+
+
+class _Columns:
+    """Collects a chunk's output: per-sample rows of the stepper table, and the other emissions in order."""
+
+    def __init__(self) -> None:
+        self.stamps: list[np.ndarray] = []
+        self.tables: list[np.ndarray] = []
+        self.rows = 0
+        self.emissions: list[Emission] = []
+        self.emission_rows: list[int] = []
+
+    def add_rows(self, stamps: np.ndarray, table: np.ndarray) -> None:
+        self.stamps.append(stamps)
+        self.tables.append(table)
+        self.rows += stamps.shape[0]
+
+    def add_emissions(self, emissions: list[Emission]) -> None:
+        self.emissions.extend(emissions)
+        self.emission_rows.extend([self.rows] * len(emissions))
+
+    def output(self, frame_id: str, events: list[PipelineEvent]) -> ColumnarOutput:
+        blocks: tuple[SampleBlock, ...] = ()
+        if self.rows:
+            stamps = np.concatenate(self.stamps)
+            table = np.concatenate(self.tables)
+            joints = {f"position.{k}": table[:, k] for k in range(5)}
+            joints.update({f"velocity.{k}": table[:, 5 + k] for k in range(5)})
+            # REP-103 pitch is about +y, nose down; the model's angles grow nose up.
+            head = {"accel.linear.x": table[:, _HEAD_X], "accel.linear.z": table[:, _HEAD_Z],
+                    "accel.angular.y": -table[:, _C["head_angular_accel"]]}
+            trunk = {"accel.linear.x": table[:, _TRUNK_X], "accel.linear.z": table[:, _TRUNK_Z],
+                     "accel.angular.y": -table[:, _C["trunk_angular_accel"]]}
+            blocks = (SampleBlock(T.JOINT_STATES, frame_id, stamps, joints, JOINT_NAMES),
+                      SampleBlock(T.HEAD_ACCEL, frame_id, stamps, head),
+                      SampleBlock(T.TRUNK_ACCEL, frame_id, stamps, trunk))
+        return ColumnarOutput(blocks, tuple(self.emissions), tuple(self.emission_rows), tuple(events))
 
 
 _PERIOD_NAME = {"metrics": "metrics_period_s", "sth": "sth_update_s", "markers": "marker_period_s"}

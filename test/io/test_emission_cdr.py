@@ -57,3 +57,23 @@ def test_batches_equal_the_reference_serializer_and_decode_to_the_values(emissio
                 np.testing.assert_array_equal(message.data, np.asarray(payload.data).reshape(-1))
     assert {"sensor_msgs/msg/JointState", "geometry_msgs/msg/AccelStamped", "geometry_msgs/msg/Vector3Stamped",
             "std_msgs/msg/Float64MultiArray", "visualization_msgs/msg/MarkerArray"} <= kinds
+
+
+def test_columnar_blocks_encode_to_the_bytes_of_their_emissions() -> None:
+    pipeline = LivePipeline()
+    n = 2500
+    stamps = 1_700_000_000_000_000_000 + np.arange(n, dtype=np.int64) * 1_000_000
+    accel = np.zeros((n, 3))
+    accel[:, 2] = 9.80665 + np.sin(2 * np.pi * 6.0 * np.arange(n) / 1000.0)
+    out = pipeline.push_columns(stamps, accel)
+    encoder = EmissionEncoder("/")
+    by_blocks = encoder.encode_blocks(out.blocks)
+    by_emissions = encoder.encode([e for b in out.blocks for e in b.emissions()])
+    assert set(by_blocks) == {"/occupant/joint_states", "/occupant/head/accel", "/occupant/trunk/accel"}
+    for topic, (block_stamps, payloads) in by_blocks.items():
+        stamps_e, payloads_e = by_emissions[topic]
+        assert block_stamps.tolist() == stamps_e.tolist() and len(block_stamps) == n
+        assert [bytes(p) for p in payloads] == [bytes(p) for p in payloads_e]
+        block = next(b for b in out.blocks if encoder.topic_name(b.topic.name) == topic)
+        for k in (0, n - 1):  # and the reference serializer's bytes
+            assert bytes(payloads[k]) == encoder.serialize(block.emissions()[k])
