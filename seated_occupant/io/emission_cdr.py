@@ -51,6 +51,12 @@ def _probe_layout(store: Any, msgtype: str, message: Any, leaves: Sequence[tuple
     return cdr.CdrLayout(msgtype=msgtype, strings=strings, size=len(template), template=template, slots=slots)
 
 
+def _marker_signature(payload: MarkerArrayData) -> tuple[Any, ...]:
+    """What fixes a MarkerArray's byte layout apart from stamps and point coordinates."""
+    return tuple((m.namespace, m.id, m.type, np.shape(m.points), tuple(m.scale), tuple(m.color))
+                 for m in payload.markers)
+
+
 class EmissionEncoder:
     """Turns emissions into ``{topic: (log times, payloads)}`` batches for BagWriter.write_batch.
 
@@ -136,7 +142,57 @@ class EmissionEncoder:
                     joint_columns[f"position.{k}"] = position[:, k]
                     joint_columns[f"velocity.{k}"] = velocity[:, k]
                 return stamps, cdr.encode(layout, len(group), joint_columns)
+        if isinstance(payload, MarkerArrayData) and same_frame:
+            signature = _marker_signature(payload)
+            arrays = [cast(MarkerArrayData, e.payload) for e in group]
+            if all(_marker_signature(a) == signature for a in arrays):
+                layout = self._marker_layout(first)
+                marker_columns: dict[str, Any] = {}
+                for i in range(len(payload.markers)):
+                    marker_columns[f"m{i}.stamp"] = stamps
+                    points = np.array([a.markers[i].points for a in arrays], dtype=np.float64).reshape(
+                        len(group), -1)
+                    for k in range(points.shape[1]):
+                        marker_columns[f"m{i}.p{k}"] = points[:, k]
+                return stamps, cdr.encode(layout, len(group), marker_columns)
         return stamps, [self.serialize(e) for e in group]
+
+    def _marker_layout(self, emission: Emission) -> cdr.CdrLayout:
+        """Layout of a MarkerArray of fixed structure (markers, point counts, scales, colours, frame_id): the
+        header stamps and point coordinates found by serializing it with one value changed at a time."""
+        payload = cast(MarkerArrayData, emission.payload)
+        key = ("visualization_msgs/msg/MarkerArray", emission.frame_id, _marker_signature(payload))
+        if key in self._layouts:
+            return self._layouts[key]
+        zeroed = tuple(m._replace(points=np.zeros(np.shape(m.points), dtype=np.float64)) for m in payload.markers)
+        base = emission._replace(stamp_ns=0, payload=MarkerArrayData(zeroed))
+        template = self.serialize(base)
+        reference = np.frombuffer(template, dtype=np.uint8)
+
+        def changed(probe: Emission) -> np.ndarray:
+            return np.flatnonzero(np.frombuffer(self.serialize(probe), dtype=np.uint8) != reference)
+
+        slots: dict[str, cdr.FieldSlot] = {}
+        pattern = 0x11111111  # no zero byte: every byte of the field changes
+        for part, stamp, dtype in (("sec", pattern * 1_000_000_000, "<i4"), ("nanosec", pattern, "<u4")):
+            offsets = changed(base._replace(stamp_ns=stamp))
+            starts = offsets[::4]
+            if starts.size != len(zeroed):
+                raise TypeError(f"{emission.topic.name}: cannot place the marker header stamps")
+            for i, offset in enumerate(starts.tolist()):
+                slots[f"m{i}.stamp.{part}"] = cdr.FieldSlot(int(offset), dtype)
+        probe = float(np.frombuffer(b"\x11" * 8, dtype="<f8")[0])
+        for i, marker in enumerate(zeroed):
+            for k in range(marker.points.size):
+                points = marker.points.copy()
+                points.reshape(-1)[k] = probe
+                markers = zeroed[:i] + (marker._replace(points=points),) + zeroed[i + 1:]
+                slots[f"m{i}.p{k}"] = cdr.FieldSlot(int(changed(base._replace(payload=MarkerArrayData(markers)))[0]),
+                                                     "<f8")
+        layout = cdr.CdrLayout(msgtype=emission.topic.ros_type, strings=(("header.frame_id", emission.frame_id),),
+                               size=len(template), template=template, slots=slots)
+        self._layouts[key] = layout
+        return layout
 
     def serialize(self, emission: Emission) -> bytes:
         """One emission through rosbags' serializer (any payload)."""
