@@ -235,10 +235,7 @@ class LivePipeline:
                 i += 1
                 continue
             end = int(breaks[np.searchsorted(breaks, i, side="right")]) if breaks[-1] > i else n
-            due = [v for v in self._next.values() if v is not None]
-            if due:  # stop at the first sample a scheduled output falls due at (its output follows it)
-                end = min(end, i + int(np.searchsorted(stamps[i:end], min(due), side="left")) + 1)
-            self._take_run(stamps[i:end], samples[i:end], sink, events)
+            self._take_span(stamps[i:end], samples[i:end], sink, events)
             i = end
         return sink.output(self.settings.frame_id, events)
 
@@ -254,47 +251,56 @@ class LivePipeline:
         self._take(stamp, ax, ay, az, receive_ns, emissions, events, None, sink)
         sink.add_emissions(emissions)
 
-    def _take_run(self, stamps: np.ndarray, accel: np.ndarray, sink: _Columns, events: list[PipelineEvent]) -> None:
-        """Clean samples (see :meth:`push_columns`), in arrays; a scheduled output falls due at the last at most."""
+    def _take_span(self, stamps: np.ndarray, accel: np.ndarray, sink: _Columns, events: list[PipelineEvent]) -> None:
+        """Clean samples (see :meth:`push_columns`) in arrays: the stepper over all of them in one call, the
+        comfort stage up to each sample a scheduled output falls due at, then that output."""
         m = stamps.shape[0]
         assert self._origin_ns is not None and self._last_ns is not None
         r = self._rot
         ax, ay, az = accel[:, 0], accel[:, 1], accel[:, 2]
-        fx = r[0, 0] * ax + r[0, 1] * ay + r[0, 2] * az
-        fy = r[1, 0] * ax + r[1, 1] * ay + r[1, 2] * az
-        fz = r[2, 0] * ax + r[2, 1] * ay + r[2, 2] * az
-        if self._specific_force:
-            fz = fz - self._gravity
-        t = (stamps - self._origin_ns) * 1e-9
         values = np.zeros((m, 8))
-        values[:, 0], values[:, 1], values[:, 2] = fx, fy, fz
+        values[:, 0] = r[0, 0] * ax + r[0, 1] * ay + r[0, 2] * az
+        values[:, 1] = r[1, 0] * ax + r[1, 1] * ay + r[1, 2] * az
+        fz = r[2, 0] * ax + r[2, 1] * ay + r[2, 2] * az
+        values[:, 2] = fz - self._gravity if self._specific_force else fz
+        t = (stamps - self._origin_ns) * 1e-9
+        table = None
         if self._stepper is not None:
             try:
-                table = self._stepper.push_many(t, fz).table
+                table = self._stepper.push_many(t, values[:, 2]).table
             except DivergenceError:  # state untouched: the one-sample path restarts at the right sample
                 for k in range(m):
                     self._take_one(int(stamps[k]), accel[k], None, sink, events)
                 return
-            every = self.settings.publish_every_n_samples
-            publish = np.flatnonzero((self._counter + np.arange(m)) % every == 0)
-            if publish.size:
-                sink.add_rows(stamps[publish], table[publish])
             values[:, 3:] = table[:, [_HEAD_X, _HEAD_Z, _TRUNK_X, _TRUNK_Z, _BASE]]
-            self._last_row = table[-1].tolist()
         if self._rate_hz is not None:
             intervals = np.diff(stamps, prepend=self._last_ns)
             self.status.gaps_bridged += int(np.count_nonzero(intervals > BRIDGED_GAP_FACTOR * 1e9 / self._rate_hz))
         st = self.status
-        st.received += m
-        st.used += m
-        self._counter += m
-        self._last_ns = st.last_stamp_ns = int(stamps[-1])
+        start = 0
+        while start < m:
+            end = m
+            due = [v for v in self._next.values() if v is not None]
+            if due:  # stop at the first sample a scheduled output falls due at (its output follows it)
+                end = min(m, start + int(np.searchsorted(stamps[start:], min(due), side="left")) + 1)
+            count = end - start
+            if table is not None:
+                every = self.settings.publish_every_n_samples
+                publish = start + np.flatnonzero((self._counter + np.arange(count)) % every == 0)
+                if publish.size:
+                    sink.add_rows(stamps[publish], table[publish])
+                self._last_row = table[end - 1].tolist()
+            st.received += count
+            st.used += count
+            self._counter += count
+            self._last_ns = st.last_stamp_ns = int(stamps[end - 1])
+            if self._comfort is not None:
+                self._comfort.push_many(t[start:end], values[start:end])
+            emissions: list[Emission] = []
+            self._scheduled(int(stamps[end - 1]), emissions, events)
+            sink.add_emissions(emissions)
+            start = end
         st.recent_stamps_ns.extend(stamps[-(st.recent_stamps_ns.maxlen or m):].tolist())
-        if self._comfort is not None:
-            self._comfort.push_many(t, values)
-        emissions: list[Emission] = []
-        self._scheduled(int(stamps[-1]), emissions, events)
-        sink.add_emissions(emissions)
 
     def metrics(self) -> dict[str, LocationMetrics] | None:
         """Metrics of every location (``floor``/``seat``, ``head``, ``trunk``) over the covered time so far,
