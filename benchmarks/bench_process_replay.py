@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -111,8 +110,15 @@ def bench_replay(seconds: float, work: Path) -> None:
         rclpy.try_shutdown()
 
 
-def _peak_rss_mb(pid_usage: resource.struct_rusage) -> float:
-    return pid_usage.ru_maxrss / 1024.0
+# The child's own high-water mark, printed at its exit: ru_maxrss of a child keeps the parent's peak from
+# before the exec (here the bag generation), so os.wait4 would report the parent's 500 MB.
+_PRINT_PEAK = ("import atexit\natexit.register(lambda: print('peak-rss-kB', [l.split()[1] for l in "
+               "open('/proc/self/status') if l.startswith('VmHWM')][0], flush=True))\n")
+
+
+def _peak_rss_mb(output: str) -> float:
+    lines = [line for line in output.splitlines() if line.startswith("peak-rss-kB")]
+    return int(lines[-1].split()[1]) / 1024.0 if lines else float("nan")
 
 
 def bench_process(hours: float, work: Path) -> None:
@@ -127,27 +133,28 @@ def bench_process(hours: float, work: Path) -> None:
             "    for c, ts, raw in r.messages():\n"
             "        r.deserialize(raw, c.msgtype); n += 1\n"
             "print(n, time.perf_counter() - t)\n")
-    baseline = subprocess.Popen([sys.executable, "-c", code, str(bag_path)], stdout=subprocess.PIPE, text=True)
-    assert baseline.stdout is not None
-    count, base_s = baseline.stdout.read().split()
-    _, _, base_usage = os.wait4(baseline.pid, 0)
+    baseline = subprocess.run([sys.executable, "-c", _PRINT_PEAK + code, str(bag_path)], stdout=subprocess.PIPE,
+                              text=True, check=True)
+    count, base_s = baseline.stdout.split()[:2]
     print(f"baseline, rosbags AnyReader deserialize-all: {count} messages in {float(base_s):.1f} s, "
-          f"peak RSS {_peak_rss_mb(base_usage):.0f} MB")
+          f"peak RSS {_peak_rss_mb(baseline.stdout):.0f} MB")
 
     out = work / "process_out"
-    cmd = [sys.executable, "-m", "seated_occupant.cli.process", str(bag_path), "--out", str(out), "--force"]
+    run = ("import runpy, sys\nsys.argv[0] = 'process'\n"
+           "runpy.run_module('seated_occupant.cli.process', run_name='__main__')\n")
+    cmd = [sys.executable, "-c", _PRINT_PEAK + run, str(bag_path), "--out", str(out), "--force"]
     start = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     assert proc.stdout is not None
     output = proc.stdout.read()
-    _, status, usage = os.wait4(proc.pid, 0)  # this child's own peak RSS
+    status = proc.wait()
     elapsed = time.perf_counter() - start
     if status != 0:
         print(output)
         raise SystemExit(f"process failed (wait status {status})")
     print(f"process end to end: {elapsed:.1f} s for {hours:g} h ({hours * 3600 / elapsed:.0f} x real time; "
           f"target <= {60 * hours:.0f} s); ratio to the AnyReader baseline {elapsed / float(base_s):.2f}")
-    print(f"process peak RSS: {_peak_rss_mb(usage):.0f} MB (aim < 300 MB; the imports and the compiled pipeline "
+    print(f"process peak RSS: {_peak_rss_mb(output):.0f} MB (aim < 300 MB; the imports and the compiled pipeline "
           "alone take about 250 MB)")
 
 
