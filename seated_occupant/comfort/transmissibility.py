@@ -56,6 +56,11 @@ DEFAULT_RESOLUTION_HZ = 0.25
 MIN_SEGMENT_SAMPLES = 8
 
 
+#: A bin counts for the STH only where the seat input has at least this fraction of the band's largest
+#: power density (40 dB below it): below that, H1 divides by leakage and noise.
+EXCITATION_FLOOR = 1e-4
+
+
 class SpectralWindow(str, Enum):
     """Segment taper; values are ``scipy.signal.get_window`` names (periodic form)."""
 
@@ -217,16 +222,25 @@ class TransmissibilityEstimate:
         return self.segment_samples + (self.n_averages - 1) * self.step_samples
 
     def coherent_mask(
-        self, *, band_hz: tuple[float, float] | None = None, coherence_threshold: float | None = None
+        self, *, band_hz: tuple[float, float] | None = None, coherence_threshold: float | None = None,
+        excitation_floor: float = EXCITATION_FLOOR,
     ) -> NDArray[np.bool_]:
-        """(F,) bins inside the band (inclusive) whose coherence is above the threshold (settings by default)."""
+        """(F,) bins inside the band (inclusive) whose coherence is above the threshold (settings by default)
+        and whose input is excited: seat PSD at least ``excitation_floor`` of the band's largest.
+
+        Coherence alone is not enough: where the seat input has no power (a sine's harmonics, a notch),
+        H1 divides by almost nothing, while a nonlinear response at that frequency can still be coherent.
+        """
         low, high = self.settings.band_hz if band_hz is None else band_hz
         threshold = self.settings.coherence_threshold if coherence_threshold is None else coherence_threshold
+        in_band = (self.frequencies_hz >= low) & (self.frequencies_hz <= high)
+        strongest = float(np.max(self.seat_psd[in_band], initial=0.0))
         with np.errstate(invalid="ignore"):
             return (
-                (self.frequencies_hz >= low)
-                & (self.frequencies_hz <= high)
+                in_band
                 & (self.coherence > threshold)
+                & (self.seat_psd >= excitation_floor * strongest)
+                & (self.seat_psd > 0.0)
                 & np.isfinite(self.h1)
             )
 
@@ -237,10 +251,13 @@ class TransmissibilityEstimate:
         return np.where(self.coherent_mask(band_hz=band_hz, coherence_threshold=coherence_threshold), self.h1, np.nan)
 
     def peak(
-        self, *, band_hz: tuple[float, float] | None = None, coherence_threshold: float | None = None
+        self, *, band_hz: tuple[float, float] | None = None, coherence_threshold: float | None = None,
+        excitation_floor: float = EXCITATION_FLOOR,
     ) -> TransmissibilityPeak | None:
-        """Peak of |H1| over the coherent bins of the band, or None if no bin qualifies (documented, not raised)."""
-        candidates = np.flatnonzero(self.coherent_mask(band_hz=band_hz, coherence_threshold=coherence_threshold))
+        """Peak of |H1| over the coherent, excited bins of the band (:meth:`coherent_mask`), or None if no bin
+        qualifies (documented, not raised)."""
+        candidates = np.flatnonzero(self.coherent_mask(band_hz=band_hz, coherence_threshold=coherence_threshold,
+                                                       excitation_floor=excitation_floor))
         if candidates.size == 0:
             return None
         i = int(candidates[np.argmax(np.abs(self.h1[candidates]))])

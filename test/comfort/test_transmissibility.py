@@ -175,8 +175,23 @@ def test_peak_is_the_resonance_and_ignores_incoherent_bins() -> None:
     assert abs(peak.frequency_hz - true_frequency) <= estimate.resolution_hz
     assert peak.gain == pytest.approx(true_gain, rel=0.02)
     assert peak.coherence > estimate.settings.coherence_threshold
-    unmasked = estimate.peak(coherence_threshold=0.0)
+    unmasked = estimate.peak(coherence_threshold=0.0, excitation_floor=0.0)
     assert unmasked is not None and 10.0 <= unmasked.frequency_hz <= 14.0
+    # The input's stop band alone also keeps those bins out, whatever their coherence.
+    unexcited = estimate.peak(coherence_threshold=0.0)
+    assert unexcited is not None and abs(unexcited.frequency_hz - true_frequency) <= estimate.resolution_hz
+
+
+def test_a_sine_harmonic_is_not_taken_for_the_peak() -> None:
+    # A 4 Hz sine through a filter plus its own square (a nonlinear 8 Hz harmonic): coherent at 8 Hz, but
+    # the input has no power there, so H1 = Gxy/Gxx is meaningless and must not be the peak.
+    t = np.arange(60_000) / RATE_HZ
+    seat = np.sin(2 * np.pi * 4.0 * t)
+    head = 2.0 * seat + 0.5 * np.sin(2 * np.pi * 8.0 * t)
+    estimate = estimate_transmissibility(seat, head, RATE_HZ)
+    peak = estimate.peak()
+    assert peak is not None and abs(peak.frequency_hz - 4.0) <= estimate.resolution_hz
+    assert peak.gain == pytest.approx(2.0, rel=0.02)
 
 
 def test_peak_is_none_when_no_bin_is_coherent() -> None:
