@@ -21,6 +21,7 @@ import numpy as np
 
 from seated_occupant import __version__
 from seated_occupant.analysis.bag_process import ProcessResult
+from seated_occupant.comfort.transmissibility import EXCITATION_FLOOR
 
 __all__ = ["SUMMARY_HEADER", "accounting", "location_report", "report_dict", "summary_row", "total_value",
            "write_plots"]
@@ -86,7 +87,10 @@ def report_dict(result: ProcessResult, *, options: dict[str, Any], output_dir: P
         h1 = np.abs(welch.sxy) / np.maximum(welch.sxx, 1e-300)
         coherence = np.abs(welch.sxy) ** 2 / np.maximum(welch.sxx * welch.syy, 1e-300)
         s = result.settings
-        ok = (f >= s.sth_band_low_hz) & (f <= s.sth_band_high_hz) & (coherence > s.sth_coherence_threshold)
+        in_band = (f >= s.sth_band_low_hz) & (f <= s.sth_band_high_hz)
+        # The same bin rule as comfort.transmissibility: coherent and excited (see EXCITATION_FLOOR).
+        excited = welch.sxx >= EXCITATION_FLOOR * float(np.max(welch.sxx[in_band], initial=0.0))
+        ok = in_band & excited & (welch.sxx > 0) & (coherence > s.sth_coherence_threshold)
         if ok.any():
             k = int(np.flatnonzero(ok)[np.argmax(h1[ok])])
             report["sth_peak_whole_record"] = {"frequency_hz": float(f[k]), "gain": float(h1[k]),
