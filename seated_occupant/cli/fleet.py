@@ -10,31 +10,28 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import sys
+from collections.abc import Callable
 
 from seated_occupant.cli._common import Parser
+from seated_occupant.cli.process import add_pipeline_options
 from seated_occupant.fleet.adapter import DEFAULT_PROCESSOR
 
 _EXTRA = ("dask", "distributed", "pyarrow")
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value}: must be 1 or more")
-    return value
+def _whole_number(minimum: int) -> Callable[[str], int]:
+    """argparse type: a whole number of at least ``minimum``, errors naming the value."""
 
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{value}: must be {minimum} or more")
+        return value
 
-def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{value}: must be 0 or more")
-    return value
+    return parse
 
 
 def _seconds(text: str) -> float:
@@ -67,13 +64,7 @@ def _parser() -> argparse.ArgumentParser:
                         help="text file naming inputs, one per line (# comments; relative to the file); repeatable")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder (created; resumed if fleet output)")
     processing = parser.add_argument_group("processing (the options of process, applied to every recording)")
-    processing.add_argument("--topic", help="acceleration topic (sensor_msgs/Imu or geometry_msgs/AccelStamped); "
-                            "default: each recording's only one")
-    processing.add_argument("--namespace", default="", help="namespace of the output topics (--reports)")
-    processing.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                            help="a node parameter (repeatable), e.g. sth_window_s=30; YAML values")
-    processing.add_argument("--salvage", action="store_true", help="process what can be read from a damaged bag")
-    processing.add_argument("--occupant", metavar="FILE", help="occupant parameter file (default: the shipped one)")
+    add_pipeline_options(processing)
     processing.add_argument("--reports", action="store_true",
                             help="also write each recording's output bag, report and plots to DIR/reports/")
     processing.add_argument("--force", action="store_true",
@@ -81,11 +72,11 @@ def _parser() -> argparse.ArgumentParser:
     processing.add_argument("--skip-failed", action="store_true",
                             help="do not retry recordings that failed in an earlier run (default: retry them)")
     where = parser.add_argument_group("where it runs")
-    where.add_argument("--workers", type=_positive_int, metavar="N",
+    where.add_argument("--workers", type=_whole_number(1), metavar="N",
                        help="LocalCluster worker processes, one thread each (default: one per core)")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="an existing Dask scheduler, e.g. tcp://HOST:8786, instead of a LocalCluster")
-    where.add_argument("--allowed-failures", type=_non_negative_int, default=3, metavar="N",
+    where.add_argument("--allowed-failures", type=_whole_number(0), default=3, metavar="N",
                        help="worker deaths one recording may cause before its row says 'worker died' (LocalCluster; "
                             "default 3, as Dask)")
     where.add_argument("--connect-timeout", type=_seconds, default=10.0, metavar="S",

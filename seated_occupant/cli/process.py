@@ -19,29 +19,32 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 from types import FrameType
-from typing import Any, NoReturn
+from typing import Any
+
+from seated_occupant.cli._common import Parser
 
 _PROG = "process"
 REPORT = "report.json"  # bag_process.REPORT_FILE (not imported here: --help loads no numpy)
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
-
-
-def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog=_PROG, description="Run the occupant node's live pipeline over recorded bags as fast as "
-                     "possible: output bag, JSON report and plots per bag, and a summary table.")
-    parser.add_argument("bags", nargs="+", metavar="BAG", help="rosbag2 folder (MCAP or sqlite3) or .mcap file")
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+def add_pipeline_options(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """The options of the live pipeline over a bag, shared by ``process`` and ``fleet`` (one spelling)."""
     parser.add_argument("--topic", help="acceleration topic (sensor_msgs/Imu or geometry_msgs/AccelStamped); "
                         "default: the bag's only one")
     parser.add_argument("--namespace", default="", help="namespace of the output topics, as the node would run in")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="a node parameter (repeatable), e.g. sth_window_s=30; YAML values")
-    parser.add_argument("--occupant", metavar="FILE", help="occupant parameter file (the occupant_file parameter)")
+    parser.add_argument("--occupant", metavar="FILE",
+                        help="occupant parameter file (the occupant_file parameter; default: the shipped one)")
     parser.add_argument("--salvage", action="store_true", help="process what can be read from a damaged bag")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = Parser(prog=_PROG, description="Run the occupant node's live pipeline over recorded bags as fast as "
+                     "possible: output bag, JSON report and plots per bag, and a summary table.")
+    parser.add_argument("bags", nargs="+", metavar="BAG", help="rosbag2 folder (MCAP or sqlite3) or .mcap file")
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    add_pipeline_options(parser)
     parser.add_argument("--force", action="store_true", help="replace this tool's earlier output for a bag")
     parser.add_argument("--jobs", type=int, default=1, metavar="N", help="bags processed at once (default 1)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
