@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from seated_occupant.errors import RecordFormatError
+from seated_occupant.io._text import read_text_file
 
 __all__ = ["MIN_POINTS", "TargetCurve", "read_target_csv", "curve_peaks"]
 
@@ -81,12 +82,7 @@ def read_target_csv(path: str | Path) -> TargetCurve:
     """Read a target STH curve (see the module docstring for the format)."""
     file = Path(path)
     where = f"target file {str(file)!r}"
-    try:
-        text = file.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise RecordFormatError(f"{where}: cannot be read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError as exc:
-        raise RecordFormatError(f"{where}: not a UTF-8 text file (byte {exc.start})") from None
+    text = read_text_file(file, where=where, error=RecordFormatError)
     lines = [(n + 1, line) for n, line in enumerate(text.splitlines())
              if line.strip() and not line.lstrip().startswith("#")]
     if not lines:

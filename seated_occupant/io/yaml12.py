@@ -20,6 +20,7 @@ from typing import Any
 
 from seated_occupant._checks import describe
 from seated_occupant.errors import ConfigFileError
+from seated_occupant.io._text import read_text_file
 
 __all__ = ["FlatMapping", "read_flat_mapping", "resolve_plain_scalar"]
 
@@ -76,12 +77,7 @@ def read_flat_mapping(path: str | Path, *, what: str) -> FlatMapping:
 
     file = Path(path)
     where = f"{what} {str(file)!r}"
-    try:
-        text = file.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigFileError(f"{where}: cannot be read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError as exc:
-        raise ConfigFileError(f"{where}: not a UTF-8 text file (byte {exc.start})") from None
+    text = read_text_file(file, where=where, error=ConfigFileError)
     if "\x00" in text:
         raise ConfigFileError(f"{where}: not a UTF-8 text file (a NUL character)")
     yaml = YAML(typ="safe", pure=True)
