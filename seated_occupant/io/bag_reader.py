@@ -125,6 +125,17 @@ def _qos_list(value: Any) -> tuple[Mapping[str, Any], ...]:
     return tuple(v for v in (value or []) if isinstance(v, Mapping))
 
 
+_MCAP_MAGIC = b"\x89MCAP0\r\n"
+
+
+def _starts_like_mcap(path: Path) -> bool:
+    try:
+        with path.open("rb") as stream:
+            return stream.read(len(_MCAP_MAGIC)) == _MCAP_MAGIC
+    except OSError:
+        return False
+
+
 def open_bag(path: str | os.PathLike[str], *, salvage: bool = False) -> BagInfo:
     """Describe a rosbag2 bag folder (MCAP or sqlite3) or a bare .mcap file.
 
@@ -136,6 +147,9 @@ def open_bag(path: str | os.PathLike[str], *, salvage: bool = False) -> BagInfo:
     if path.is_file():
         if path.suffix == ".db3":
             return _sqlite_info(path, [path], {})
+        if path.suffix != ".mcap" and not _starts_like_mcap(path):
+            # A damaged .mcap is reported as damaged; any other file is simply not a bag.
+            raise BagError(f"{path}: not a bag (neither a rosbag2 folder nor an MCAP or .db3 file)")
         return _mcap_info(path, [path], {}, salvage=salvage)
     if not (path / "metadata.yaml").is_file():
         files = sorted(path.glob("*.mcap"))

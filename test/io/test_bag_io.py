@@ -265,3 +265,11 @@ def test_variable_size_messages_and_types_given_by_the_caller(tmp_path: Path) ->
 
     info = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert info["topics_with_message_count"][1]["topic_metadata"]["type_description_hash"] == level_hash
+
+
+def test_a_file_that_is_no_bag_is_called_so(tmp_path: Path) -> None:
+    # Not "a corrupt MCAP file": a YAML file given by mistake is simply not a bag.
+    text = tmp_path / "occupant.yaml"
+    text.write_text("trunk_mass: 33.98\n")
+    with pytest.raises(BagError, match=r"occupant\.yaml: not a bag \(neither a rosbag2 folder nor an MCAP or \.db3"):
+        open_bag(text)
