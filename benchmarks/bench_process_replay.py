@@ -60,7 +60,7 @@ def bench_replay(seconds: float, work: Path) -> None:
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import Imu
 
-    from seated_occupant.io.bag_source import open_bag_source
+    from seated_occupant.io.bag_reader import open_bag
     from seated_occupant.ros.replay import PlaybackStats, Player, ReplayOptions
 
     bag_path = work / "replay_bag"
@@ -88,14 +88,13 @@ def bench_replay(seconds: float, work: Path) -> None:
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
     try:
-        with open_bag_source(bag_path) as bag:
-            player = Player(node, bag, ReplayOptions(), stop=stop, note=print)
-            deadline = time.monotonic() + 30
-            while player.subscription_counts()["/imu"] == 0 and time.monotonic() < deadline:
-                time.sleep(0.05)
-            start = time.perf_counter()
-            stats = player.play(PlaybackStats())
-            elapsed = time.perf_counter() - start
+        player = Player(node, open_bag(bag_path), ReplayOptions(), stop=stop, note=print)
+        deadline = time.monotonic() + 30
+        while player.subscription_counts()["/imu"] == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        start = time.perf_counter()
+        stats = player.play(PlaybackStats())
+        elapsed = time.perf_counter() - start
         time.sleep(1.0)
         replay_errors = np.frombuffer(stats.timing_errors_s, dtype=np.float64)
         print(f"replay, publish over DDS  {stats.published} msgs at 1 kHz: {_percentiles(replay_errors)}")

@@ -152,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     from seated_occupant.errors import SeatedOccupantError
     from seated_occupant.io.bag_qos import load_qos_overrides
-    from seated_occupant.io.bag_source import open_bag_source
+    from seated_occupant.io.bag_reader import check_readable, open_bag
     from seated_occupant.ros.replay import PlaybackStats, Player, ReplayOptions
 
     stop = threading.Event()
@@ -166,7 +166,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         _check_output(args)
         overrides = load_qos_overrides(args.qos_profile_overrides_path) if args.qos_profile_overrides_path else {}
-        bag = open_bag_source(args.bag)
+        bag = open_bag(args.bag, salvage=args.salvage)
+        if not args.salvage:
+            check_readable(bag)  # refuse a damaged file before anything is published
     except SeatedOccupantError as error:
         _say(f"error: {error}")
         return 2
@@ -250,7 +252,6 @@ def main(argv: list[str] | None = None) -> int:
             executor.shutdown(timeout_sec=5.0)
         if spinner is not None:
             spinner.join(timeout=5.0)
-        bag.close()
         node.destroy_node()
         rclpy.try_shutdown()
         for number, handler in previous.items():

@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 from seated_occupant.errors import ConfigFileError
 
 __all__ = ["Durability", "History", "QosSpec", "Reliability", "combine_offered", "load_qos_overrides",
-           "qos_from_rosbags", "DEFAULT_QOS"]
+           "qos_from_profile", "DEFAULT_QOS"]
 
 
 class Reliability(Enum):
@@ -59,13 +59,31 @@ DEFAULT_QOS = QosSpec()
 """rclcpp's default (reliable, volatile, keep last 10): used where a bag records no profile."""
 
 
-def qos_from_rosbags(qos: Any) -> QosSpec:
-    """A QosSpec from a rosbags ``Qos`` record (system-default and unknown policies become the defaults)."""
-    reliability = {"BEST_EFFORT": Reliability.BEST_EFFORT}.get(qos.reliability.name, Reliability.RELIABLE)
-    durability = {"TRANSIENT_LOCAL": Durability.TRANSIENT_LOCAL}.get(qos.durability.name, Durability.VOLATILE)
-    history = History.KEEP_ALL if qos.history.name == "KEEP_ALL" else History.KEEP_LAST
-    depth = int(qos.depth) if int(qos.depth) > 0 else DEFAULT_QOS.depth
-    return QosSpec(reliability, durability, history, depth)
+# rmw's enum values, which rosbag2 wrote as numbers in offered_qos_profiles up to metadata version 8.
+_RMW_HISTORY = {1: "keep_last", 2: "keep_all"}
+_RMW_RELIABILITY = {1: "reliable", 2: "best_effort"}
+_RMW_DURABILITY = {1: "transient_local", 2: "volatile"}
+
+
+def _policy(value: Any, numbers: Mapping[int, str]) -> str:
+    if isinstance(value, int) and not isinstance(value, bool):
+        return numbers.get(value, "")
+    return str(value).strip().lower()
+
+
+def qos_from_profile(profile: Mapping[str, Any]) -> QosSpec:
+    """A QosSpec from one of rosbag2's ``offered_qos_profiles`` entries (policies as words, version 9, or as
+    rmw numbers, up to version 8); system-default and unknown policies become the defaults."""
+    reliability = (Reliability.BEST_EFFORT if _policy(profile.get("reliability"), _RMW_RELIABILITY) == "best_effort"
+                   else Reliability.RELIABLE)
+    durability = (Durability.TRANSIENT_LOCAL
+                  if _policy(profile.get("durability"), _RMW_DURABILITY) == "transient_local" else Durability.VOLATILE)
+    history = History.KEEP_ALL if _policy(profile.get("history"), _RMW_HISTORY) == "keep_all" else History.KEEP_LAST
+    try:
+        depth = int(profile.get("depth") or 0)
+    except (TypeError, ValueError):
+        depth = 0
+    return QosSpec(reliability, durability, history, depth if depth > 0 else DEFAULT_QOS.depth)
 
 
 def combine_offered(profiles: Sequence[QosSpec]) -> tuple[QosSpec, str | None]:

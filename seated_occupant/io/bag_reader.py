@@ -51,12 +51,14 @@ ACCELERATION_FIELDS: Mapping[str, str] = {
 
 @dataclass(frozen=True)
 class TopicInfo:
-    """One topic of a bag: fully qualified name, ROS 2 type, message count, offered QoS (version-9 dicts)."""
+    """One topic of a bag: fully qualified name, ROS 2 type, message count, offered QoS (rosbag2's dicts),
+    serialization format (``cdr`` for ROS 2; other tools' MCAP files may hold ``json``, ``protobuf``...)."""
 
     name: str
     msgtype: str
     message_count: int
     offered_qos: tuple[Mapping[str, Any], ...] = ()
+    serialization_format: str = "cdr"
 
 
 @dataclass(frozen=True)
@@ -75,12 +77,17 @@ class BagInfo:
 
     def topic(self, name: str) -> TopicInfo:
         """The topic ``name`` (with or without the leading /); the error lists the topics and types present."""
-        key = name if name.startswith("/") else f"/{name}"
-        for t in self.topics:
-            if t.name == key:
-                return t
-        present = ", ".join(f"{t.name} ({t.msgtype})" for t in self.topics) or "none"
-        raise BagError(f"{self.path}: no topic {key}; topics present: {present}")
+        return self.require([name])[0]
+
+    def require(self, names: Iterable[str]) -> tuple[TopicInfo, ...]:
+        """The topics ``names`` (with or without the leading /); BagError naming every one missing."""
+        by_name = {t.name: t for t in self.topics}
+        keys = [name if name.startswith("/") else f"/{name}" for name in names]
+        missing = [key for key in keys if key not in by_name]
+        if missing:
+            raise BagError(f"{self.path}: no topic {', '.join(map(repr, missing))}; topics present: "
+                           f"{topic_listing(self.topics)}")
+        return tuple(by_name[key] for key in keys)
 
 
 class RawMessage(NamedTuple):
@@ -143,7 +150,7 @@ def open_bag(path: str | os.PathLike[str], *, salvage: bool = False) -> BagInfo:
     """
     path = Path(path)
     if not path.exists():
-        raise BagError(f"{path}: no such bag (folder or .mcap file)")
+        raise BagError(f"{path}: no such bag (a rosbag2 folder, or a .mcap or .db3 file)")
     if path.is_file():
         if path.suffix == ".db3":
             return _sqlite_info(path, [path], {})
@@ -178,7 +185,8 @@ def _meta_topics(meta: Mapping[str, Any]) -> dict[str, TopicInfo]:
         tm = entry.get("topic_metadata", {})
         topics[str(tm.get("name"))] = TopicInfo(str(tm.get("name")), str(tm.get("type")),
                                                 int(entry.get("message_count", 0)),
-                                                _qos_list(tm.get("offered_qos_profiles")))
+                                                _qos_list(tm.get("offered_qos_profiles")),
+                                                str(tm.get("serialization_format") or "cdr"))
     return topics
 
 
@@ -219,18 +227,20 @@ def _mcap_scan(file: Path) -> tuple[dict[str, TopicInfo], int, int, int]:
     """Topics, first and last log time and count of the readable part of a damaged MCAP file."""
     counts: dict[str, int] = {}
     types: dict[str, str] = {}
+    encodings: dict[str, str] = {}
     start, end, total = None, None, 0
     with open(file, "rb") as stream:
         try:
             for schema, channel, message in _mcap_stream(stream):
                 counts[channel.topic] = counts.get(channel.topic, 0) + 1
                 types[channel.topic] = schema.name if schema is not None else ""
+                encodings[channel.topic] = channel.message_encoding
                 start = message.log_time if start is None else min(start, message.log_time)
                 end = message.log_time if end is None else max(end, message.log_time)
                 total += 1
         except Exception:  # the damage itself is reported when messages are read
             pass
-    topics = {name: TopicInfo(name, types[name], n) for name, n in counts.items()}
+    topics = {name: TopicInfo(name, types[name], n, (), encodings[name]) for name, n in counts.items()}
     return topics, int(start or 0), int(end or 0), total
 
 
@@ -262,7 +272,7 @@ def _mcap_info(path: Path, files: list[Path], meta: Mapping[str, Any], *, salvag
             qos = from_meta[ch.topic].offered_qos if ch.topic in from_meta else _qos_list(
                 ch.metadata.get("offered_qos_profiles", ""))
             topics[ch.topic] = TopicInfo(ch.topic, schema.name if schema else "", n + (old.message_count if old else 0),
-                                         qos)
+                                         qos, ch.message_encoding)
         if stats and stats.message_count:
             start = stats.message_start_time if start is None else min(start, stats.message_start_time)
             end = stats.message_end_time if end is None else max(end, stats.message_end_time)
@@ -295,14 +305,15 @@ def _sqlite_info(path: Path, files: list[Path], meta: Mapping[str, Any]) -> BagI
     for file in files:
         try:
             with sqlite3.connect(f"file:{file}?mode=ro", uri=True) as db:
-                rows = db.execute("SELECT t.name, t.type, COUNT(m.id), MIN(m.timestamp), MAX(m.timestamp) "
+                rows = db.execute("SELECT t.name, t.type, t.serialization_format, COUNT(m.id), MIN(m.timestamp), "
+                                  "MAX(m.timestamp) "
                                   "FROM topics t LEFT JOIN messages m ON m.topic_id = t.id GROUP BY t.id").fetchall()
         except sqlite3.DatabaseError as exc:
             raise BagError(f"{file}: not a readable rosbag2 sqlite3 file ({exc})") from None
-        for name, msgtype, n, first, last in rows:
+        for name, msgtype, encoding, n, first, last in rows:
             old = topics.get(name)
             qos = from_meta[name].offered_qos if name in from_meta else ()
-            topics[name] = TopicInfo(name, msgtype, int(n) + (old.message_count if old else 0), qos)
+            topics[name] = TopicInfo(name, msgtype, int(n) + (old.message_count if old else 0), qos, encoding or "cdr")
             count += int(n)
             if first is not None:
                 start = first if start is None else min(start, first)
@@ -559,3 +570,116 @@ class AccelerationReader:
         except Exception as exc:  # rosbags raises several types for malformed bytes
             raise BagError(f"{self.info.path}: topic {self.topic.name}: message at log time {message.log_time_ns} ns "
                            f"is not a valid {self.topic.msgtype} ({type(exc).__name__}: {exc})") from None
+
+
+# --- listing, checks and log-time order (replay) ---------------------------------------------------------
+
+
+def topic_listing(topics: Iterable[TopicInfo]) -> str:
+    """The topics as ``name (type, N messages)`` sorted by name, for messages that list what a bag holds."""
+    items = [f"{t.name} ({t.msgtype}, {t.message_count} messages)" for t in sorted(topics, key=lambda t: t.name)]
+    return ", ".join(items) if items else "no topics"
+
+
+def check_readable(info: BagInfo) -> None:
+    """Raise BagError naming the first MCAP file of the bag whose summary cannot be read (truncated or corrupt).
+
+    :func:`open_bag` describes a rosbag2 folder from its metadata.yaml even when a file is damaged (the
+    damage is reported when messages are read); a tool that should refuse before it starts calls this.
+    """
+    if info.storage == "mcap":
+        for file in info.files:
+            _mcap_summary(file)
+
+
+def iter_messages_in_log_order(path: str | os.PathLike[str], topics: Iterable[str] | None = None, *,
+                               start_ns: int | None = None, stop_ns: int | None = None, salvage: bool = False,
+                               problems: list[str] | None = None, info: BagInfo | None = None
+                               ) -> Iterator[RawMessage]:
+    """Serialized messages of ``topics`` (all when None) with start_ns <= log time < stop_ns, in log-time order.
+
+    Files are read one after the other (rosbag2 splits a recording into files in time order). In an
+    indexed MCAP file the chunks overlapping the window are read and merged by log time (chunks whose
+    times overlap are read together, so a file written out of order still comes out in order; equal
+    times keep file order); sqlite3 files are read ordered by timestamp. An MCAP file without chunk
+    indexes, or a damaged one with ``salvage``, is streamed in file order. Damage raises BagError naming
+    the file, or with ``salvage`` skips what is lost and appends a line to ``problems``.
+    """
+    info = open_bag(path, salvage=salvage) if info is None else info
+    wanted = None if topics is None else {t.name for t in info.require(topics)}
+    low = -(2**63) if start_ns is None else start_ns
+    high = 2**63 - 1 if stop_ns is None else stop_ns
+    types = {t.name: t.msgtype for t in info.topics}
+    for file in info.files:
+        if info.storage == "mcap":
+            merged = _merged_mcap(file, wanted, types, low, high, salvage=salvage, problems=problems)
+            if merged is not None:
+                yield from merged
+                continue
+            messages = _mcap_messages(file, wanted, types, salvage=salvage, problems=problems)
+        else:
+            messages = _sqlite_messages(file, wanted)
+        yield from (m for m in messages if low <= m.log_time_ns < high)
+
+
+def _merged_mcap(file: Path, wanted: set[str] | None, types: Mapping[str, str], low: int, high: int, *,
+                 salvage: bool, problems: list[str] | None) -> Iterator[RawMessage] | None:
+    """The window's messages of an indexed MCAP file in log-time order; None when it must be streamed."""
+    import copy
+
+    try:
+        summary = _mcap_summary(file)
+    except BagError:
+        if not salvage:
+            raise
+        return None
+    if not summary.chunk_indexes:
+        return None if summary.statistics is None or summary.statistics.message_count else iter(())
+    names = {cid: (ch.topic, summary.schemas[ch.schema_id].name if ch.schema_id in summary.schemas else "")
+             for cid, ch in summary.channels.items()}
+    ids = None if wanted is None else {cid for cid, (topic, _) in names.items() if topic in wanted}
+    indexes = sorted((ci for ci in summary.chunk_indexes if ci.message_start_time < high and ci.message_end_time >= low
+                      and (ids is None or not ci.message_index_offsets or ids & ci.message_index_offsets.keys())),
+                     key=lambda ci: (ci.message_start_time, ci.chunk_start_offset))
+    groups: list[list[Any]] = []
+    group_end = 0
+    for ci in indexes:  # chunks whose time ranges overlap are merged together
+        if groups and ci.message_start_time <= group_end:
+            groups[-1].append(ci)
+            group_end = max(group_end, ci.message_end_time)
+        else:
+            groups.append([ci])
+            group_end = ci.message_end_time
+
+    def read(stream: Any, group: list[Any]) -> list[ChunkMessages]:
+        part = copy.copy(summary)  # the summary with only this group's chunks
+        part.chunk_indexes = group
+        try:
+            return list(iter_chunks(stream, part, ids, file, problems=problems if salvage else None))
+        except BagError:
+            raise
+        except Exception as exc:  # struct / index errors from damaged records
+            text = f"{file}: corrupt MCAP chunk data ({type(exc).__name__}: {exc})"
+            if not salvage:
+                raise BagError(text + "; salvage (--salvage) processes what can be read") from None
+            if problems is not None:
+                problems.append(text + "; skipped the chunk's messages")
+            return []
+
+    def merged() -> Iterator[RawMessage]:
+        with open(file, "rb") as stream:
+            for group in groups:
+                chunks = read(stream, group)
+                if not chunks:
+                    continue
+                times = np.concatenate([c.log_time for c in chunks])
+                which = np.concatenate([np.full(c.log_time.shape[0], j) for j, c in enumerate(chunks)])
+                row = np.concatenate([np.arange(c.log_time.shape[0]) for c in chunks])
+                order = np.argsort(times, kind="stable")
+                order = order[(times[order] >= low) & (times[order] < high)]
+                for j, k in zip(which[order].tolist(), row[order].tolist(), strict=True):
+                    chunk = chunks[j]
+                    topic, msgtype = names[int(chunk.channel[k])]
+                    yield RawMessage(topic, msgtype or types.get(topic, ""), int(chunk.log_time[k]), chunk.payload(k))
+
+    return merged()

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -184,3 +184,14 @@ def stamps_ns(layout: CdrLayout, messages: np.ndarray, path: str = "header.stamp
     """int64 nanoseconds of the ``builtin_interfaces/Time`` field ``path`` of each message."""
     cols = decode(layout, messages, [f"{path}.sec", f"{path}.nanosec"])
     return cols[f"{path}.sec"].astype(np.int64) * 1_000_000_000 + cols[f"{path}.nanosec"].astype(np.int64)
+
+
+def header_stamp_ns(data: bytes | memoryview) -> int:
+    """The ``header.stamp`` of one CDR message whose first field is a std_msgs/Header, ns since the epoch.
+
+    The 4-byte encapsulation header comes first (its second byte 1 for little endian), then the stamp's
+    int32 sec and uint32 nanosec.
+    """
+    order: Literal["little", "big"] = "little" if data[1] == 1 else "big"
+    sec = int.from_bytes(data[4:8], order, signed=True)
+    return sec * 1_000_000_000 + int.from_bytes(data[8:12], order)

@@ -23,9 +23,9 @@ from typing import Any
 from seated_occupant.errors import ParameterError
 from seated_occupant.io.bag_metadata import QosProfile
 from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability
-from seated_occupant.io.bag_source import header_stamp_ns
 from seated_occupant.io.bag_writer import TopicSpec
-from seated_occupant.ros.replay import message_class, to_qos_profile
+from seated_occupant.io.cdr import header_stamp_ns
+from seated_occupant.ros.replay import leads_with_header, message_class, to_qos_profile
 
 __all__ = ["OutputRecorder"]
 
@@ -92,8 +92,7 @@ class OutputRecorder:
             spec = QosSpec(Reliability.RELIABLE if reliable else Reliability.BEST_EFFORT,
                            Durability.TRANSIENT_LOCAL if transient else Durability.VOLATILE,
                            History.KEEP_LAST, _RECORD_DEPTH)
-            fields: dict[str, str] = getattr(cls, "get_fields_and_field_types", dict)()
-            self._has_header[topic] = fields.get("header") == "std_msgs/Header"
+            self._has_header[topic] = leads_with_header(cls)
             self._writer.add_topic(TopicSpec(topic, types[0], offered_qos=tuple(_profile(o) for o in offered)))
             self._subscriptions[topic] = self._node.create_subscription(
                 cls, topic, lambda data, name=topic: self._on_message(name, data), to_qos_profile(spec), raw=True)

@@ -2,7 +2,9 @@
 
 Messages are published as the serialized bytes stored in the bag (rclpy publishes ``bytes`` raw), so
 any type whose Python message package is installed can be replayed without decoding; topics whose
-type is not installed are skipped with a note. Timing: message k is published at wall time
+type is not installed, or not serialized as CDR, are skipped with a note. The bag is read by
+:mod:`seated_occupant.io.bag_reader` (any rosbag2 folder, MCAP or sqlite3, or a bare .mcap / .db3 file),
+in log-time order over the played window. Timing: message k is published at wall time
 ``t_wall0 + (t_k - t_0) / rate`` where t is the bag's log time; a message that is late (the machine was
 busy) goes out at once, so lateness never accumulates. ``/clock`` (rosgraph_msgs/Clock) carries the bag
 time at ``clock_hz`` for nodes running with use_sim_time.
@@ -19,10 +21,11 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
-from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability, combine_offered
-from seated_occupant.io.bag_source import BagSource, RawMessage, header_stamp_ns
+from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability, combine_offered, qos_from_profile
+from seated_occupant.io.bag_reader import BagInfo, RawMessage, iter_messages_in_log_order
+from seated_occupant.io.cdr import header_stamp_ns
 
-__all__ = ["PlaybackStats", "Player", "ReplayOptions", "message_class", "to_qos_profile"]
+__all__ = ["PlaybackStats", "Player", "ReplayOptions", "leads_with_header", "message_class", "to_qos_profile"]
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,12 @@ def message_class(type_name: str) -> type | None:
     return cls if isinstance(cls, type) else None
 
 
+def leads_with_header(cls: type) -> bool:
+    """Whether the message class's first field is a std_msgs/Header (so its stamp sits at a fixed place)."""
+    fields: dict[str, str] = getattr(cls, "get_fields_and_field_types", dict)()
+    return next(iter(fields.items()), None) == ("header", "std_msgs/Header")
+
+
 def to_qos_profile(spec: QosSpec) -> Any:
     """The rclpy QoSProfile of a QosSpec."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -88,7 +97,7 @@ class Player:
     (a threading.Event) ends playback between two messages; SIGINT/SIGTERM handlers set it.
     """
 
-    def __init__(self, node: Any, bag: BagSource, options: ReplayOptions, *, stop: threading.Event,
+    def __init__(self, node: Any, bag: BagInfo, options: ReplayOptions, *, stop: threading.Event,
                  note: Callable[[str], None]) -> None:
         self._node, self._bag, self._options, self._stop, self._note = node, bag, options, stop, note
         self._publishers: dict[str, Any] = {}
@@ -96,26 +105,26 @@ class Player:
         self.output_topics: dict[str, str] = {}
         remaps = dict(options.remaps)
         overrides = dict(options.qos_overrides)
-        wanted = list(options.topics) or sorted(bag.topics)
-        bag.require(wanted)
-        for name in wanted:
-            if name in options.exclude_topics:
+        excluded = {n if n.startswith("/") else f"/{n}" for n in options.exclude_topics}
+        selected = bag.require(options.topics) if options.topics else tuple(sorted(bag.topics, key=lambda t: t.name))
+        for info in selected:
+            name = info.name
+            if name in excluded:
                 continue
-            info = bag.topics[name]
-            cls = message_class(info.type_name)
+            cls = message_class(info.msgtype)
             if cls is None:
-                note(f"skipping {name}: its type {info.type_name} is not installed here")
+                note(f"skipping {name}: its type {info.msgtype or '(none given)'} is not installed here")
                 continue
             if info.serialization_format != "cdr":
                 note(f"skipping {name}: serialization {info.serialization_format!r} is not CDR")
                 continue
             target = remaps.get(name, name)
-            spec, qos_note = combine_offered(info.offered_qos)
+            spec, qos_note = combine_offered([qos_from_profile(q) for q in info.offered_qos])
             if qos_note:
                 note(f"{name}: {qos_note}")
             spec = overrides.get(name, overrides.get(target, spec))
             self._publishers[name] = node.create_publisher(cls, target, to_qos_profile(spec))
-            self._has_header[name] = info.has_header
+            self._has_header[name] = leads_with_header(cls)
             self.output_topics[name] = target
         self._clock = None
         if options.clock_hz > 0:
@@ -142,9 +151,10 @@ class Player:
             stop = min(stop, start + int(round(self._options.duration_s * 1e9)))
         return start, stop
 
-    def _stream(self) -> Iterator[RawMessage]:
+    def _stream(self, problems: list[str]) -> Iterator[RawMessage]:
         start, stop = self.window_ns()
-        return self._bag.messages(self.topics, start_ns=start, stop_ns=stop, salvage=self._options.salvage)
+        return iter_messages_in_log_order(self._bag.path, self.topics, start_ns=start, stop_ns=stop,
+                                          salvage=self._options.salvage, problems=problems, info=self._bag)
 
     def _wait_until(self, deadline: float) -> bool:
         """Sleep until perf_counter() reaches ``deadline``; False when stopped first."""
@@ -167,7 +177,8 @@ class Player:
             wall0 = time.perf_counter()
             next_clock = start_ns
             last_progress = 0.0
-            for message in self._stream():
+            problems: list[str] = []
+            for message in self._stream(problems):
                 bag_t = message.log_time_ns
                 while clock_step and next_clock <= bag_t:
                     if not self._wait_until(wall0 + (next_clock - start_ns) * 1e-9 / rate):
@@ -187,8 +198,8 @@ class Player:
                 if progress is not None and (now := time.perf_counter()) - last_progress > 0.25:
                     last_progress = now
                     progress((bag_t - start_ns) * 1e-9)
-            if self._bag.damage:
-                self._note(self._bag.damage + "; played what could be read")
+            for problem in problems:
+                self._note(f"{problem}; played what could be read")
             stats.loops += 1
             if not self._options.loop or self._stop.is_set() or stats.published == 0:
                 stats.interrupted = self._stop.is_set()

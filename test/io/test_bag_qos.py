@@ -48,3 +48,18 @@ def test_bad_override_files_are_named(tmp_path: Path, text: str, needle: str) ->
     with pytest.raises(ConfigFileError, match="qos.yaml") as info:
         load_qos_overrides(path)
     assert needle in str(info.value)
+
+
+@pytest.mark.parametrize(("profile", "expected"), [
+    ({"history": "keep_last", "depth": 5, "reliability": "best_effort", "durability": "volatile"},
+     QosSpec(Reliability.BEST_EFFORT, Durability.VOLATILE, History.KEEP_LAST, 5)),  # version 9: words
+    ({"history": 1, "depth": 1, "reliability": 1, "durability": 1},
+     QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, History.KEEP_LAST, 1)),  # up to 8: rmw numbers
+    ({"history": 2, "depth": 0, "reliability": 2, "durability": 2},
+     QosSpec(Reliability.BEST_EFFORT, Durability.VOLATILE, History.KEEP_ALL, 10)),
+    ({"history": "system_default", "depth": 0, "reliability": "system_default", "durability": 0}, DEFAULT_QOS),
+])
+def test_offered_profiles_as_rosbag2_stores_them(profile: dict[str, object], expected: QosSpec) -> None:
+    from seated_occupant.io.bag_qos import qos_from_profile
+
+    assert qos_from_profile(profile) == expected

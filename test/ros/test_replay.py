@@ -132,3 +132,17 @@ def test_offered_qos_from_the_bag_is_used(kit, replay_exe, tmp_path: Path) -> No
     assert result.returncode == 0, result.stderr
     assert "recording /imu (sensor_msgs/msg/Imu) with reliable/transient_local" in result.stderr
     assert "durability: transient_local" in (out / "metadata.yaml").read_text()
+
+
+def test_salvage_plays_what_a_truncated_bag_holds(kit, replay_exe, tmp_path: Path) -> None:
+    broken = tmp_path / "broken"
+    stamps = kit.write_imu_bag(broken, n=8000, rate_hz=2000.0, extra_topics=False)  # rosbags: 1 MiB chunks
+    mcap = next(broken.glob("*.mcap"))
+    mcap.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])  # the first chunk stays whole
+    out = tmp_path / "salvaged"
+    result = kit.run([replay_exe, broken, "--topics", "/imu", "--remap", "/imu:=/s", "--salvage", "--rate", "4",
+                      "--record", "/s", "--record-output", out])
+    assert result.returncode == 0, result.stderr
+    assert f"{mcap}: truncated or corrupt" in result.stderr and "played what could be read" in result.stderr
+    got = [kit.stamp_ns(m) for _, m in kit.read_bag(out)["/s"]]
+    assert 0 < len(got) < len(stamps) and got == stamps[: len(got)]
