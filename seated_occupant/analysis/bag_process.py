@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from seated_occupant.errors import BagError, OutputExistsError, ParameterError
+from seated_occupant.errors import BagError, ParameterError
 from seated_occupant.io.bag_metadata import QosProfile
 from seated_occupant.io.bag_reader import ACCELERATION_FIELDS, AccelerationReader, iter_messages, open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
@@ -38,7 +38,7 @@ from seated_occupant.live import topics as T
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import LivePipeline
 
-__all__ = ["REPORT_FILE", "ProcessOptions", "ProcessResult", "choose_topic", "live_settings", "made_by",
+__all__ = ["OWNED_NAMES", "REPORT_FILE", "ProcessOptions", "ProcessResult", "choose_topic", "live_settings",
            "occupant_provenance", "output_name", "process_bag", "process_recording"]
 
 _ENVELOPE_BINS = 2000
@@ -280,13 +280,8 @@ def output_name(bag: str | Path) -> str:
     return Path(bag).name.removesuffix(".mcap") or "bag"
 
 
-def made_by(folder: Path, tool: str) -> bool:
-    """Whether ``folder`` is an output folder ``tool`` wrote (its report says so), or an empty folder."""
-    try:
-        report = json.loads((folder / REPORT_FILE).read_text())
-        return bool(report["provenance"]["tool"] == tool)
-    except (OSError, ValueError, KeyError, TypeError):
-        return folder.is_dir() and not any(folder.iterdir())
+OWNED_NAMES = (REPORT_FILE, "outputs", "time_history.png", "running_rms.png", "sth.png", "weighted_spectra.png")
+"""What ``process`` writes into a recording's folder (for :class:`~seated_occupant.io.outdir.OutputFolder`)."""
 
 
 def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: str | None = None,
@@ -295,18 +290,18 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
                       tool: str = "process", progress: Callable[[float, float], None] | None = None) -> dict[str, Any]:
     """Run ``process`` on one recording and return its JSON report (see :mod:`.bag_report`).
 
-    ``out_dir``: the recording's output folder (``outputs/`` bag, ``report.json``, plots), built under a
-    temporary name beside it and renamed when complete, so it is whole or absent; an existing one is replaced
-    only with ``force`` and only where ``tool`` made it (OutputExistsError otherwise). None: nothing is
+    ``out_dir``: the recording's output folder (``outputs/`` bag, ``report.json``, plots), an
+    :class:`~seated_occupant.io.outdir.OutputFolder`: built under a temporary name beside it and swapped in
+    when complete, so it is whole or absent. This package's earlier output there is replaced only with
+    ``force`` (OutputExistsError otherwise); a folder it did not make is refused (OutputFolderError), and
+    with ``force`` gets the new files beside the user's, none of theirs deleted. None: nothing is
     written, the report only. ``write_bag`` / ``plots``: leave out the output bag or the plots.
     ``params``, ``occupant_file``: the node parameters (``NAME=VALUE``) and occupant file; ``progress`` is
     called with (seconds done, seconds in the bag).
     """
-    import os
-    import shutil
-
     from seated_occupant import __version__
     from seated_occupant.analysis.bag_report import report_dict, write_plots
+    from seated_occupant.io.outdir import OutputFolder
 
     settings = live_settings(params, occupant_file=occupant_file)
     options = {"topic": topic, "namespace": namespace, "param": list(params),
@@ -325,14 +320,8 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
         report["provenance"]["tool"] = tool
         return report
     out_dir = Path(out_dir)
-    if out_dir.exists() and (not force or not made_by(out_dir, tool)):
-        raise OutputExistsError(f"{out_dir}: exists; pass --force to replace it" if not force else
-                                f"{out_dir}: not an output of {tool} (no {REPORT_FILE} made by it); not replacing "
-                                "it even with --force")
-    staging = out_dir.parent / f".{out_dir.name}.partial-{os.getpid()}"
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir(parents=True)
-    try:
+    with OutputFolder(out_dir, tool=tool, version=__version__, force=force, own_needs_force=True,
+                      owned_names=OWNED_NAMES) as staging:
         result = process_bag(bag, staging / "outputs" if write_bag else None, process_options,
                              provenance=provenance, progress=report_progress)
         report = report_dict(result, options=options, output_dir=out_dir)
@@ -340,9 +329,4 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
         if plots:
             report["plots"] = [str(out_dir / p.name) for p in write_plots(result, staging)]
         (staging / REPORT_FILE).write_text(json.dumps(report, indent=2) + "\n")
-        if out_dir.exists():
-            shutil.rmtree(out_dir)  # checked above: this tool's own earlier output, and force
-        os.replace(staging, out_dir)
-        return report
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    return report

@@ -3,7 +3,10 @@
 For each bag, ``DIR/<bag name>/`` gets ``outputs/`` (a rosbag2 MCAP bag with the input topic and every
 output topic of the occupant node: same names under ``--namespace``, types and stamps), ``report.json``
 and PNG plots; ``DIR/summary.json`` and ``DIR/summary.txt`` hold one row per bag. Each bag's folder is
-built under a temporary name and renamed when complete, so it is whole or absent. No ROS is needed
+an :class:`~seated_occupant.io.outdir.OutputFolder`: built under a temporary name and swapped in when
+complete, so it is whole or absent; an earlier output is replaced only with ``--force``, and a folder
+this package did not make is refused, or with ``--force`` gets the new files beside the user's (none
+of theirs deleted). Every folder is checked before the first bag starts. No ROS is needed
 (rclpy is never imported). ``--jobs N`` processes N bags at once in worker processes.
 
 Exit codes: 0 done, 2 unusable input or option (one line naming the file, topic or value), 130 on
@@ -45,7 +48,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("bags", nargs="+", metavar="BAG", help="rosbag2 folder (MCAP or sqlite3) or .mcap file")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
     add_pipeline_options(parser)
-    parser.add_argument("--force", action="store_true", help="replace this tool's earlier output for a bag")
+    parser.add_argument("--force", action="store_true", help="replace an earlier output for a bag; into a folder "
+                        "this package did not make, add the new files beside the ones there (none deleted)")
     parser.add_argument("--jobs", type=int, default=1, metavar="N", help="bags processed at once (default 1)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     parser.add_argument("--compare", type=Path, metavar="LIVE_BAG",
@@ -72,23 +76,16 @@ def _target(out: Path, bag: str) -> Path:
 
 
 def _check_targets(args: argparse.Namespace) -> None:
-    from seated_occupant.analysis.bag_process import made_by
-    from seated_occupant.errors import OutputExistsError, ParameterError
+    from seated_occupant.errors import ParameterError
+    from seated_occupant.io.outdir import check_output_folder
 
     names = [_target(args.out, b).name for b in args.bags]
     if len(set(names)) != len(names):
         twice = ", ".join(sorted({n for n in names if names.count(n) > 1}))
         raise ParameterError(f"two bags have the same name ({twice}); their outputs would collide in --out; "
                              "process them into different folders")
-    for bag in args.bags:
-        target = _target(args.out, bag)
-        if not target.exists():
-            continue
-        if not args.force:
-            raise OutputExistsError(f"{target}: exists; pass --force to replace it")
-        if not made_by(target, _PROG):
-            raise OutputExistsError(f"{target}: not an output of process (no {REPORT} made by it); not replacing it "
-                                    "even with --force")
+    for bag in args.bags:  # the rule process_recording's OutputFolder applies, before any bag starts
+        check_output_folder(_target(args.out, bag), force=args.force, own_needs_force=True)
 
 
 class _Progress:

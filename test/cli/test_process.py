@@ -114,18 +114,26 @@ def test_report_agrees_with_iso_weighting_and_the_linear_model(processed: Path) 
     assert "seated_occupant.version" in (processed / "sine" / "outputs" / "metadata.yaml").read_text()
 
 
-def test_outputs_are_never_overwritten_without_force(sine_bag: Path, tmp_path: Path) -> None:
+def test_outputs_are_never_overwritten_without_force(sine_bag: Path, processed: Path, tmp_path: Path) -> None:
+    before = (processed / "sine" / "report.json").read_bytes()
+    again = _run(BIN / "process", sine_bag, "--out", processed, "--no-plots")
+    assert again.returncode == 2 and "earlier output (made by process); give --force" in again.stderr
+    assert (processed / "sine" / "report.json").read_bytes() == before
     foreign = tmp_path / "sine"
     foreign.mkdir()
     (foreign / "notes.txt").write_text("mine")
-    refused = _run(BIN / "process", sine_bag, "--out", tmp_path, "--force", "--no-plots")
-    assert refused.returncode == 2 and "not an output of process" in refused.stderr
-    assert (foreign / "notes.txt").read_text() == "mine"
+    refused = _run(BIN / "process", sine_bag, "--out", tmp_path, "--no-plots")
+    assert refused.returncode == 2 and "did not make" in refused.stderr and "--force" in refused.stderr
+    assert sorted(p.name for p in foreign.iterdir()) == ["notes.txt"]
+    forced = _run(BIN / "process", sine_bag, "--out", tmp_path, "--force", "--no-plots")
+    assert forced.returncode == 0, forced.stderr
+    assert (foreign / "notes.txt").read_text() == "mine" and (foreign / "report.json").is_file()
 
 
 def test_bad_input_is_named(sine_bag: Path, tmp_path: Path) -> None:
     missing = _run(BIN / "process", sine_bag, "--out", tmp_path, "--topic", "/nope")
-    assert missing.returncode == 2 and "/nope" in missing.stderr and "/imu (sensor_msgs/msg/Imu)" in missing.stderr
+    assert missing.returncode == 2 and "'/nope'" in missing.stderr
+    assert "/imu (sensor_msgs/msg/Imu, 20000 messages)" in missing.stderr
     wrong = _run(BIN / "process", sine_bag, "--out", tmp_path, "--topic", "/ground_truth/floor_displacement")
     assert wrong.returncode == 2 and "geometry_msgs/msg/Vector3Stamped" in wrong.stderr
     assert "not read as acceleration" in wrong.stderr
@@ -215,7 +223,7 @@ def test_comfort_on_a_bag_uses_the_pipeline(sine_bag: Path) -> None:
     table = _run(BIN / "comfort", sine_bag, "--axes", "z")
     assert table.returncode == 0 and "same pipeline" in table.stdout and "head" in table.stdout
     missing = _run(BIN / "comfort", sine_bag, "--topic", "/nope")
-    assert missing.returncode == 2 and "/imu (sensor_msgs/msg/Imu)" in missing.stderr
+    assert missing.returncode == 2 and "/imu (sensor_msgs/msg/Imu, 20000 messages)" in missing.stderr
 
 
 def test_bag_tools_import_no_rclpy(sine_bag: Path, tmp_path: Path) -> None:
@@ -242,13 +250,7 @@ def test_process_recording_is_the_library_call_of_process(sine_bag: Path, proces
     assert only["locations"] == command["locations"] and only["accounting"] == command["accounting"]
     folder = tmp_path / "sine"
     process_recording(sine_bag, out_dir=folder, write_bag=False, plots=False)
-    assert sorted(p.name for p in folder.iterdir()) == ["report.json"]  # no output bag, no plots
+    assert sorted(p.name for p in folder.iterdir()) == [".seated_occupant_output", "report.json"]  # no bag, plots
     with pytest.raises(OutputExistsError, match="--force"):
         process_recording(sine_bag, out_dir=folder)
-    foreign = tmp_path / "foreign"
-    foreign.mkdir()
-    (foreign / "notes.txt").write_text("keep")
-    with pytest.raises(OutputExistsError, match="not an output of process"):
-        process_recording(sine_bag, out_dir=foreign, force=True)
-    assert (foreign / "notes.txt").read_text() == "keep" and sorted(p.name for p in tmp_path.iterdir()) == [
-        "foreign", "sine"]  # no staging folder left behind
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sine"]  # no staging folder left behind

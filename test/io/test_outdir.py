@@ -68,3 +68,43 @@ def test_failure_inside_leaves_the_old_output(tmp_path: Path) -> None:
             raise KeyboardInterrupt
     assert (target / "result.txt").read_text() == "one"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+@pytest.mark.parametrize(("existing", "force", "allowed"), [
+    ("none", False, True), ("empty", False, True), ("own", False, False), ("own", True, True),
+    ("foreign", False, False), ("foreign", True, True),
+])
+def test_own_output_needs_force_when_the_tool_asks(tmp_path: Path, existing: str, force: bool,
+                                                    allowed: bool) -> None:
+    from seated_occupant.errors import OutputExistsError
+
+    target = tmp_path / "out"
+    if existing == "empty":
+        target.mkdir()
+    elif existing == "own":
+        _write(target, "one")
+    elif existing == "foreign":
+        target.mkdir()
+        (target / "thesis.tex").write_text("precious")
+    if allowed:
+        assert check_output_folder(target, force=force, own_needs_force=True) == target
+        return
+    error = OutputExistsError if existing == "own" else OutputFolderError
+    with pytest.raises(error, match=r"(earlier output \(made by test\)|did not make).*--force"):
+        OutputFolder(target, tool="test", version="0", force=force, own_needs_force=True)
+    # Without the option the package's own output is replaced as before.
+    assert existing != "own" or check_output_folder(target) == target
+
+
+def test_forced_merge_refuses_to_replace_a_folder_of_the_user_before_anything_moves(tmp_path: Path) -> None:
+    target = tmp_path / "mine"
+    (target / "figures").mkdir(parents=True)
+    (target / "figures" / "fig1.pdf").write_text("precious")
+    with pytest.raises(OutputFolderError, match=r"figures.*folder it did not make"):
+        with OutputFolder(target, tool="test", version="0", force=True) as tmp:
+            (tmp / "result.txt").write_text("one")
+            (tmp / "figures").mkdir()
+            (tmp / "figures" / "a.png").write_text("png")
+    assert sorted(p.name for p in target.iterdir()) == ["figures"], "result.txt was not moved in either"
+    assert sorted(p.name for p in (target / "figures").iterdir()) == ["fig1.pdf"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
