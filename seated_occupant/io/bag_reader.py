@@ -80,14 +80,19 @@ class BagInfo:
         return self.require([name])[0]
 
     def require(self, names: Iterable[str]) -> tuple[TopicInfo, ...]:
-        """The topics ``names`` (with or without the leading /); BagError naming every one missing."""
+        """The topics ``names``; BagError naming every one missing and listing the topics present.
+
+        A name matches as given, else with the leading / added or removed (rosbag2 stores fully qualified
+        names; other writers may store ``imu``).
+        """
         by_name = {t.name: t for t in self.topics}
-        keys = [name if name.startswith("/") else f"/{name}" for name in names]
-        missing = [key for key in keys if key not in by_name]
+        names = list(names)
+        found = {n: by_name.get(n) or by_name.get(n[1:] if n.startswith("/") else f"/{n}") for n in names}
+        missing = [n for n, t in found.items() if t is None]
         if missing:
             raise BagError(f"{self.path}: no topic {', '.join(map(repr, missing))}; topics present: "
                            f"{topic_listing(self.topics)}")
-        return tuple(by_name[key] for key in keys)
+        return tuple(t for n in names if (t := found[n]) is not None)
 
 
 class RawMessage(NamedTuple):

@@ -1,4 +1,4 @@
-"""Seat-to-head transmissibility of a test subject from a rosbag2 recording (read with ``rosbags``).
+"""Seat-to-head transmissibility of a test subject from a rosbag2 recording (or a bare .mcap / .db3 file).
 
 The bag holds two vertical accelerations: the seat floor (the rail or platform under the cushion, the
 model's input) and the head. Messages may be ``sensor_msgs/msg/Imu`` (``linear_acceleration.z``),
@@ -12,7 +12,7 @@ A seat-pad accelerometer (on the cushion surface, under the buttocks) is refused
 above the cushion, whose compliance the model's seat springs k1, k2 represent, so an STH from it
 would be fitted with the cushion counted twice. Such a topic or frame is recognised by its name.
 
-This module reads bags directly with ``rosbags``; the package's general bag reader comes later.
+The bag is read with the package's bag reader (:mod:`.bag_reader`), messages decoded with rosbags.
 """
 
 from __future__ import annotations
@@ -48,39 +48,44 @@ def _vertical(message: Any, path: tuple[str, ...]) -> float:
 def read_bag_acceleration(bag: str | Path, topics: tuple[str, ...]) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
     """Vertical acceleration of each topic: (stamps s, values m/s^2, frame_id), from header stamps.
 
-    Raises:
-        RecordFormatError: the bag cannot be opened, a topic is missing (the topics present are named),
-            or a topic has a message type without a vertical acceleration.
-    """
-    from rosbags.highlevel import AnyReader
+    Read with the package's bag reader (:mod:`.bag_reader`: any rosbag2 bag or bare .mcap / .db3), in
+    log-time order; the result is keyed by the names as given.
 
-    path = Path(bag)
-    where = f"bag {str(path)!r}"
+    Raises:
+        RecordFormatError: the bag cannot be opened or is damaged (the file is named), a topic is missing
+            (the topics present are listed), or a topic has a message type without a vertical acceleration.
+    """
+    from seated_occupant.errors import BagError
+    from seated_occupant.io.bag_reader import iter_messages_in_log_order, open_bag
+    from seated_occupant.io.cdr import typestore
+
+    where = f"bag {str(bag)!r}"
     try:
-        reader = AnyReader([path])
-        reader.open()
-    except Exception as exc:  # rosbags raises its own error types for every kind of unreadable bag
-        raise RecordFormatError(f"{where}: cannot be read ({exc})") from None
+        info = open_bag(bag)
+        chosen = dict(zip(topics, info.require(topics), strict=True))
+    except BagError as exc:
+        raise RecordFormatError(str(exc)) from None
+    for topic, found in chosen.items():
+        if found.msgtype not in _FIELDS:
+            raise RecordFormatError(f"{where}: topic {topic!r} is {found.msgtype}; expected one of "
+                                    f"{', '.join(sorted(_FIELDS))}")
+    given = {found.name: topic for topic, found in chosen.items()}
+    store = typestore()
+    data: dict[str, tuple[list[float], list[float], str]] = {t: ([], [], "") for t in topics}
     try:
-        present = {c.topic: c.msgtype for c in reader.connections}
-        for topic in topics:
-            if topic not in present:
-                listed = ", ".join(f"{t} ({m})" for t, m in sorted(present.items())) or "none"
-                raise RecordFormatError(f"{where}: no topic {topic!r}; topics in the bag: {listed}")
-            if present[topic] not in _FIELDS:
-                raise RecordFormatError(f"{where}: topic {topic!r} is {present[topic]}; expected one of "
-                                        f"{', '.join(sorted(_FIELDS))}")
-        data: dict[str, tuple[list[float], list[float], str]] = {t: ([], [], "") for t in topics}
-        wanted = [c for c in reader.connections if c.topic in topics]
-        for connection, _, raw in reader.messages(connections=wanted):
-            message: Any = reader.deserialize(raw, connection.msgtype)
-            stamps, values, frame = data[connection.topic]
+        for raw in iter_messages_in_log_order(info.path, list(given), info=info):
+            try:
+                message: Any = store.deserialize_cdr(raw.data, raw.msgtype)
+            except Exception as exc:  # rosbags raises several types for malformed bytes
+                raise RecordFormatError(f"{where}: topic {raw.topic!r}: message at log time {raw.log_time_ns} ns is "
+                                        f"not a valid {raw.msgtype} ({type(exc).__name__}: {exc})") from None
+            stamps, values, frame = data[given[raw.topic]]
             stamps.append(message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec)
-            values.append(_vertical(message, _FIELDS[connection.msgtype]))
+            values.append(_vertical(message, _FIELDS[raw.msgtype]))
             if not frame:
-                data[connection.topic] = (stamps, values, str(message.header.frame_id))
-    finally:
-        reader.close()
+                data[given[raw.topic]] = (stamps, values, str(message.header.frame_id))
+    except BagError as exc:
+        raise RecordFormatError(str(exc)) from None
     return {t: (np.asarray(s, float), np.asarray(v, float), frame) for t, (s, v, frame) in data.items()}
 
 

@@ -154,7 +154,7 @@ def test_a_bag_without_the_topics(tmp_path: Path, capsys: pytest.CaptureFixture[
         writer.add_connection("other", "std_msgs/msg/String", typestore=store)
     code, _, err = _run(capsys, "identify", "--bag", str(tmp_path / "bag"), "--floor-topic", "floor", "--head-topic",
                         "head", "--out", str(tmp_path / "out"))
-    assert code == 2 and "no topic 'floor'" in err and "other (std_msgs/msg/String)" in err
+    assert code == 2 and "no topic 'floor', 'head'" in err and "other (std_msgs/msg/String, 0 messages)" in err
 
 
 def test_output_folders_this_package_did_not_write_are_refused(tmp_path: Path,

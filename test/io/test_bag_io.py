@@ -86,7 +86,7 @@ def test_bare_mcap_and_sqlite3(tmp_path: Path) -> None:
 
 def test_errors_name_the_bag_topic_and_types(tmp_path: Path) -> None:
     _write(tmp_path / "bag", n=200)
-    with pytest.raises(BagError, match=r"no topic '/nope'; topics present: /accel \(geometry_msgs/msg/AccelStamped, "
+    with pytest.raises(BagError, match=r"no topic 'nope'; topics present: /accel \(geometry_msgs/msg/AccelStamped, "
                        r"2 messages\), /imu \(sensor_msgs/msg/Imu, 200 messages\), /speed"):
         AccelerationReader(tmp_path / "bag", "nope")
     with pytest.raises(BagError, match="/speed has type geometry_msgs/msg/TwistStamped, which is not read"):

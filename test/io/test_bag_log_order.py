@@ -68,7 +68,7 @@ def test_window_is_start_inclusive_stop_exclusive(tmp_path: Path, start: int, st
     assert got == times[start:stop]
 
 
-def test_sqlite3_bag_in_order_with_a_window(tmp_path: Path) -> None:
+def test_sqlite3_in_order_with_a_window_and_names_stored_without_the_slash(tmp_path: Path) -> None:
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -80,6 +80,11 @@ def test_sqlite3_bag_in_order_with_a_window(tmp_path: Path) -> None:
             writer.write(conn, T0 + k, bytes(store.serialize_cdr(string_t(f"n{k}"), "std_msgs/msg/String")))
     got = [m.log_time_ns - T0 for m in iter_messages_in_log_order(tmp_path / "sql", start_ns=T0 + 1, stop_ns=T0 + 4)]
     assert got == [1, 2, 3]
+    with Writer(tmp_path / "bare_names", version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conn = writer.add_connection("note", "std_msgs/msg/String", typestore=store)  # stored without the /
+        writer.write(conn, T0, bytes(store.serialize_cdr(string_t("n"), "std_msgs/msg/String")))
+    for name in ("note", "/note"):
+        assert [m.topic for m in iter_messages_in_log_order(tmp_path / "bare_names", [name])] == ["note"]
     assert open_bag(tmp_path / "sql").topics[0].serialization_format == "cdr"
 
 
@@ -87,7 +92,7 @@ def test_missing_topics_are_all_named_with_what_the_bag_holds(tmp_path: Path) ->
     path = tmp_path / "other_tool.mcap"
     _shuffled_mcap(path, n=100)
     info = open_bag(path)
-    with pytest.raises(BagError, match=r"no topic '/a', '/b'; topics present: /imu \(sensor_msgs/msg/Imu, 100 "
+    with pytest.raises(BagError, match=r"no topic 'a', '/b'; topics present: /imu \(sensor_msgs/msg/Imu, 100 "
                                        r"messages\), /status \(Status, 2 messages\)"):
         list(iter_messages_in_log_order(path, ["/imu", "a", "/b"], info=info))
     assert topic_listing(()) == "no topics"

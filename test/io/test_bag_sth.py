@@ -84,7 +84,8 @@ def test_h1_from_a_bag_matches_the_known_filter(tmp_path: Path, msgtype: str) ->
 def test_missing_topic_names_what_the_bag_has(tmp_path: Path) -> None:
     t, floor, head = _signals(8.0)
     bag = _write_bag(tmp_path / "bag", {"floor": ("rail", t, floor)}, msgtype="geometry_msgs/msg/AccelStamped")
-    with pytest.raises(RecordFormatError, match=r"no topic 'head'.*floor \(geometry_msgs/msg/AccelStamped\)"):
+    with pytest.raises(RecordFormatError, match=r"no topic 'head'; topics present: floor \(geometry_msgs/msg/"
+                                                r"AccelStamped, 1600 messages\)"):
         bag_transmissibility(bag, floor_topic="floor", head_topic="head")
 
 
@@ -98,5 +99,5 @@ def test_seat_pad_measurement_is_refused_with_the_reason(tmp_path: Path, topic: 
 
 
 def test_not_a_bag(tmp_path: Path) -> None:
-    with pytest.raises(RecordFormatError, match="cannot be read"):
+    with pytest.raises(RecordFormatError, match=r"not a rosbag2 bag \(no metadata.yaml"):
         bag_transmissibility(tmp_path, floor_topic="a", head_topic="b")
