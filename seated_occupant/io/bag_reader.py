@@ -17,13 +17,20 @@ API::
     for names, chunk in mcap_chunks(info.files[0], {"/imu"}):    # array access, one MCAP chunk at a time:
         chunk.channel, chunk.log_time, chunk.rows(selection, size)  # channel id -> (topic, type) in names
 
+    check_readable(info)                 # replay: refuse a damaged MCAP file before anything is published
+    for message in iter_messages_in_log_order("road_bag", ["/imu"], start_ns=t0, stop_ns=t1):
+        ...                              # log-time order over [t0, t1), chunks outside skipped (replay)
+    info.require(["/imu", "/speed"])     # TopicInfo each; the error names every one missing, with
+                                         # topic_listing(info.topics): "name (type, N messages), ..."
+
 - Acceleration topics: ``sensor_msgs/msg/Imu`` (``linear_acceleration``), ``geometry_msgs/msg/AccelStamped``
   and ``geometry_msgs/msg/AccelWithCovarianceStamped`` (``accel.linear``). Messages are decoded with the
   vectorised CDR layout of :mod:`.cdr` (any frame_id), falling back to rosbags for anything else.
 - Errors (:class:`BagError`) name the bag or file: a missing topic lists the topics and types present;
   an unsupported type lists the supported ones; a truncated or corrupt file says so, and with
   ``salvage=True`` the messages before the damage are yielded and ``problems`` says what was lost.
-- Topic names may be given with or without the leading ``/``.
+- Topic names may be given with or without the leading ``/``. Every bag tool (process, bag_info, fleet,
+  replay, analyze identify) reads through this module.
 """
 
 from __future__ import annotations

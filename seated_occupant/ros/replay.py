@@ -70,6 +70,10 @@ def message_class(type_name: str) -> type | None:
     return cls if isinstance(cls, type) else None
 
 
+def _absolute(name: str) -> str:
+    return name if name.startswith("/") else f"/{name}"
+
+
 def leads_with_header(cls: type) -> bool:
     """Whether the message class's first field is a std_msgs/Header (so its stamp sits at a fixed place)."""
     fields: dict[str, str] = getattr(cls, "get_fields_and_field_types", dict)()
@@ -103,13 +107,14 @@ class Player:
         self._publishers: dict[str, Any] = {}
         self._has_header: dict[str, bool] = {}
         self.output_topics: dict[str, str] = {}
-        remaps = dict(options.remaps)
-        overrides = dict(options.qos_overrides)
-        excluded = {n if n.startswith("/") else f"/{n}" for n in options.exclude_topics}
+        # Bag topic names are matched with or without the leading / (other writers store "imu").
+        remaps = {_absolute(source): target for source, target in options.remaps}
+        overrides = {_absolute(topic): spec for topic, spec in options.qos_overrides}
+        excluded = {_absolute(n) for n in options.exclude_topics}
         selected = bag.require(options.topics) if options.topics else tuple(sorted(bag.topics, key=lambda t: t.name))
         for info in selected:
             name = info.name
-            if name in excluded:
+            if _absolute(name) in excluded:
                 continue
             cls = message_class(info.msgtype)
             if cls is None:
@@ -118,11 +123,11 @@ class Player:
             if info.serialization_format != "cdr":
                 note(f"skipping {name}: serialization {info.serialization_format!r} is not CDR")
                 continue
-            target = remaps.get(name, name)
+            target = remaps.get(_absolute(name), name)
             spec, qos_note = combine_offered([qos_from_profile(q) for q in info.offered_qos])
             if qos_note:
                 note(f"{name}: {qos_note}")
-            spec = overrides.get(name, overrides.get(target, spec))
+            spec = overrides.get(_absolute(name), overrides.get(_absolute(target), spec))
             self._publishers[name] = node.create_publisher(cls, target, to_qos_profile(spec))
             self._has_header[name] = leads_with_header(cls)
             self.output_topics[name] = target

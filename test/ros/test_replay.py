@@ -11,6 +11,7 @@ import signal
 import subprocess
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -134,7 +135,7 @@ def test_offered_qos_from_the_bag_is_used(kit, replay_exe, tmp_path: Path) -> No
     assert "durability: transient_local" in (out / "metadata.yaml").read_text()
 
 
-def test_salvage_plays_what_a_truncated_bag_holds(kit, replay_exe, tmp_path: Path) -> None:
+def test_salvage_plays_what_a_truncated_bag_holds(kit: SimpleNamespace, replay_exe: Path, tmp_path: Path) -> None:
     broken = tmp_path / "broken"
     stamps = kit.write_imu_bag(broken, n=8000, rate_hz=2000.0, extra_topics=False)  # rosbags: 1 MiB chunks
     mcap = next(broken.glob("*.mcap"))
