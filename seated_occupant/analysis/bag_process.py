@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import itertools
 import json
 import time
 from collections.abc import Callable, Sequence
@@ -31,7 +30,7 @@ import numpy as np
 
 from seated_occupant.errors import BagError, OutputExistsError, ParameterError
 from seated_occupant.io.bag_metadata import QosProfile
-from seated_occupant.io.bag_reader import ACCELERATION_FIELDS, AccelerationReader, iter_messages, open_bag
+from seated_occupant.io.bag_reader import ACCELERATION_FIELDS, AccelerationReader, open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
 from seated_occupant.io.emission_cdr import EmissionEncoder
 from seated_occupant.live import topics as T
@@ -129,14 +128,6 @@ class ProcessResult:
     linear_sth: np.ndarray | None
 
 
-def _payloads(raw: list[Any]) -> np.ndarray | list[bytes]:
-    """The recorded messages as an (n, size) uint8 array when all have one size (the writer's fast path)."""
-    sizes = {len(m.data) for m in raw}
-    if len(sizes) != 1:
-        return [m.data for m in raw]
-    return np.frombuffer(b"".join(m.data for m in raw), np.uint8).reshape(len(raw), sizes.pop())
-
-
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tuple[str, str]:
     """The acceleration topic to read (given, else the only IMU, else the only one of a supported type)."""
     info = open_bag(bag, salvage=salvage)
@@ -175,11 +166,10 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     settings = options.settings
     if settings.input_type != ("imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped"):
         settings = settings.replace(input_type="imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped")
-    reader = AccelerationReader(bag, topic, chunk_size=options.chunk_size, salvage=options.salvage)
+    # The input's recorded bytes go to the output bag unchanged: the reader gives them with the values.
+    reader = AccelerationReader(bag, topic, chunk_size=options.chunk_size, salvage=options.salvage,
+                                payloads=output_bag is not None)
     info = reader.info
-    # The input's recorded bytes go to the output bag unchanged: a second stream of the same topic, taken
-    # in step with the decoded chunks (both in file order).
-    raw_stream = iter_messages(info.path, [topic], salvage=options.salvage, problems=[], info=info)
     pipeline = LivePipeline(settings)
     prefix = "/" + "/".join(p for p in options.namespace.strip("/").split("/") if p) + "/"
     encoder = EmissionEncoder(prefix.replace("//", "/"))
@@ -202,14 +192,14 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                     writer.add_topic(TopicSpec(encoder.topic_name(spec.name), spec.ros_type,
                                                offered_qos=(_QOS[spec.qos],)))
         for chunk in reader:
-            raw = list(itertools.islice(raw_stream, chunk.stamps_ns.shape[0]))
             out = pipeline.push_columns(chunk.stamps_ns, chunk.values, receive_ns=chunk.log_times_ns)
             emissions = [e for e in out.emissions if e.topic.name != T.DIAGNOSTICS.name]
             blocks = {b.topic.name: b for b in out.blocks}
             if writer is not None:
                 batch = encoder.encode_blocks(out.blocks)
                 batch.update(encoder.encode(emissions))
-                batch[topic] = (np.fromiter((m.log_time_ns for m in raw), np.int64, len(raw)), _payloads(raw))
+                assert chunk.payloads is not None
+                batch[topic] = (chunk.log_times_ns, chunk.payloads)
                 writer.write_batch(batch)
                 for name, (stamps, _) in batch.items():
                     written[name] = written.get(name, 0) + len(stamps)

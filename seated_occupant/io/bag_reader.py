@@ -7,9 +7,11 @@ API::
     info = open_bag("road_bag")          # BagInfo: storage, files, topics (name, type, count, QoS), times,
                                          # custom_data and MCAP metadata records
     reader = AccelerationReader("road_bag", "/imu", chunk_size=10_000, salvage=False)
-    for chunk in reader:                 # AccelChunk(stamps_ns, log_times_ns, values)
+    for chunk in reader:                 # AccelChunk(stamps_ns, log_times_ns, values, payloads)
         chunk.stamps_ns                  # (n,) int64 header stamps, ns
         chunk.values                     # (n, 3) float64 x, y, z acceleration, m/s^2, as recorded
+        chunk.payloads                   # with payloads=True: the recorded CDR bytes, (n, size) uint8 when
+                                         # all have one size, else a list of bytes (None otherwise)
     reader.problems                      # what salvage skipped (empty when the file was whole)
 
     for message in iter_messages("road_bag", topics=["/imu"]):   # RawMessage(topic, msgtype, log_time_ns, data)
@@ -92,12 +94,18 @@ class RawMessage(NamedTuple):
     data: bytes
 
 
+Payloads = np.ndarray | list[bytes]
+"""Serialized messages: an (n, size) uint8 array when all have one size, else a list of bytes."""
+
+
 class AccelChunk(NamedTuple):
-    """Consecutive acceleration samples: header stamps and log times (int64 ns), values (n, 3) m/s^2."""
+    """Consecutive acceleration samples: header stamps and log times (int64 ns), values (n, 3) m/s^2, and
+    the recorded CDR bytes of each (:data:`Payloads`) when the reader was asked for them (else None)."""
 
     stamps_ns: np.ndarray
     log_times_ns: np.ndarray
     values: np.ndarray
+    payloads: Payloads | None = None
 
 
 # --- opening ---------------------------------------------------------------------------------------------
@@ -414,18 +422,48 @@ def _sqlite_messages(file: Path, wanted: set[str] | None) -> Iterator[RawMessage
 # --- acceleration ----------------------------------------------------------------------------------------
 
 
+def _join_payloads(parts: list[Payloads | None]) -> Payloads | None:
+    present = [p for p in parts if p is not None]
+    if len(present) < len(parts):
+        return None
+    present = [p for p in present if len(p)] or present[:1]  # an empty rest does not force the list form
+    arrays = [p for p in present if isinstance(p, np.ndarray)]
+    if len(arrays) == len(present) and len({a.shape[1] for a in arrays}) == 1:
+        return np.concatenate(arrays)
+    joined: list[bytes] = []
+    for p in present:
+        joined.extend([row.tobytes() for row in p] if isinstance(p, np.ndarray) else p)
+    return joined
+
+
 def _join(parts: list[AccelChunk]) -> AccelChunk:
     if len(parts) == 1:
         return parts[0]
     return AccelChunk(np.concatenate([p.stamps_ns for p in parts]), np.concatenate([p.log_times_ns for p in parts]),
-                      np.concatenate([p.values for p in parts]))
+                      np.concatenate([p.values for p in parts]), _join_payloads([p.payloads for p in parts]))
+
+
+def _slice(chunk: AccelChunk, start: int, stop: int | None) -> AccelChunk:
+    payloads = chunk.payloads
+    return AccelChunk(chunk.stamps_ns[start:stop], chunk.log_times_ns[start:stop], chunk.values[start:stop],
+                      None if payloads is None else payloads[start:stop])
+
+
+def _batch_payloads(batch: list[RawMessage]) -> Payloads:
+    if len({len(m.data) for m in batch}) == 1:
+        return np.frombuffer(b"".join(m.data for m in batch), np.uint8).reshape(len(batch), -1)
+    return [m.data for m in batch]
 
 
 class AccelerationReader:
-    """Iterates :class:`AccelChunk` of up to ``chunk_size`` samples from an acceleration topic of a bag."""
+    """Iterates :class:`AccelChunk` of up to ``chunk_size`` samples from an acceleration topic of a bag.
+
+    ``payloads``: also give each sample's recorded CDR bytes (``AccelChunk.payloads``), taken from the same
+    decompressed chunk as the values (an offline processor copies the input topic to its output bag).
+    """
 
     def __init__(self, path: str | os.PathLike[str], topic: str, *, chunk_size: int = 10_000,
-                 salvage: bool = False) -> None:
+                 salvage: bool = False, payloads: bool = False) -> None:
         self.info = open_bag(path, salvage=salvage)
         self.topic = self.info.topic(topic)
         if self.topic.msgtype not in ACCELERATION_FIELDS:
@@ -435,6 +473,7 @@ class AccelerationReader:
             raise BagError(f"chunk_size {chunk_size}: must be at least 1")
         self.chunk_size = int(chunk_size)
         self.salvage = salvage
+        self.payloads = payloads
         self.problems: list[str] = []
         self._store = cdr.typestore()
         self._layouts: dict[int, cdr.CdrLayout | None] = {}
@@ -447,8 +486,8 @@ class AccelerationReader:
             held += part.stamps_ns.shape[0]
             while held >= self.chunk_size:
                 joined = _join(parts)
-                yield AccelChunk(*(column[: self.chunk_size] for column in joined))
-                rest = AccelChunk(*(column[self.chunk_size :] for column in joined))
+                yield _slice(joined, 0, self.chunk_size)
+                rest = _slice(joined, self.chunk_size, None)
                 parts, held = [rest], rest.stamps_ns.shape[0]
         if held:
             yield _join(parts)
@@ -506,7 +545,14 @@ class AccelerationReader:
             cols = cdr.decode(layout, raw, [f"{vector}.x", f"{vector}.y", f"{vector}.z"])
             stamps[rows] = cdr.stamps_ns(layout, raw)
             values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
-        return AccelChunk(stamps, chunk.log_time.astype(np.int64), values)
+        payloads: Payloads | None = None
+        if self.payloads:
+            sizes = chunk.size
+            if bool(np.all(sizes == sizes[0])):
+                payloads = np.array(chunk.rows(np.arange(n), int(sizes[0])))  # a copy: frees the chunk's buffer
+            else:
+                payloads = [chunk.payload(k) for k in range(n)]
+        return AccelChunk(stamps, chunk.log_time.astype(np.int64), values, payloads)
 
     def _slow(self, message: RawMessage) -> tuple[int, tuple[float, float, float]]:
         msg = self._deserialize(message)
@@ -551,7 +597,7 @@ class AccelerationReader:
             cols = cdr.decode(layout, raw, [f"{vector}.x", f"{vector}.y", f"{vector}.z"])
             stamps[rows] = cdr.stamps_ns(layout, raw)
             values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
-        return AccelChunk(stamps, log_times, values)
+        return AccelChunk(stamps, log_times, values, _batch_payloads(batch) if self.payloads else None)
 
     def _deserialize(self, message: RawMessage) -> Any:
         try:

@@ -80,8 +80,34 @@ def test_bare_mcap_and_sqlite3(tmp_path: Path) -> None:
         for m in msgs:
             writer.write(conn, m.log_time_ns, m.data)
     assert open_bag(tmp_path / "sql").storage == "sqlite3"
-    again = np.concatenate([c.values for c in AccelerationReader(tmp_path / "sql", "imu")])
-    np.testing.assert_array_equal(again, accel)
+    again = list(AccelerationReader(tmp_path / "sql", "imu", payloads=True))
+    np.testing.assert_array_equal(np.concatenate([c.values for c in again]), accel)
+    assert _payload_rows(again) == [m.data for m in msgs]
+
+
+def _payload_rows(chunks: list[Any]) -> list[bytes]:
+    rows: list[bytes] = []
+    for c in chunks:
+        assert len(c.payloads) == c.stamps_ns.shape[0]
+        rows.extend(r.tobytes() for r in c.payloads) if isinstance(c.payloads, np.ndarray) else rows.extend(c.payloads)
+    return rows
+
+
+@pytest.mark.parametrize("frames", [("imu_link",), ("imu_link", "imu_link_long")])
+def test_reader_gives_the_recorded_bytes_with_the_values(tmp_path: Path, frames: tuple[str, ...]) -> None:
+    n = 9000
+    stamps = T0 + np.arange(n, dtype=np.int64) * 1_000_000
+    with BagWriter(tmp_path / "bag") as bag:
+        bag.add_topic(TopicSpec("imu", "sensor_msgs/msg/Imu"))
+        for part, frame in zip(np.array_split(np.arange(n), len(frames)), frames, strict=True):
+            bag.write_columns("imu", stamps[part], {"linear_acceleration.z": np.sin(part * 0.01)},
+                              strings={"header.frame_id": frame})
+    recorded = list(iter_messages(tmp_path / "bag", ["imu"]))
+    chunks = list(AccelerationReader(tmp_path / "bag", "imu", chunk_size=700, payloads=True))
+    assert _payload_rows(chunks) == [m.data for m in recorded]
+    np.testing.assert_array_equal(np.concatenate([c.log_times_ns for c in chunks]), [m.log_time_ns for m in recorded])
+    assert all(isinstance(c.payloads, np.ndarray) for c in chunks) == (len(frames) == 1)
+    assert all(c.payloads is None for c in AccelerationReader(tmp_path / "bag", "imu"))
 
 
 def test_errors_name_the_bag_topic_and_types(tmp_path: Path) -> None:
