@@ -110,6 +110,36 @@ def test_reader_gives_the_recorded_bytes_with_the_values(tmp_path: Path, frames:
     assert all(c.payloads is None for c in AccelerationReader(tmp_path / "bag", "imu"))
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_batch_of_topics_with_different_stamps_is_a_stable_merge(tmp_path: Path, seed: int) -> None:
+    """Per-sample topics sharing stamps, sparse ones at some of them (or between), variable-size ones, input
+    with equal stamps: written in the order of a stable sort by stamp, mapping order for equal stamps."""
+    rng = np.random.default_rng(seed)
+    n = 3000
+    dense = T0 + np.cumsum(rng.integers(1, 3, n)) * 1_000_000
+    sparse = np.sort(rng.choice(dense, 200, replace=False) + rng.choice([0, 0, 1], 200))
+    repeated = np.sort(np.concatenate([dense[:50], dense[:50]]))  # equal stamps within one topic
+
+    def fixed(size: int, count: int) -> np.ndarray:
+        return rng.integers(0, 256, (count, size), dtype=np.uint8)
+
+    batches: list[dict[str, Any]] = [{"joints": (dense, fixed(120, n)), "sparse": (sparse, fixed(60, sparse.size)),
+                "head": (dense, fixed(70, n)),
+                "curve": (sparse[::10], [bytes(rng.integers(0, 256, int(rng.integers(5, 90)), dtype=np.uint8))
+                                         for _ in sparse[::10]]),
+                "input": (dense, fixed(300, n))},
+               {"joints": (dense, fixed(120, n)), "input": (repeated, fixed(300, repeated.size))}]
+    for k, batch in enumerate(batches):
+        with BagWriter(tmp_path / f"bag{k}", chunk_size=64 * 1024) as bag:
+            for name in batch:
+                bag.add_topic(TopicSpec(name, "std_msgs/msg/Float64"))
+            bag.write_batch(batch)
+        expected = sorted((int(t), j, i, f"/{name}", bytes(p)) for j, (name, (times, payloads)) in
+                          enumerate(batch.items()) for i, (t, p) in enumerate(zip(times, payloads, strict=True)))
+        got = [(m.topic, m.log_time_ns, m.data) for m in iter_messages(tmp_path / f"bag{k}")]
+        assert got == [(name, t, data) for t, _, _, name, data in expected]
+
+
 def test_errors_name_the_bag_topic_and_types(tmp_path: Path) -> None:
     _write(tmp_path / "bag", n=200)
     with pytest.raises(BagError, match=r"no topic /nope; topics present: /imu \(sensor_msgs/msg/Imu\), /accel"):
