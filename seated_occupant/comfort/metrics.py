@@ -235,6 +235,17 @@ class AxisMetrics:
         )
 
 
+class ChannelValues(NamedTuple):
+    """What a live pipeline emits of each channel of a :class:`WeightedMetricsStream` (m/s^2, VDV m/s^1.75)."""
+
+    n_samples: int
+    rms: tuple[float, ...]
+    mtvv: tuple[float, ...]
+    vdv: tuple[float, ...]
+    peak: tuple[float, ...]
+    running_rms: tuple[float, ...]
+
+
 def finite_or_none(value: float) -> float | None:
     """``value`` as a float, or None where it is not finite (JSON has no NaN and no infinity)."""
     return float(value) if math.isfinite(value) else None
@@ -442,6 +453,29 @@ class WeightedMetricsStream:
             spec.name: t.running
             for spec, t in zip(self.channels, streaming.totals(self._measured_state()), strict=True)
         }
+
+    def channel_values(self) -> ChannelValues | None:
+        """The r.m.s., MTVV (chosen method), VDV, peak and latest running r.m.s. of every channel (in channel
+        order), the same floats as :meth:`metrics` and :attr:`latest_running_rms` give, without building
+        the per-channel records (a live pipeline reads them every few hundred samples); None before tau_s."""
+        state = self._measured_state()
+        n = int(state.counters[streaming.ACCUMULATED])
+        if n < state.window.shape[1]:
+            return None
+        s = streaming
+        columns = [s.SUM_SQ, s.SUM_SQ + 1, s.SUM_4TH, s.SUM_4TH + 1, s.PEAK,
+                   s.MAX_MS_EXPONENTIAL if self.running_method is RunningRmsMethod.EXPONENTIAL else s.MAX_MS_LINEAR,
+                   s.RUNNING_MS]
+        dt = 1.0 / self.sample_rate_hz
+        rms, mtvv, vdv, peak, running = [], [], [], [], []
+        # Python floats, term for term as in streaming.totals and AxisMetrics.from_totals (the same bits).
+        for sq, sq_c, q4, q4_c, pk, max_ms, running_ms in state.accumulators[:, columns].tolist():
+            rms.append(math.sqrt((sq + sq_c) / n))
+            vdv.append(((q4 + q4_c) * dt) ** 0.25)
+            peak.append(pk)
+            mtvv.append(math.sqrt(max(max_ms, 0.0)))
+            running.append(math.sqrt(max(running_ms, 0.0)))
+        return ChannelValues(n, tuple(rms), tuple(mtvv), tuple(vdv), tuple(peak), tuple(running))
 
     def metrics(self) -> dict[str, AxisMetrics]:
         """Metrics of every channel so far, keyed by channel name (InputSignalError before tau_s of data)."""

@@ -80,15 +80,21 @@ class _Dose:
         parts = self.parts + ([m] if m is not None else [])
         return AxisMetrics.over_segments(parts) if parts else None
 
-    def combined(self, m: AxisMetrics | None) -> tuple[int, float, float, float, float]:
-        """(n, rms, vdv, mtvv, peak) over the finished segments and ``m`` (the current one, if measured)."""
+    def combined(self, m: tuple[int, float, float, float, float] | None) -> tuple[int, float, float, float, float]:
+        """(n, rms, vdv, mtvv, peak) over the finished segments and ``m``, the current one's (n, rms, vdv,
+        mtvv, peak) if measured."""
         n, sum_sq, vdv4, mtvv, peak = self.n, self.sum_sq, self.vdv4, self.mtvv, self.peak
         if m is not None:
-            n += m.n_samples
-            sum_sq += m.rms * m.rms * m.n_samples
-            vdv4 += m.vdv ** 4
-            mtvv, peak = max(mtvv, m.mtvv), max(peak, m.peak)
+            m_n, m_rms, m_vdv, m_mtvv, m_peak = m
+            n += m_n
+            sum_sq += m_rms * m_rms * m_n
+            vdv4 += m_vdv ** 4
+            mtvv, peak = max(mtvv, m_mtvv), max(peak, m_peak)
         return n, math.sqrt(sum_sq / n) if n else 0.0, vdv4 ** 0.25, mtvv, peak
+
+
+def _summary(m: AxisMetrics | None) -> tuple[int, float, float, float, float] | None:
+    return None if m is None else (m.n_samples, m.rms, m.vdv, m.mtvv, m.peak)
 
 
 def _channels(sensor: str, model: bool) -> list[ChannelSpec]:
@@ -113,6 +119,7 @@ class ComfortStage:
         self._specs = _channels(sensor, settings.model_driven)
         self._method = RunningRmsMethod(settings.running_rms_method)
         self._doses = {spec.name: _Dose() for spec in self._specs}
+        self._index = {spec.name: c for c, spec in enumerate(self._specs)}
         self._buffer: list[tuple[float, ...]] = []
         self._blocks: list[np.ndarray] = []  # grid rows of push_many (and the row buffer before them), in order
         self._block_rows = 0
@@ -259,9 +266,10 @@ class ComfortStage:
                 measured = self._doses[name].whole(None if current is None else current[name])
                 if measured is not None:
                     whole[a] = measured
-                n, rms, vdv, mtvv, peak = self._doses[name].combined(None if current is None else current[name])
+                n, rms, vdv, mtvv, peak = self._doses[name].combined(_summary(None if current is None else
+                                                                              current[name]))
                 n_wf, rms_wf, *_ = self._doses[name + "_wf"].combined(
-                    None if current is None else current[name + "_wf"])
+                    _summary(None if current is None else current[name + "_wf"]))
                 exposure = n / self.rate_hz
                 values["rms"][i], values["vdv"][i], values["mtvv"][i] = rms, vdv, mtvv
                 values["running_rms"][i] = running.get(name, 0.0)
@@ -274,6 +282,35 @@ class ComfortStage:
             out[location] = LocationMetrics(**{k: (v[0], v[1], v[2]) for k, v in values.items()},
                                             exposure_s=exposure, axes=whole,
                                             motion_sickness=sickness)
+        return out
+
+    def current(self) -> dict[str, LocationMetrics] | None:
+        """:meth:`metrics` without the per-axis records (``axes`` empty, ``motion_sickness`` None): the numbers
+        the pipeline emits, the same floats, read every metrics period without building objects per channel."""
+        self.flush()
+        values = self._stream.channel_values()
+        if values is None and not any(d.n for d in self._doses.values()):
+            return None
+        out = {}
+        for location in self.locations:
+            axes = "xyz" if location == self.sensor else "xz"
+            rows: list[list[float]] = [[0.0, 0.0, 0.0] for _ in range(6)]  # rms, running, mtvv, vdv, crest, msdv
+            exposure = 0.0
+            for a in axes:
+                i = "xyz".index(a)
+                name = f"{location}_{a}"
+                c, c_wf = self._index[name], self._index[name + "_wf"]
+                n, rms, vdv, mtvv, peak = self._doses[name].combined(None if values is None else (
+                    values.n_samples, values.rms[c], values.vdv[c], values.mtvv[c], values.peak[c]))
+                n_wf, rms_wf, *_ = self._doses[name + "_wf"].combined(None if values is None else (
+                    values.n_samples, values.rms[c_wf], values.vdv[c_wf], values.mtvv[c_wf], values.peak[c_wf]))
+                exposure = n / self.rate_hz
+                rows[0][i], rows[3][i], rows[2][i] = rms, vdv, mtvv
+                rows[1][i] = values.running_rms[c] if values is not None else 0.0
+                rows[4][i] = peak / rms if rms > 0.0 else 0.0  # no vibration on the axis
+                rows[5][i] = rms_wf * math.sqrt(n_wf / self.rate_hz)
+            rms_v, running_v, mtvv_v, vdv_v, crest_v, msdv_v = ((r[0], r[1], r[2]) for r in rows)
+            out[location] = LocationMetrics(rms_v, running_v, mtvv_v, vdv_v, crest_v, msdv_v, exposure_s=exposure)
         return out
 
     def exposure(self, sensor: LocationMetrics, daily_exposure_h: float) -> tuple[float, float, float]:

@@ -510,11 +510,12 @@ class LivePipeline:
                     np.array(row[0:5]), row[_C["base_displacement"]], self.model.packed)))
 
     def _vector(self, name: str, stamp_ns: int, values: tuple[float, float, float], emissions: list[Emission]) -> None:
-        if all(math.isfinite(v) for v in values):  # never publish a non-finite value
-            emissions.append(Emission(self._topic[name], stamp_ns, self.settings.frame_id, Vector3Data(*values)))
+        x, y, z = values
+        if math.isfinite(x) and math.isfinite(y) and math.isfinite(z):  # never publish a non-finite value
+            emissions.append(Emission(self._topic[name], stamp_ns, self.settings.frame_id, Vector3Data(x, y, z)))
 
     def _emit_metrics(self, stamp_ns: int, emissions: list[Emission], events: list[PipelineEvent]) -> None:
-        metrics = self._comfort.metrics() if self._comfort is not None else None
+        metrics = self._comfort.current() if self._comfort is not None else None
         if metrics is None:
             return
         for location, m in metrics.items():

@@ -262,3 +262,35 @@ def test_metrics_carry_each_axis_over_the_whole_record_across_a_restart() -> Non
 
     copy = pickle.loads(pickle.dumps(metrics))  # worker processes hand metrics back (weightings by name)
     assert copy["floor"].axes["z"] == metrics["floor"].axes["z"] and copy["floor"].rms == metrics["floor"].rms
+
+
+@pytest.mark.parametrize("method", ["linear", "exponential"])
+def test_comfort_stage_current_values_are_the_metrics_bit_for_bit(method: str) -> None:
+    """The numbers emitted every metrics period (ComfortStage.current) are metrics()'s, to the last bit,
+    before tau (None), within a segment and over doses carried across a restart."""
+    from seated_occupant.live.comfort_stage import COLUMNS, ComfortStage
+
+    rate = 400.0
+    stage = ComfortStage(LiveSettings(running_rms_method=method), rate, "floor")
+    rng = np.random.default_rng(5)
+    n = 6000
+    t = np.arange(n) / rate + rng.uniform(-0.2, 0.2, n) / rate
+    rows = rng.standard_normal((n, len(COLUMNS))) * np.linspace(0.1, 2.0, len(COLUMNS))
+    rows[:, 2] += G
+    checked = 0
+    for k, part in enumerate(np.array_split(np.arange(n), 60)):
+        if k == 35:
+            stage.restart()
+            t = t + 5.0
+        stage.push_many(t[part], rows[part])
+        full, quick = stage.metrics(), stage.current()
+        if full is None:
+            assert quick is None
+            continue
+        assert quick is not None and quick.keys() == full.keys()
+        for location, m in full.items():
+            q = quick[location]
+            assert q[:7] == m[:7]  # rms, running_rms, mtvv, vdv, crest_factor, msdv, exposure_s: equal floats
+            assert q.axes == {} and q.motion_sickness is None
+        checked += 1
+    assert checked > 40
