@@ -38,7 +38,9 @@ __all__ = ["COLUMNS", "ComfortStage", "LocationMetrics"]
 COLUMNS = ("floor_x", "floor_y", "floor_z", "head_x", "head_z", "trunk_x", "trunk_z", "base_accel")
 _COL = {name: i for i, name in enumerate(COLUMNS)}
 _WD, _WK, _WF = Weighting.WD, Weighting.WK, Weighting.WF
+_HEALTH_K_XYZ = (HEALTH_K[Axis.X], HEALTH_K[Axis.Y], HEALTH_K[Axis.Z])
 _FLUSH_ROWS = 256  # grid rows buffered before the compiled streams take them
+_STH_ROWS = 4096  # grid rows held for the STH estimator (read every few seconds) before it takes them
 
 
 class LocationMetrics(NamedTuple):
@@ -126,6 +128,8 @@ class ComfortStage:
         self._last: tuple[float, tuple[float, ...]] | None = None
         self._origin, self._next_k = 0.0, 0
         self._sth: StreamingTransmissibility | None = None
+        self._sth_rows: list[np.ndarray] = []  # (k, 2) seat and head rows not yet given to the STH
+        self._sth_held = 0
         if settings.model_driven:
             sth_settings = TransmissibilitySettings(
                 resolution_hz=settings.sth_resolution_hz, band_hz=(settings.sth_band_low_hz, settings.sth_band_high_hz),
@@ -215,7 +219,17 @@ class ComfortStage:
         # Only the columns the channels read: the stream's start window is exactly that wide.
         self._stream.update(np.ascontiguousarray(values[:, :self._stream.n_inputs]), outputs=False)
         if self._sth is not None:
-            self._sth.push(values[:, _COL["base_accel"]], values[:, _COL["head_z"]])
+            self._sth_rows.append(values[:, [_COL["base_accel"], _COL["head_z"]]])
+            self._sth_held += values.shape[0]
+            if self._sth_held >= _STH_ROWS:
+                self._feed_sth()
+
+    def _feed_sth(self) -> None:
+        """Give the held rows to the STH estimator (exact under re-chunking, so only its read needs them)."""
+        if self._sth is not None and self._sth_rows:
+            rows = self._sth_rows[0] if len(self._sth_rows) == 1 else np.concatenate(self._sth_rows)
+            self._sth_rows, self._sth_held = [], 0
+            self._sth.push(rows[:, 0], rows[:, 1])
 
     def restart(self) -> None:
         """End the segment (long gap or reset of the occupant): keep its doses, start the rest afresh."""
@@ -233,6 +247,7 @@ class ComfortStage:
         self._buffer.clear()
         self._blocks, self._block_rows = [], 0
         if self._sth is not None:
+            self._feed_sth()
             self._sth.reset()
 
     def zero(self) -> None:
@@ -316,7 +331,7 @@ class ComfortStage:
     def exposure(self, sensor: LocationMetrics, daily_exposure_h: float) -> tuple[float, float, float]:
         """(a_v, A(8) over the covered time, A(8) projected to ``daily_exposure_h``) of the sensor metrics."""
         total = math.sqrt(sum(v * v for v in sensor.rms))
-        k_rms = max(HEALTH_K[axis] * sensor.rms[i] for i, axis in enumerate((Axis.X, Axis.Y, Axis.Z)))
+        k_rms = max(k * rms for k, rms in zip(_HEALTH_K_XYZ, sensor.rms, strict=True))
         a8_so_far = k_rms * math.sqrt(sensor.exposure_s / REFERENCE_DURATION_S)
         a8_daily = k_rms * math.sqrt(daily_exposure_h * 3600.0 / REFERENCE_DURATION_S)
         return total, a8_so_far, a8_daily
@@ -324,4 +339,5 @@ class ComfortStage:
     def sth(self) -> WindowedEstimate | None:
         """The STH estimate of the present window, or None (no model, or fewer than min_averages segments)."""
         self.flush()
+        self._feed_sth()
         return None if self._sth is None else self._sth.current()

@@ -40,6 +40,7 @@ metrics every 0.1 s included).
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections import deque
 from collections.abc import Callable
@@ -52,6 +53,7 @@ from seated_occupant.comfort.assessment import (
     EU_A8_ACTION,
     EU_A8_LIMIT,
     CautionZone,
+    ComfortReaction,
     ExposureZone,
     caution_zone_rms_bounds,
     comfort_reactions,
@@ -89,6 +91,7 @@ BRIDGED_GAP_FACTOR = 2.5
 LOW_RATE_WARN_HZ = 270.0  # the weightings hold to 0.3 x the rate (Wk, Wd reach 80 Hz)
 STANDARD_GRAVITY = 9.80665
 _C = COLUMN
+_REACTION_EDGES = sorted({edge for reaction in ComfortReaction for edge in reaction.band})
 _HEAD_X, _HEAD_Z = _C["head_fore_aft_accel"], _C["head_vertical_accel"]
 _TRUNK_X, _TRUNK_Z, _BASE = _C["trunk_fore_aft_accel"], _C["trunk_vertical_accel"], _C["base_accel"]
 
@@ -174,6 +177,8 @@ class LivePipeline:
         self._warned_zero = False
         self._no_metrics = ""
         self._zones: tuple[str, str] = ("", "")
+        self._bounds: tuple[float, tuple[float, float]] | None = None  # daily exposure s, caution zone
+        self._reaction_text: dict[int, str] = {}
         if self._rate_hz is not None:
             self._comfort = ComfortStage(s, self._rate_hz, self._sensor)
             self.status.grid_rate_hz = self._rate_hz
@@ -537,9 +542,11 @@ class LivePipeline:
                      events: list[PipelineEvent]) -> None:
         total, _, a8_daily = exposure
         where = "floor values" if self._sensor == "floor" else "seat values"
-        comfort = f"a_v {total:.3g} m/s^2 ({where}): " + " / ".join(r.label for r in comfort_reactions(total))
+        comfort = f"a_v {total:.3g} m/s^2 ({where}): " + self._reactions(total)
         daily_s = self.settings.daily_exposure_h * 3600.0
-        bounds = caution_zone_rms_bounds(daily_s) if daily_s > 0 else CAUTION_ZONE_RMS_8H
+        if self._bounds is None or self._bounds[0] != daily_s:
+            self._bounds = (daily_s, caution_zone_rms_bounds(daily_s) if daily_s > 0 else CAUTION_ZONE_RMS_8H)
+        bounds = self._bounds[1]
         k_rms = a8_daily / math.sqrt(daily_s / 28800.0)
         health = (f"A(8) {a8_daily:.3g} m/s^2 at {self.settings.daily_exposure_h:g} h ({where}): "
                   f"{ExposureZone.of(a8_daily, EU_A8_ACTION, EU_A8_LIMIT).value}; ISO 2631-1 Annex B "
@@ -549,6 +556,15 @@ class LivePipeline:
         if bands != self._zones:
             self._zones = bands
             events.append(PipelineEvent(EventLevel.INFO, f"comfort {comfort}; health {health}", stamp_ns))
+
+    def _reactions(self, total: float) -> str:
+        """The ISO 2631-1 comfort reactions of a total value, worded; the same between two band edges."""
+        if not math.isfinite(total) or total < 0.0:
+            return " / ".join(r.label for r in comfort_reactions(total))  # its error names the value
+        between = bisect.bisect_right(_REACTION_EDGES, total)
+        if between not in self._reaction_text:
+            self._reaction_text[between] = " / ".join(r.label for r in comfort_reactions(total))
+        return self._reaction_text[between]
 
     def _emit_sth(self, stamp_ns: int, emissions: list[Emission]) -> None:
         estimate = self._comfort.sth() if self._comfort is not None else None
