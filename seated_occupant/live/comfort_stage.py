@@ -125,6 +125,7 @@ class ComfortStage:
         self._buffer: list[tuple[float, ...]] = []
         self._blocks: list[np.ndarray] = []  # grid rows of push_many (and the row buffer before them), in order
         self._block_rows = 0
+        self._ahead: list[tuple[np.ndarray, np.ndarray]] = []  # held grid times and rows (push_many, hold)
         self._last: tuple[float, tuple[float, ...]] | None = None
         self._origin, self._next_k = 0.0, 0
         self._sth: StreamingTransmissibility | None = None
@@ -169,9 +170,12 @@ class ComfortStage:
         if len(self._buffer) + self._block_rows >= _FLUSH_ROWS:
             self.flush()
 
-    def push_many(self, t_s: np.ndarray, values: np.ndarray) -> None:
+    def push_many(self, t_s: np.ndarray, values: np.ndarray, *, hold: bool = False) -> None:
         """Rows (n, len(COLUMNS)) at stamps ``t_s`` (n,) s, increasing: the same grid rows, bit for bit, as n
-        calls of :meth:`push_one` (the same interpolation formula, element by element in numpy)."""
+        calls of :meth:`push_one` (the same interpolation formula, element by element in numpy).
+
+        ``hold``: the grid rows wait until :meth:`release` lets them count (a caller that reads the metrics at
+        several samples of a long run interpolates it once); nothing else may be pushed meanwhile."""
         n = t_s.shape[0]
         if n == 0:
             return
@@ -195,10 +199,29 @@ class ComfortStage:
             a, b = rows[j - 1], rows[j]
             span = (times[j] - times[j - 1])[:, None]
             w = (tk - times[j - 1])[:, None]
-            self._blocks.append(a + w * ((b - a) / span))
-            self._block_rows += tk.size
+            if hold:
+                self._ahead.append((tk, a + w * ((b - a) / span)))
+            else:
+                self._blocks.append(a + w * ((b - a) / span))
+                self._block_rows += tk.size
             self._next_k += tk.size
         self._last = (float(t_s[-1]), tuple(values[-1].tolist()))
+        if self._block_rows + len(self._buffer) >= _FLUSH_ROWS:
+            self.flush()
+
+    def release(self, t_s: float) -> None:
+        """Let the held grid rows (:meth:`push_many` with ``hold``) up to ``t_s`` (s, inclusive) count."""
+        while self._ahead:
+            tk, rows = self._ahead[0]
+            k = int(np.searchsorted(tk, t_s, side="right"))
+            if k == 0:
+                break
+            if k < tk.shape[0]:
+                self._ahead[0] = (tk[k:], rows[k:])
+            else:
+                self._ahead.pop(0)
+            self._blocks.append(rows[:k])
+            self._block_rows += k
         if self._block_rows + len(self._buffer) >= _FLUSH_ROWS:
             self.flush()
 
@@ -246,6 +269,7 @@ class ComfortStage:
         self._origin, self._next_k = 0.0, 0
         self._buffer.clear()
         self._blocks, self._block_rows = [], 0
+        self._ahead = []
         if self._sth is not None:
             self._feed_sth()
             self._sth.reset()

@@ -283,6 +283,8 @@ class LivePipeline:
             intervals = np.diff(stamps, prepend=self._last_ns)
             self.status.gaps_bridged += int(np.count_nonzero(intervals > BRIDGED_GAP_FACTOR * 1e9 / self._rate_hz))
         st = self.status
+        if self._comfort is not None:  # interpolated once; each piece counts up to its last sample
+            self._comfort.push_many(t, values, hold=True)
         start = 0
         while start < m:
             end = m
@@ -301,7 +303,7 @@ class LivePipeline:
             self._counter += count
             self._last_ns = st.last_stamp_ns = int(stamps[end - 1])
             if self._comfort is not None:
-                self._comfort.push_many(t[start:end], values[start:end])
+                self._comfort.release(float(t[end - 1]))
             emissions: list[Emission] = []
             self._scheduled(int(stamps[end - 1]), emissions, events)
             sink.add_emissions(emissions)
