@@ -179,6 +179,7 @@ class LivePipeline:
         self._zones: tuple[str, str] = ("", "")
         self._bounds: tuple[float, tuple[float, float]] | None = None  # daily exposure s, caution zone
         self._reaction_text: dict[int, str] = {}
+        self._metric_topics: dict[str, tuple[T.TopicSpec, ...]] = {}  # per location: rms ... msdv
         if self._rate_hz is not None:
             self._comfort = ComfortStage(s, self._rate_hz, self._sensor)
             self.status.grid_rate_hz = self._rate_hz
@@ -525,9 +526,15 @@ class LivePipeline:
         metrics = self._comfort.current() if self._comfort is not None else None
         if metrics is None:
             return
+        frame, finite = self.settings.frame_id, math.isfinite
         for location, m in metrics.items():
-            for metric in ("rms", "running_rms", "mtvv", "vdv", "crest_factor", "msdv"):
-                self._vector(f"comfort/{location}/{metric}", stamp_ns, getattr(m, metric), emissions)
+            if location not in self._metric_topics:
+                self._metric_topics[location] = tuple(self._topic[f"comfort/{location}/{metric}"] for metric in
+                                                      ("rms", "running_rms", "mtvv", "vdv", "crest_factor", "msdv"))
+            vectors = (m.rms, m.running_rms, m.mtvv, m.vdv, m.crest_factor, m.msdv)
+            for topic, (x, y, z) in zip(self._metric_topics[location], vectors, strict=True):
+                if finite(x) and finite(y) and finite(z):  # never publish a non-finite value
+                    emissions.append(Emission(topic, stamp_ns, frame, Vector3Data(x, y, z)))
         sensor = metrics[self._sensor]
         assert self._comfort is not None
         exposure = self._comfort.exposure(sensor, self.settings.daily_exposure_h)
