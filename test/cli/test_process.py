@@ -175,7 +175,7 @@ def test_bad_samples_are_counted_as_the_node_counts_them(tmp_path: Path) -> None
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupt_leaves_no_partial_output_and_exits_130(sig: signal.Signals, tmp_path: Path) -> None:
-    bag = _make(tmp_path / "long", "--signal", "random", "--duration", "240")
+    bag = _make(tmp_path / "long", "--signal", "random", "--duration", "900")  # processing takes ~10 s
     out = tmp_path / "out"
     proc = subprocess.Popen([str(BIN / "process"), str(bag), "--out", str(out), "--no-plots"],
                             stderr=subprocess.PIPE, text=True)
