@@ -34,7 +34,7 @@ reaches it, and is stamped with that sample's stamp. ``push_many`` / ``push_colu
 samples between two scheduled outputs as arrays (stepper, resampler and metric streams in one call each)
 and every other sample as ``push`` does, with the same arithmetic in the same order, so chunked and
 one-at-a-time input give identical emissions (``test/live/test_pipeline.py`` checks it). Cost: about
-25 us per sample one at a time with every output on; about 8 us in chunks of 5000 (1 kHz, the
+25 us per sample one at a time with every output on; about 3 us in chunks of 5000 (1 kHz, the
 metrics every 0.1 s included).
 """
 
