@@ -38,7 +38,9 @@ __all__ = ["COLUMNS", "ComfortStage", "LocationMetrics"]
 COLUMNS = ("floor_x", "floor_y", "floor_z", "head_x", "head_z", "trunk_x", "trunk_z", "base_accel")
 _COL = {name: i for i, name in enumerate(COLUMNS)}
 _WD, _WK, _WF = Weighting.WD, Weighting.WK, Weighting.WF
+_HEALTH_K_XYZ = (HEALTH_K[Axis.X], HEALTH_K[Axis.Y], HEALTH_K[Axis.Z])
 _FLUSH_ROWS = 256  # grid rows buffered before the compiled streams take them
+_STH_ROWS = 4096  # grid rows held for the STH estimator (read every few seconds) before it takes them
 
 
 class LocationMetrics(NamedTuple):
@@ -80,15 +82,21 @@ class _Dose:
         parts = self.parts + ([m] if m is not None else [])
         return AxisMetrics.over_segments(parts) if parts else None
 
-    def combined(self, m: AxisMetrics | None) -> tuple[int, float, float, float, float]:
-        """(n, rms, vdv, mtvv, peak) over the finished segments and ``m`` (the current one, if measured)."""
+    def combined(self, m: tuple[int, float, float, float, float] | None) -> tuple[int, float, float, float, float]:
+        """(n, rms, vdv, mtvv, peak) over the finished segments and ``m``, the current one's (n, rms, vdv,
+        mtvv, peak) if measured."""
         n, sum_sq, vdv4, mtvv, peak = self.n, self.sum_sq, self.vdv4, self.mtvv, self.peak
         if m is not None:
-            n += m.n_samples
-            sum_sq += m.rms * m.rms * m.n_samples
-            vdv4 += m.vdv ** 4
-            mtvv, peak = max(mtvv, m.mtvv), max(peak, m.peak)
+            m_n, m_rms, m_vdv, m_mtvv, m_peak = m
+            n += m_n
+            sum_sq += m_rms * m_rms * m_n
+            vdv4 += m_vdv ** 4
+            mtvv, peak = max(mtvv, m_mtvv), max(peak, m_peak)
         return n, math.sqrt(sum_sq / n) if n else 0.0, vdv4 ** 0.25, mtvv, peak
+
+
+def _summary(m: AxisMetrics | None) -> tuple[int, float, float, float, float] | None:
+    return None if m is None else (m.n_samples, m.rms, m.vdv, m.mtvv, m.peak)
 
 
 def _channels(sensor: str, model: bool) -> list[ChannelSpec]:
@@ -113,12 +121,16 @@ class ComfortStage:
         self._specs = _channels(sensor, settings.model_driven)
         self._method = RunningRmsMethod(settings.running_rms_method)
         self._doses = {spec.name: _Dose() for spec in self._specs}
+        self._index = {spec.name: c for c, spec in enumerate(self._specs)}
         self._buffer: list[tuple[float, ...]] = []
         self._blocks: list[np.ndarray] = []  # grid rows of push_many (and the row buffer before them), in order
         self._block_rows = 0
+        self._ahead: list[tuple[np.ndarray, np.ndarray]] = []  # held grid times and rows (push_many, hold)
         self._last: tuple[float, tuple[float, ...]] | None = None
         self._origin, self._next_k = 0.0, 0
         self._sth: StreamingTransmissibility | None = None
+        self._sth_rows: list[np.ndarray] = []  # (k, 2) seat and head rows not yet given to the STH
+        self._sth_held = 0
         if settings.model_driven:
             sth_settings = TransmissibilitySettings(
                 resolution_hz=settings.sth_resolution_hz, band_hz=(settings.sth_band_low_hz, settings.sth_band_high_hz),
@@ -158,9 +170,12 @@ class ComfortStage:
         if len(self._buffer) + self._block_rows >= _FLUSH_ROWS:
             self.flush()
 
-    def push_many(self, t_s: np.ndarray, values: np.ndarray) -> None:
+    def push_many(self, t_s: np.ndarray, values: np.ndarray, *, hold: bool = False) -> None:
         """Rows (n, len(COLUMNS)) at stamps ``t_s`` (n,) s, increasing: the same grid rows, bit for bit, as n
-        calls of :meth:`push_one` (the same interpolation formula, element by element in numpy)."""
+        calls of :meth:`push_one` (the same interpolation formula, element by element in numpy).
+
+        ``hold``: the grid rows wait until :meth:`release` lets them count (a caller that reads the metrics at
+        several samples of a long run interpolates it once); nothing else may be pushed meanwhile."""
         n = t_s.shape[0]
         if n == 0:
             return
@@ -184,10 +199,29 @@ class ComfortStage:
             a, b = rows[j - 1], rows[j]
             span = (times[j] - times[j - 1])[:, None]
             w = (tk - times[j - 1])[:, None]
-            self._blocks.append(a + w * ((b - a) / span))
-            self._block_rows += tk.size
+            if hold:
+                self._ahead.append((tk, a + w * ((b - a) / span)))
+            else:
+                self._blocks.append(a + w * ((b - a) / span))
+                self._block_rows += tk.size
             self._next_k += tk.size
         self._last = (float(t_s[-1]), tuple(values[-1].tolist()))
+        if self._block_rows + len(self._buffer) >= _FLUSH_ROWS:
+            self.flush()
+
+    def release(self, t_s: float) -> None:
+        """Let the held grid rows (:meth:`push_many` with ``hold``) up to ``t_s`` (s, inclusive) count."""
+        while self._ahead:
+            tk, rows = self._ahead[0]
+            k = int(np.searchsorted(tk, t_s, side="right"))
+            if k == 0:
+                break
+            if k < tk.shape[0]:
+                self._ahead[0] = (tk[k:], rows[k:])
+            else:
+                self._ahead.pop(0)
+            self._blocks.append(rows[:k])
+            self._block_rows += k
         if self._block_rows + len(self._buffer) >= _FLUSH_ROWS:
             self.flush()
 
@@ -208,7 +242,17 @@ class ComfortStage:
         # Only the columns the channels read: the stream's start window is exactly that wide.
         self._stream.update(np.ascontiguousarray(values[:, :self._stream.n_inputs]), outputs=False)
         if self._sth is not None:
-            self._sth.push(values[:, _COL["base_accel"]], values[:, _COL["head_z"]])
+            self._sth_rows.append(values[:, [_COL["base_accel"], _COL["head_z"]]])
+            self._sth_held += values.shape[0]
+            if self._sth_held >= _STH_ROWS:
+                self._feed_sth()
+
+    def _feed_sth(self) -> None:
+        """Give the held rows to the STH estimator (exact under re-chunking, so only its read needs them)."""
+        if self._sth is not None and self._sth_rows:
+            rows = self._sth_rows[0] if len(self._sth_rows) == 1 else np.concatenate(self._sth_rows)
+            self._sth_rows, self._sth_held = [], 0
+            self._sth.push(rows[:, 0], rows[:, 1])
 
     def restart(self) -> None:
         """End the segment (long gap or reset of the occupant): keep its doses, start the rest afresh."""
@@ -225,7 +269,9 @@ class ComfortStage:
         self._origin, self._next_k = 0.0, 0
         self._buffer.clear()
         self._blocks, self._block_rows = [], 0
+        self._ahead = []
         if self._sth is not None:
+            self._feed_sth()
             self._sth.reset()
 
     def zero(self) -> None:
@@ -259,9 +305,10 @@ class ComfortStage:
                 measured = self._doses[name].whole(None if current is None else current[name])
                 if measured is not None:
                     whole[a] = measured
-                n, rms, vdv, mtvv, peak = self._doses[name].combined(None if current is None else current[name])
+                n, rms, vdv, mtvv, peak = self._doses[name].combined(_summary(None if current is None else
+                                                                              current[name]))
                 n_wf, rms_wf, *_ = self._doses[name + "_wf"].combined(
-                    None if current is None else current[name + "_wf"])
+                    _summary(None if current is None else current[name + "_wf"]))
                 exposure = n / self.rate_hz
                 values["rms"][i], values["vdv"][i], values["mtvv"][i] = rms, vdv, mtvv
                 values["running_rms"][i] = running.get(name, 0.0)
@@ -276,10 +323,39 @@ class ComfortStage:
                                             motion_sickness=sickness)
         return out
 
+    def current(self) -> dict[str, LocationMetrics] | None:
+        """:meth:`metrics` without the per-axis records (``axes`` empty, ``motion_sickness`` None): the numbers
+        the pipeline emits, the same floats, read every metrics period without building objects per channel."""
+        self.flush()
+        values = self._stream.channel_values()
+        if values is None and not any(d.n for d in self._doses.values()):
+            return None
+        out = {}
+        for location in self.locations:
+            axes = "xyz" if location == self.sensor else "xz"
+            rows: list[list[float]] = [[0.0, 0.0, 0.0] for _ in range(6)]  # rms, running, mtvv, vdv, crest, msdv
+            exposure = 0.0
+            for a in axes:
+                i = "xyz".index(a)
+                name = f"{location}_{a}"
+                c, c_wf = self._index[name], self._index[name + "_wf"]
+                n, rms, vdv, mtvv, peak = self._doses[name].combined(None if values is None else (
+                    values.n_samples, values.rms[c], values.vdv[c], values.mtvv[c], values.peak[c]))
+                n_wf, rms_wf, *_ = self._doses[name + "_wf"].combined(None if values is None else (
+                    values.n_samples, values.rms[c_wf], values.vdv[c_wf], values.mtvv[c_wf], values.peak[c_wf]))
+                exposure = n / self.rate_hz
+                rows[0][i], rows[3][i], rows[2][i] = rms, vdv, mtvv
+                rows[1][i] = values.running_rms[c] if values is not None else 0.0
+                rows[4][i] = peak / rms if rms > 0.0 else 0.0  # no vibration on the axis
+                rows[5][i] = rms_wf * math.sqrt(n_wf / self.rate_hz)
+            rms_v, running_v, mtvv_v, vdv_v, crest_v, msdv_v = ((r[0], r[1], r[2]) for r in rows)
+            out[location] = LocationMetrics(rms_v, running_v, mtvv_v, vdv_v, crest_v, msdv_v, exposure_s=exposure)
+        return out
+
     def exposure(self, sensor: LocationMetrics, daily_exposure_h: float) -> tuple[float, float, float]:
         """(a_v, A(8) over the covered time, A(8) projected to ``daily_exposure_h``) of the sensor metrics."""
         total = math.sqrt(sum(v * v for v in sensor.rms))
-        k_rms = max(HEALTH_K[axis] * sensor.rms[i] for i, axis in enumerate((Axis.X, Axis.Y, Axis.Z)))
+        k_rms = max(k * rms for k, rms in zip(_HEALTH_K_XYZ, sensor.rms, strict=True))
         a8_so_far = k_rms * math.sqrt(sensor.exposure_s / REFERENCE_DURATION_S)
         a8_daily = k_rms * math.sqrt(daily_exposure_h * 3600.0 / REFERENCE_DURATION_S)
         return total, a8_so_far, a8_daily
@@ -287,4 +363,5 @@ class ComfortStage:
     def sth(self) -> WindowedEstimate | None:
         """The STH estimate of the present window, or None (no model, or fewer than min_averages segments)."""
         self.flush()
+        self._feed_sth()
         return None if self._sth is None else self._sth.current()

@@ -34,12 +34,13 @@ reaches it, and is stamped with that sample's stamp. ``push_many`` / ``push_colu
 samples between two scheduled outputs as arrays (stepper, resampler and metric streams in one call each)
 and every other sample as ``push`` does, with the same arithmetic in the same order, so chunked and
 one-at-a-time input give identical emissions (``test/live/test_pipeline.py`` checks it). Cost: about
-25 us per sample one at a time with every output on; about 8 us in chunks of 5000 (1 kHz, the
+25 us per sample one at a time with every output on; about 3 us in chunks of 5000 (1 kHz, the
 metrics every 0.1 s included).
 """
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections import deque
 from collections.abc import Callable
@@ -52,6 +53,7 @@ from seated_occupant.comfort.assessment import (
     EU_A8_ACTION,
     EU_A8_LIMIT,
     CautionZone,
+    ComfortReaction,
     ExposureZone,
     caution_zone_rms_bounds,
     comfort_reactions,
@@ -89,6 +91,7 @@ BRIDGED_GAP_FACTOR = 2.5
 LOW_RATE_WARN_HZ = 270.0  # the weightings hold to 0.3 x the rate (Wk, Wd reach 80 Hz)
 STANDARD_GRAVITY = 9.80665
 _C = COLUMN
+_REACTION_EDGES = sorted({edge for reaction in ComfortReaction for edge in reaction.band})
 _HEAD_X, _HEAD_Z = _C["head_fore_aft_accel"], _C["head_vertical_accel"]
 _TRUNK_X, _TRUNK_Z, _BASE = _C["trunk_fore_aft_accel"], _C["trunk_vertical_accel"], _C["base_accel"]
 
@@ -174,6 +177,9 @@ class LivePipeline:
         self._warned_zero = False
         self._no_metrics = ""
         self._zones: tuple[str, str] = ("", "")
+        self._bounds: tuple[float, tuple[float, float]] | None = None  # daily exposure s, caution zone
+        self._reaction_text: dict[int, str] = {}
+        self._metric_topics: dict[str, tuple[T.TopicSpec, ...]] = {}  # per location: rms ... msdv
         if self._rate_hz is not None:
             self._comfort = ComfortStage(s, self._rate_hz, self._sensor)
             self.status.grid_rate_hz = self._rate_hz
@@ -278,6 +284,8 @@ class LivePipeline:
             intervals = np.diff(stamps, prepend=self._last_ns)
             self.status.gaps_bridged += int(np.count_nonzero(intervals > BRIDGED_GAP_FACTOR * 1e9 / self._rate_hz))
         st = self.status
+        if self._comfort is not None:  # interpolated once; each piece counts up to its last sample
+            self._comfort.push_many(t, values, hold=True)
         start = 0
         while start < m:
             end = m
@@ -296,7 +304,7 @@ class LivePipeline:
             self._counter += count
             self._last_ns = st.last_stamp_ns = int(stamps[end - 1])
             if self._comfort is not None:
-                self._comfort.push_many(t[start:end], values[start:end])
+                self._comfort.release(float(t[end - 1]))
             emissions: list[Emission] = []
             self._scheduled(int(stamps[end - 1]), emissions, events)
             sink.add_emissions(emissions)
@@ -510,16 +518,23 @@ class LivePipeline:
                     np.array(row[0:5]), row[_C["base_displacement"]], self.model.packed)))
 
     def _vector(self, name: str, stamp_ns: int, values: tuple[float, float, float], emissions: list[Emission]) -> None:
-        if all(math.isfinite(v) for v in values):  # never publish a non-finite value
-            emissions.append(Emission(self._topic[name], stamp_ns, self.settings.frame_id, Vector3Data(*values)))
+        x, y, z = values
+        if math.isfinite(x) and math.isfinite(y) and math.isfinite(z):  # never publish a non-finite value
+            emissions.append(Emission(self._topic[name], stamp_ns, self.settings.frame_id, Vector3Data(x, y, z)))
 
     def _emit_metrics(self, stamp_ns: int, emissions: list[Emission], events: list[PipelineEvent]) -> None:
-        metrics = self._comfort.metrics() if self._comfort is not None else None
+        metrics = self._comfort.current() if self._comfort is not None else None
         if metrics is None:
             return
+        frame, finite = self.settings.frame_id, math.isfinite
         for location, m in metrics.items():
-            for metric in ("rms", "running_rms", "mtvv", "vdv", "crest_factor", "msdv"):
-                self._vector(f"comfort/{location}/{metric}", stamp_ns, getattr(m, metric), emissions)
+            if location not in self._metric_topics:
+                self._metric_topics[location] = tuple(self._topic[f"comfort/{location}/{metric}"] for metric in
+                                                      ("rms", "running_rms", "mtvv", "vdv", "crest_factor", "msdv"))
+            vectors = (m.rms, m.running_rms, m.mtvv, m.vdv, m.crest_factor, m.msdv)
+            for topic, (x, y, z) in zip(self._metric_topics[location], vectors, strict=True):
+                if finite(x) and finite(y) and finite(z):  # never publish a non-finite value
+                    emissions.append(Emission(topic, stamp_ns, frame, Vector3Data(x, y, z)))
         sensor = metrics[self._sensor]
         assert self._comfort is not None
         exposure = self._comfort.exposure(sensor, self.settings.daily_exposure_h)
@@ -536,9 +551,11 @@ class LivePipeline:
                      events: list[PipelineEvent]) -> None:
         total, _, a8_daily = exposure
         where = "floor values" if self._sensor == "floor" else "seat values"
-        comfort = f"a_v {total:.3g} m/s^2 ({where}): " + " / ".join(r.label for r in comfort_reactions(total))
+        comfort = f"a_v {total:.3g} m/s^2 ({where}): " + self._reactions(total)
         daily_s = self.settings.daily_exposure_h * 3600.0
-        bounds = caution_zone_rms_bounds(daily_s) if daily_s > 0 else CAUTION_ZONE_RMS_8H
+        if self._bounds is None or self._bounds[0] != daily_s:
+            self._bounds = (daily_s, caution_zone_rms_bounds(daily_s) if daily_s > 0 else CAUTION_ZONE_RMS_8H)
+        bounds = self._bounds[1]
         k_rms = a8_daily / math.sqrt(daily_s / 28800.0)
         health = (f"A(8) {a8_daily:.3g} m/s^2 at {self.settings.daily_exposure_h:g} h ({where}): "
                   f"{ExposureZone.of(a8_daily, EU_A8_ACTION, EU_A8_LIMIT).value}; ISO 2631-1 Annex B "
@@ -548,6 +565,15 @@ class LivePipeline:
         if bands != self._zones:
             self._zones = bands
             events.append(PipelineEvent(EventLevel.INFO, f"comfort {comfort}; health {health}", stamp_ns))
+
+    def _reactions(self, total: float) -> str:
+        """The ISO 2631-1 comfort reactions of a total value, worded; the same between two band edges."""
+        if not math.isfinite(total) or total < 0.0:
+            return " / ".join(r.label for r in comfort_reactions(total))  # its error names the value
+        between = bisect.bisect_right(_REACTION_EDGES, total)
+        if between not in self._reaction_text:
+            self._reaction_text[between] = " / ".join(r.label for r in comfort_reactions(total))
+        return self._reaction_text[between]
 
     def _emit_sth(self, stamp_ns: int, emissions: list[Emission]) -> None:
         estimate = self._comfort.sth() if self._comfort is not None else None

@@ -80,8 +80,64 @@ def test_bare_mcap_and_sqlite3(tmp_path: Path) -> None:
         for m in msgs:
             writer.write(conn, m.log_time_ns, m.data)
     assert open_bag(tmp_path / "sql").storage == "sqlite3"
-    again = np.concatenate([c.values for c in AccelerationReader(tmp_path / "sql", "imu")])
-    np.testing.assert_array_equal(again, accel)
+    again = list(AccelerationReader(tmp_path / "sql", "imu", payloads=True))
+    np.testing.assert_array_equal(np.concatenate([c.values for c in again]), accel)
+    assert _payload_rows(again) == [m.data for m in msgs]
+
+
+def _payload_rows(chunks: list[Any]) -> list[bytes]:
+    rows: list[bytes] = []
+    for c in chunks:
+        assert len(c.payloads) == c.stamps_ns.shape[0]
+        rows.extend(r.tobytes() for r in c.payloads) if isinstance(c.payloads, np.ndarray) else rows.extend(c.payloads)
+    return rows
+
+
+@pytest.mark.parametrize("frames", [("imu_link",), ("imu_link", "imu_link_long")])
+def test_reader_gives_the_recorded_bytes_with_the_values(tmp_path: Path, frames: tuple[str, ...]) -> None:
+    n = 9000
+    stamps = T0 + np.arange(n, dtype=np.int64) * 1_000_000
+    with BagWriter(tmp_path / "bag") as bag:
+        bag.add_topic(TopicSpec("imu", "sensor_msgs/msg/Imu"))
+        for part, frame in zip(np.array_split(np.arange(n), len(frames)), frames, strict=True):
+            bag.write_columns("imu", stamps[part], {"linear_acceleration.z": np.sin(part * 0.01)},
+                              strings={"header.frame_id": frame})
+    recorded = list(iter_messages(tmp_path / "bag", ["imu"]))
+    chunks = list(AccelerationReader(tmp_path / "bag", "imu", chunk_size=700, payloads=True))
+    assert _payload_rows(chunks) == [m.data for m in recorded]
+    np.testing.assert_array_equal(np.concatenate([c.log_times_ns for c in chunks]), [m.log_time_ns for m in recorded])
+    assert all(isinstance(c.payloads, np.ndarray) for c in chunks) == (len(frames) == 1)
+    assert all(c.payloads is None for c in AccelerationReader(tmp_path / "bag", "imu"))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_batch_of_topics_with_different_stamps_is_a_stable_merge(tmp_path: Path, seed: int) -> None:
+    """Per-sample topics sharing stamps, sparse ones at some of them (or between), variable-size ones, input
+    with equal stamps: written in the order of a stable sort by stamp, mapping order for equal stamps."""
+    rng = np.random.default_rng(seed)
+    n = 3000
+    dense = T0 + np.cumsum(rng.integers(1, 3, n)) * 1_000_000
+    sparse = np.sort(rng.choice(dense, 200, replace=False) + rng.choice([0, 0, 1], 200))
+    repeated = np.sort(np.concatenate([dense[:50], dense[:50]]))  # equal stamps within one topic
+
+    def fixed(size: int, count: int) -> np.ndarray:
+        return rng.integers(0, 256, (count, size), dtype=np.uint8)
+
+    batches: list[dict[str, Any]] = [{"joints": (dense, fixed(120, n)), "sparse": (sparse, fixed(60, sparse.size)),
+                "head": (dense, fixed(70, n)),
+                "curve": (sparse[::10], [bytes(rng.integers(0, 256, int(rng.integers(5, 90)), dtype=np.uint8))
+                                         for _ in sparse[::10]]),
+                "input": (dense, fixed(300, n))},
+               {"joints": (dense, fixed(120, n)), "input": (repeated, fixed(300, repeated.size))}]
+    for k, batch in enumerate(batches):
+        with BagWriter(tmp_path / f"bag{k}", chunk_size=64 * 1024) as bag:
+            for name in batch:
+                bag.add_topic(TopicSpec(name, "std_msgs/msg/Float64"))
+            bag.write_batch(batch)
+        expected = sorted((int(t), j, i, f"/{name}", bytes(p)) for j, (name, (times, payloads)) in
+                          enumerate(batch.items()) for i, (t, p) in enumerate(zip(times, payloads, strict=True)))
+        got = [(m.topic, m.log_time_ns, m.data) for m in iter_messages(tmp_path / f"bag{k}")]
+        assert got == [(name, t, data) for t, _, _, name, data in expected]
 
 
 def test_errors_name_the_bag_topic_and_types(tmp_path: Path) -> None:
