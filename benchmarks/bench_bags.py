@@ -135,7 +135,7 @@ def main() -> None:
         # (4) reading our bag back.
         from rosbags.highlevel import AnyReader
 
-        from seated_occupant.io.bag_reader import AccelerationReader
+        from seated_occupant.io.accel_reader import AccelerationReader
 
         start = time.perf_counter()
         total, checksum = 0, 0.0

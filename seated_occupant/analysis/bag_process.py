@@ -29,8 +29,9 @@ from typing import Any
 import numpy as np
 
 from seated_occupant.errors import BagError, ParameterError
+from seated_occupant.io.accel_reader import ACCELERATION_FIELDS, AccelerationReader
 from seated_occupant.io.bag_metadata import QosProfile
-from seated_occupant.io.bag_reader import ACCELERATION_FIELDS, AccelerationReader, open_bag
+from seated_occupant.io.bag_reader import open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
 from seated_occupant.io.emission_cdr import EmissionEncoder
 from seated_occupant.live import topics as T

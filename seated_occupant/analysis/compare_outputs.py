@@ -14,7 +14,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from seated_occupant.io.bag_reader import iter_messages, open_bag
+from seated_occupant.io.bag_messages import iter_messages
+from seated_occupant.io.bag_reader import open_bag
 
 __all__ = ["TopicComparison", "compare_output_bags"]
 

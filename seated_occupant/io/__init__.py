@@ -7,7 +7,9 @@ Modules:
     outdir: output folders this package made (marker file), replaced atomically, others refused.
     targets, occupant_file, bag_sth: target curves, occupant YAML writer, STH from a bag (analyze identify).
     cdr, mcap_format, mcap_index, bag_metadata: vectorised CDR, MCAP records, rosbag2 metadata.yaml.
-    bag_writer, bag_reader: rosbag2 MCAP writing (atomic) and streaming reading (MCAP, sqlite3, bare .mcap).
+    bag_writer: rosbag2 MCAP writing (atomic).
+    bag_reader, bag_messages, accel_reader: opening bags (MCAP, sqlite3, bare .mcap) and what they hold, their
+        raw messages streamed (file or log-time order), acceleration topics decoded into numpy chunks.
     signals, roads, synthetic_bag: test signals, ISO 8608 roads through a quarter car, the IMU model.
 
 Readers refuse values beyond :mod:`seated_occupant.limits` and name the file, line and column of a bad

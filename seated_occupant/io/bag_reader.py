@@ -1,61 +1,35 @@
-"""Streaming reader of rosbag2 bags (MCAP or sqlite3 storage) and bare .mcap files, without ROS.
+"""Opening rosbag2 bags (MCAP or sqlite3 storage) and bare .mcap files, without ROS: what a bag holds.
 
 API::
 
-    from seated_occupant.io.bag_reader import open_bag, AccelerationReader
+    from seated_occupant.io.bag_reader import open_bag, check_readable, topic_listing
 
-    info = open_bag("road_bag")          # BagInfo: storage, files, topics (name, type, count, QoS), times,
-                                         # custom_data and MCAP metadata records
-    reader = AccelerationReader("road_bag", "/imu", chunk_size=10_000, salvage=False)
-    for chunk in reader:                 # AccelChunk(stamps_ns, log_times_ns, values, payloads)
-        chunk.stamps_ns                  # (n,) int64 header stamps, ns
-        chunk.values                     # (n, 3) float64 x, y, z acceleration, m/s^2, as recorded
-        chunk.payloads                   # with payloads=True: the recorded CDR bytes, (n, size) uint8 when
-                                         # all have one size, else a list of bytes (None otherwise)
-    reader.problems                      # what salvage skipped (empty when the file was whole)
-
-    for message in iter_messages("road_bag", topics=["/imu"]):   # RawMessage(topic, msgtype, log_time_ns, data)
-        ...
-    for names, chunk in mcap_chunks(info.files[0], {"/imu"}):    # array access, one MCAP chunk at a time:
-        chunk.channel, chunk.log_time, chunk.rows(selection, size)  # channel id -> (topic, type) in names
-
-    check_readable(info)                 # replay: refuse a damaged MCAP file before anything is published
-    for message in iter_messages_in_log_order("road_bag", ["/imu"], start_ns=t0, stop_ns=t1):
-        ...                              # log-time order over [t0, t1), chunks outside skipped (replay)
+    info = open_bag("road_bag")          # BagInfo: path, storage, files, topics (name, type, count, QoS),
+                                         # start/end times, custom_data and MCAP metadata records
     info.require(["/imu", "/speed"])     # TopicInfo each; the error names every one missing, with
                                          # topic_listing(info.topics): "name (type, N messages), ..."
+    check_readable(info)                 # replay: refuse a damaged MCAP file before anything is published
 
-- Acceleration topics: ``sensor_msgs/msg/Imu`` (``linear_acceleration``), ``geometry_msgs/msg/AccelStamped``
-  and ``geometry_msgs/msg/AccelWithCovarianceStamped`` (``accel.linear``). Messages are decoded with the
-  vectorised CDR layout of :mod:`.cdr` (any frame_id), falling back to rosbags for anything else.
-- Errors (:class:`BagError`) name the bag or file: a missing topic lists the topics and types present;
-  an unsupported type lists the supported ones; a truncated or corrupt file says so, and with
-  ``salvage=True`` the messages before the damage are yielded and ``problems`` says what was lost.
+- The messages themselves: :mod:`.bag_messages` (raw CDR messages in file or log-time order, MCAP chunks
+  as arrays) and :mod:`.accel_reader` (acceleration topics decoded into numpy chunks).
+- Errors (:class:`BagError`) name the bag or file. A rosbag2 folder is described from its metadata.yaml
+  and the MCAP summaries (or the sqlite3 tables); an MCAP file without a readable summary is an error,
+  or with ``salvage=True`` is scanned from the start for what can be read.
 - Topic names may be given with or without the leading ``/``. Every bag tool (process, bag_info, fleet,
-  replay, analyze identify) reads through this module.
+  replay, analyze identify) opens bags through this module.
 """
 
 from __future__ import annotations
 
 import os
 import sqlite3
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NamedTuple
-
-import numpy as np
+from typing import Any
 
 from seated_occupant.errors import BagError
-from seated_occupant.io import cdr
-from seated_occupant.io.mcap_index import ChunkMessages, iter_chunks
-
-ACCELERATION_FIELDS: Mapping[str, str] = {
-    "sensor_msgs/msg/Imu": "linear_acceleration",
-    "geometry_msgs/msg/AccelStamped": "accel.linear",
-    "geometry_msgs/msg/AccelWithCovarianceStamped": "accel.accel.linear",
-}
-"""Message types read as 3-axis acceleration, and the Vector3 field holding it."""
+from seated_occupant.io.mcap_index import read_summary, stream_messages
 
 
 @dataclass(frozen=True)
@@ -102,29 +76,6 @@ class BagInfo:
             raise BagError(f"{self.path}: no topic {', '.join(map(repr, missing))}; topics present: "
                            f"{topic_listing(self.topics)}")
         return tuple(t for n in names if (t := found[n]) is not None)
-
-
-class RawMessage(NamedTuple):
-    """One serialized message: topic, type, log time (ns) and CDR bytes."""
-
-    topic: str
-    msgtype: str
-    log_time_ns: int
-    data: bytes
-
-
-Payloads = np.ndarray | list[bytes]
-"""Serialized messages: an (n, size) uint8 array when all have one size, else a list of bytes."""
-
-
-class AccelChunk(NamedTuple):
-    """Consecutive acceleration samples: header stamps and log times (int64 ns), values (n, 3) m/s^2, and
-    the recorded CDR bytes of each (:data:`Payloads`) when the reader was asked for them (else None)."""
-
-    stamps_ns: np.ndarray
-    log_times_ns: np.ndarray
-    values: np.ndarray
-    payloads: Payloads | None = None
 
 
 # --- opening ---------------------------------------------------------------------------------------------
@@ -210,39 +161,6 @@ def _meta_topics(meta: Mapping[str, Any]) -> dict[str, TopicInfo]:
     return topics
 
 
-def _mcap_summary(file: Path) -> Any:
-    from mcap.reader import make_reader
-
-    try:
-        with open(file, "rb") as stream:
-            summary = make_reader(stream).get_summary()
-    except Exception as exc:  # the mcap library raises several unrelated types for damage
-        raise BagError(f"{file}: truncated or corrupt MCAP file ({type(exc).__name__}: {exc}); "
-                       "salvage (--salvage) reads the messages before the damage") from None
-    if summary is None:
-        raise BagError(f"{file}: MCAP file has no summary section (truncated or written without one); "
-                       "salvage (--salvage) streams it from the start")
-    return summary
-
-
-def _mcap_stream(stream: Any, topics: set[str] | None = None) -> Iterator[tuple[Any, Any, Any]]:
-    """(schema, channel, message) in file order, record by record (the part before any damage first)."""
-    from mcap.records import Channel, Message, Schema
-    from mcap.stream_reader import StreamReader
-
-    schemas: dict[int, Any] = {}
-    channels: dict[int, Any] = {}
-    for rec in StreamReader(stream, skip_magic=False).records:
-        if isinstance(rec, Message):
-            channel = channels.get(rec.channel_id)
-            if channel is not None and (topics is None or channel.topic in topics):
-                yield schemas.get(channel.schema_id), channel, rec
-        elif isinstance(rec, Schema):
-            schemas[rec.id] = rec
-        elif isinstance(rec, Channel):
-            channels[rec.id] = rec
-
-
 def _mcap_scan(file: Path) -> tuple[dict[str, TopicInfo], int, int, int]:
     """Topics, first and last log time and count of the readable part of a damaged MCAP file."""
     counts: dict[str, int] = {}
@@ -251,7 +169,7 @@ def _mcap_scan(file: Path) -> tuple[dict[str, TopicInfo], int, int, int]:
     start, end, total = None, None, 0
     with open(file, "rb") as stream:
         try:
-            for schema, channel, message in _mcap_stream(stream):
+            for schema, channel, message in stream_messages(stream):
                 counts[channel.topic] = counts.get(channel.topic, 0) + 1
                 types[channel.topic] = schema.name if schema is not None else ""
                 encodings[channel.topic] = channel.message_encoding
@@ -271,7 +189,7 @@ def _mcap_info(path: Path, files: list[Path], meta: Mapping[str, Any], *, salvag
     metadata: dict[str, dict[str, str]] = {}
     for file in files:
         try:
-            summary = _mcap_summary(file)
+            summary = read_summary(file)
         except BagError:
             if from_meta:
                 continue  # metadata.yaml still describes the bag; reading reports the damage
@@ -342,295 +260,7 @@ def _sqlite_info(path: Path, files: list[Path], meta: Mapping[str, Any]) -> BagI
                    dict(meta.get("custom_data") or {}), {})
 
 
-# --- messages --------------------------------------------------------------------------------------------
-
-
-def iter_messages(path: str | os.PathLike[str], topics: Iterable[str] | None = None, *, salvage: bool = False,
-                  problems: list[str] | None = None, info: BagInfo | None = None) -> Iterator[RawMessage]:
-    """Serialized messages of ``topics`` (all when None) in file order (time order for rosbag2 bags).
-
-    With ``salvage``, damage ends the iteration instead of raising and a line is appended to ``problems``.
-    """
-    info = open_bag(path, salvage=salvage) if info is None else info
-    wanted = None if topics is None else {info.topic(t).name for t in topics}
-    types = {t.name: t.msgtype for t in info.topics}
-    for file in info.files:
-        if info.storage == "sqlite3":
-            yield from _sqlite_messages(file, wanted)
-            continue
-        try:
-            yield from _mcap_messages(file, wanted, types, salvage=salvage, problems=problems)
-        except BagError:
-            if not salvage:
-                raise
-            return
-
-
-class _Unindexed(BagError):
-    """An MCAP file that is valid but has no chunk indexes: read it by streaming instead."""
-
-
-def mcap_chunks(file: Path, wanted: set[str] | None, *, salvage: bool = False,
-                problems: list[str] | None = None) -> Iterator[tuple[Mapping[int, tuple[str, str]], ChunkMessages]]:
-    """Chunks of an indexed MCAP file with the messages of the ``wanted`` topics (all when None).
-
-    Yields (channel id -> (topic, type), ChunkMessages). A damaged chunk raises BagError, or with
-    ``salvage`` is skipped with a line in ``problems``. Raises BagError when the file has no summary.
-    """
-    summary = _mcap_summary(file)
-    names = {cid: (ch.topic, summary.schemas[ch.schema_id].name if ch.schema_id in summary.schemas else "")
-             for cid, ch in summary.channels.items()}
-    ids = None if wanted is None else {cid for cid, (topic, _) in names.items() if topic in wanted}
-    with open(file, "rb") as stream:
-        if not summary.chunk_indexes and (summary.statistics is None or summary.statistics.message_count):
-            raise _Unindexed(f"{file}: MCAP file without chunk indexes")
-        for chunk in iter_chunks(stream, summary, ids, file, problems=problems if salvage else None):
-            yield names, chunk
-
-
-def _mcap_messages(file: Path, wanted: set[str] | None, types: Mapping[str, str], *, salvage: bool,
-                   problems: list[str] | None) -> Iterator[RawMessage]:
-    count, last_ns = 0, None
-    try:
-        try:
-            for names, chunk in mcap_chunks(file, wanted, salvage=salvage, problems=problems):
-                for k in range(chunk.channel.shape[0]):
-                    topic, msgtype = names[int(chunk.channel[k])]
-                    last_ns = int(chunk.log_time[k])
-                    yield RawMessage(topic, msgtype or types.get(topic, ""), last_ns, chunk.payload(k))
-                    count += 1
-            return
-        except _Unindexed:
-            pass
-        except BagError:
-            if not salvage or count:
-                raise
-        with open(file, "rb") as stream:  # unindexed, or salvage without a readable summary: stream it
-            for schema, channel, message in _mcap_stream(stream, wanted):
-                msgtype = schema.name if schema is not None else types.get(channel.topic, "")
-                yield RawMessage(channel.topic, msgtype, message.log_time, message.data)
-                count += 1
-                last_ns = message.log_time
-    except BagError as exc:
-        if not salvage:
-            raise
-        if problems is not None:
-            problems.append(f"{exc}; the rest of the file was skipped")
-    except Exception as exc:  # the mcap library raises several unrelated types for damage
-        where = f"after {count} messages" + (f" (log time {last_ns} ns)" if last_ns is not None else "")
-        text = f"{file}: truncated or corrupt MCAP data {where} ({type(exc).__name__}: {exc})"
-        if not salvage:
-            raise BagError(text + "; salvage (--salvage) processes what can be read") from None
-        if problems is not None:
-            problems.append(text + "; the rest of the file was skipped")
-
-
-def _sqlite_messages(file: Path, wanted: set[str] | None) -> Iterator[RawMessage]:
-    try:
-        db = sqlite3.connect(f"file:{file}?mode=ro", uri=True)
-        try:
-            ids = {row[0]: (row[1], row[2]) for row in db.execute("SELECT id, name, type FROM topics")}
-            cursor = db.execute("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id")
-            while rows := cursor.fetchmany(10_000):
-                for topic_id, stamp, data in rows:
-                    name, msgtype = ids.get(topic_id, ("", ""))
-                    if wanted is None or name in wanted:
-                        yield RawMessage(name, msgtype, int(stamp), bytes(data))
-        finally:
-            db.close()
-    except sqlite3.DatabaseError as exc:
-        raise BagError(f"{file}: not a readable rosbag2 sqlite3 file ({exc})") from None
-
-
-# --- acceleration ----------------------------------------------------------------------------------------
-
-
-def _join_payloads(parts: list[Payloads | None]) -> Payloads | None:
-    present = [p for p in parts if p is not None]
-    if len(present) < len(parts):
-        return None
-    present = [p for p in present if len(p)] or present[:1]  # an empty rest does not force the list form
-    arrays = [p for p in present if isinstance(p, np.ndarray)]
-    if len(arrays) == len(present) and len({a.shape[1] for a in arrays}) == 1:
-        return np.concatenate(arrays)
-    joined: list[bytes] = []
-    for p in present:
-        joined.extend([row.tobytes() for row in p] if isinstance(p, np.ndarray) else p)
-    return joined
-
-
-def _join(parts: list[AccelChunk]) -> AccelChunk:
-    if len(parts) == 1:
-        return parts[0]
-    return AccelChunk(np.concatenate([p.stamps_ns for p in parts]), np.concatenate([p.log_times_ns for p in parts]),
-                      np.concatenate([p.values for p in parts]), _join_payloads([p.payloads for p in parts]))
-
-
-def _slice(chunk: AccelChunk, start: int, stop: int | None) -> AccelChunk:
-    payloads = chunk.payloads
-    return AccelChunk(chunk.stamps_ns[start:stop], chunk.log_times_ns[start:stop], chunk.values[start:stop],
-                      None if payloads is None else payloads[start:stop])
-
-
-def _batch_payloads(batch: list[RawMessage]) -> Payloads:
-    if len({len(m.data) for m in batch}) == 1:
-        return np.frombuffer(b"".join(m.data for m in batch), np.uint8).reshape(len(batch), -1)
-    return [m.data for m in batch]
-
-
-class AccelerationReader:
-    """Iterates :class:`AccelChunk` of up to ``chunk_size`` samples from an acceleration topic of a bag.
-
-    ``payloads``: also give each sample's recorded CDR bytes (``AccelChunk.payloads``), taken from the same
-    decompressed chunk as the values (an offline processor copies the input topic to its output bag).
-    """
-
-    def __init__(self, path: str | os.PathLike[str], topic: str, *, chunk_size: int = 10_000,
-                 salvage: bool = False, payloads: bool = False) -> None:
-        self.info = open_bag(path, salvage=salvage)
-        self.topic = self.info.topic(topic)
-        if self.topic.msgtype not in ACCELERATION_FIELDS:
-            raise BagError(f"{self.info.path}: topic {self.topic.name} has type {self.topic.msgtype}, which is not "
-                           f"read as acceleration (supported: {', '.join(ACCELERATION_FIELDS)})")
-        if chunk_size < 1:
-            raise BagError(f"chunk_size {chunk_size}: must be at least 1")
-        self.chunk_size = int(chunk_size)
-        self.salvage = salvage
-        self.payloads = payloads
-        self.problems: list[str] = []
-        self._store = cdr.typestore()
-        self._layouts: dict[int, cdr.CdrLayout | None] = {}
-
-    def __iter__(self) -> Iterator[AccelChunk]:
-        parts: list[AccelChunk] = []
-        held = 0
-        for part in self._decoded_parts():
-            parts.append(part)
-            held += part.stamps_ns.shape[0]
-            while held >= self.chunk_size:
-                joined = _join(parts)
-                yield _slice(joined, 0, self.chunk_size)
-                rest = _slice(joined, self.chunk_size, None)
-                parts, held = [rest], rest.stamps_ns.shape[0]
-        if held:
-            yield _join(parts)
-
-    def _decoded_parts(self) -> Iterator[AccelChunk]:
-        """Decoded samples in file order, one piece per MCAP chunk (or per 10000 messages otherwise)."""
-        wanted = {self.topic.name}
-        types = {t.name: t.msgtype for t in self.info.topics}
-        for file in self.info.files:
-            if self.info.storage == "mcap":
-                try:
-                    for _, chunk in mcap_chunks(file, wanted, salvage=self.salvage, problems=self.problems):
-                        if chunk.channel.shape[0]:
-                            yield self._decode_chunk(chunk)
-                    continue
-                except _Unindexed:
-                    pass  # valid but without chunk indexes: streamed below
-                except BagError:
-                    if not self.salvage:
-                        raise  # (with salvage, a file without a readable summary is streamed below)
-                messages = _mcap_messages(file, wanted, types, salvage=self.salvage, problems=self.problems)
-            else:
-                messages = _sqlite_messages(file, wanted)
-            batch: list[RawMessage] = []
-            for message in messages:
-                batch.append(message)
-                if len(batch) >= 10_000:
-                    yield self._decode(batch)
-                    batch = []
-            if batch:
-                yield self._decode(batch)
-
-    def _decode_chunk(self, chunk: ChunkMessages) -> AccelChunk:
-        n = chunk.channel.shape[0]
-        stamps, values = np.empty(n, np.int64), np.empty((n, 3))
-        vector = ACCELERATION_FIELDS[self.topic.msgtype]
-        records = chunk.records
-        # Little-endian CDR with a plain header: one layout per (size, frame_id length).
-        head = np.zeros((n, 16), np.uint8)
-        ok = chunk.size >= 16
-        head[ok] = records[chunk.start[ok][:, None] + np.arange(16)]
-        little = ok & (head[:, 0] == 0) & (head[:, 1] == 1)
-        frame = np.ascontiguousarray(head[:, 12:16]).view("<u4")[:, 0].astype(np.int64) - 1
-        keys = np.where(little, chunk.size * 65536 + np.clip(frame, 0, 65535), -1)
-        for key in np.unique(keys).tolist():
-            rows = np.flatnonzero(keys == key)
-            size, frame_length = divmod(int(key), 65536) if key >= 0 else (-1, -1)
-            layout = self._layout(frame_length) if key >= 0 else None
-            if layout is None or layout.size != size:
-                for k in rows.tolist():
-                    stamps[k], values[k] = self._slow(RawMessage(self.topic.name, self.topic.msgtype,
-                                                                 int(chunk.log_time[k]), chunk.payload(k)))
-                continue
-            raw = chunk.rows(rows, size)
-            cols = cdr.decode(layout, raw, [f"{vector}.x", f"{vector}.y", f"{vector}.z"])
-            stamps[rows] = cdr.stamps_ns(layout, raw)
-            values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
-        payloads: Payloads | None = None
-        if self.payloads:
-            sizes = chunk.size
-            if bool(np.all(sizes == sizes[0])):
-                payloads = np.array(chunk.rows(np.arange(n), int(sizes[0])))  # a copy: frees the chunk's buffer
-            else:
-                payloads = [chunk.payload(k) for k in range(n)]
-        return AccelChunk(stamps, chunk.log_time.astype(np.int64), values, payloads)
-
-    def _slow(self, message: RawMessage) -> tuple[int, tuple[float, float, float]]:
-        msg = self._deserialize(message)
-        vec = msg
-        for part in ACCELERATION_FIELDS[self.topic.msgtype].split("."):
-            vec = getattr(vec, part)
-        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, (vec.x, vec.y, vec.z)
-
-    def _layout(self, frame_length: int) -> cdr.CdrLayout:
-        if frame_length not in self._layouts:
-            self._layouts[frame_length] = cdr.fixed_layout(self.topic.msgtype, {"header.frame_id": "x" * frame_length},
-                                                           store=self._store)
-        layout = self._layouts[frame_length]
-        assert layout is not None
-        return layout
-
-    def _decode(self, batch: list[RawMessage]) -> AccelChunk:
-        n = len(batch)
-        stamps, values = np.empty(n, np.int64), np.empty((n, 3))
-        log_times = np.fromiter((m.log_time_ns for m in batch), np.int64, n)
-        vector = ACCELERATION_FIELDS[self.topic.msgtype]
-        groups: dict[tuple[int, int], list[int]] = {}
-        for k, m in enumerate(batch):
-            data = m.data
-            # Little-endian CDR with a plain header: group by (size, frame_id length) for one layout each.
-            if len(data) >= 16 and data[0] == 0 and data[1] == 1:
-                groups.setdefault((len(data), int.from_bytes(data[12:16], "little") - 1), []).append(k)
-            else:
-                groups.setdefault((-1, k), []).append(k)
-        for (size, frame_length), rows in groups.items():
-            layout = self._layout(frame_length) if size >= 0 and frame_length >= 0 else None
-            if layout is None or layout.size != size:
-                for k in rows:
-                    msg = self._deserialize(batch[k])
-                    vec = msg
-                    for part in vector.split("."):
-                        vec = getattr(vec, part)
-                    stamps[k] = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-                    values[k] = (vec.x, vec.y, vec.z)
-                continue
-            raw = np.frombuffer(b"".join(batch[k].data for k in rows), np.uint8).reshape(len(rows), size)
-            cols = cdr.decode(layout, raw, [f"{vector}.x", f"{vector}.y", f"{vector}.z"])
-            stamps[rows] = cdr.stamps_ns(layout, raw)
-            values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
-        return AccelChunk(stamps, log_times, values, _batch_payloads(batch) if self.payloads else None)
-
-    def _deserialize(self, message: RawMessage) -> Any:
-        try:
-            return self._store.deserialize_cdr(message.data, self.topic.msgtype)
-        except Exception as exc:  # rosbags raises several types for malformed bytes
-            raise BagError(f"{self.info.path}: topic {self.topic.name}: message at log time {message.log_time_ns} ns "
-                           f"is not a valid {self.topic.msgtype} ({type(exc).__name__}: {exc})") from None
-
-
-# --- listing, checks and log-time order (replay) ---------------------------------------------------------
+# --- listing and checks ----------------------------------------------------------------------------------
 
 
 def topic_listing(topics: Iterable[TopicInfo]) -> str:
@@ -647,97 +277,4 @@ def check_readable(info: BagInfo) -> None:
     """
     if info.storage == "mcap":
         for file in info.files:
-            _mcap_summary(file)
-
-
-def iter_messages_in_log_order(path: str | os.PathLike[str], topics: Iterable[str] | None = None, *,
-                               start_ns: int | None = None, stop_ns: int | None = None, salvage: bool = False,
-                               problems: list[str] | None = None, info: BagInfo | None = None
-                               ) -> Iterator[RawMessage]:
-    """Serialized messages of ``topics`` (all when None) with start_ns <= log time < stop_ns, in log-time order.
-
-    Files are read one after the other (rosbag2 splits a recording into files in time order). In an
-    indexed MCAP file the chunks overlapping the window are read and merged by log time (chunks whose
-    times overlap are read together, so a file written out of order still comes out in order; equal
-    times keep file order); sqlite3 files are read ordered by timestamp. An MCAP file without chunk
-    indexes, or a damaged one with ``salvage``, is streamed in file order. Damage raises BagError naming
-    the file, or with ``salvage`` skips what is lost and appends a line to ``problems``.
-    """
-    info = open_bag(path, salvage=salvage) if info is None else info
-    wanted = None if topics is None else {t.name for t in info.require(topics)}
-    low = -(2**63) if start_ns is None else start_ns
-    high = 2**63 - 1 if stop_ns is None else stop_ns
-    types = {t.name: t.msgtype for t in info.topics}
-    for file in info.files:
-        if info.storage == "mcap":
-            merged = _merged_mcap(file, wanted, types, low, high, salvage=salvage, problems=problems)
-            if merged is not None:
-                yield from merged
-                continue
-            messages = _mcap_messages(file, wanted, types, salvage=salvage, problems=problems)
-        else:
-            messages = _sqlite_messages(file, wanted)
-        yield from (m for m in messages if low <= m.log_time_ns < high)
-
-
-def _merged_mcap(file: Path, wanted: set[str] | None, types: Mapping[str, str], low: int, high: int, *,
-                 salvage: bool, problems: list[str] | None) -> Iterator[RawMessage] | None:
-    """The window's messages of an indexed MCAP file in log-time order; None when it must be streamed."""
-    import copy
-
-    try:
-        summary = _mcap_summary(file)
-    except BagError:
-        if not salvage:
-            raise
-        return None
-    if not summary.chunk_indexes:
-        return None if summary.statistics is None or summary.statistics.message_count else iter(())
-    names = {cid: (ch.topic, summary.schemas[ch.schema_id].name if ch.schema_id in summary.schemas else "")
-             for cid, ch in summary.channels.items()}
-    ids = None if wanted is None else {cid for cid, (topic, _) in names.items() if topic in wanted}
-    indexes = sorted((ci for ci in summary.chunk_indexes if ci.message_start_time < high and ci.message_end_time >= low
-                      and (ids is None or not ci.message_index_offsets or ids & ci.message_index_offsets.keys())),
-                     key=lambda ci: (ci.message_start_time, ci.chunk_start_offset))
-    groups: list[list[Any]] = []
-    group_end = 0
-    for ci in indexes:  # chunks whose time ranges overlap are merged together
-        if groups and ci.message_start_time <= group_end:
-            groups[-1].append(ci)
-            group_end = max(group_end, ci.message_end_time)
-        else:
-            groups.append([ci])
-            group_end = ci.message_end_time
-
-    def read(stream: Any, group: list[Any]) -> list[ChunkMessages]:
-        part = copy.copy(summary)  # the summary with only this group's chunks
-        part.chunk_indexes = group
-        try:
-            return list(iter_chunks(stream, part, ids, file, problems=problems if salvage else None))
-        except BagError:
-            raise
-        except Exception as exc:  # struct / index errors from damaged records
-            text = f"{file}: corrupt MCAP chunk data ({type(exc).__name__}: {exc})"
-            if not salvage:
-                raise BagError(text + "; salvage (--salvage) processes what can be read") from None
-            if problems is not None:
-                problems.append(text + "; skipped the chunk's messages")
-            return []
-
-    def merged() -> Iterator[RawMessage]:
-        with open(file, "rb") as stream:
-            for group in groups:
-                chunks = read(stream, group)
-                if not chunks:
-                    continue
-                times = np.concatenate([c.log_time for c in chunks])
-                which = np.concatenate([np.full(c.log_time.shape[0], j) for j, c in enumerate(chunks)])
-                row = np.concatenate([np.arange(c.log_time.shape[0]) for c in chunks])
-                order = np.argsort(times, kind="stable")
-                order = order[(times[order] >= low) & (times[order] < high)]
-                for j, k in zip(which[order].tolist(), row[order].tolist(), strict=True):
-                    chunk = chunks[j]
-                    topic, msgtype = names[int(chunk.channel[k])]
-                    yield RawMessage(topic, msgtype or types.get(topic, ""), int(chunk.log_time[k]), chunk.payload(k))
-
-    return merged()
+            read_summary(file)

@@ -12,7 +12,7 @@ A seat-pad accelerometer (on the cushion surface, under the buttocks) is refused
 above the cushion, whose compliance the model's seat springs k1, k2 represent, so an STH from it
 would be fitted with the cushion counted twice. Such a topic or frame is recognised by its name.
 
-The bag is read with the package's bag reader (:mod:`.bag_reader`), messages decoded with rosbags.
+The bag is read with the package's bag reader (:mod:`.bag_messages`), messages decoded with rosbags.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ def _vertical(message: Any, path: tuple[str, ...]) -> float:
 def read_bag_acceleration(bag: str | Path, topics: tuple[str, ...]) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
     """Vertical acceleration of each topic: (stamps s, values m/s^2, frame_id), from header stamps.
 
-    Read with the package's bag reader (:mod:`.bag_reader`: any rosbag2 bag or bare .mcap / .db3), in
+    Read with the package's bag reader (:mod:`.bag_messages`: any rosbag2 bag or bare .mcap / .db3), in
     log-time order; the result is keyed by the names as given.
 
     Raises:
@@ -56,7 +56,8 @@ def read_bag_acceleration(bag: str | Path, topics: tuple[str, ...]) -> dict[str,
             (the topics present are listed), or a topic has a message type without a vertical acceleration.
     """
     from seated_occupant.errors import BagError
-    from seated_occupant.io.bag_reader import iter_messages_in_log_order, open_bag
+    from seated_occupant.io.bag_messages import iter_messages_in_log_order
+    from seated_occupant.io.bag_reader import open_bag
     from seated_occupant.io.cdr import typestore
 
     where = f"bag {str(bag)!r}"

@@ -1,4 +1,13 @@
-"""Fast indexed reading of MCAP files: chunk by chunk, messages located through the message indexes.
+"""Reading MCAP files: the summary, chunk by chunk through the message indexes, or streamed record by record.
+
+API::
+
+    summary = read_summary(file)         # the mcap library's Summary; BagError when truncated, corrupt or absent
+    with open(file, "rb") as stream:
+        for chunk in iter_chunks(stream, summary, channel_ids, file):   # ChunkMessages, one per chunk
+            chunk.channel, chunk.log_time, chunk.payload(k), chunk.rows(selection, size)
+        for schema, channel, message in stream_messages(stream, topics):  # no summary needed (salvage)
+            ...
 
 The mcap library's reader yields one Python object per message, and in file order
 (``log_time_order=False``) it decompresses every chunk before yielding the first message. Here each chunk
@@ -6,7 +15,7 @@ is read and decompressed once, the wanted channels' records are found from the c
 records, and their log times, payload offsets and sizes come back as numpy arrays over the decompressed
 bytes, so that fixed-layout messages decode with a few array operations (:mod:`seated_occupant.io.cdr`).
 A chunk without message indexes is walked record by record. Files without a summary (or damaged ones)
-are for the streaming salvage path of :mod:`seated_occupant.io.bag_reader`.
+are streamed with :func:`stream_messages` (the salvage path of :mod:`seated_occupant.io.bag_messages`).
 """
 
 from __future__ import annotations
@@ -50,6 +59,44 @@ class ChunkMessages:
                                                    strides=(int(steps[0]), 1), writeable=False)
         index = starts[:, None] + np.arange(size, dtype=np.int64)[None, :]
         return self.records[index]
+
+
+def read_summary(file: Path) -> Any:
+    """The summary section of the MCAP ``file`` (mcap.records Summary); BagError when it cannot be read."""
+    from mcap.reader import make_reader
+
+    try:
+        with open(file, "rb") as stream:
+            summary = make_reader(stream).get_summary()
+    except Exception as exc:  # the mcap library raises several unrelated types for damage
+        raise BagError(f"{file}: truncated or corrupt MCAP file ({type(exc).__name__}: {exc}); "
+                       "salvage (--salvage) reads the messages before the damage") from None
+    if summary is None:
+        raise BagError(f"{file}: MCAP file has no summary section (truncated or written without one); "
+                       "salvage (--salvage) streams it from the start")
+    return summary
+
+
+def stream_messages(stream: BinaryIO, topics: set[str] | None = None) -> Iterator[tuple[Any, Any, Any]]:
+    """(schema, channel, message) of ``topics`` (all when None) in file order, record by record.
+
+    Needs no summary or index, so the part of a damaged file before the damage comes out first; the
+    damage itself raises whatever the mcap library raises for it.
+    """
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    schemas: dict[int, Any] = {}
+    channels: dict[int, Any] = {}
+    for rec in StreamReader(stream, skip_magic=False).records:
+        if isinstance(rec, Message):
+            channel = channels.get(rec.channel_id)
+            if channel is not None and (topics is None or channel.topic in topics):
+                yield schemas.get(channel.schema_id), channel, rec
+        elif isinstance(rec, Schema):
+            schemas[rec.id] = rec
+        elif isinstance(rec, Channel):
+            channels[rec.id] = rec
 
 
 def _decompress(compression: str, data: bytes, size: int, file: Path) -> bytes:

@@ -3,7 +3,7 @@
 Messages are published as the serialized bytes stored in the bag (rclpy publishes ``bytes`` raw), so
 any type whose Python message package is installed can be replayed without decoding; topics whose
 type is not installed, or not serialized as CDR, are skipped with a note. The bag is read by
-:mod:`seated_occupant.io.bag_reader` (any rosbag2 folder, MCAP or sqlite3, or a bare .mcap / .db3 file),
+:mod:`seated_occupant.io.bag_messages` (any rosbag2 folder, MCAP or sqlite3, or a bare .mcap / .db3 file),
 in log-time order over the played window. Timing: message k is published at wall time
 ``t_wall0 + (t_k - t_0) / rate`` where t is the bag's log time; a message that is late (the machine was
 busy) goes out at once, so lateness never accumulates. ``/clock`` (rosgraph_msgs/Clock) carries the bag
@@ -21,8 +21,9 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
+from seated_occupant.io.bag_messages import RawMessage, iter_messages_in_log_order
 from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability, combine_offered, qos_from_profile
-from seated_occupant.io.bag_reader import BagInfo, RawMessage, iter_messages_in_log_order
+from seated_occupant.io.bag_reader import BagInfo
 from seated_occupant.io.cdr import header_stamp_ns
 
 __all__ = ["PlaybackStats", "Player", "ReplayOptions", "leads_with_header", "message_class", "to_qos_profile"]

@@ -9,8 +9,10 @@ import numpy as np
 import pytest
 
 from seated_occupant.errors import BagError, OutputExistsError, ParameterError
+from seated_occupant.io.accel_reader import AccelerationReader
+from seated_occupant.io.bag_messages import iter_messages
 from seated_occupant.io.bag_metadata import SENSOR_DATA_QOS
-from seated_occupant.io.bag_reader import AccelerationReader, iter_messages, open_bag
+from seated_occupant.io.bag_reader import open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
 
 T0 = 1_700_000_000_000_000_000

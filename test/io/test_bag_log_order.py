@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from seated_occupant.errors import BagError
-from seated_occupant.io.bag_reader import check_readable, iter_messages_in_log_order, open_bag, topic_listing
+from seated_occupant.io.bag_messages import iter_messages_in_log_order
+from seated_occupant.io.bag_reader import check_readable, open_bag, topic_listing
 
 T0 = 1_700_000_000_000_000_000
 

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from seated_occupant.cli import bag_info, make_bag
-from seated_occupant.io.bag_reader import AccelerationReader, iter_messages
+from seated_occupant.io.accel_reader import AccelerationReader
+from seated_occupant.io.bag_messages import iter_messages
 
 G = 9.80665
 

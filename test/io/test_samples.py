@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from seated_occupant.io.bag_reader import iter_messages, open_bag
+from seated_occupant.io.bag_messages import iter_messages
+from seated_occupant.io.bag_reader import open_bag
 
 SAMPLES = ["road_class_c_20mps", "random_0p5_20hz", "drive_a_to_c_bumps"]
 

@@ -1,0 +1,238 @@
+"""Acceleration topics of rosbag2 bags and bare .mcap files read into numpy chunks, without ROS.
+
+API::
+
+    from seated_occupant.io.accel_reader import AccelerationReader, ACCELERATION_FIELDS
+
+    reader = AccelerationReader("road_bag", "/imu", chunk_size=10_000, salvage=False)
+    reader.info, reader.topic            # the opened bag (BagInfo) and the topic read (TopicInfo)
+    for chunk in reader:                 # AccelChunk(stamps_ns, log_times_ns, values, payloads)
+        chunk.stamps_ns                  # (n,) int64 header stamps, ns
+        chunk.values                     # (n, 3) float64 x, y, z acceleration, m/s^2, as recorded
+        chunk.payloads                   # with payloads=True: the recorded CDR bytes, (n, size) uint8 when
+                                         # all have one size, else a list of bytes (None otherwise)
+    reader.problems                      # what salvage skipped (empty when the file was whole)
+
+- Acceleration topics (:data:`ACCELERATION_FIELDS`): ``sensor_msgs/msg/Imu`` (``linear_acceleration``),
+  ``geometry_msgs/msg/AccelStamped`` and ``geometry_msgs/msg/AccelWithCovarianceStamped``
+  (``accel.linear``). Messages are decoded with the vectorised CDR layout of :mod:`.cdr` (any frame_id),
+  one indexed MCAP chunk at a time (:func:`.bag_messages.mcap_chunks`), falling back to rosbags for
+  anything else.
+- Errors (:class:`BagError`) name the bag or file: a missing topic lists the topics and types present;
+  an unsupported type lists the supported ones; a truncated or corrupt file says so, and with
+  ``salvage=True`` the messages before the damage are yielded and ``problems`` says what was lost.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator, Mapping
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from seated_occupant.errors import BagError
+from seated_occupant.io import cdr
+from seated_occupant.io.bag_messages import RawMessage, UnindexedMcap, file_messages, mcap_chunks
+from seated_occupant.io.bag_reader import open_bag
+from seated_occupant.io.mcap_index import ChunkMessages
+
+ACCELERATION_FIELDS: Mapping[str, str] = {
+    "sensor_msgs/msg/Imu": "linear_acceleration",
+    "geometry_msgs/msg/AccelStamped": "accel.linear",
+    "geometry_msgs/msg/AccelWithCovarianceStamped": "accel.accel.linear",
+}
+"""Message types read as 3-axis acceleration, and the Vector3 field holding it."""
+
+
+Payloads = np.ndarray | list[bytes]
+"""Serialized messages: an (n, size) uint8 array when all have one size, else a list of bytes."""
+
+
+class AccelChunk(NamedTuple):
+    """Consecutive acceleration samples: header stamps and log times (int64 ns), values (n, 3) m/s^2, and
+    the recorded CDR bytes of each (:data:`Payloads`) when the reader was asked for them (else None)."""
+
+    stamps_ns: np.ndarray
+    log_times_ns: np.ndarray
+    values: np.ndarray
+    payloads: Payloads | None = None
+
+
+def _join_payloads(parts: list[Payloads | None]) -> Payloads | None:
+    present = [p for p in parts if p is not None]
+    if len(present) < len(parts):
+        return None
+    present = [p for p in present if len(p)] or present[:1]  # an empty rest does not force the list form
+    arrays = [p for p in present if isinstance(p, np.ndarray)]
+    if len(arrays) == len(present) and len({a.shape[1] for a in arrays}) == 1:
+        return np.concatenate(arrays)
+    joined: list[bytes] = []
+    for p in present:
+        joined.extend([row.tobytes() for row in p] if isinstance(p, np.ndarray) else p)
+    return joined
+
+
+def _join(parts: list[AccelChunk]) -> AccelChunk:
+    if len(parts) == 1:
+        return parts[0]
+    return AccelChunk(np.concatenate([p.stamps_ns for p in parts]), np.concatenate([p.log_times_ns for p in parts]),
+                      np.concatenate([p.values for p in parts]), _join_payloads([p.payloads for p in parts]))
+
+
+def _slice(chunk: AccelChunk, start: int, stop: int | None) -> AccelChunk:
+    payloads = chunk.payloads
+    return AccelChunk(chunk.stamps_ns[start:stop], chunk.log_times_ns[start:stop], chunk.values[start:stop],
+                      None if payloads is None else payloads[start:stop])
+
+
+def _batch_payloads(batch: list[RawMessage]) -> Payloads:
+    if len({len(m.data) for m in batch}) == 1:
+        return np.frombuffer(b"".join(m.data for m in batch), np.uint8).reshape(len(batch), -1)
+    return [m.data for m in batch]
+
+
+class AccelerationReader:
+    """Iterates :class:`AccelChunk` of up to ``chunk_size`` samples from an acceleration topic of a bag.
+
+    ``payloads``: also give each sample's recorded CDR bytes (``AccelChunk.payloads``), taken from the same
+    decompressed chunk as the values (an offline processor copies the input topic to its output bag).
+    """
+
+    def __init__(self, path: str | os.PathLike[str], topic: str, *, chunk_size: int = 10_000,
+                 salvage: bool = False, payloads: bool = False) -> None:
+        self.info = open_bag(path, salvage=salvage)
+        self.topic = self.info.topic(topic)
+        if self.topic.msgtype not in ACCELERATION_FIELDS:
+            raise BagError(f"{self.info.path}: topic {self.topic.name} has type {self.topic.msgtype}, which is not "
+                           f"read as acceleration (supported: {', '.join(ACCELERATION_FIELDS)})")
+        if chunk_size < 1:
+            raise BagError(f"chunk_size {chunk_size}: must be at least 1")
+        self.chunk_size = int(chunk_size)
+        self.salvage = salvage
+        self.payloads = payloads
+        self.problems: list[str] = []
+        self._store = cdr.typestore()
+        self._layouts: dict[int, cdr.CdrLayout | None] = {}
+
+    def __iter__(self) -> Iterator[AccelChunk]:
+        parts: list[AccelChunk] = []
+        held = 0
+        for part in self._decoded_parts():
+            parts.append(part)
+            held += part.stamps_ns.shape[0]
+            while held >= self.chunk_size:
+                joined = _join(parts)
+                yield _slice(joined, 0, self.chunk_size)
+                rest = _slice(joined, self.chunk_size, None)
+                parts, held = [rest], rest.stamps_ns.shape[0]
+        if held:
+            yield _join(parts)
+
+    def _decoded_parts(self) -> Iterator[AccelChunk]:
+        """Decoded samples in file order, one piece per MCAP chunk (or per 10000 messages otherwise)."""
+        wanted = {self.topic.name}
+        types = {t.name: t.msgtype for t in self.info.topics}
+        for file in self.info.files:
+            if self.info.storage == "mcap":
+                try:
+                    for _, chunk in mcap_chunks(file, wanted, salvage=self.salvage, problems=self.problems):
+                        if chunk.channel.shape[0]:
+                            yield self._decode_chunk(chunk)
+                    continue
+                except UnindexedMcap:
+                    pass  # valid but without chunk indexes: streamed below
+                except BagError:
+                    if not self.salvage:
+                        raise  # (with salvage, a file without a readable summary is streamed below)
+            messages = file_messages(file, self.info.storage, wanted, types, salvage=self.salvage,
+                                     problems=self.problems)
+            batch: list[RawMessage] = []
+            for message in messages:
+                batch.append(message)
+                if len(batch) >= 10_000:
+                    yield self._decode(batch)
+                    batch = []
+            if batch:
+                yield self._decode(batch)
+
+    def _decode_chunk(self, chunk: ChunkMessages) -> AccelChunk:
+        n = chunk.channel.shape[0]
+        stamps, values = np.empty(n, np.int64), np.empty((n, 3))
+        vector = ACCELERATION_FIELDS[self.topic.msgtype]
+        records = chunk.records
+        # Little-endian CDR with a plain header: one layout per (size, frame_id length).
+        head = np.zeros((n, 16), np.uint8)
+        ok = chunk.size >= 16
+        head[ok] = records[chunk.start[ok][:, None] + np.arange(16)]
+        little = ok & (head[:, 0] == 0) & (head[:, 1] == 1)
+        frame = np.ascontiguousarray(head[:, 12:16]).view("<u4")[:, 0].astype(np.int64) - 1
+        keys = np.where(little, chunk.size * 65536 + np.clip(frame, 0, 65535), -1)
+        for key in np.unique(keys).tolist():
+            rows = np.flatnonzero(keys == key)
+            size, frame_length = divmod(int(key), 65536) if key >= 0 else (-1, -1)
+            layout = self._layout(frame_length) if key >= 0 else None
+            if layout is None or layout.size != size:
+                for k in rows.tolist():
+                    stamps[k], values[k] = self._slow(RawMessage(self.topic.name, self.topic.msgtype,
+                                                                 int(chunk.log_time[k]), chunk.payload(k)))
+                continue
+            raw = chunk.rows(rows, size)
+            cols = cdr.decode(layout, raw, [f"{vector}.x", f"{vector}.y", f"{vector}.z"])
+            stamps[rows] = cdr.stamps_ns(layout, raw)
+            values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
+        payloads: Payloads | None = None
+        if self.payloads:
+            sizes = chunk.size
+            if bool(np.all(sizes == sizes[0])):
+                payloads = np.array(chunk.rows(np.arange(n), int(sizes[0])))  # a copy: frees the chunk's buffer
+            else:
+                payloads = [chunk.payload(k) for k in range(n)]
+        return AccelChunk(stamps, chunk.log_time.astype(np.int64), values, payloads)
+
+    def _slow(self, message: RawMessage) -> tuple[int, tuple[float, float, float]]:
+        msg = self._deserialize(message)
+        vec = msg
+        for part in ACCELERATION_FIELDS[self.topic.msgtype].split("."):
+            vec = getattr(vec, part)
+        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, (vec.x, vec.y, vec.z)
+
+    def _layout(self, frame_length: int) -> cdr.CdrLayout:
+        if frame_length not in self._layouts:
+            self._layouts[frame_length] = cdr.fixed_layout(self.topic.msgtype, {"header.frame_id": "x" * frame_length},
+                                                           store=self._store)
+        layout = self._layouts[frame_length]
+        assert layout is not None
+        return layout
+
+    def _decode(self, batch: list[RawMessage]) -> AccelChunk:
+        n = len(batch)
+        stamps, values = np.empty(n, np.int64), np.empty((n, 3))
+        log_times = np.fromiter((m.log_time_ns for m in batch), np.int64, n)
+        vector = ACCELERATION_FIELDS[self.topic.msgtype]
+        groups: dict[tuple[int, int], list[int]] = {}
+        for k, m in enumerate(batch):
+            data = m.data
+            # Little-endian CDR with a plain header: group by (size, frame_id length) for one layout each.
+            if len(data) >= 16 and data[0] == 0 and data[1] == 1:
+                groups.setdefault((len(data), int.from_bytes(data[12:16], "little") - 1), []).append(k)
+            else:
+                groups.setdefault((-1, k), []).append(k)
+        for (size, frame_length), rows in groups.items():
+            layout = self._layout(frame_length) if size >= 0 and frame_length >= 0 else None
+            if layout is None or layout.size != size:
+                for k in rows:
+                    stamps[k], values[k] = self._slow(batch[k])
+                continue
+            raw = np.frombuffer(b"".join(batch[k].data for k in rows), np.uint8).reshape(len(rows), size)
+            cols = cdr.decode(layout, raw, [f"{vector}.x", f"{vector}.y", f"{vector}.z"])
+            stamps[rows] = cdr.stamps_ns(layout, raw)
+            values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
+        return AccelChunk(stamps, log_times, values, _batch_payloads(batch) if self.payloads else None)
+
+    def _deserialize(self, message: RawMessage) -> Any:
+        try:
+            return self._store.deserialize_cdr(message.data, self.topic.msgtype)
+        except Exception as exc:  # rosbags raises several types for malformed bytes
+            raise BagError(f"{self.info.path}: topic {self.topic.name}: message at log time {message.log_time_ns} ns "
+                           f"is not a valid {self.topic.msgtype} ({type(exc).__name__}: {exc})") from None
