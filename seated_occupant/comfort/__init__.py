@@ -5,7 +5,7 @@ Modules:
     weighting: ISO 2631-1 / BS 6841 frequency weightings (analog definitions and digital filters).
     metrics: weighted r.m.s., running r.m.s. and MTVV, VDV, MSDV, crest factor, peak; batch and streaming.
     assessment: health (k factors, A(8), EU 2002/44/EC values, Annex B caution zone) and comfort reactions.
-    transmissibility: H1, H2 and coherence (Welch), batch and sliding-window streaming.
+    transmissibility: H1, H2 and coherence (Welch), batch, sliding-window streaming and whole-record chunked.
     resample: time-stamped signals onto a uniform grid.
 
 CSV records are read by :mod:`seated_occupant.io.records`. The names below are imported on first use
@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from seated_occupant.comfort.metrics import AxisMetrics, RunningRmsMethod, WeightedMetricsStream, axis_metrics
     from seated_occupant.comfort.resample import StreamingResampler, resample_uniform
     from seated_occupant.comfort.transmissibility import (
+        RecordTransmissibility,
         StreamingTransmissibility,
         TransmissibilityEstimate,
         TransmissibilitySettings,
@@ -36,13 +37,14 @@ _HOMES = {
     "axes": ("Axis",),
     "metrics": ("AxisMetrics", "RunningRmsMethod", "WeightedMetricsStream", "axis_metrics"),
     "resample": ("StreamingResampler", "resample_uniform"),
-    "transmissibility": ("StreamingTransmissibility", "TransmissibilityEstimate", "TransmissibilitySettings",
-                         "estimate_transmissibility"),
+    "transmissibility": ("RecordTransmissibility", "StreamingTransmissibility", "TransmissibilityEstimate",
+                         "TransmissibilitySettings", "estimate_transmissibility"),
     "weighting": ("Weighting", "analog_response", "apply_weighting", "design_weighting"),
 }
 __all__ = [
     "Axis",
     "AxisMetrics",
+    "RecordTransmissibility",
     "RunningRmsMethod",
     "StreamingResampler",
     "StreamingTransmissibility",

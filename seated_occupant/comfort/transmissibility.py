@@ -9,8 +9,15 @@ windowed, detrended segments:
 
 Segments start at 0, step, 2 step, ... and a trailing part shorter than a segment is dropped, exactly as
 in ``scipy.signal.csd`` / ``welch`` (same periodic window, density scaling and detrending), so the
-spectra agree with scipy to round-off. The streaming estimator keeps the spectra of completed segments
-and sums them over the window, so its curve equals the batch curve over the same samples.
+spectra agree with scipy to round-off. Three estimators share that code:
+
+    estimate_transmissibility(seat, head, rate)   # one record in memory -> TransmissibilityEstimate
+    StreamingTransmissibility(rate, window_s=60)  # live: push chunks, estimate over the last window_s
+    RecordTransmissibility(rate)                  # push chunks, estimate() over everything pushed
+
+The two chunked ones cut the stream into segments on the grid 0, step, 2 step, ... as they complete
+and keep only their spectra (the sliding window K of them, the whole record their sums), so each curve
+equals ``estimate_transmissibility`` over the same samples to round-off.
 
 Input must be uniformly sampled; resample irregular stamps first with
 `seated_occupant.comfort.resample.resample_uniform` (the rate always comes from the stamps).
@@ -42,6 +49,7 @@ from seated_occupant.errors import InputSignalError, ParameterError
 
 __all__ = [
     "Detrend",
+    "RecordTransmissibility",
     "SegmentPlan",
     "SpectralWindow",
     "StreamingTransmissibility",
@@ -381,6 +389,68 @@ def estimate_transmissibility(
     return _estimate_from_sums(sums, n_segments, plan, taper, settings)
 
 
+def _checked_chunks(
+    seat_chunk: ArrayLike, head_chunk: ArrayLike, offset: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    seat = _checked_signal("seat chunk", seat_chunk, offset=offset, allow_empty=True)
+    head = _checked_signal("head chunk", head_chunk, offset=offset, allow_empty=True)
+    if seat.size != head.size:
+        raise InputSignalError(
+            f"seat and head chunks must have the same length, got {seat.size} and {head.size} samples"
+        )
+    return seat, head
+
+
+_Spectra = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.complex128]]
+
+
+class _SegmentStream:
+    """Cuts a seat/head stream into segments on the grid 0, step, 2 step, ... and transforms each once.
+
+    Between pushes it holds fewer than a segment of samples (a chunk longer than a segment grows the
+    buffer only while it is cut).
+    """
+
+    def __init__(self, plan: SegmentPlan, taper: NDArray[np.float64], detrend: Detrend) -> None:
+        self._plan, self._taper, self._detrend = plan, taper, detrend
+        self.reset()
+
+    def reset(self) -> None:
+        # Seat (row 0) and head (row 1) samples from the start of the next segment.
+        self._buffer = np.empty((2, 2 * self._plan.segment_samples))
+        self.fill = 0
+
+    def push(self, seat: NDArray[np.float64], head: NDArray[np.float64], *,
+             newest: int | None = None) -> tuple[int, _Spectra | None]:
+        """Add checked (k,) seat and head samples; return how many segments they completed and the spectra
+        (:func:`_segment_spectra`, (m, F) each) of the last ``newest`` of those (all when None; None when
+        none completed). Segments older than the newest ``newest`` are not transformed at all."""
+        plan = self._plan
+        filled = self.fill + seat.size
+        if filled > self._buffer.shape[1]:
+            grown = np.empty((2, max(filled, 2 * self._buffer.shape[1])))
+            grown[:, : self.fill] = self._buffer[:, : self.fill]
+            self._buffer = grown
+        self._buffer[0, self.fill : filled] = seat
+        self._buffer[1, self.fill : filled] = head
+        available = (filled - plan.segment_samples) // plan.step_samples + 1 if filled >= plan.segment_samples else 0
+        spectra = None
+        if available:
+            first = 0 if newest is None else max(0, available - newest)
+            segments = sliding_window_view(self._buffer[:, :filled], plan.segment_samples, axis=-1)[
+                :, np.arange(first, available) * plan.step_samples
+            ]
+            spectra = _segment_spectra(segments, self._taper, self._detrend)
+            consumed = available * plan.step_samples
+            remaining = self._buffer[:, consumed:filled].copy()
+            if self._buffer.shape[1] > 2 * plan.segment_samples:
+                self._buffer = np.empty((2, 2 * plan.segment_samples))
+            filled -= consumed
+            self._buffer[:, :filled] = remaining
+        self.fill = filled
+        return available, spectra
+
+
 class WindowedEstimate(NamedTuple):
     """A streaming estimate and the samples it covers: stream indices [start, stop), times [start, stop) s."""
 
@@ -441,6 +511,7 @@ class StreamingTransmissibility:
         self._capacity = int(capacity)
         self._start_time_s = _checks.number("start_time_s", start_time_s, unit="s")
         self._taper = _taper(settings, plan)
+        self._segments = _SegmentStream(plan, self._taper, settings.detrend)
         bins = plan.segment_samples // 2 + 1
         self._seat_power = np.zeros((capacity, bins))
         self._head_power = np.zeros((capacity, bins))
@@ -475,7 +546,7 @@ class StreamingTransmissibility:
     @property
     def buffered_samples(self) -> int:
         """Samples held for the next, incomplete segment (always fewer than a segment)."""
-        return self._fill
+        return self._segments.fill
 
     @property
     def latest(self) -> WindowedEstimate | None:
@@ -486,10 +557,7 @@ class StreamingTransmissibility:
         """Drop all data (e.g. after an input gap); sample indices and times restart at 0 / start_time_s."""
         self._segments_done = 0
         self._samples_received = 0
-        # Seat (row 0) and head (row 1) samples from the start of the next segment; grows only for
-        # chunks longer than a segment and shrinks back after them.
-        self._buffer = np.empty((2, 2 * self._plan.segment_samples))
-        self._fill = 0
+        self._segments.reset()
         self._segments_at_update: int | None = None
         self._latest: WindowedEstimate | None = None
 
@@ -499,39 +567,13 @@ class StreamingTransmissibility:
         If several updates fell due within one chunk, only the latest window is estimated. A chunk that
         fails a check raises InputSignalError and is not taken in.
         """
-        offset = self._samples_received
-        seat = _checked_signal("seat chunk", seat_chunk, offset=offset, allow_empty=True)
-        head = _checked_signal("head chunk", head_chunk, offset=offset, allow_empty=True)
-        if seat.size != head.size:
-            raise InputSignalError(
-                f"seat and head chunks must have the same length, got {seat.size} and {head.size} samples"
-            )
-        plan = self._plan
-        filled = self._fill + seat.size
-        if filled > self._buffer.shape[1]:
-            grown = np.empty((2, max(filled, 2 * self._buffer.shape[1])))
-            grown[:, : self._fill] = self._buffer[:, : self._fill]
-            self._buffer = grown
-        self._buffer[0, self._fill : filled] = seat
-        self._buffer[1, self._fill : filled] = head
-        available = (filled - plan.segment_samples) // plan.step_samples + 1 if filled >= plan.segment_samples else 0
-        if available:
-            # Segments that would leave the window within this same chunk are not transformed at all.
-            new = np.arange(max(0, available - self._capacity), available)
-            segments = sliding_window_view(self._buffer[:, :filled], plan.segment_samples, axis=-1)[
-                :, new * plan.step_samples
-            ]
-            seat_power, head_power, cross = _segment_spectra(segments, self._taper, self._settings.detrend)
-            slots = (self._segments_done + new) % self._capacity
-            self._seat_power[slots], self._head_power[slots], self._cross[slots] = seat_power, head_power, cross
+        seat, head = _checked_chunks(seat_chunk, head_chunk, self._samples_received)
+        # Segments that would leave the window within this same chunk are not transformed at all.
+        available, spectra = self._segments.push(seat, head, newest=self._capacity)
+        if spectra is not None:
+            slots = (self._segments_done + np.arange(available - spectra[0].shape[0], available)) % self._capacity
+            self._seat_power[slots], self._head_power[slots], self._cross[slots] = spectra
             self._segments_done += available
-            consumed = available * plan.step_samples
-            remaining = self._buffer[:, consumed:filled].copy()
-            if self._buffer.shape[1] > 2 * plan.segment_samples:
-                self._buffer = np.empty((2, 2 * plan.segment_samples))
-            filled -= consumed
-            self._buffer[:, :filled] = remaining
-        self._fill = filled
         self._samples_received += seat.size
         due = self._segments_done >= self._settings.min_averages and (
             self._segments_at_update is None or self._segments_done - self._segments_at_update >= self._update_every
@@ -558,3 +600,67 @@ class StreamingTransmissibility:
         return WindowedEstimate(
             estimate, start, stop, self._start_time_s + start / rate, self._start_time_s + stop / rate
         )
+
+
+class RecordTransmissibility:
+    """Whole-record transmissibility of a uniformly sampled seat/head stream fed in chunks.
+
+    Segments sit on the grid 0, step, 2 step, ... of the stream; each is transformed once as it
+    completes and added to running sums, so :meth:`estimate` equals `estimate_transmissibility` on all
+    samples pushed so far (a trailing part shorter than a segment is left out, as there), to round-off.
+    Memory is constant: three (F,) sums and less than one segment of samples.
+
+    Args:
+        sample_rate_hz: stream rate in Hz (from the stamps).
+        settings: as for `estimate_transmissibility` (its ``min_averages`` and peak rule apply).
+    """
+
+    def __init__(self, sample_rate_hz: float, *,
+                 settings: TransmissibilitySettings = TransmissibilitySettings()) -> None:
+        if not isinstance(settings, TransmissibilitySettings):
+            raise ParameterError(f"settings: {_checks.describe(settings)}, expected a TransmissibilitySettings")
+        self._settings = settings
+        self._plan = settings.segment_plan(sample_rate_hz)
+        self._taper = _taper(settings, self._plan)
+        self._segments = _SegmentStream(self._plan, self._taper, settings.detrend)
+        bins = self._plan.segment_samples // 2 + 1
+        self._sums = _SpectraSums(np.zeros(bins), np.zeros(bins), np.zeros(bins, dtype=np.complex128))
+        self._n_averages = 0
+        self._samples_received = 0
+
+    @property
+    def settings(self) -> TransmissibilitySettings:
+        """The Welch settings."""
+        return self._settings
+
+    @property
+    def plan(self) -> SegmentPlan:
+        """Segmentation at this stream's sample rate."""
+        return self._plan
+
+    @property
+    def n_averages(self) -> int:
+        """Segments summed so far."""
+        return self._n_averages
+
+    @property
+    def samples_received(self) -> int:
+        """Samples pushed so far."""
+        return self._samples_received
+
+    def push(self, seat_chunk: ArrayLike, head_chunk: ArrayLike) -> None:
+        """Add (k,) seat and (k,) head samples (k may be 0). A chunk that fails a check raises
+        InputSignalError and is not taken in."""
+        seat, head = _checked_chunks(seat_chunk, head_chunk, self._samples_received)
+        completed, spectra = self._segments.push(seat, head)
+        if spectra is not None:
+            for total, part in zip(self._sums, spectra, strict=True):
+                total += part.sum(axis=0)
+            self._n_averages += completed
+        self._samples_received += seat.size
+
+    def estimate(self) -> TransmissibilityEstimate | None:
+        """The estimate over every completed segment; None below ``settings.min_averages`` segments."""
+        if self._n_averages < self._settings.min_averages:
+            return None
+        return _estimate_from_sums(self._sums, self._n_averages, self._plan, self._taper, self._settings)

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 
 from seated_occupant.comfort.transmissibility import (
     Detrend,
+    RecordTransmissibility,
     SpectralWindow,
     StreamingTransmissibility,
     TransmissibilityEstimate,
@@ -382,6 +383,66 @@ def test_streaming_rejects_bad_chunks_without_taking_them_in() -> None:
 def test_streaming_options_are_validated(options: dict, match: str) -> None:
     with pytest.raises(ParameterError, match=match):
         StreamingTransmissibility(RATE_HZ, **options)
+
+
+# --- whole record, pushed in chunks -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("chunk", [1, 37, 400, 1999, 20_000])
+@pytest.mark.parametrize(
+    "settings",
+    [
+        TransmissibilitySettings(),
+        TransmissibilitySettings(segment_s=3.0, overlap=0.6, window=SpectralWindow.HAMMING, detrend=Detrend.LINEAR),
+    ],
+)
+def test_record_estimate_equals_batch_on_the_concatenated_record(chunk: int, settings) -> None:
+    seat, head, _ = noise_record(149.37, 16, output_noise=0.3)  # a trailing part shorter than a segment
+    seat = seat + 9.81
+    record = RecordTransmissibility(RATE_HZ, settings=settings)
+    for i in range(0, seat.size, chunk):
+        record.push(seat[i : i + chunk], head[i : i + chunk])
+    streamed, batch = record.estimate(), estimate_transmissibility(seat, head, RATE_HZ, settings=settings)
+    assert streamed is not None and record.samples_received == seat.size
+    assert streamed.n_averages == batch.n_averages == record.n_averages
+    assert streamed.peak() == pytest.approx(batch.peak(), rel=1e-12)
+    np.testing.assert_array_equal(streamed.frequencies_hz, batch.frequencies_hz)
+    for name in ("h1", "h2", "coherence", "seat_psd", "head_psd", "cross_psd"):
+        np.testing.assert_allclose(getattr(streamed, name), getattr(batch, name), rtol=1e-9, atol=0, err_msg=name)
+
+
+def test_record_estimate_matches_scipy_and_waits_for_min_averages() -> None:
+    seat, head, _ = noise_record(100.0, 17, output_noise=0.2)
+    record = RecordTransmissibility(RATE_HZ)
+    record.push(seat[:1799], head[:1799])
+    assert record.n_averages == 7 and record.estimate() is None  # below min_averages (8)
+    record.push(seat[1799:], head[1799:])
+    estimate = record.estimate()
+    _, g_xy = scipy.signal.csd(seat, head, fs=RATE_HZ, nperseg=400)
+    _, g_xx = scipy.signal.welch(seat, fs=RATE_HZ, nperseg=400)
+    assert estimate is not None and estimate.n_averages == 49  # (10000 - 400) // 200 + 1
+    np.testing.assert_allclose(estimate.h1, g_xy / g_xx, rtol=1e-9)
+    record.push(seat[:100], head[:100])  # estimates are snapshots: later pushes do not change them
+    assert estimate.n_averages == 49 and record.n_averages == 49
+
+
+def test_record_rejects_bad_chunks_without_taking_them_in() -> None:
+    seat, head, _ = noise_record(40.0, 18, output_noise=0.2)
+    record = RecordTransmissibility(RATE_HZ)
+    record.push(seat[:1000], head[:1000])
+    bad = seat[1000:1100].copy()
+    bad[5] = np.inf
+    with pytest.raises(InputSignalError, match=r"seat chunk: sample 5 \(sample 1005 of the stream\) is inf"):
+        record.push(bad, head[1000:1100])
+    with pytest.raises(InputSignalError, match="same length, got 100 and 99"):
+        record.push(seat[1000:1100], head[1000:1099])
+    assert record.samples_received == 1000
+    record.push(seat[1000:], head[1000:])
+    estimate = record.estimate()
+    assert estimate is not None
+    np.testing.assert_allclose(estimate.h1, estimate_transmissibility(seat, head, RATE_HZ).h1, rtol=1e-9)
+    with pytest.raises(ParameterError, match="settings: 'hann', expected a TransmissibilitySettings"):
+        RecordTransmissibility(RATE_HZ, settings="hann")  # type: ignore[arg-type]
 
 
 def test_h1_of_simulated_occupant_recovers_its_linear_sth() -> None:
