@@ -4,8 +4,9 @@
 LivePipeline` in chunks, as fast as the pipeline runs, and writes an output bag holding the input topic
 (its recorded bytes), every output topic of the node with the node's names (under ``namespace``),
 types and stamps, except ``/diagnostics`` (stamped by the node's wall clock, so it has no offline
-equivalent). Memory stays flat: only decimated min/max envelopes, the metric time series and Welch
-sums are kept for the report (:mod:`.bag_report`).
+equivalent). Memory stays flat: only decimated min/max envelopes, the metric time series and the
+whole-record STH's Welch sums (:class:`~seated_occupant.comfort.transmissibility.RecordTransmissibility`,
+the live STH's estimator and settings over the whole record) are kept for the report (:mod:`.bag_report`).
 
 ``process_recording`` is ``process`` on one recording as a library call (the command and the fleet
 call it): the output folder built atomically (output bag optional), the JSON report and plots.
@@ -28,6 +29,11 @@ from typing import Any
 
 import numpy as np
 
+from seated_occupant.comfort.transmissibility import (
+    RecordTransmissibility,
+    TransmissibilityEstimate,
+    TransmissibilitySettings,
+)
 from seated_occupant.errors import BagError, ParameterError
 from seated_occupant.io.accel_reader import ACCELERATION_FIELDS, AccelerationReader
 from seated_occupant.io.bag_metadata import QosProfile
@@ -78,30 +84,11 @@ class _Envelope:
         return centres[used], self.low[used], self.high[used]
 
 
-class _Welch:
-    """Whole-record Welch sums of floor (x) and head (y) vertical acceleration: H1, coherence, spectra."""
-
-    def __init__(self, segment: int) -> None:
-        self.segment, self.window = segment, np.hanning(segment)
-        self.sxx = np.zeros(segment // 2 + 1)
-        self.syy = np.zeros_like(self.sxx)
-        self.sxy = np.zeros(segment // 2 + 1, dtype=np.complex128)
-        self.count = 0
-        self._x = np.zeros(0)
-        self._y = np.zeros(0)
-
-    def add(self, x: np.ndarray, y: np.ndarray) -> None:
-        self._x, self._y = np.concatenate([self._x, x]), np.concatenate([self._y, y])
-        step = self.segment // 2
-        while self._x.size >= self.segment:
-            a, b = self._x[: self.segment], self._y[: self.segment]
-            fa = np.fft.rfft((a - a.mean()) * self.window)
-            fb = np.fft.rfft((b - b.mean()) * self.window)
-            self.sxx += np.abs(fa) ** 2
-            self.syy += np.abs(fb) ** 2
-            self.sxy += np.conj(fa) * fb
-            self.count += 1
-            self._x, self._y = self._x[step:], self._y[step:]
+def _sth_settings(settings: LiveSettings) -> TransmissibilitySettings:
+    """The STH estimator settings of the pipeline's parameters (resolution, peak band, coherence threshold)."""
+    return TransmissibilitySettings(resolution_hz=settings.sth_resolution_hz,
+                                    band_hz=(settings.sth_band_low_hz, settings.sth_band_high_hz),
+                                    coherence_threshold=settings.sth_coherence_threshold)
 
 
 @dataclass
@@ -124,7 +111,7 @@ class ProcessResult:
     messages_written: dict[str, int]
     envelopes: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
     running_rms: dict[str, tuple[np.ndarray, np.ndarray]]
-    welch: _Welch | None
+    sth_whole_record: TransmissibilityEstimate | None  # floor z to head vertical; None below min_averages
     sth_peak: dict[str, float] | None
     linear_sth: np.ndarray | None
 
@@ -176,7 +163,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     encoder = EmissionEncoder(prefix.replace("//", "/"))
     envelopes = {k: _Envelope(info.start_ns, info.end_ns) for k in ("floor", "head", "trunk")}
     series: dict[str, tuple[list[int], list[float]]] = {}
-    welch: _Welch | None = None
+    whole_record: RecordTransmissibility | None = None
     sth_peak: dict[str, float] | None = None
     linear_sth: np.ndarray | None = None
     samples = 0
@@ -210,12 +197,13 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                 if name in blocks:
                     envelopes[key].add(blocks[name].stamps_ns, blocks[name].columns["accel.linear.z"])
             if head_name in blocks and pipeline.status.grid_rate_hz:
-                if welch is None:
-                    welch = _Welch(int(round(pipeline.status.grid_rate_hz / settings.sth_resolution_hz)))
+                if whole_record is None:
+                    whole_record = RecordTransmissibility(pipeline.status.grid_rate_hz,
+                                                          settings=_sth_settings(settings))
                 head_stamps = blocks[head_name].stamps_ns  # increasing: a subset of the chunk's stamps
                 at = np.minimum(np.searchsorted(head_stamps, chunk.stamps_ns), head_stamps.size - 1)
                 keep = head_stamps[at] == chunk.stamps_ns
-                welch.add(chunk.values[keep, 2], blocks[head_name].columns["accel.linear.z"][at[keep]])
+                whole_record.push(chunk.values[keep, 2], blocks[head_name].columns["accel.linear.z"][at[keep]])
             for e in emissions:
                 name = e.topic.name
                 if name.endswith("/running_rms"):
@@ -238,7 +226,8 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         envelopes={k: v.as_arrays() for k, v in envelopes.items()},
         running_rms={k: ((np.asarray(s, np.int64) - info.start_ns) * 1e-9, np.asarray(v)) for k, (s, v) in
                      series.items()},
-        welch=welch, sth_peak=sth_peak, linear_sth=linear_sth)
+        sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
+        linear_sth=linear_sth)
 
 
 # ---- the library entry point of ``process`` (the command and the fleet call it) ---------------------------

@@ -21,7 +21,6 @@ import numpy as np
 
 from seated_occupant import __version__
 from seated_occupant.analysis.bag_process import ProcessResult
-from seated_occupant.comfort.transmissibility import EXCITATION_FLOOR
 
 __all__ = ["SUMMARY_HEADER", "accounting", "location_report", "report_dict", "summary_row", "total_value",
            "write_plots"]
@@ -81,21 +80,15 @@ def report_dict(result: ProcessResult, *, options: dict[str, Any], output_dir: P
                        "settings": dataclasses.asdict(result.settings), "options": options,
                        "input_file": str(result.bag.resolve())},
     }
-    welch = result.welch
-    if welch is not None and welch.count:
-        f = np.fft.rfftfreq(welch.segment, 1.0 / result.sample_rate_hz)
-        h1 = np.abs(welch.sxy) / np.maximum(welch.sxx, 1e-300)
-        coherence = np.abs(welch.sxy) ** 2 / np.maximum(welch.sxx * welch.syy, 1e-300)
-        s = result.settings
-        in_band = (f >= s.sth_band_low_hz) & (f <= s.sth_band_high_hz)
-        # The same bin rule as comfort.transmissibility: coherent and excited (see EXCITATION_FLOOR).
-        excited = welch.sxx >= EXCITATION_FLOOR * float(np.max(welch.sxx[in_band], initial=0.0))
-        ok = in_band & excited & (welch.sxx > 0) & (coherence > s.sth_coherence_threshold)
-        if ok.any():
-            k = int(np.flatnonzero(ok)[np.argmax(h1[ok])])
-            report["sth_peak_whole_record"] = {"frequency_hz": float(f[k]), "gain": float(h1[k]),
-                                               "coherence": float(coherence[k]), "segments": welch.count,
-                                               "method": "H1, Hann, 50 % overlap, floor z to head vertical"}
+    sth = result.sth_whole_record
+    # The comfort module's peak rule: largest |H1| over the coherent, excited bins of the band.
+    peak = None if sth is None else sth.peak()
+    if sth is not None and peak is not None:
+        s = sth.settings
+        report["sth_peak_whole_record"] = {
+            "frequency_hz": peak.frequency_hz, "gain": peak.gain, "coherence": peak.coherence,
+            "segments": sth.n_averages,
+            "method": f"H1, {s.window.value.capitalize()}, {s.overlap * 100:g} % overlap, floor z to head vertical"}
     return report
 
 
@@ -166,14 +159,13 @@ def write_plots(result: ProcessResult, folder: Path) -> list[Path]:
     ax.set_title(f"{name}: weighted running r.m.s. (Wk)")
     written.append(_save(fig, folder / "running_rms.png"))
 
-    welch = result.welch
-    if welch is not None and welch.count:
-        f = np.fft.rfftfreq(welch.segment, 1.0 / result.sample_rate_hz)
+    sth = result.sth_whole_record
+    if sth is not None:
+        f = sth.frequencies_hz
         band = (f > 0) & (f <= result.settings.sth_band_high_hz)
-        h1 = np.abs(welch.sxy) / np.maximum(welch.sxx, 1e-300)
-        coherence = np.abs(welch.sxy) ** 2 / np.maximum(welch.sxx * welch.syy, 1e-300)
+        h1, coherence = np.abs(sth.h1), sth.coherence
         fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-        ax1.plot(f[band], h1[band], label=f"H1 estimate ({welch.count} segments)")
+        ax1.plot(f[band], h1[band], label=f"H1 estimate ({sth.n_averages} segments)")
         ax1.plot(f[band], _linear_curve(result, f[band]), "--", label="linear model")
         ax1.set_ylabel("|STH| head / floor")
         ax1.legend()
@@ -188,10 +180,9 @@ def write_plots(result: ProcessResult, folder: Path) -> list[Path]:
         written.append(_save(fig, folder / "sth.png"))
 
         weight = np.abs(analog_response(Weighting.WK, np.maximum(f, 1e-6))) ** 2
-        scale = 2.0 / (result.sample_rate_hz * float(np.sum(welch.window ** 2)) * welch.count)
         fig, ax = plt.subplots(figsize=(8, 4))
-        ax.semilogy(f[1:], (welch.sxx * weight * scale)[1:], label="floor z, Wk")
-        ax.semilogy(f[1:], (welch.syy * weight * scale)[1:], label="head vertical, Wk")
+        ax.semilogy(f[1:], (sth.seat_psd * weight)[1:], label="floor z, Wk")
+        ax.semilogy(f[1:], (sth.head_psd * weight)[1:], label="head vertical, Wk")
         ax.set_xlim(0, min(80.0, f[-1]))
         ax.set_xlabel("frequency, Hz")
         ax.set_ylabel("weighted PSD, (m/s^2)^2/Hz")

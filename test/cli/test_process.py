@@ -114,6 +114,30 @@ def test_report_agrees_with_iso_weighting_and_the_linear_model(processed: Path) 
     assert "seated_occupant.version" in (processed / "sine" / "outputs" / "metadata.yaml").read_text()
 
 
+def test_whole_record_sth_is_the_comfort_estimate_of_the_recorded_signals(processed: Path) -> None:
+    """The report's whole-record STH is the comfort module's H1 (and its peak rule) over the whole recorded
+    floor z and published head vertical acceleration, and near the linear model's gain at the sine's 4 Hz (a
+    sine's leakage bins share its H1)."""
+    from seated_occupant.comfort.transmissibility import TransmissibilitySettings, estimate_transmissibility
+    from seated_occupant.occupant.linear import frequency_response, linearize
+    from seated_occupant.occupant.model import load_model
+
+    report = json.loads((processed / "sine" / "report.json").read_text())
+    outputs = _read(processed / "sine" / "outputs")
+    floor = np.array([m.linear_acceleration.z for _, _, m in outputs["/imu"]])
+    head = np.array([m.accel.linear.z for _, _, m in outputs["/car1/occupant/head/accel"]])
+    settings = TransmissibilitySettings(resolution_hz=0.25, band_hz=(0.5, 20.0), coherence_threshold=0.8)
+    estimate = estimate_transmissibility(floor, head, report["grid_rate_hz"], settings=settings)
+    peak = estimate.peak()
+    whole = report["sth_peak_whole_record"]
+    assert peak is not None and whole["segments"] == estimate.n_averages == 9  # (20000 - 4000) // 2000 + 1
+    assert whole["frequency_hz"] == peak.frequency_hz and abs(peak.frequency_hz - 4.0) <= 0.25  # a leakage bin
+    assert whole["gain"] == pytest.approx(peak.gain, rel=1e-9)
+    assert whole["coherence"] == pytest.approx(peak.coherence, rel=1e-9)
+    assert whole["gain"] == pytest.approx(abs(frequency_response(linearize(load_model()), np.array([4.0]))[0]),
+                                          rel=0.03)
+
+
 def test_outputs_are_never_overwritten_without_force(sine_bag: Path, processed: Path, tmp_path: Path) -> None:
     before = (processed / "sine" / "report.json").read_bytes()
     again = _run(BIN / "process", sine_bag, "--out", processed, "--no-plots")
