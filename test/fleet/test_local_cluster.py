@@ -53,6 +53,7 @@ def test_every_row_equals_what_process_reports(fleet: Fleet, first_run: tuple[Pa
     pairs = [(r["recording"], r["location"]) for r in rows]
     assert len(set(pairs)) == len(pairs)
     by_pair = {(r["recording"], r["location"]): r for r in rows}
+    assert any("sth_peak_whole_record" in report for report in process_reports.values())
     for recording in fleet.good:
         report = process_reports[str(recording.resolve())]
         assert sorted(report["locations"]) == ["floor", "head", "trunk"]
@@ -67,8 +68,11 @@ def test_every_row_equals_what_process_reports(fleet: Fleet, first_run: tuple[Pa
                     assert _close(row[f"{column}_{axis}"], expected), (recording, location, column, axis)
             sickness = entry.get("motion_sickness")
             assert _close(row["msdv_z"], sickness["msdv"]["value"] if sickness else None)
-            assert _close(row["sth_peak_gain"], report["sth_peak_whole_record"]["gain"])
-            assert _close(row["sth_peak_frequency_hz"], report["sth_peak_whole_record"]["frequency_hz"])
+            # The whole-record STH needs min_averages (8) segments of 4 s at 50 % overlap: 1800 samples at 100 Hz.
+            sth = report.get("sth_peak_whole_record") or report.get("sth_peak") or {}
+            assert report["samples"] >= 1800 or "sth_peak_whole_record" not in report
+            assert _close(row["sth_peak_gain"], sth.get("gain"))
+            assert _close(row["sth_peak_frequency_hz"], sth.get("frequency_hz"))
             assert _close(row["duration_s"], report["duration_s"]) and row["n_samples"] == report["samples"]
             assert _close(row["sample_rate_hz"], report["grid_rate_hz"])
             assert row["dropped_samples"] == row["invalid_samples"] == 0
