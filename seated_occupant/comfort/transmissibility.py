@@ -451,6 +451,42 @@ class _SegmentStream:
         return available, spectra
 
 
+class _ChunkedEstimator:
+    """What the chunked estimators share: settings, segmentation, taper, the segment stream, samples fed."""
+
+    def __init__(self, sample_rate_hz: float, settings: TransmissibilitySettings) -> None:
+        if not isinstance(settings, TransmissibilitySettings):
+            raise ParameterError(f"settings: {_checks.describe(settings)}, expected a TransmissibilitySettings")
+        self._settings = settings
+        self._plan = settings.segment_plan(sample_rate_hz)
+        self._taper = _taper(settings, self._plan)
+        self._segments = _SegmentStream(self._plan, self._taper, settings.detrend)
+        self._samples_received = 0
+
+    @property
+    def settings(self) -> TransmissibilitySettings:
+        """The Welch settings of every estimate."""
+        return self._settings
+
+    @property
+    def plan(self) -> SegmentPlan:
+        """Segmentation at this stream's sample rate."""
+        return self._plan
+
+    @property
+    def samples_received(self) -> int:
+        """Samples fed since construction (or the last reset)."""
+        return self._samples_received
+
+    def _take(self, seat_chunk: ArrayLike, head_chunk: ArrayLike, *,
+              newest: int | None = None) -> tuple[int, _Spectra | None]:
+        """Check and cut a chunk (:meth:`_SegmentStream.push`); a chunk failing a check is not taken in."""
+        seat, head = _checked_chunks(seat_chunk, head_chunk, self._samples_received)
+        completed = self._segments.push(seat, head, newest=newest)
+        self._samples_received += seat.size
+        return completed
+
+
 class WindowedEstimate(NamedTuple):
     """A streaming estimate and the samples it covers: stream indices [start, stop), times [start, stop) s."""
 
@@ -461,7 +497,7 @@ class WindowedEstimate(NamedTuple):
     stop_time_s: float
 
 
-class StreamingTransmissibility:
+class StreamingTransmissibility(_ChunkedEstimator):
     """Sliding-window transmissibility of a live, uniformly sampled seat/head stream.
 
     Segments sit on the fixed grid 0, step, 2 step, ... of the stream. The window is the last
@@ -490,10 +526,7 @@ class StreamingTransmissibility:
         update_interval_s: float = 5.0,
         start_time_s: float = 0.0,
     ) -> None:
-        if not isinstance(settings, TransmissibilitySettings):
-            raise ParameterError(f"settings: {_checks.describe(settings)}, expected a TransmissibilitySettings")
-        self._settings = settings
-        self._plan = settings.segment_plan(sample_rate_hz)
+        super().__init__(sample_rate_hz, settings)
         plan, rate = self._plan, self._plan.sample_rate_hz
         window_samples = round(_checks.number("window_s", window_s, unit="s") * rate)
         capacity = (
@@ -510,23 +543,11 @@ class StreamingTransmissibility:
         self._update_every = max(1, math.floor(interval * rate / plan.step_samples + 0.5))  # round half up
         self._capacity = int(capacity)
         self._start_time_s = _checks.number("start_time_s", start_time_s, unit="s")
-        self._taper = _taper(settings, plan)
-        self._segments = _SegmentStream(plan, self._taper, settings.detrend)
         bins = plan.segment_samples // 2 + 1
         self._seat_power = np.zeros((capacity, bins))
         self._head_power = np.zeros((capacity, bins))
         self._cross = np.zeros((capacity, bins), dtype=np.complex128)
         self.reset()
-
-    @property
-    def settings(self) -> TransmissibilitySettings:
-        """The Welch settings of every window."""
-        return self._settings
-
-    @property
-    def plan(self) -> SegmentPlan:
-        """Segmentation at this stream's sample rate."""
-        return self._plan
 
     @property
     def window_segments(self) -> int:
@@ -537,11 +558,6 @@ class StreamingTransmissibility:
     def update_interval_s(self) -> float:
         """Actual time between updates in s (a whole number of segment steps)."""
         return self._update_every * self._plan.step_samples / self._plan.sample_rate_hz
-
-    @property
-    def samples_received(self) -> int:
-        """Samples fed since construction or the last reset."""
-        return self._samples_received
 
     @property
     def buffered_samples(self) -> int:
@@ -567,14 +583,12 @@ class StreamingTransmissibility:
         If several updates fell due within one chunk, only the latest window is estimated. A chunk that
         fails a check raises InputSignalError and is not taken in.
         """
-        seat, head = _checked_chunks(seat_chunk, head_chunk, self._samples_received)
         # Segments that would leave the window within this same chunk are not transformed at all.
-        available, spectra = self._segments.push(seat, head, newest=self._capacity)
+        available, spectra = self._take(seat_chunk, head_chunk, newest=self._capacity)
         if spectra is not None:
             slots = (self._segments_done + np.arange(available - spectra[0].shape[0], available)) % self._capacity
             self._seat_power[slots], self._head_power[slots], self._cross[slots] = spectra
             self._segments_done += available
-        self._samples_received += seat.size
         due = self._segments_done >= self._settings.min_averages and (
             self._segments_at_update is None or self._segments_done - self._segments_at_update >= self._update_every
         )
@@ -602,7 +616,7 @@ class StreamingTransmissibility:
         )
 
 
-class RecordTransmissibility:
+class RecordTransmissibility(_ChunkedEstimator):
     """Whole-record transmissibility of a uniformly sampled seat/head stream fed in chunks.
 
     Segments sit on the grid 0, step, 2 step, ... of the stream; each is transformed once as it
@@ -617,47 +631,24 @@ class RecordTransmissibility:
 
     def __init__(self, sample_rate_hz: float, *,
                  settings: TransmissibilitySettings = TransmissibilitySettings()) -> None:
-        if not isinstance(settings, TransmissibilitySettings):
-            raise ParameterError(f"settings: {_checks.describe(settings)}, expected a TransmissibilitySettings")
-        self._settings = settings
-        self._plan = settings.segment_plan(sample_rate_hz)
-        self._taper = _taper(settings, self._plan)
-        self._segments = _SegmentStream(self._plan, self._taper, settings.detrend)
+        super().__init__(sample_rate_hz, settings)
         bins = self._plan.segment_samples // 2 + 1
         self._sums = _SpectraSums(np.zeros(bins), np.zeros(bins), np.zeros(bins, dtype=np.complex128))
         self._n_averages = 0
-        self._samples_received = 0
-
-    @property
-    def settings(self) -> TransmissibilitySettings:
-        """The Welch settings."""
-        return self._settings
-
-    @property
-    def plan(self) -> SegmentPlan:
-        """Segmentation at this stream's sample rate."""
-        return self._plan
 
     @property
     def n_averages(self) -> int:
         """Segments summed so far."""
         return self._n_averages
 
-    @property
-    def samples_received(self) -> int:
-        """Samples pushed so far."""
-        return self._samples_received
-
     def push(self, seat_chunk: ArrayLike, head_chunk: ArrayLike) -> None:
         """Add (k,) seat and (k,) head samples (k may be 0). A chunk that fails a check raises
         InputSignalError and is not taken in."""
-        seat, head = _checked_chunks(seat_chunk, head_chunk, self._samples_received)
-        completed, spectra = self._segments.push(seat, head)
+        completed, spectra = self._take(seat_chunk, head_chunk)
         if spectra is not None:
             for total, part in zip(self._sums, spectra, strict=True):
                 total += part.sum(axis=0)
             self._n_averages += completed
-        self._samples_received += seat.size
 
     def estimate(self) -> TransmissibilityEstimate | None:
         """The estimate over every completed segment; None below ``settings.min_averages`` segments."""
