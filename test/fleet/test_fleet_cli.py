@@ -146,6 +146,12 @@ def tcp_cluster(tmp_path: Path) -> Iterator[str]:
             started.append(subprocess.Popen([str(dask), "worker", address, "--nthreads", "1", "--no-dashboard",
                                              "--name", f"rig{i}", "--no-nanny"], stdout=subprocess.DEVNULL,
                                             stderr=open(logs / f"worker{i}", "w")))
+        # The command waits for one worker only; on a loaded machine the second may still be starting, so the
+        # fixture hands over the cluster once both have joined.
+        from distributed import Client
+
+        with Client(address, timeout="60s", set_as_default=False) as client:
+            client.wait_for_workers(2, timeout=120)
         yield address
     finally:
         for process in started[1:]:
