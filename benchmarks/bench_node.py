@@ -1,24 +1,35 @@
 """Speed of the occupant node over DDS, beside a bare rclpy echo node in the same run (issue 7, section 6).
 
-    python benchmarks/bench_node.py                 # everything, about 6 minutes
-    python benchmarks/bench_node.py --quick         # shorter runs (a smoke test of the script)
+    python benchmarks/bench_node.py                    # everything, about 12 minutes
+    python benchmarks/bench_node.py --quick            # shorter runs (a smoke test of the script)
+    python benchmarks/bench_node.py --all-outputs-only # only section 4, three runs
 
-Processes (each its own, DDS isolated on ROS_DOMAIN_ID 91 unless set): a paced publisher of
-sensor_msgs/Imu on /imu (stamp = wall time at publish, reliable, depth 1000); the node under test (the real
-OccupantNode with a timing hook around its input callback, or a bare echo node that subscribes, copies the
-stamp into a JointState and publishes it on occupant/joint_states); a probe that receives
-occupant/joint_states and records receive time - stamp. All input QoS reliable keep-last 1000.
+Processes (DDS isolated on ROS_DOMAIN_ID 91 unless set, localhost discovery), three per trial so that the
+measuring side takes little of the 2 cores:
+- a paced publisher of sensor_msgs/Imu on /imu, reliable depth 1000, as an IMU driver: it sleeps until each
+  sample is due (no busy wait) and stamps it with the wall time at publish;
+- the target: the real OccupantNode (rclpy.spin, as `ros2 run` does) with hooks that count its input
+  callbacks and every publish per topic, or a bare echo node (subscribe, copy the stamp into a JointState,
+  publish on occupant/joint_states);
+- one receiver that subscribes raw (nothing deserialised) to occupant/joint_states and, for the
+  all-outputs trials, to every other output with its QoS, so the node really publishes all of them; it
+  drains each subscription with a take loop, counts per topic and takes the latency receive time - stamp
+  of every joint state (stamp read from the CDR bytes).
 
-Measured:
-0. In-process CPU time per sample of the pipeline and the message conversions (no DDS).
-1. 1 kHz for ``--drop-seconds`` (60 s): messages lost, per-message processing p50 / p99 of the node's
-   callback (conversion, pipeline, every publish), CPU share of one core of the node process.
-2. Latency publish -> occupant/joint_states receive, 1 kHz, node and echo three times each, interleaved;
-   medians of the p50 and p99 compared.
-3. Highest rate held without loss (best of three per rate), node and echo.
-4. 2 kHz with every output at its fastest (metrics and markers every 10 ms, STH every 0.1 s), with a sink
-   process subscribed (raw) to every other output so that the node publishes them all.
-5. The same node spun by rclpy.experimental.EventsExecutor: latency, loss, and whether SIGINT stops it.
+Every trial reports three counts: (a) input the node received and used (its pipeline's counters), (b) the
+messages it published per topic, (c) what the receiver got per topic. "held" means nothing lost anywhere:
+used == sent, joint states published == used, and received == published on every topic.
+
+Sections:
+0. In-process CPU time per sample of the pipeline (one by one, and in bursts of 64 as the node takes a
+   queue) and of the node's message encoding (no DDS).
+1. 1 kHz for ``--drop-seconds`` (60 s): losses, per-message processing p50 / p99, CPU share of the node.
+2. Latency publish -> occupant/joint_states receive, 1 kHz, node and echo three times each, interleaved.
+3. Highest rate held (best of three per rate), node (default periods) and echo.
+4. 2 kHz with every output at its fastest (joint states every sample, metrics and markers every 10 ms, STH
+   every 0.1 s) and every output subscribed: three runs.
+5. The node under rclpy.experimental.EventsExecutor: latency, loss, and whether SIGINT stops it.
+The last lines are one summary line per section (held / not held) with the load average.
 """
 
 from __future__ import annotations
@@ -27,19 +38,31 @@ import argparse
 import json
 import os
 import statistics
+import struct
 import subprocess
 import sys
 import tempfile
 import time
+from collections import Counter
 from pathlib import Path
+from typing import Any
 
 RELIABLE_DEPTH = 1000
+FASTEST = ["metrics_period_s=0.01", "marker_period_s=0.01", "sth_update_s=0.1"]
+IDLE_END_S = 3.0  # the receiver stops this long after its last message
 
 
 def _qos():  # type: ignore[no-untyped-def]
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     return QoSProfile(depth=RELIABLE_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def _loadavg() -> str:
+    try:
+        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:
+        return "n/a"
 
 
 def _spin_until_shutdown(node) -> None:  # type: ignore[no-untyped-def]
@@ -63,117 +86,130 @@ def _spin_until_shutdown(node) -> None:  # type: ignore[no-untyped-def]
 
 
 def run_publisher(rate: float, seconds: float) -> None:
+    """Publishes rate * seconds Imu samples, each when due: sleeps (no busy wait), late ones at once."""
     import rclpy
     from sensor_msgs.msg import Imu
 
     rclpy.init()
     node = rclpy.create_node("bench_publisher")
     pub = node.create_publisher(Imu, "/imu", _qos())
-    while pub.get_subscription_count() < 2:  # the node or echo, and the probe's readiness is checked by main
-        rclpy.spin_once(node, timeout_sec=0.05)
+    while pub.get_subscription_count() < 1:  # the node or echo; main has checked the receiver
+        time.sleep(0.05)
     time.sleep(1.0)
     n = int(rate * seconds)
     msg = Imu()
-    msg.linear_acceleration.z = 9.80665
+    msg.header.frame_id = "imu"
     period = 1.0 / rate
+    late: list[float] = []
+    last_stamp = 0
     start = time.perf_counter()
     for k in range(n):
         target = start + k * period
-        while True:
-            now = time.perf_counter()
-            if now >= target:
-                break
-            if target - now > 0.0005:
-                time.sleep(target - now - 0.0003)
-        stamp = time.time_ns()
+        now = time.perf_counter()
+        if target > now:
+            time.sleep(target - now)
+        late.append(time.perf_counter() - target)
+        stamp = max(time.time_ns(), last_stamp + 1)  # strictly increasing, as a driver's stamps are
+        last_stamp = stamp
         msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
         msg.linear_acceleration.z = 9.80665 + 0.5 * ((k % 100) / 50.0 - 1.0)
         pub.publish(msg)
-    print(json.dumps({"sent": n, "seconds": time.perf_counter() - start}), flush=True)
+    elapsed = time.perf_counter() - start
+    late.sort()
+    print(json.dumps({"sent": n, "seconds": elapsed, "late_p50_us": 1e6 * late[len(late) // 2],
+                      "late_p99_us": 1e6 * late[int(0.99 * (len(late) - 1))]}), flush=True)
     time.sleep(1.0)
     node.destroy_node()
     rclpy.try_shutdown()
 
 
-def run_probe(expected: int, out: str) -> None:
+def run_receiver(all_outputs: bool, hang_s: float, out: str) -> None:
+    """Counts every output topic's messages (raw), latency of the joint states; see the module docstring."""
     import rclpy
-    from sensor_msgs.msg import Imu, JointState
-
-    rclpy.init()
-    node = rclpy.create_node("bench_probe")
-    latencies: list[int] = []
-
-    def on_joint(msg: JointState) -> None:
-        latencies.append(time.time_ns() - (msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec))
-
-    sub = node.create_subscription(JointState, "/occupant/joint_states", on_joint, _qos())
-    node.create_subscription(Imu, "/imu", lambda msg: None, _qos())  # counts as the publisher's 2nd subscriber
-    while sub.get_publisher_count() < 1:
-        rclpy.spin_once(node, timeout_sec=0.05)
-    last_change, count = time.monotonic(), 0
-    while len(latencies) < expected and time.monotonic() - last_change < 5.0:
-        rclpy.spin_once(node, timeout_sec=0.05)
-        if len(latencies) != count:
-            count, last_change = len(latencies), time.monotonic()
-    Path(out).write_text(json.dumps({"received": len(latencies), "latency_ns": latencies}))
-    node.destroy_node()
-    rclpy.try_shutdown()
-
-
-def run_sink() -> None:
-    """Subscribes (raw, nothing deserialised) to every output but the joint states, so that the node
-    really publishes all of them (it skips topics without subscribers)."""
-    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
 
     from seated_occupant.live.topics import DIAGNOSTICS, JOINT_STATES, output_topics
     from seated_occupant.ros.messages import message_class, qos_profile
 
     rclpy.init()
-    node = rclpy.create_node("bench_sink")
-    for topic in output_topics():
-        if topic not in (JOINT_STATES, DIAGNOSTICS):
-            node.create_subscription(message_class(topic.ros_type), "/" + topic.name, lambda msg: None,
-                                     qos_profile(topic.qos), raw=True)
+    node = rclpy.create_node("bench_receiver")
+    topics = [JOINT_STATES] + ([t for t in output_topics() if t not in (JOINT_STATES, DIAGNOSTICS)]
+                               if all_outputs else [])
+    counts: Counter[str] = Counter()
+    latencies: list[int] = []
+    last = [time.monotonic()]
+    stamp = struct.Struct("<iI")
+
+    def drainer(name: str, latency: bool):  # type: ignore[no-untyped-def]
+        def on_message(first: bytes) -> None:
+            sub = subs[name]
+            handle, kind = sub.handle, sub.msg_type
+            raw: bytes | None = first
+            while raw is not None:
+                if latency:
+                    sec, nsec = stamp.unpack_from(raw, 4)
+                    latencies.append(time.time_ns() - (sec * 1_000_000_000 + nsec))
+                counts[name] += 1
+                with handle:
+                    taken = handle.take_message(kind, True)
+                raw = None if taken is None else taken[0]
+            last[0] = time.monotonic()
+        return on_message
+
+    subs: dict[str, Any] = {}
+    for topic in topics:
+        subs[topic.name] = node.create_subscription(
+            message_class(topic.ros_type), "/" + topic.name, drainer(topic.name, topic is JOINT_STATES),
+            _qos() if topic is JOINT_STATES else qos_profile(topic.qos), raw=True)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    while any(s.get_publisher_count() < 1 for s in subs.values()):
+        executor.spin_once(timeout_sec=0.05)
+    time.sleep(1.0)  # the publishers' side of the discovery
     print("ready", flush=True)
-    _spin_until_shutdown(node)
+    deadline = time.monotonic() + hang_s
+    last[0] = time.monotonic() + 30.0  # the publisher starts and waits 1 s: do not stop before it has
+    while time.monotonic() < deadline and time.monotonic() - last[0] < IDLE_END_S:
+        executor.spin_once(timeout_sec=0.1)
+    latencies.sort()
+    Path(out).write_text(json.dumps({"received": dict(counts), "subscribed": [t.name for t in topics],
+                                     "latency_ns": latencies}))
+    node.destroy_node()
+    rclpy.try_shutdown()
 
 
-def run_echo() -> None:
+def run_echo(out: str) -> None:
     import rclpy
     from sensor_msgs.msg import Imu, JointState
 
     rclpy.init()
     node = rclpy.create_node("bench_echo")
     pub = node.create_publisher(JointState, "occupant/joint_states", _qos())
+    counts = [0, 0]
 
     def on_imu(msg: Imu) -> None:
+        counts[0] += 1
         out = JointState()
         out.header = msg.header
         out.position = [msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z]
         pub.publish(out)
+        counts[1] += 1
 
     node.create_subscription(Imu, "imu", on_imu, _qos())
     print("ready", flush=True)
-    _spin_until_shutdown(node)
+    try:
+        _spin_until_shutdown(node)
+    finally:
+        Path(out).write_text(json.dumps({"node_received": counts[0], "node_used": counts[0],
+                                         "published": {"occupant/joint_states": counts[1]}}))
 
 
 def run_node(out: str, extra: list[str]) -> None:
+    """The real node; hooks count its input callbacks (time and samples each) and its publishes."""
     import rclpy
     from rclpy.parameter import Parameter
 
     from seated_occupant.ros.node import OccupantNode
-
-    class TimedNode(OccupantNode):
-        times: list[float] = []
-        cpu_start: float | None = None
-
-        def _push(self, stamp: int, x: float, y: float, z: float) -> None:
-            if self.cpu_start is None:
-                TimedNode.cpu_start, TimedNode.wall_start = time.process_time(), time.perf_counter()
-            start = time.perf_counter()
-            super()._push(stamp, x, y, z)
-            self.times.append(time.perf_counter() - start)
-            TimedNode.cpu_end, TimedNode.wall_end = time.process_time(), time.perf_counter()
 
     rclpy.init()
     overrides = [Parameter("qos_overrides./imu.subscription.reliability", value="reliable"),
@@ -181,24 +217,64 @@ def run_node(out: str, extra: list[str]) -> None:
     for item in extra:
         name, value = item.split("=", 1)
         overrides.append(Parameter(name, value=float(value)))
-    node = TimedNode(parameter_overrides=overrides)
+    node = OccupantNode(parameter_overrides=overrides)
+    published: Counter[str] = Counter()
+    for pub in node.publishers:
+        def counting(msg: Any, _publish: Any = pub.publish, _name: str = pub.topic_name.lstrip("/")) -> None:
+            _publish(msg)
+            published[_name] += 1
+        pub.publish = counting  # type: ignore[method-assign]
+    status = node.pipeline.status
+    calls: list[tuple[float, int]] = []
+    clock: dict[str, float] = {}
+    subscription = next(s for s in node.subscriptions if s.topic_name == "/imu")
+    callback = subscription.callback
+
+    def timed(msg: Any) -> None:
+        if not clock:
+            clock.update(cpu_start=time.process_time(), wall_start=time.perf_counter(), main_start=time.thread_time())
+        before, start = status.received, time.perf_counter()
+        callback(msg)
+        calls.append((time.perf_counter() - start, status.received - before))
+        clock.update(cpu_end=time.process_time(), wall_end=time.perf_counter(), main_end=time.thread_time())
+
+    subscription.callback = timed
+    profile = None
+    if os.environ.get("BENCH_PROFILE"):  # cProfile of the node process, for finding where the time goes
+        import cProfile
+
+        profile = cProfile.Profile(time.thread_time)  # main-thread CPU, not wall
+        profile.enable()
     print("ready", flush=True)
     try:
         _spin_until_shutdown(node)
     finally:
-        times = sorted(TimedNode.times)
-        stats: dict[str, float] = {"messages": len(times)}
-        if times:
-            stats.update(p50_us=1e6 * times[len(times) // 2], p99_us=1e6 * times[int(0.99 * (len(times) - 1))],
-                         max_us=1e6 * times[-1],
-                         cpu_share=(TimedNode.cpu_end - TimedNode.cpu_start) / max(
-                             TimedNode.wall_end - TimedNode.wall_start, 1e-9))
+        if profile is not None:
+            profile.disable()
+            profile.dump_stats(os.environ["BENCH_PROFILE"])
+        stats: dict[str, Any] = {"node_received": status.received, "node_used": status.used,
+                                 "node_dropped": status.dropped, "published": dict(published),
+                                 "callbacks": len(calls)}
+        if calls:
+            per_message = sorted(t / max(k, 1) for t, k in calls for _ in range(max(k, 1)))
+            callback_times = sorted(t for t, _ in calls)
+            stats.update(p50_us=1e6 * per_message[len(per_message) // 2],
+                         p99_us=1e6 * per_message[int(0.99 * (len(per_message) - 1))],
+                         callback_p99_us=1e6 * callback_times[int(0.99 * (len(calls) - 1))],
+                         callback_max_us=1e6 * callback_times[-1],
+                         samples_per_callback=sum(k for _, k in calls) / len(calls),
+                         cpu_share=(clock["cpu_end"] - clock["cpu_start"]) / max(
+                             clock["wall_end"] - clock["wall_start"], 1e-9),
+                         main_thread_cpu_share=(clock["main_end"] - clock["main_start"]) / max(
+                             clock["wall_end"] - clock["wall_start"], 1e-9),
+                         cpu_us_per_sample=1e6 * (clock["cpu_end"] - clock["cpu_start"]) / max(status.received, 1))
         Path(out).write_text(json.dumps(stats))
 
 
 def in_process_cost(n: int = 20000) -> dict[str, float]:
-    """CPU time per input sample of the node's work without DDS: pipeline, conversions, and both with every
-    output at its fastest. process_time, so other load on the machine counts less than in wall time."""
+    """CPU time per input sample of the node's work without DDS (process_time, so other load on the
+    machine counts less than in wall time): the pipeline one sample at a time and in bursts of 64 (what
+    the node does with a queue), and the node's encoding of the messages, default and fastest periods."""
     import numpy as np
 
     from seated_occupant.live.parameters import LiveSettings
@@ -206,20 +282,27 @@ def in_process_cost(n: int = 20000) -> dict[str, float]:
     from seated_occupant.ros.messages import Converter
 
     warm_up()
-    stamps = (10**18 + np.arange(n) * 1_000_000).tolist()
-    z = (9.80665 + 0.5 * np.sin(np.arange(n) * 2 * np.pi * 4 / 1000.0)).tolist()
+    stamps = 10**18 + np.arange(n, dtype=np.int64) * 500_000
+    accel = np.zeros((n, 3))
+    accel[:, 2] = 9.80665 + 0.5 * np.sin(np.arange(n) * 2 * np.pi * 4 / 2000.0)
+    z, stamp_list = accel[:, 2].tolist(), stamps.tolist()
     out: dict[str, float] = {}
     for label, settings in (("default", LiveSettings()), ("fastest", LiveSettings(
             metrics_period_s=0.01, marker_period_s=0.01, sth_update_s=0.1))):
         pipeline, convert = LivePipeline(settings), Converter()
         start = time.process_time()
-        emissions = [pipeline.push(s, 0.0, 0.0, v).emissions for s, v in zip(stamps, z, strict=True)]
+        emissions = [pipeline.push(s, 0.0, 0.0, v).emissions for s, v in zip(stamp_list, z, strict=True)]
         middle = time.process_time()
         for batch in emissions:
             for e in batch:
                 convert(e)
         end = time.process_time()
+        pipeline = LivePipeline(settings)
+        burst_start = time.process_time()
+        for k in range(0, n, 64):
+            pipeline.push_columns(stamps[k:k + 64], accel[k:k + 64])
         out[f"pipeline_us_{label}"] = 1e6 * (middle - start) / n
+        out[f"pipeline_burst64_us_{label}"] = 1e6 * (time.process_time() - burst_start) / n
         out[f"convert_us_{label}"] = 1e6 * (end - middle) / n
         out[f"messages_per_sample_{label}"] = sum(len(b) for b in emissions) / n
     print(json.dumps(out), flush=True)
@@ -236,32 +319,25 @@ def _wait_ready(proc: subprocess.Popen[str]) -> None:
     for line in proc.stdout:
         if line.strip() == "ready":
             return
-    raise RuntimeError(f"process {proc.args} ended before it was ready (exit {proc.wait()})")
+    raise RuntimeError(f"process {proc.args!r} ended before it was ready (exit {proc.wait()})")
 
 
 def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None = None,
-          executor: str = "single", sink: bool = False) -> dict[str, float]:
-    """One run: the target (node or echo), a probe, a paced publisher. Returns losses and latencies."""
+          executor: str = "single", all_outputs: bool = False) -> dict[str, Any]:
+    """One run: the target (node or echo), the receiver, a paced publisher. Returns the three counts."""
     import signal
 
     with tempfile.TemporaryDirectory() as tmp:
-        node_out, probe_out = os.path.join(tmp, "node.json"), os.path.join(tmp, "probe.json")
+        node_out, receiver_out = os.path.join(tmp, "node.json"), os.path.join(tmp, "receiver.json")
         os.environ["BENCH_EXECUTOR"] = executor
-        target = _start(["node", node_out, *(node_params or [])] if kind == "node" else ["echo"])
+        target = _start(["node", node_out, *(node_params or [])] if kind == "node" else ["echo", node_out])
         os.environ.pop("BENCH_EXECUTOR")
         _wait_ready(target)
-        sink_proc = _start(["sink"]) if sink else None
-        if sink_proc is not None:
-            _wait_ready(sink_proc)
-            time.sleep(2.0)  # discovery of about 40 subscriptions
-        n = int(rate * seconds)
-        probe = _start(["probe", str(n), probe_out])
+        receiver = _start(["receiver", "all" if all_outputs else "joints", str(seconds * 5 + 120), receiver_out])
+        _wait_ready(receiver)
         publisher = _start(["publisher", str(rate), str(seconds)])
-        publisher.wait(timeout=seconds * 5 + 120)
-        probe.wait(timeout=seconds * 5 + 120)
-        if sink_proc is not None:
-            os.killpg(sink_proc.pid, signal.SIGINT)
-            sink_proc.wait(timeout=60)
+        publisher_out, _ = publisher.communicate(timeout=seconds * 5 + 120)
+        receiver.wait(timeout=seconds * 5 + 180)
         os.killpg(target.pid, signal.SIGINT)
         try:
             target.wait(timeout=30)
@@ -270,11 +346,28 @@ def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None 
             stopped = False
             os.killpg(target.pid, signal.SIGKILL)
             target.wait()
-        probe_data = json.loads(Path(probe_out).read_text())
-        node_data = json.loads(Path(node_out).read_text()) if kind == "node" and stopped else {}
-    lat = sorted(probe_data["latency_ns"])
-    result = {"kind": kind, "executor": executor, "rate_hz": rate, "sent": n, "received": probe_data["received"],
-              "lost": n - probe_data["received"], "stopped_on_sigint": stopped}
+        got = json.loads(Path(receiver_out).read_text())
+        node_data = json.loads(Path(node_out).read_text()) if stopped else {}
+    sent = json.loads(publisher_out.strip().splitlines()[-1])
+    n = sent["sent"]
+    received: dict[str, int] = got["received"]
+    published: dict[str, int] = node_data.pop("published", {})
+    # Only what the receiver subscribed to (the node also publishes /diagnostics, to nobody here).
+    transport_lost = {t: c - received.get(t, 0) for t, c in published.items()
+                      if t in got["subscribed"] and c != received.get(t, 0)}
+    joints = "occupant/joint_states"
+    used = node_data.get("node_used", -1)
+    held = stopped and used == n and published.get(joints) == used and not transport_lost
+    lat = got["latency_ns"]
+    result: dict[str, Any] = {
+        "kind": kind, "executor": executor, "rate_hz": rate, "all_outputs": all_outputs, "held": held,
+        "sent": n, "publisher_late_p99_us": round(sent["late_p99_us"]),
+        "node_received": node_data.get("node_received"), "node_used": used,
+        "joint_states_published": published.get(joints), "joint_states_received": received.get(joints, 0),
+        "topics_published": len(published),
+        "messages_published": sum(c for t, c in published.items() if t in got["subscribed"]),
+        "messages_received": sum(received.values()), "lost_per_topic": transport_lost,
+        "stopped_on_sigint": stopped, "loadavg": _loadavg(), "published": published, "received": received}
     if lat:
         result.update(latency_p50_ms=lat[len(lat) // 2] / 1e6, latency_p99_ms=lat[int(0.99 * (len(lat) - 1))] / 1e6)
     result.update(node_data)
@@ -282,78 +375,121 @@ def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None 
     return result
 
 
+def _counts(r: dict[str, Any]) -> str:
+    return (f"sent {r['sent']}, node used {r['node_used']}, joint states published {r['joint_states_published']} "
+            f"received {r['joint_states_received']}, all topics published {r['messages_published']} received "
+            f"{r['messages_received']}")
+
+
+def _held(flag: bool) -> str:
+    return "HELD" if flag else "NOT HELD"
+
+
+def all_outputs_section(seconds: float, summary: list[str]) -> list[dict[str, Any]]:
+    print("4. 2 kHz with every output at its fastest, every output subscribed, three runs", flush=True)
+    runs = [trial("node", 2000.0, seconds, FASTEST, all_outputs=True) for _ in range(3)]
+    best = max(runs, key=lambda r: (r["held"], r["joint_states_received"], r["messages_received"]))
+    summary.append(f"4. 2 kHz, every output at its fastest and subscribed (best of 3): {_held(best['held'])}; "
+                   f"{sum(r['held'] for r in runs)}/3 held; best: {_counts(best)}; per-message p99 "
+                   f"{best.get('p99_us', float('nan')):.0f} us; load {best['loadavg']}")
+    return runs
+
+
 def main() -> int:
-    if len(sys.argv) > 1 and sys.argv[1] in ("publisher", "probe", "echo", "node", "sink"):
+    modes = ("publisher", "receiver", "echo", "node")
+    if len(sys.argv) > 1 and sys.argv[1] in modes:
         mode, rest = sys.argv[1], sys.argv[2:]
         if mode == "publisher":
             run_publisher(float(rest[0]), float(rest[1]))
-        elif mode == "probe":
-            run_probe(int(rest[0]), rest[1])
+        elif mode == "receiver":
+            run_receiver(rest[0] == "all", float(rest[1]), rest[2])
         elif mode == "echo":
-            run_echo()
-        elif mode == "sink":
-            run_sink()
+            run_echo(rest[0])
         else:
             run_node(rest[0], rest[1:])
         return 0
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="short runs")
     parser.add_argument("--cost-only", action="store_true", help="only the in-process cost per sample")
-    parser.add_argument("--latency-only", action="store_true", help="only steps 0 and 2 (latency beside the echo)")
+    parser.add_argument("--latency-only", action="store_true", help="only sections 0 and 2 (latency beside the echo)")
     parser.add_argument("--all-outputs-only", action="store_true",
-                        help="only step 4 (2 kHz with every output at its fastest), three runs")
+                        help="only section 4 (2 kHz with every output at its fastest), three runs")
+    parser.add_argument("--no-events", action="store_true", help="skip section 5 (EventsExecutor)")
     args = parser.parse_args()
-    if args.all_outputs_only:
-        os.environ.setdefault("ROS_DOMAIN_ID", "91")
-        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        print("4. 2 kHz with every output at its fastest, three runs", flush=True)
-        for _ in range(3):
-            trial("node", 2000.0, 10.0, ["metrics_period_s=0.01", "marker_period_s=0.01", "sth_update_s=0.1"],
-                  sink=True)
-        return 0
-    print("0. in-process CPU cost per sample (no DDS)", flush=True)
-    cost = in_process_cost()
-    if args.cost_only:
-        return 0
     os.environ.setdefault("ROS_DOMAIN_ID", "91")
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     drop_s, latency_s, rate_s = (5.0, 3.0, 2.0) if args.quick else (60.0, 10.0, 4.0)
-    report: dict[str, object] = {"in_process": cost}
+    summary: list[str] = [f"load average at start: {_loadavg()} (2 cores; above about 1 the numbers are from a "
+                          "loaded machine)"]
+    report: dict[str, object] = {}
+    if args.all_outputs_only:
+        report["all_outputs_2khz"] = all_outputs_section(latency_s, summary)
+        print(json.dumps(report, indent=2))
+        print("\n".join(["summary:", *summary]), flush=True)
+        return 0
+    print("0. in-process CPU cost per sample (no DDS)", flush=True)
+    cost = in_process_cost()
+    report["in_process"] = cost
+    summary.append(f"0. in-process CPU per sample: pipeline {cost['pipeline_us_default']:.1f} us one by one, "
+                   f"{cost['pipeline_burst64_us_default']:.1f} us in bursts of 64, conversions "
+                   f"{cost['convert_us_default']:.1f} us (default periods); fastest periods "
+                   f"{cost['pipeline_us_fastest']:.1f} / {cost['pipeline_burst64_us_fastest']:.1f} / "
+                   f"{cost['convert_us_fastest']:.1f} us; load {_loadavg()}")
+    if args.cost_only:
+        print("\n".join(["summary:", *summary]), flush=True)
+        return 0
     if not args.latency_only:
         print("1. 1 kHz, reliable, node", flush=True)
-        report["drop_1khz"] = trial("node", 1000.0, drop_s)
+        drop = trial("node", 1000.0, drop_s)
+        report["drop_1khz"] = drop
+        summary.append(f"1. 1 kHz for {drop_s:g} s: {_held(drop['held'])}; {_counts(drop)}; per-message p50 "
+                       f"{drop.get('p50_us', float('nan')):.0f} us p99 {drop.get('p99_us', float('nan')):.0f} us "
+                       f"(aim <= 1000); CPU {100 * drop.get('cpu_share', float('nan')):.0f} % of a core; "
+                       f"load {drop['loadavg']}")
     print("2. latency at 1 kHz, echo and node interleaved, three each", flush=True)
-    runs: dict[str, list[dict[str, float]]] = {"echo": [], "node": []}
+    runs: dict[str, list[dict[str, Any]]] = {"echo": [], "node": []}
     for _ in range(3):
         for kind in ("echo", "node"):
             runs[kind].append(trial(kind, 1000.0, latency_s))
-    summary = {kind: {q: statistics.median(r[q] for r in rs) for q in ("latency_p50_ms", "latency_p99_ms")}
-               for kind, rs in runs.items()}
-    summary["ratio_p50"] = summary["node"]["latency_p50_ms"] / summary["echo"]["latency_p50_ms"]  # type: ignore[assignment]
-    summary["ratio_p99"] = summary["node"]["latency_p99_ms"] / summary["echo"]["latency_p99_ms"]  # type: ignore[assignment]
-    report["latency"] = summary
+    latency = {kind: {q: statistics.median(r.get(q, float("nan")) for r in rs)
+                      for q in ("latency_p50_ms", "latency_p99_ms")} for kind, rs in runs.items()}
+    ratio99 = latency["node"]["latency_p99_ms"] / latency["echo"]["latency_p99_ms"]
+    report["latency"] = {**latency, "ratio_p50": latency["node"]["latency_p50_ms"] / latency["echo"]["latency_p50_ms"],
+                         "ratio_p99": ratio99}
+    summary.append(f"2. latency at 1 kHz (medians of 3): node p50 {latency['node']['latency_p50_ms']:.2f} ms p99 "
+                   f"{latency['node']['latency_p99_ms']:.2f} ms, echo p50 {latency['echo']['latency_p50_ms']:.2f} ms "
+                   f"p99 {latency['echo']['latency_p99_ms']:.2f} ms; p99 ratio {ratio99:.2f} "
+                   f"({'HELD' if ratio99 <= 1.5 else 'NOT HELD'} against 1.5); losses "
+                   f"{[r['sent'] - r['joint_states_received'] for r in runs['node']]} node, "
+                   f"{[r['sent'] - r['joint_states_received'] for r in runs['echo']]} echo; load {_loadavg()}")
     if args.latency_only:
         print(json.dumps(report, indent=2))
+        print("\n".join(["summary:", *summary]), flush=True)
         return 0
     print("3. highest rate without loss (best of three)", flush=True)
     highest: dict[str, float] = {}
     for kind in ("echo", "node"):
         highest[kind] = 0.0
         for rate in (1000.0, 2000.0, 3000.0, 4000.0, 6000.0, 8000.0):
-            if not any(trial(kind, rate, rate_s)["lost"] == 0 for _ in range(3)):
+            if not any(trial(kind, rate, rate_s)["held"] for _ in range(3)):
                 break
             highest[kind] = rate
     report["highest_rate_hz"] = highest
-    print("4. 2 kHz with every output at its fastest", flush=True)
-    report["all_outputs_2khz"] = trial("node", 2000.0, latency_s, ["metrics_period_s=0.01", "marker_period_s=0.01",
-                                                                  "sth_update_s=0.1"], sink=True)
-    print("5. the node under rclpy.experimental.EventsExecutor, 1 kHz, three runs", flush=True)
-    events = [trial("node", 1000.0, latency_s, executor="events") for _ in range(3)]
-    report["events_executor"] = {
-        "latency_p50_ms": statistics.median(r.get("latency_p50_ms", float("nan")) for r in events),
-        "latency_p99_ms": statistics.median(r.get("latency_p99_ms", float("nan")) for r in events),
-        "lost": [r["lost"] for r in events], "stopped_on_sigint": [r["stopped_on_sigint"] for r in events]}
+    summary.append(f"3. highest rate held (best of 3, {rate_s:g} s runs, default periods): node "
+                   f"{highest['node']:g} Hz, echo {highest['echo']:g} Hz; 2 kHz "
+                   f"{_held(highest['node'] >= 2000)}; load {_loadavg()}")
+    report["all_outputs_2khz"] = all_outputs_section(latency_s, summary)
+    if not args.no_events:
+        print("5. the node under rclpy.experimental.EventsExecutor, 1 kHz, three runs", flush=True)
+        events = [trial("node", 1000.0, latency_s, executor="events") for _ in range(3)]
+        report["events_executor"] = {
+            "latency_p50_ms": statistics.median(r.get("latency_p50_ms", float("nan")) for r in events),
+            "latency_p99_ms": statistics.median(r.get("latency_p99_ms", float("nan")) for r in events),
+            "lost": [r["sent"] - r["joint_states_received"] for r in events],
+            "stopped_on_sigint": [r["stopped_on_sigint"] for r in events]}
+        summary.append(f"5. EventsExecutor at 1 kHz: {report['events_executor']}; load {_loadavg()}")
     print(json.dumps(report, indent=2))
+    print("\n".join(["summary:", *summary]), flush=True)
     return 0
 
 

@@ -42,6 +42,14 @@ class ProcessingTimes:
         self.total_s += seconds
         self.max_s = max(self.max_s, seconds)
 
+    def record_batch(self, seconds: float, count: int) -> None:
+        """Add ``count`` messages processed together in ``seconds``: each counts its share (the max is of
+        the shares, not of the batch)."""
+        if count > 0:
+            self.count += count
+            self.total_s += seconds
+            self.max_s = max(self.max_s, seconds / count)
+
 
 _COUNTS = ("received", "used", "dropped_non_finite", "dropped_out_of_range", "dropped_backwards",
            "dropped_duplicate", "dropped_no_stamp", "zero_stamps", "gaps_bridged", "gap_restarts",

@@ -5,6 +5,12 @@ pipeline, warms the compiled kernels, creates one publisher per output topic, th
 a 1 Hz wall-clock diagnostics timer, and only then subscribes to ``imu`` (so a harness that waits for the
 subscriber loses no sample). Callbacks convert messages and publish what the pipeline returns; the maths
 is all in the pipeline.
+
+Speed (2 kHz with every output on, on 2 shared cores): the input is taken raw and only its stamp and
+linear acceleration are read, and the fixed-layout outputs go out as serialized bytes
+(:mod:`~seated_occupant.ros.wire`); one callback takes whatever is queued, a lone sample through
+``LivePipeline.push`` (its joint states published before the rest is worked on), a backlog of
+:data:`BURST_MIN` or more through ``push_columns`` (the same messages, in the same order, for less CPU).
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
 from geometry_msgs.msg import AccelStamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rcl_interfaces.msg import ParameterType as RosParameterType
@@ -26,20 +33,25 @@ from std_srvs.srv import Trigger
 
 from seated_occupant.errors import ParameterError
 from seated_occupant.live.diagnostics import DiagnosticsReporter
-from seated_occupant.live.outputs import Emission, EventLevel, PipelineOutput
+from seated_occupant.live.outputs import ColumnarOutput, Emission, EventLevel, PipelineEvent, PipelineOutput
 from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSettings, ParameterSpec, ParameterType
 from seated_occupant.live.pipeline import LivePipeline, warm_up
 from seated_occupant.live.topics import DIAGNOSTICS, QosKind
-from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile, stamp_ns
+from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile
+from seated_occupant.ros.wire import InputDecoder, WireEncoder
 
-__all__ = ["INPUT_QOS", "OccupantNode", "parameter_descriptor"]
+__all__ = ["BURST_MAX", "BURST_MIN", "INPUT_QOS", "OccupantNode", "parameter_descriptor"]
 
 #: Sensor-data QoS (best effort, volatile) with a queue of 100 instead of rclpy's 5: at 1 kHz, 5 samples are
 #: 5 ms of slack, less than a Python process can be sure of on a busy machine.
 INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
                        durability=DurabilityPolicy.VOLATILE)
 
-_MAX_DRAIN = 200  # messages taken in one callback before the executor runs the other callbacks
+_MAX_DRAIN = 256  # messages taken in one callback before the executor runs the other callbacks
+#: A backlog of at least this many queued samples goes through ``push_columns`` (below it, one by one is
+#: cheaper); at most BURST_MAX at once, so the first sample's joint states wait at most about 1 ms.
+BURST_MIN = 16
+BURST_MAX = 64
 
 _ROS_TYPE = {ParameterType.BOOL: RosParameterType.PARAMETER_BOOL,
              ParameterType.INTEGER: RosParameterType.PARAMETER_INTEGER,
@@ -87,6 +99,7 @@ class OccupantNode(Node):
         self._diagnostics_pub = self.create_publisher(message_class(DIAGNOSTICS.ros_type), DIAGNOSTICS.name,
                                                       qos_profile(DIAGNOSTICS.qos))
         self._convert = Converter()
+        self._encode = WireEncoder()
         self._reset_srv = self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._last_input: float | None = None
@@ -96,9 +109,9 @@ class OccupantNode(Node):
         self._diagnostics_timer = self.create_timer(1.0, self._on_diagnostics,
                                                     clock=Clock(clock_type=ClockType.STEADY_TIME))
         imu = settings.input_type == "imu"
-        self._drained = 0
+        self._decode = InputDecoder(Imu if imu else AccelStamped)
         self._subscription = self.create_subscription(
-            Imu if imu else AccelStamped, "imu", self._on_imu if imu else self._on_accel, INPUT_QOS,
+            Imu if imu else AccelStamped, "imu", self._on_input, INPUT_QOS, raw=True,
             qos_overriding_options=QoSOverridingOptions.with_default_policies())
         kind = "sensor_msgs/msg/Imu" if imu else "geometry_msgs/msg/AccelStamped"
         self.get_logger().info(
@@ -110,49 +123,57 @@ class OccupantNode(Node):
         """The pipeline the node runs."""
         return self._pipeline
 
-    def _push(self, stamp: int, x: float, y: float, z: float) -> None:
+    def _on_input(self, raw: bytes) -> None:
+        """Take ``raw`` and whatever else is queued (bounded, so timers and services still get their turn).
+
+        At 1 kHz and more, one executor round per message costs more than the message itself; under load
+        the queue is taken in bursts, each processed and published before the next is taken.
+        """
+        decode = self._decode
+        batch = [decode(raw)]
+        taken = 0
+        while batch:
+            self._process(batch)
+            taken += len(batch)
+            if taken >= _MAX_DRAIN:
+                return
+            batch = [decode(r) for r in self._take_queued(min(BURST_MAX, _MAX_DRAIN - taken))]
+
+    def _take_queued(self, limit: int) -> list[bytes]:
+        """Up to ``limit`` serialized messages already waiting in the subscription's queue."""
+        handle, kind = self._subscription.handle, self._subscription.msg_type
+        out: list[bytes] = []
+        with handle:
+            while len(out) < limit:
+                taken = handle.take_message(kind, True)
+                if taken is None:
+                    break
+                out.append(taken[0])
+        return out
+
+    def _process(self, samples: Sequence[tuple[int, float, float, float]]) -> None:
+        """Samples (stamp ns, x, y, z) through the pipeline, their messages published in order."""
         start = time.perf_counter()
         self._last_input = time.monotonic()
-        receive = self.get_clock().now().nanoseconds if stamp == 0 else None
-        # The sample's own messages go out first (latency), then the scheduled ones and the events.
-        self._publish(self._pipeline.push(stamp, x, y, z, receive_ns=receive, on_sample=self._publish_emissions))
-        self._reporter.times.record(time.perf_counter() - start)
-
-    def _on_imu(self, msg: Imu) -> None:
-        while msg is not None:
-            a = msg.linear_acceleration
-            self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
-            msg = self._take_queued()
-
-    def _on_accel(self, msg: AccelStamped) -> None:
-        while msg is not None:
-            a = msg.accel.linear
-            self._push(stamp_ns(msg.header.stamp), a.x, a.y, a.z)
-            msg = self._take_queued()
-
-    def _take_queued(self) -> Any:
-        """The next message already waiting in the subscription's queue, or None.
-
-        At 1 kHz and more, one executor round per message costs more than the message itself; taking what
-        is queued inside the callback (as the executor does, one sample at a time, each published before
-        the next is taken) keeps up under load. Bounded, so timers and services still get their turn.
-        """
-        self._drained += 1
-        if self._drained >= _MAX_DRAIN:
-            self._drained = 0
-            return None
-        handle = self._subscription.handle
-        with handle:
-            taken = handle.take_message(self._subscription.msg_type, False)
-        if taken is None:
-            self._drained = 0
-            return None
-        return taken[0]
+        if len(samples) < BURST_MIN or any(sample[0] == 0 for sample in samples):
+            for stamp, x, y, z in samples:  # a zero stamp takes the receive time, which a burst does not have
+                receive = self.get_clock().now().nanoseconds if stamp == 0 else None
+                # The sample's own messages go out first (latency), then the scheduled ones and the events.
+                self._publish(self._pipeline.push(stamp, x, y, z, receive_ns=receive,
+                                                  on_sample=self._publish_emissions))
+        else:
+            self._publish_columns(self._pipeline.push_columns(
+                np.fromiter((sample[0] for sample in samples), dtype=np.int64, count=len(samples)),
+                np.array([sample[1:] for sample in samples], dtype=np.float64)))
+        self._reporter.times.record_batch(time.perf_counter() - start, len(samples))
 
     def _publish(self, out: PipelineOutput) -> None:
         self._publish_emissions(out.emissions)
+        self._log(out.events)
+
+    def _log(self, events: Sequence[PipelineEvent]) -> None:
         logger = self.get_logger()
-        for event in out.events:
+        for event in events:
             if event.level >= EventLevel.ERROR:
                 logger.error(event.text)
             elif event.level >= EventLevel.WARN:
@@ -161,13 +182,37 @@ class OccupantNode(Node):
                 logger.info(event.text)
 
     def _publish_emissions(self, emissions: Sequence[Emission]) -> None:
-        publishers, convert = self._publishers_by_topic, self._convert
+        publishers, encode = self._publishers_by_topic, self._encode
         for emission in emissions:
             publisher = publishers[emission.topic.name]
             # Nobody listening: skip the conversion and the publish (0.6 us to ask, about 10 us saved); the
             # transient-local topic goes out regardless, for subscribers that come later.
             if publisher.get_subscription_count() or emission.topic.qos is QosKind.LATCHED:
-                publisher.publish(convert(emission))
+                data = encode.emission(emission)
+                publisher.publish(self._convert(emission) if data is None else data)
+
+    def _publish_columns(self, out: ColumnarOutput) -> None:
+        """A burst's messages in the order one-by-one pushes publish them: per sample, its joint states and
+        head and trunk acceleration, then the scheduled messages that fell due at it."""
+        publishers = self._publishers_by_topic
+        rows: list[tuple[Any, list[bytes]]] = []
+        for block in out.blocks:
+            publisher = publishers[block.topic.name]
+            if publisher.get_subscription_count():
+                rows.append((publisher, self._encode.block(block)))
+        n = out.blocks[0].stamps_ns.shape[0] if out.blocks else 0
+        emissions, at = out.emissions, out.emission_rows
+        rare = 0
+        for row in range(n):
+            first = rare
+            while rare < len(emissions) and at[rare] <= row:
+                rare += 1
+            if rare > first:
+                self._publish_emissions(emissions[first:rare])
+            for publisher, messages in rows:
+                publisher.publish(messages[row])
+        self._publish_emissions(emissions[rare:])
+        self._log(out.events)
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self._publish(self._pipeline.reset())
