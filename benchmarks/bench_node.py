@@ -225,20 +225,28 @@ def run_node(out: str, extra: list[str]) -> None:
             published[_name] += 1
         pub.publish = counting  # type: ignore[method-assign]
     status = node.pipeline.status
-    calls: list[tuple[float, int]] = []
+    calls: list[tuple[float, int]] = []  # (seconds, samples) of each batch the node processed
     clock: dict[str, float] = {}
+    process = node._process  # the node's work on a batch of samples: pipeline, conversions, publishes
+    callbacks = [0]
+
+    def timed(samples: Any) -> None:
+        if not clock:
+            clock.update(cpu_start=time.process_time(), wall_start=time.perf_counter(), main_start=time.thread_time())
+        start = time.perf_counter()
+        process(samples)
+        calls.append((time.perf_counter() - start, len(samples)))
+        clock.update(cpu_end=time.process_time(), wall_end=time.perf_counter(), main_end=time.thread_time())
+
+    node._process = timed  # type: ignore[method-assign]
     subscription = next(s for s in node.subscriptions if s.topic_name == "/imu")
     callback = subscription.callback
 
-    def timed(msg: Any) -> None:
-        if not clock:
-            clock.update(cpu_start=time.process_time(), wall_start=time.perf_counter(), main_start=time.thread_time())
-        before, start = status.received, time.perf_counter()
-        callback(msg)
-        calls.append((time.perf_counter() - start, status.received - before))
-        clock.update(cpu_end=time.process_time(), wall_end=time.perf_counter(), main_end=time.thread_time())
+    def counted(raw: Any) -> None:
+        callbacks[0] += 1
+        callback(raw)
 
-    subscription.callback = timed
+    subscription.callback = counted
     profile = None
     if os.environ.get("BENCH_PROFILE"):  # cProfile of the node process, for finding where the time goes
         import cProfile
@@ -254,15 +262,16 @@ def run_node(out: str, extra: list[str]) -> None:
             profile.dump_stats(os.environ["BENCH_PROFILE"])
         stats: dict[str, Any] = {"node_received": status.received, "node_used": status.used,
                                  "node_dropped": status.dropped, "published": dict(published),
-                                 "callbacks": len(calls)}
+                                 "callbacks": callbacks[0], "batches": len(calls)}
         if calls:
             per_message = sorted(t / max(k, 1) for t, k in calls for _ in range(max(k, 1)))
-            callback_times = sorted(t for t, _ in calls)
+            batch_times = sorted(t for t, _ in calls)
             stats.update(p50_us=1e6 * per_message[len(per_message) // 2],
                          p99_us=1e6 * per_message[int(0.99 * (len(per_message) - 1))],
-                         callback_p99_us=1e6 * callback_times[int(0.99 * (len(calls) - 1))],
-                         callback_max_us=1e6 * callback_times[-1],
-                         samples_per_callback=sum(k for _, k in calls) / len(calls),
+                         batch_p99_us=1e6 * batch_times[int(0.99 * (len(calls) - 1))],
+                         batch_max_us=1e6 * batch_times[-1],
+                         samples_per_batch=sum(k for _, k in calls) / len(calls),
+                         samples_per_callback=sum(k for _, k in calls) / max(callbacks[0], 1),
                          cpu_share=(clock["cpu_end"] - clock["cpu_start"]) / max(
                              clock["wall_end"] - clock["wall_start"], 1e-9),
                          main_thread_cpu_share=(clock["main_end"] - clock["main_start"]) / max(

@@ -24,6 +24,7 @@ from geometry_msgs.msg import AccelStamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rcl_interfaces.msg import ParameterType as RosParameterType
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -38,7 +39,7 @@ from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSet
 from seated_occupant.live.pipeline import LivePipeline, warm_up
 from seated_occupant.live.topics import DIAGNOSTICS, QosKind
 from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile
-from seated_occupant.ros.wire import InputDecoder, WireEncoder
+from seated_occupant.ros.wire import InputDecoder, InputWait, WireEncoder
 
 __all__ = ["BURST_MAX", "BURST_MIN", "INPUT_QOS", "OccupantNode", "parameter_descriptor"]
 
@@ -48,6 +49,9 @@ INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=R
                        durability=DurabilityPolicy.VOLATILE)
 
 _MAX_DRAIN = 256  # messages taken in one callback before the executor runs the other callbacks
+#: How long one callback keeps taking input as it arrives before the executor's next round (timers,
+#: services, parameter changes): an rclpy executor round costs 100-300 us of CPU, more than a sample.
+HOLD_S = 0.01
 #: A backlog of at least this many queued samples goes through ``push_columns`` (below it, one by one is
 #: cheaper); at most BURST_MAX at once, so the first sample's joint states wait at most about 1 ms.
 BURST_MIN = 16
@@ -93,8 +97,13 @@ class OccupantNode(Node):
             self.get_logger().info("sensor on the seat surface: seat metrics only, no occupant prediction (the "
                                    "model's input is the seat floor)")
         compile_s = warm_up(settings, model=model)
+        # No publisher event handlers: rclpy's default ones (a warning on an incompatible QoS or type) are
+        # two waitables per publisher that every executor round walks, about 80 for the 40 outputs, which
+        # cost more than a sample's processing at 1 kHz. A mismatched subscriber still warns on its side.
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
         self._publishers_by_topic = {
-            topic.name: self.create_publisher(message_class(topic.ros_type), topic.name, qos_profile(topic.qos))
+            topic.name: self.create_publisher(message_class(topic.ros_type), topic.name, qos_profile(topic.qos),
+                                              event_callbacks=quiet)
             for topic in self._pipeline.topics if topic is not DIAGNOSTICS}
         self._diagnostics_pub = self.create_publisher(message_class(DIAGNOSTICS.ros_type), DIAGNOSTICS.name,
                                                       qos_profile(DIAGNOSTICS.qos))
@@ -113,6 +122,7 @@ class OccupantNode(Node):
         self._subscription = self.create_subscription(
             Imu if imu else AccelStamped, "imu", self._on_input, INPUT_QOS, raw=True,
             qos_overriding_options=QoSOverridingOptions.with_default_policies())
+        self._input_wait = InputWait(self._subscription, self.context)
         kind = "sensor_msgs/msg/Imu" if imu else "geometry_msgs/msg/AccelStamped"
         self.get_logger().info(
             f"ready: subscribed to {self._subscription.topic_name} ({kind}, {settings.input_kind}) after "
@@ -132,12 +142,20 @@ class OccupantNode(Node):
         decode = self._decode
         batch = [decode(raw)]
         taken = 0
+        until = time.monotonic() + HOLD_S
         while batch:
             self._process(batch)
             taken += len(batch)
             if taken >= _MAX_DRAIN:
                 return
-            batch = [decode(r) for r in self._take_queued(min(BURST_MAX, _MAX_DRAIN - taken))]
+            limit = min(BURST_MAX, _MAX_DRAIN - taken)
+            queued = self._take_queued(limit)
+            if not queued:  # wait a little for the next sample here rather than in an executor round
+                remaining = until - time.monotonic()
+                if remaining <= 0.0 or not self._input_wait.wait(remaining):
+                    return
+                queued = self._take_queued(limit)
+            batch = [decode(r) for r in queued]
 
     def _take_queued(self, limit: int) -> list[bytes]:
         """Up to ``limit`` serialized messages already waiting in the subscription's queue."""
