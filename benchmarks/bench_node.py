@@ -124,56 +124,55 @@ def run_publisher(rate: float, seconds: float) -> None:
 
 
 def run_receiver(all_outputs: bool, hang_s: float, out: str) -> None:
-    """Counts every output topic's messages (raw), latency of the joint states; see the module docstring."""
+    """Counts every output topic's messages (raw), latency of the joint states; see the module docstring.
+
+    No executor: one wait set (rclpy's own binding, as its executors use) holds every subscription, and
+    each wake-up drains every queue with take loops, so the receiver costs a few us per message."""
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+    from rclpy.signals import SignalHandlerOptions
 
     from seated_occupant.live.topics import DIAGNOSTICS, JOINT_STATES, output_topics
     from seated_occupant.ros.messages import message_class, qos_profile
 
-    rclpy.init()
-    node = rclpy.create_node("bench_receiver")
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node("bench_receiver", start_parameter_services=False)
     topics = [JOINT_STATES] + ([t for t in output_topics() if t not in (JOINT_STATES, DIAGNOSTICS)]
                                if all_outputs else [])
     counts: Counter[str] = Counter()
     latencies: list[int] = []
-    last = [time.monotonic()]
     stamp = struct.Struct("<iI")
-
-    def drainer(name: str, latency: bool):  # type: ignore[no-untyped-def]
-        def on_message(first: bytes) -> None:
-            sub = subs[name]
-            handle, kind = sub.handle, sub.msg_type
-            raw: bytes | None = first
-            while raw is not None:
-                if latency:
-                    sec, nsec = stamp.unpack_from(raw, 4)
-                    latencies.append(time.time_ns() - (sec * 1_000_000_000 + nsec))
-                counts[name] += 1
-                with handle:
-                    taken = handle.take_message(kind, True)
-                raw = None if taken is None else taken[0]
-            last[0] = time.monotonic()
-        return on_message
-
-    subs: dict[str, Any] = {}
-    for topic in topics:
-        subs[topic.name] = node.create_subscription(
-            message_class(topic.ros_type), "/" + topic.name, drainer(topic.name, topic is JOINT_STATES),
-            _qos() if topic is JOINT_STATES else qos_profile(topic.qos), raw=True)
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    while any(s.get_publisher_count() < 1 for s in subs.values()):
-        executor.spin_once(timeout_sec=0.05)
+    subs = [(topic.name, topic is JOINT_STATES, node.create_subscription(
+        message_class(topic.ros_type), "/" + topic.name, lambda _: None,
+        _qos() if topic is JOINT_STATES else qos_profile(topic.qos), raw=True)) for topic in topics]
+    while any(sub.get_publisher_count() < 1 for _, _, sub in subs):
+        time.sleep(0.05)
     time.sleep(1.0)  # the publishers' side of the discovery
     print("ready", flush=True)
+    context = node.context
+    wait_set = rclpy_implementation.WaitSet(len(subs), 0, 0, 0, 0, 0, context.handle)
     deadline = time.monotonic() + hang_s
-    last[0] = time.monotonic() + 30.0  # the publisher starts and waits 1 s: do not stop before it has
-    while time.monotonic() < deadline and time.monotonic() - last[0] < IDLE_END_S:
-        executor.spin_once(timeout_sec=0.1)
+    cpu_start = time.process_time()
+    last = time.monotonic() + 30.0  # the publisher starts and waits 1 s: do not stop before it has
+    while time.monotonic() < deadline and time.monotonic() - last < IDLE_END_S:
+        wait_set.clear_entities()
+        for _, _, sub in subs:
+            wait_set.add_subscription(sub.handle)
+        wait_set.wait(100_000_000)
+        for name, latency, sub in subs:
+            handle, kind = sub.handle, sub.msg_type
+            while True:
+                taken = handle.take_message(kind, True)
+                if taken is None:
+                    break
+                if latency:
+                    sec, nsec = stamp.unpack_from(taken[0], 4)
+                    latencies.append(time.time_ns() - (sec * 1_000_000_000 + nsec))
+                counts[name] += 1
+                last = time.monotonic()
     latencies.sort()
     Path(out).write_text(json.dumps({"received": dict(counts), "subscribed": [t.name for t in topics],
-                                     "latency_ns": latencies}))
+                                     "cpu_s": time.process_time() - cpu_start, "latency_ns": latencies}))
     node.destroy_node()
     rclpy.try_shutdown()
 
@@ -376,7 +375,8 @@ def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None 
         "topics_published": len(published),
         "messages_published": sum(c for t, c in published.items() if t in got["subscribed"]),
         "messages_received": sum(received.values()), "lost_per_topic": transport_lost,
-        "stopped_on_sigint": stopped, "loadavg": _loadavg(), "published": published, "received": received}
+        "stopped_on_sigint": stopped, "receiver_cpu_s": round(got["cpu_s"], 2), "loadavg": _loadavg(),
+        "published": published, "received": received}
     if lat:
         result.update(latency_p50_ms=lat[len(lat) // 2] / 1e6, latency_p99_ms=lat[int(0.99 * (len(lat) - 1))] / 1e6)
     result.update(node_data)

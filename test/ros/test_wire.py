@@ -1,0 +1,150 @@
+"""The node's wire path: serialized outputs and raw input against rclpy's own serializer, and the burst path
+(a queued backlog through ``push_columns``) against one sample at a time, message for message.
+
+rclpy's ``serialize_message`` / ``deserialize_message`` are the reference; messages are compared after
+deserialising (rclpy leaves alignment padding uninitialised, so the padding bytes of two correct
+serialisations may differ), and rosbags (strict about the length, as when a bag of the outputs is read)
+must read every one.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from geometry_msgs.msg import AccelStamped  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
+from sensor_msgs.msg import Imu  # noqa: E402
+
+from seated_occupant.io.cdr import typestore  # noqa: E402
+from seated_occupant.live.parameters import LiveSettings  # noqa: E402
+from seated_occupant.live.pipeline import LivePipeline  # noqa: E402
+from seated_occupant.ros.messages import message_class, to_message  # noqa: E402
+from seated_occupant.ros.node import BURST_MAX, BURST_MIN, OccupantNode  # noqa: E402
+from seated_occupant.ros.wire import InputDecoder, WireEncoder  # noqa: E402
+
+G = 9.80665
+T0_NS = 1_700_000_000_000_000_000
+FASTEST = {"metrics_period_s": 0.01, "marker_period_s": 0.01, "sth_update_s": 0.1}
+
+
+def _floor_input(n: int, rate: float = 2000.0) -> tuple[np.ndarray, np.ndarray]:
+    t = np.arange(n) / rate
+    accel = np.column_stack([0.3 * np.sin(2 * math.pi * 1.5 * t), np.zeros(n), G + np.sin(2 * math.pi * 4.0 * t)])
+    return T0_NS + (np.arange(n) * round(1e9 / rate)).astype(np.int64), accel
+
+
+def _reference(emission: Any) -> Any:
+    """What a subscriber gets from rclpy's serialisation of the message."""
+    msg = to_message(emission)
+    return deserialize_message(serialize_message(msg), type(msg))
+
+
+@pytest.mark.parametrize("frame_id", ["seat_floor", "a", "abcdefg", "abcdefgh", "driver/seat_floor_link"])
+def test_serialized_outputs_deserialize_to_the_rclpy_messages(frame_id: str) -> None:
+    stamps, accel = _floor_input(3000)  # 1.5 s: the metrics start after 1 s
+    settings = LiveSettings(frame_id=frame_id).replace(**FASTEST)
+    out = LivePipeline(settings).push_columns(stamps, accel)
+    encoder = WireEncoder()
+    store = typestore()
+    kinds: set[str] = set()
+    for emission in out.expand().emissions:
+        data = encoder.emission(emission)
+        if data is None:  # the variable-size arrays go through rclpy
+            assert emission.topic.ros_type == "std_msgs/msg/Float64MultiArray"
+            continue
+        kinds.add(emission.topic.ros_type)
+        got = deserialize_message(data, message_class(emission.topic.ros_type))
+        assert got == _reference(emission), emission.topic.name
+        store.deserialize_cdr(data, emission.topic.ros_type)  # strict about the length (a recorded bag)
+    assert kinds == {"sensor_msgs/msg/JointState", "geometry_msgs/msg/AccelStamped",
+                     "geometry_msgs/msg/Vector3Stamped", "visualization_msgs/msg/MarkerArray"}
+    for block in out.blocks:
+        kind = message_class(block.topic.ros_type)
+        assert [deserialize_message(d, kind) for d in encoder.block(block)] == [
+            _reference(e) for e in block.emissions()]
+
+
+@pytest.mark.parametrize("frame_id", ["", "i", "imu_link", "x" * 23])
+def test_input_decoder_reads_stamp_and_linear_acceleration(frame_id: str) -> None:
+    imu = Imu()
+    imu.header.frame_id = frame_id
+    imu.header.stamp.sec, imu.header.stamp.nanosec = 1_700_000_123, 456_789_012
+    imu.orientation.w = 0.5
+    imu.orientation_covariance[0] = -1.0
+    imu.angular_velocity.y = 3.0
+    imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = 0.25, -1.5, 9.81
+    imu.linear_acceleration_covariance[8] = 7.0
+    expected = (1_700_000_123_456_789_012, 0.25, -1.5, 9.81)
+    raw = serialize_message(imu)
+    decode = InputDecoder(Imu)
+    assert decode(raw) == expected
+    assert decode._slow(raw) == expected  # the fallback for other encodings reads the same fields
+    accel = AccelStamped()
+    accel.header = imu.header
+    accel.accel.linear = imu.linear_acceleration
+    accel.accel.angular.z = 2.0
+    assert InputDecoder(AccelStamped)(serialize_message(accel)) == expected
+
+
+@pytest.fixture(scope="module")
+def ros() -> Iterator[Any]:
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    yield context
+    rclpy.try_shutdown(context=context)
+
+
+def _captured_node(context: Any) -> tuple[OccupantNode, list[tuple[str, Any]]]:
+    """A node whose publishers record what they publish (deserialised) and see one subscriber each."""
+    # 0.5 s Welch segments, so that the STH is out within the test's 4 s.
+    overrides = [Parameter(k, value=v) for k, v in {**FASTEST, "sth_resolution_hz": 2.0}.items()]
+    node = OccupantNode(context=context, parameter_overrides=overrides)
+    sent: list[tuple[str, Any]] = []
+    for publisher in node.publishers:
+        if publisher.topic_name == "/diagnostics":
+            continue
+
+        def publish(msg: Any, _name: str = publisher.topic_name, _type: Any = publisher.msg_type) -> None:
+            sent.append((_name, deserialize_message(msg, _type) if isinstance(msg, bytes) else
+                         deserialize_message(serialize_message(msg), _type)))
+        publisher.publish = publish  # type: ignore[method-assign]
+        publisher.get_subscription_count = lambda: 1  # type: ignore[method-assign]
+    return node, sent
+
+
+def test_a_queued_burst_publishes_what_one_sample_at_a_time_does(ros: Any) -> None:
+    stamps, accel = _floor_input(8000)  # 4 s: metrics after 1 s, the STH once its window holds enough
+    samples = [(int(s), float(a[0]), float(a[1]), float(a[2])) for s, a in zip(stamps, accel, strict=True)]
+    one, one_sent = _captured_node(ros)
+    burst, burst_sent = _captured_node(ros)
+    try:
+        for sample in samples:
+            one._process([sample])
+        # A start of single samples (rate estimate, first metrics), then bursts of every size the node
+        # takes, some ending on a scheduled output and some not.
+        sizes = [1] * 70 + [BURST_MIN, BURST_MAX, 17, BURST_MAX - 1, 40, 20, BURST_MIN + 3]
+        k = 0
+        while k < len(samples):
+            size = sizes.pop(0) if sizes else BURST_MAX
+            burst._process(samples[k:k + size])
+            k += size
+    finally:
+        one.destroy_node()
+        burst.destroy_node()
+    assert one.pipeline.status.used == burst.pipeline.status.used == len(samples)
+    assert len(burst_sent) == len(one_sent) > 3 * len(samples)
+    assert [name for name, _ in burst_sent] == [name for name, _ in one_sent]
+    for (name, got), (_, expected) in zip(burst_sent, one_sent, strict=True):
+        assert got == expected, name
+    # Per sample, the joint states go out first.
+    assert burst_sent[0][0] == "/occupant/joint_states"
+    topics = {name for name, _ in burst_sent}
+    assert {"/occupant/markers", "/occupant/sth/curve", "/comfort/head/vdv"} <= topics
