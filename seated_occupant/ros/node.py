@@ -34,10 +34,21 @@ from std_srvs.srv import Trigger
 
 from seated_occupant.errors import ParameterError
 from seated_occupant.live.diagnostics import DiagnosticsReporter
-from seated_occupant.live.outputs import ColumnarOutput, Emission, EventLevel, PipelineEvent, PipelineOutput
+from seated_occupant.live.outputs import (
+    AccelData,
+    ColumnarOutput,
+    Emission,
+    EventLevel,
+    JointStateData,
+    PipelineEvent,
+    PipelineOutput,
+    Vector3Data,
+)
 from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSettings, ParameterSpec, ParameterType
-from seated_occupant.live.pipeline import LivePipeline, warm_up
-from seated_occupant.live.topics import DIAGNOSTICS, QosKind
+from seated_occupant.live.pipeline import JOINT_NAMES, LivePipeline, warm_up
+from seated_occupant.live.posture import posture_markers
+from seated_occupant.live.topics import DIAGNOSTICS, HEAD_ACCEL, JOINT_STATES, MARKERS, QosKind, comfort_topic
+from seated_occupant.occupant.model import OccupantModel
 from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile
 from seated_occupant.ros.wire import InputDecoder, InputWait, WireEncoder
 
@@ -78,6 +89,18 @@ def parameter_descriptor(spec: ParameterSpec) -> ParameterDescriptor:
     return descriptor
 
 
+def _layout_samples(frame_id: str, model: OccupantModel | None) -> list[Emission]:
+    """One emission of every fixed-layout kind the node publishes (numbers zero), to build the layouts."""
+    zero = (0.0, 0.0, 0.0)
+    samples = [Emission(comfort_topic("floor", "rms", "", ""), 0, frame_id, Vector3Data(*zero))]
+    if model is not None:
+        q = np.zeros(len(JOINT_NAMES))
+        samples += [Emission(JOINT_STATES, 0, frame_id, JointStateData(JOINT_NAMES, q, q)),
+                    Emission(HEAD_ACCEL, 0, frame_id, AccelData(zero, zero)),
+                    Emission(MARKERS, 0, frame_id, posture_markers(q, 0.0, model.packed))]
+    return samples
+
+
 class OccupantNode(Node):
     """Seat-floor acceleration in; occupant motion, comfort metrics, STH, markers and diagnostics out."""
 
@@ -109,6 +132,7 @@ class OccupantNode(Node):
                                                       qos_profile(DIAGNOSTICS.qos))
         self._convert = Converter()
         self._encode = WireEncoder()
+        self._encode.prepare(_layout_samples(settings.frame_id, model))
         self._reset_srv = self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._last_input: float | None = None

@@ -264,6 +264,11 @@ class WireEncoder:
             layout = self._layouts[key] = _layout(msg, self._exact(zero_emission), leaves, headers)
         return layout
 
+    def prepare(self, emissions: Sequence[Emission]) -> None:
+        """Build the layouts of these emissions' kinds now (a few ms each), not at their first publish."""
+        for emission in emissions:
+            self.emission(emission)
+
     def emission(self, emission: Emission) -> bytes | None:
         """The serialized message of ``emission``, or None for a payload without a fixed layout."""
         data = emission.payload
