@@ -226,7 +226,9 @@ def run_node(out: str, extra: list[str]) -> None:
     status = node.pipeline.status
     calls: list[tuple[float, int]] = []  # (seconds, samples) of each batch the node processed
     clock: dict[str, float] = {}
-    process = node._process  # the node's work on a batch of samples: pipeline, conversions, publishes
+    # The node's work on a batch of samples: pipeline, conversions, publishes (a node without the hook,
+    # e.g. an older one, is measured by its counts only).
+    process = getattr(node, "_process", None)
     callbacks = [0]
 
     def timed(samples: Any) -> None:
@@ -237,7 +239,8 @@ def run_node(out: str, extra: list[str]) -> None:
         calls.append((time.perf_counter() - start, len(samples)))
         clock.update(cpu_end=time.process_time(), wall_end=time.perf_counter(), main_end=time.thread_time())
 
-    node._process = timed  # type: ignore[method-assign]
+    if process is not None:
+        node._process = timed  # type: ignore[method-assign]
     subscription = next(s for s in node.subscriptions if s.topic_name == "/imu")
     callback = subscription.callback
 
@@ -489,8 +492,11 @@ def main() -> int:
                    f"{_held(highest['node'] >= 2000)}; load {_loadavg()}")
     report["all_outputs_2khz"] = all_outputs_section(latency_s, summary)
     if not args.no_events:
-        print("5. the node under rclpy.experimental.EventsExecutor, 1 kHz, three runs", flush=True)
-        events = [trial("node", 1000.0, latency_s, executor="events") for _ in range(3)]
+        print("5. the node under rclpy.experimental.EventsExecutor, 1 kHz (three runs if the first works)",
+              flush=True)
+        events = [trial("node", 1000.0, latency_s, executor="events")]
+        if events[0]["held"] and events[0]["stopped_on_sigint"]:
+            events += [trial("node", 1000.0, latency_s, executor="events") for _ in range(2)]
         report["events_executor"] = {
             "latency_p50_ms": statistics.median(r.get("latency_p50_ms", float("nan")) for r in events),
             "latency_p99_ms": statistics.median(r.get("latency_p99_ms", float("nan")) for r in events),
