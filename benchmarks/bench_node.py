@@ -235,6 +235,7 @@ def run_node(out: str, extra: list[str]) -> None:
         if not clock:
             clock.update(cpu_start=time.process_time(), wall_start=time.perf_counter(), main_start=time.thread_time())
         start = time.perf_counter()
+        assert process is not None
         process(samples)
         calls.append((time.perf_counter() - start, len(samples)))
         clock.update(cpu_end=time.process_time(), wall_end=time.perf_counter(), main_end=time.thread_time())
