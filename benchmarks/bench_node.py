@@ -1,6 +1,6 @@
 """Speed of the occupant node over DDS, beside a bare rclpy echo node in the same run (issue 7, section 6).
 
-    python benchmarks/bench_node.py                    # everything, about 12 minutes
+    python benchmarks/bench_node.py                    # everything, about 9 minutes
     python benchmarks/bench_node.py --quick            # shorter runs (a smoke test of the script)
     python benchmarks/bench_node.py --all-outputs-only # only section 4, three runs
 
@@ -22,7 +22,7 @@ used == sent, joint states published == used, and received == published on every
 
 Sections:
 0. In-process CPU time per sample of the pipeline (one by one, and in bursts of 64 as the node takes a
-   queue) and of the node's message encoding (no DDS).
+   queue) and of the node's message encoding (serialized bytes; beside it rclpy message objects), no DDS.
 1. 1 kHz for ``--drop-seconds`` (60 s): losses, per-message processing p50 / p99, CPU share of the node.
 2. Latency publish -> occupant/joint_states receive, 1 kHz, node and echo three times each, interleaved.
 3. Highest rate held (best of three per rate), node (default periods) and echo.
@@ -292,6 +292,7 @@ def in_process_cost(n: int = 20000) -> dict[str, float]:
     from seated_occupant.live.parameters import LiveSettings
     from seated_occupant.live.pipeline import LivePipeline, warm_up
     from seated_occupant.ros.messages import Converter
+    from seated_occupant.ros.wire import WireEncoder
 
     warm_up()
     stamps = 10**18 + np.arange(n, dtype=np.int64) * 500_000
@@ -309,6 +310,14 @@ def in_process_cost(n: int = 20000) -> dict[str, float]:
             for e in batch:
                 convert(e)
         end = time.process_time()
+        encoder = WireEncoder()
+        encoder.prepare([e for batch in emissions[-2000:] for e in batch])  # layouts are built at node start
+        encode_start = time.process_time()
+        for batch in emissions:  # what the node does: serialized bytes, rclpy messages for the STH arrays
+            for e in batch:
+                if encoder.emission(e) is None:
+                    convert(e)
+        encode_end = time.process_time()
         pipeline = LivePipeline(settings)
         burst_start = time.process_time()
         for k in range(0, n, 64):
@@ -316,6 +325,7 @@ def in_process_cost(n: int = 20000) -> dict[str, float]:
         out[f"pipeline_us_{label}"] = 1e6 * (middle - start) / n
         out[f"pipeline_burst64_us_{label}"] = 1e6 * (time.process_time() - burst_start) / n
         out[f"convert_us_{label}"] = 1e6 * (end - middle) / n
+        out[f"encode_us_{label}"] = 1e6 * (encode_end - encode_start) / n
         out[f"messages_per_sample_{label}"] = sum(len(b) for b in emissions) / n
     print(json.dumps(out), flush=True)
     return out
@@ -444,10 +454,11 @@ def main() -> int:
     cost = in_process_cost()
     report["in_process"] = cost
     summary.append(f"0. in-process CPU per sample: pipeline {cost['pipeline_us_default']:.1f} us one by one, "
-                   f"{cost['pipeline_burst64_us_default']:.1f} us in bursts of 64, conversions "
-                   f"{cost['convert_us_default']:.1f} us (default periods); fastest periods "
+                   f"{cost['pipeline_burst64_us_default']:.1f} us in bursts of 64, encoding "
+                   f"{cost['encode_us_default']:.1f} us (rclpy message objects "
+                   f"{cost['convert_us_default']:.1f} us), default periods; fastest periods "
                    f"{cost['pipeline_us_fastest']:.1f} / {cost['pipeline_burst64_us_fastest']:.1f} / "
-                   f"{cost['convert_us_fastest']:.1f} us; load {_loadavg()}")
+                   f"{cost['encode_us_fastest']:.1f} ({cost['convert_us_fastest']:.1f}) us; load {_loadavg()}")
     if args.cost_only:
         print("\n".join(["summary:", *summary]), flush=True)
         return 0
