@@ -102,10 +102,11 @@ def ros() -> Iterator[Any]:
     rclpy.try_shutdown(context=context)
 
 
-def _captured_node(context: Any) -> tuple[OccupantNode, list[tuple[str, Any]]]:
+def _captured_node(context: Any, sensor_location: str) -> tuple[OccupantNode, list[tuple[str, Any]]]:
     """A node whose publishers record what they publish (deserialised) and see one subscriber each."""
     # 0.5 s Welch segments, so that the STH is out within the test's 4 s.
     overrides = [Parameter(k, value=v) for k, v in {**FASTEST, "sth_resolution_hz": 2.0}.items()]
+    overrides.append(Parameter("sensor_location", value=sensor_location))
     node = OccupantNode(context=context, parameter_overrides=overrides)
     sent: list[tuple[str, Any]] = []
     for publisher in node.publishers:
@@ -120,11 +121,12 @@ def _captured_node(context: Any) -> tuple[OccupantNode, list[tuple[str, Any]]]:
     return node, sent
 
 
-def test_a_queued_burst_publishes_what_one_sample_at_a_time_does(ros: Any) -> None:
+@pytest.mark.parametrize("sensor_location", ["seat_floor", "seat_surface"])
+def test_a_queued_burst_publishes_what_one_sample_at_a_time_does(ros: Any, sensor_location: str) -> None:
     stamps, accel = _floor_input(8000)  # 4 s: metrics after 1 s, the STH once its window holds enough
     samples = [(int(s), float(a[0]), float(a[1]), float(a[2])) for s, a in zip(stamps, accel, strict=True)]
-    one, one_sent = _captured_node(ros)
-    burst, burst_sent = _captured_node(ros)
+    one, one_sent = _captured_node(ros, sensor_location)
+    burst, burst_sent = _captured_node(ros, sensor_location)
     try:
         for sample in samples:
             one._process([sample])
@@ -140,11 +142,13 @@ def test_a_queued_burst_publishes_what_one_sample_at_a_time_does(ros: Any) -> No
         one.destroy_node()
         burst.destroy_node()
     assert one.pipeline.status.used == burst.pipeline.status.used == len(samples)
-    assert len(burst_sent) == len(one_sent) > 3 * len(samples)
     assert [name for name, _ in burst_sent] == [name for name, _ in one_sent]
     for (name, got), (_, expected) in zip(burst_sent, one_sent, strict=True):
         assert got == expected, name
-    # Per sample, the joint states go out first.
-    assert burst_sent[0][0] == "/occupant/joint_states"
     topics = {name for name, _ in burst_sent}
-    assert {"/occupant/markers", "/occupant/sth/curve", "/comfort/head/vdv"} <= topics
+    if sensor_location == "seat_floor":
+        assert len(burst_sent) > 3 * len(samples)
+        assert burst_sent[0][0] == "/occupant/joint_states"  # per sample, the joint states go out first
+        assert {"/occupant/markers", "/occupant/sth/curve", "/comfort/head/vdv"} <= topics
+    else:
+        assert len(burst_sent) > 0 and "/comfort/seat/vdv" in topics
