@@ -8,9 +8,10 @@ is all in the pipeline.
 
 Speed (2 kHz with every output on, on 2 shared cores): the input is taken raw and only its stamp and
 linear acceleration are read, and the fixed-layout outputs go out as serialized bytes
-(:mod:`~seated_occupant.ros.wire`); one callback takes whatever is queued, a lone sample through
-``LivePipeline.push`` (its joint states published before the rest is worked on), a backlog of
-:data:`BURST_MIN` or more through ``push_columns`` (the same messages, in the same order, for less CPU).
+(:mod:`~seated_occupant.ros.wire`); one callback takes whatever is queued and stays with the stream for
+up to :data:`HOLD_S`, a lone sample through ``LivePipeline.push`` (its joint states published before the
+rest is worked on), a backlog of :data:`BURST_MIN` or more through ``push_columns`` (the same messages,
+in the same order, for less CPU). The publishers have no default event handlers (see below).
 """
 
 from __future__ import annotations
@@ -158,10 +159,12 @@ class OccupantNode(Node):
         return self._pipeline
 
     def _on_input(self, raw: bytes) -> None:
-        """Take ``raw`` and whatever else is queued (bounded, so timers and services still get their turn).
+        """Take ``raw`` and whatever else is queued, and what arrives within :data:`HOLD_S` (bounded, so
+        timers and services still get their turn).
 
-        At 1 kHz and more, one executor round per message costs more than the message itself; under load
-        the queue is taken in bursts, each processed and published before the next is taken.
+        At 1 kHz and more, one executor round per message costs more than the message itself: a steady
+        stream is waited for on the input's own wait set, a backlog is taken in bursts, each processed and
+        published before the next is taken.
         """
         decode = self._decode
         batch = [decode(raw)]
