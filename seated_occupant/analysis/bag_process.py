@@ -32,7 +32,6 @@ import numpy as np
 from seated_occupant.comfort.transmissibility import (
     RecordTransmissibility,
     TransmissibilityEstimate,
-    TransmissibilitySettings,
 )
 from seated_occupant.errors import BagError, ParameterError
 from seated_occupant.io.accel_reader import ACCELERATION_FIELDS, AccelerationReader
@@ -82,13 +81,6 @@ class _Envelope:
         used = np.isfinite(self.low)
         centres = (np.arange(self.low.size) + 0.5) * self.width_ns * 1e-9
         return centres[used], self.low[used], self.high[used]
-
-
-def _sth_settings(settings: LiveSettings) -> TransmissibilitySettings:
-    """The STH estimator settings of the pipeline's parameters (resolution, peak band, coherence threshold)."""
-    return TransmissibilitySettings(resolution_hz=settings.sth_resolution_hz,
-                                    band_hz=(settings.sth_band_low_hz, settings.sth_band_high_hz),
-                                    coherence_threshold=settings.sth_coherence_threshold)
 
 
 @dataclass
@@ -199,7 +191,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
             if head_name in blocks and pipeline.status.grid_rate_hz:
                 if whole_record is None:
                     whole_record = RecordTransmissibility(pipeline.status.grid_rate_hz,
-                                                          settings=_sth_settings(settings))
+                                                          settings=settings.sth_settings())
                 head_stamps = blocks[head_name].stamps_ns  # increasing: a subset of the chunk's stamps
                 at = np.minimum(np.searchsorted(head_stamps, chunk.stamps_ns), head_stamps.size - 1)
                 keep = head_stamps[at] == chunk.stamps_ns

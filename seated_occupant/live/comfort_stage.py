@@ -24,7 +24,6 @@ from seated_occupant.comfort.assessment import HEALTH_K, REFERENCE_DURATION_S, A
 from seated_occupant.comfort.metrics import AxisMetrics, ChannelSpec, RunningRmsMethod, WeightedMetricsStream
 from seated_occupant.comfort.transmissibility import (
     StreamingTransmissibility,
-    TransmissibilitySettings,
     WindowedEstimate,
 )
 from seated_occupant.comfort.weighting import Weighting
@@ -132,9 +131,7 @@ class ComfortStage:
         self._sth_rows: list[np.ndarray] = []  # (k, 2) seat and head rows not yet given to the STH
         self._sth_held = 0
         if settings.model_driven:
-            sth_settings = TransmissibilitySettings(
-                resolution_hz=settings.sth_resolution_hz, band_hz=(settings.sth_band_low_hz, settings.sth_band_high_hz),
-                coherence_threshold=settings.sth_coherence_threshold)
+            sth_settings = settings.sth_settings()
             # The estimate is taken on the pipeline's own stamp schedule (current()), not the estimator's.
             self._sth = StreamingTransmissibility(self.rate_hz, settings=sth_settings, window_s=settings.sth_window_s,
                                                   update_interval_s=1e9)

@@ -18,9 +18,12 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from seated_occupant.errors import ParameterError
+
+if TYPE_CHECKING:
+    from seated_occupant.comfort.transmissibility import TransmissibilitySettings
 
 __all__ = ["PARAMETER_TABLE", "PARAMETERS", "LiveSettings", "ParameterSpec", "ParameterType",
            "markdown_table", "yaml_defaults"]
@@ -185,6 +188,15 @@ class LiveSettings:
     def model_driven(self) -> bool:
         """Whether the sensor is on the seat floor, so the occupant model runs."""
         return self.sensor_location == "seat_floor"
+
+    def sth_settings(self) -> TransmissibilitySettings:
+        """The STH estimator's settings from these parameters (resolution, peak band, coherence threshold);
+        the live estimate and the offline whole-record one both use them."""
+        from seated_occupant.comfort.transmissibility import TransmissibilitySettings
+
+        return TransmissibilitySettings(resolution_hz=self.sth_resolution_hz,
+                                        band_hz=(self.sth_band_low_hz, self.sth_band_high_hz),
+                                        coherence_threshold=self.sth_coherence_threshold)
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> LiveSettings:
