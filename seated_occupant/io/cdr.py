@@ -6,7 +6,9 @@ message definition (from rosbags' Jazzy type store) once and returns the byte of
 numeric leaf field plus a template of the whole serialized message; :func:`encode` then fills an
 ``(n, size)`` uint8 array column by column with numpy, and :func:`decode` reads columns back. The result
 is byte for byte what ``rosbags.typesys`` ``serialize_cdr`` produces (``test/io/test_cdr.py``), about a
-hundred times faster for long records.
+hundred times faster for long records. :class:`MessagePacker` packs one message at a time from the same
+layout with :mod:`struct` (a few microseconds, where numpy's per-call overhead would dominate): what the
+live node publishes, so that its bytes and the offline processor's come from one layout.
 
 Alignment follows the CDR rules ROS 2 uses: each primitive is aligned to its own size (at most 8)
 relative to the start of the payload after the 4-byte encapsulation header ``00 01 00 00``.
@@ -14,7 +16,8 @@ relative to the start of the payload after the 4-byte encapsulation header ``00 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import struct
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -26,6 +29,7 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
 ENCAPSULATION_CDR_LE = b"\x00\x01\x00\x00"
+_TIME = struct.Struct("<iI")  # builtin_interfaces/Time: int32 sec, uint32 nanosec
 
 _PRIMITIVES: dict[str, str] = {
     "bool": "u1", "byte": "u1", "char": "u1", "uint8": "u1", "int8": "i1", "octet": "u1",
@@ -167,6 +171,53 @@ def _put(out: np.ndarray, layout: CdrLayout, path: str, value: ArrayLike | float
     cells = np.broadcast_to(np.asarray(column, dtype=slot.dtype), (n,))
     width = np.dtype(slot.dtype).itemsize
     out[:, slot.offset : slot.offset + width] = np.ascontiguousarray(cells).view(np.uint8).reshape(n, width)
+
+
+@dataclass(frozen=True)
+class MessagePacker:
+    """Packs one message of a :class:`CdrLayout` at a time: the template with the stamps and the float64
+    fields written in by :mod:`struct`, runs of adjacent fields in one call (built by :func:`packer`)."""
+
+    template: bytes
+    stamp_offsets: tuple[int, ...]  # every builtin_interfaces/Time given the message's stamp
+    runs: tuple[tuple[int, struct.Struct, int, int], ...]  # (offset, packer, first, end) over ``fields``
+    fields: tuple[str, ...]  # the float64 leaves in packing order (dotted paths, as in ``CdrLayout.slots``)
+
+    def pack(self, stamp_ns: int, values: Sequence[float]) -> bytes:
+        """The message with every stamp ``stamp_ns`` and ``values`` (in ``fields`` order); padding stays zero."""
+        buffer = bytearray(self.template)
+        stamp = divmod(stamp_ns, 1_000_000_000)
+        for offset in self.stamp_offsets:
+            _TIME.pack_into(buffer, offset, *stamp)
+        for offset, run, first, end in self.runs:
+            run.pack_into(buffer, offset, *values[first:end])
+        return bytes(buffer)
+
+
+def packer(layout: CdrLayout, fields: Sequence[str] | None = None) -> MessagePacker:
+    """A :class:`MessagePacker` of ``layout`` for the float64 ``fields`` (default: every float64 slot, in
+    the order of the serialized message, i.e. declaration order). Every ``...stamp.sec`` / ``...stamp.nanosec``
+    pair of slots (a message's ``header.stamp``, a MarkerArray's ``m<i>.stamp``) takes the message's stamp.
+    """
+    if fields is None:
+        fields = sorted((p for p, s in layout.slots.items() if s.dtype == "<f8"), key=lambda p: layout.slots[p].offset)
+    offsets = []
+    for path in fields:
+        slot = layout.field(path)
+        if slot.dtype != "<f8":
+            raise ParameterError(f"{layout.msgtype}.{path}: a {slot.dtype} field; the packer writes float64 only")
+        offsets.append(slot.offset)
+    runs: list[list[int]] = []  # [offset, first, end]; pad bytes are never written (the template keeps them)
+    for index, offset in enumerate(offsets):
+        if runs and runs[-1][0] + 8 * (index - runs[-1][1]) == offset:
+            runs[-1][2] = index + 1
+        else:
+            runs.append([offset, index, index + 1])
+    stamps = tuple(slot.offset for path, slot in layout.slots.items() if path.endswith("stamp.sec")
+                   and layout.slots.get(f"{path[:-4]}.nanosec") == FieldSlot(slot.offset + 4, "<u4"))
+    return MessagePacker(layout.template, stamps,
+                         tuple((offset, struct.Struct(f"<{end - first}d"), first, end) for offset, first, end in runs),
+                         tuple(fields))
 
 
 def decode(layout: CdrLayout, messages: np.ndarray, paths: list[str]) -> dict[str, np.ndarray]:

@@ -4,7 +4,9 @@ The node converts an :class:`~seated_occupant.live.outputs.Emission` to an rclpy
 serializes it; offline, the same fields become the same CDR bytes here. The per-sample topics
 (Vector3Stamped, AccelStamped, JointState with its five joints) have a fixed layout for a given
 frame_id and joint names, so a chunk of them is encoded column by column with numpy (:mod:`.cdr`); the
-rare variable-size ones (Float64MultiArray curves, MarkerArray) go through rosbags' serializer.
+rare variable-size ones (Float64MultiArray curves, MarkerArray) go through rosbags' serializer. The live
+node packs its messages one at a time from the same layouts (:meth:`EmissionEncoder.pack_one`), so the
+bytes it publishes are the bytes this module writes to a bag.
 """
 
 from __future__ import annotations
@@ -68,6 +70,7 @@ class EmissionEncoder:
         self._store = cdr.typestore()
         self._prefix = prefix if prefix.endswith("/") else prefix + "/"
         self._layouts: dict[tuple[Any, ...], cdr.CdrLayout] = {}
+        self._packers: dict[tuple[Any, ...], cdr.MessagePacker] = {}
 
     def topic_name(self, relative: str) -> str:
         """The fully qualified name of an output topic."""
@@ -93,6 +96,68 @@ class EmissionEncoder:
                                                (("header.frame_id", frame_id),))
         return self._layouts[key]
 
+    def layout(self, emission: Emission) -> cdr.CdrLayout | None:
+        """The byte layout of ``emission``'s message, or None for a payload without a fixed one (the
+        Float64MultiArray curves; markers whose points are not (k, 3))."""
+        payload = emission.payload
+        if isinstance(payload, (Vector3Data, AccelData)):
+            return self._fixed(emission.topic.ros_type, emission.frame_id)
+        if isinstance(payload, JointStateData):
+            return self._joint_layout(emission.frame_id, payload.name)
+        if isinstance(payload, MarkerArrayData) and all(np.ndim(m.points) == 2 and np.shape(m.points)[1] == 3
+                                                        for m in payload.markers):
+            return self._marker_layout(emission)
+        return None
+
+    def layout_of_block(self, block: SampleBlock) -> cdr.CdrLayout:
+        """The byte layout of each message of a per-sample block."""
+        if block.joint_names:
+            return self._joint_layout(block.frame_id, block.joint_names)
+        return self._fixed(block.topic.ros_type, block.frame_id)
+
+    def pack_one(self, emission: Emission) -> bytes | None:
+        """The CDR bytes of one emission, packed into its layout's template with :mod:`struct` (a few us:
+        the live node's hot path), or None for a payload without a fixed layout (see :meth:`layout`).
+
+        The same bytes as :meth:`encode` and :meth:`serialize` give for it.
+        """
+        data = emission.payload
+        values: Sequence[float]
+        if isinstance(data, JointStateData):
+            key: tuple[Any, ...] = ("joint", emission.frame_id, data.name)
+            values = (*data.position.tolist(), *data.velocity.tolist())
+        elif isinstance(data, AccelData):
+            key = (emission.topic.ros_type, emission.frame_id)
+            values = (*data.linear, *data.angular)
+        elif isinstance(data, Vector3Data):
+            key = (emission.topic.ros_type, emission.frame_id)
+            values = data
+        elif isinstance(data, MarkerArrayData):
+            key = ("markers", emission.frame_id, _marker_signature(data))
+            values = np.concatenate([np.ravel(m.points) for m in data.markers]).astype(np.float64, copy=False).tolist()
+        else:
+            return None
+        packer = self._packers.get(key)
+        if packer is None:
+            layout = self.layout(emission)
+            if layout is None:
+                return None
+            packer = self._packers[key] = cdr.packer(layout)
+        return packer.pack(emission.stamp_ns, values)
+
+    def pack_block(self, block: SampleBlock) -> list[bytes]:
+        """The CDR bytes of each message of a per-sample block, one at a time (:meth:`pack_one`'s packing;
+        fields the block has no column for are zero)."""
+        key = ("block", block.topic.ros_type, block.frame_id, block.joint_names)
+        packer = self._packers.get(key)
+        if packer is None:
+            packer = self._packers[key] = cdr.packer(self.layout_of_block(block))
+        n = block.stamps_ns.shape[0]
+        zero = [0.0] * n
+        columns = [block.columns[path].tolist() if path in block.columns else zero for path in packer.fields]
+        pack = packer.pack
+        return [pack(stamp, values) for stamp, *values in zip(block.stamps_ns.tolist(), *columns, strict=True)]
+
     def encode(self, emissions: Iterable[Emission]) -> Batch:
         """Group ``emissions`` by topic (keeping their order) and serialize each group."""
         groups: dict[str, list[Emission]] = {}
@@ -104,10 +169,7 @@ class EmissionEncoder:
         """Serialize per-sample blocks column by column: ``{topic: (stamps, (n, size) uint8)}``."""
         batch: Batch = {}
         for block in blocks:
-            if block.joint_names:
-                layout = self._joint_layout(block.frame_id, block.joint_names)
-            else:
-                layout = self._fixed(block.topic.ros_type, block.frame_id)
+            layout = self.layout_of_block(block)
             columns: dict[str, Any] = {"header.stamp": block.stamps_ns, **block.columns}
             batch[self.topic_name(block.topic.name)] = (
                 block.stamps_ns, cdr.encode(layout, block.stamps_ns.shape[0], columns))

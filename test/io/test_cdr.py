@@ -70,3 +70,24 @@ def test_refusals_name_the_type_and_field() -> None:
         cdr.encode(layout, 1, {"linear_acceleration.w": 1.0})
     with pytest.raises(ParameterError, match="3 values for 2 messages"):
         cdr.encode(layout, 2, {"linear_acceleration.z": np.zeros(3)})
+
+
+@pytest.mark.parametrize("typename", ["sensor_msgs/msg/Imu", "geometry_msgs/msg/AccelStamped",
+                                      "geometry_msgs/msg/AccelWithCovarianceStamped"])
+@pytest.mark.parametrize("frame", ["", "imu_link", "base_link_long_name"])
+def test_one_message_packer_gives_the_columnar_bytes(typename: str, frame: str) -> None:
+    layout = cdr.fixed_layout(typename, {"header.frame_id": frame})
+    rng = np.random.default_rng(len(frame))
+    pack = cdr.packer(layout)
+    assert set(pack.fields) == {p for p, s in layout.slots.items() if s.dtype == "<f8"}
+    stamps = np.array([0, 999_999_999, 1_767_225_600_123_456_789], np.int64)
+    values = rng.normal(size=(3, len(pack.fields)))
+    columns = {"header.stamp": stamps, **{path: values[:, k] for k, path in enumerate(pack.fields)}}
+    encoded = cdr.encode(layout, 3, columns)
+    for k in range(3):
+        assert pack.pack(int(stamps[k]), values[k].tolist()) == encoded[k].tobytes()
+    # Fields in another order pack the same message.
+    reverse = cdr.packer(layout, pack.fields[::-1])
+    assert reverse.pack(int(stamps[2]), values[2, ::-1].tolist()) == encoded[2].tobytes()
+    with pytest.raises(ParameterError, match="header.stamp.sec: a <i4 field"):
+        cdr.packer(layout, ["header.stamp.sec"])

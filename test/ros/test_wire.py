@@ -24,6 +24,7 @@ from rclpy.serialization import deserialize_message, serialize_message  # noqa: 
 from sensor_msgs.msg import Imu  # noqa: E402
 
 from seated_occupant.io.cdr import typestore  # noqa: E402
+from seated_occupant.io.emission_cdr import EmissionEncoder  # noqa: E402
 from seated_occupant.live.parameters import LiveSettings  # noqa: E402
 from seated_occupant.live.pipeline import LivePipeline  # noqa: E402
 from seated_occupant.ros.messages import message_class, to_message  # noqa: E402
@@ -70,6 +71,31 @@ def test_serialized_outputs_deserialize_to_the_rclpy_messages(frame_id: str) -> 
         kind = message_class(block.topic.ros_type)
         assert [deserialize_message(d, kind) for d in encoder.block(block)] == [
             _reference(e) for e in block.emissions()]
+
+
+@pytest.mark.parametrize("frame_id", ["seat_floor", "abcdefgh"])
+def test_the_node_publishes_the_bytes_the_offline_encoder_writes(frame_id: str) -> None:
+    """Live == offline: the node's bytes of each emission are the bag bytes of ``process`` (EmissionEncoder's
+    columnar batches) and rosbags' serialisation of it, exactly, padding included."""
+    stamps, accel = _floor_input(3000)
+    out = LivePipeline(LiveSettings(frame_id=frame_id).replace(**FASTEST)).push_columns(stamps, accel)
+    node, offline = WireEncoder(), EmissionEncoder("/")
+    emissions = list(out.expand().emissions)
+    batch = offline.encode(emissions)
+    rows: dict[str, int] = {}
+    packed = 0
+    for emission in emissions:
+        topic = offline.topic_name(emission.topic.name)
+        row = rows[topic] = rows.get(topic, -1) + 1
+        data = node.emission(emission)
+        if data is None:
+            continue
+        packed += 1
+        assert data == bytes(batch[topic][1][row]) == offline.serialize(emission), topic
+    assert packed > 0.9 * len(emissions)
+    for topic, (_, payloads) in offline.encode_blocks(out.blocks).items():
+        block = next(b for b in out.blocks if offline.topic_name(b.topic.name) == topic)
+        assert node.block(block) == [bytes(p) for p in payloads], topic
 
 
 @pytest.mark.parametrize("frame_id", ["", "i", "imu_link", "x" * 23])
