@@ -179,7 +179,7 @@ class MessagePacker:
     fields written in by :mod:`struct`, runs of adjacent fields in one call (built by :func:`packer`)."""
 
     template: bytes
-    stamp_offsets: tuple[int, ...]  # every builtin_interfaces/Time given the message's stamp
+    stamp_offsets: tuple[int, ...]  # every header stamp (a MarkerArray has one per marker)
     runs: tuple[tuple[int, struct.Struct, int, int], ...]  # (offset, packer, first, end) over ``fields``
     fields: tuple[str, ...]  # the float64 leaves in packing order (dotted paths, as in ``CdrLayout.slots``)
 

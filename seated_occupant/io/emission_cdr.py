@@ -122,7 +122,7 @@ class EmissionEncoder:
         The same bytes as :meth:`encode` and :meth:`serialize` give for it.
         """
         data = emission.payload
-        values: Sequence[float]
+        values: Sequence[float]  # in declaration order, the packer's order (cdr.packer's default)
         if isinstance(data, JointStateData):
             key: tuple[Any, ...] = ("joint", emission.frame_id, data.name)
             values = (*data.position.tolist(), *data.velocity.tolist())
