@@ -17,7 +17,7 @@ BIN = Path(sys.executable).parent
 
 @pytest.mark.skipif(not (BIN / "occupant_node").exists(), reason="occupant_node is not installed in this venv")
 def test_demo_runs_end_to_end(tmp_path: Path) -> None:
-    env = {**os.environ, "VENV": str(BIN.parent), "OUT": str(tmp_path / "demo"), "DURATION": "12"}
+    env = {**os.environ, "VENV": str(BIN.parent), "OUT": str(tmp_path / "demo"), "DURATION": "20"}
     done = subprocess.run(["bash", str(REPO / "scripts" / "demo.sh")], capture_output=True, text=True, env=env,
                           timeout=900)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]

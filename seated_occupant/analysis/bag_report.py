@@ -89,6 +89,13 @@ def report_dict(result: ProcessResult, *, options: dict[str, Any], output_dir: P
             "frequency_hz": peak.frequency_hz, "gain": peak.gain, "coherence": peak.coherence,
             "segments": sth.n_averages,
             "method": f"H1, {s.window.value.capitalize()}, {s.overlap * 100:g} % overlap, floor z to head vertical"}
+    elif result.settings.model_driven:
+        s = result.settings.sth_settings()
+        report["sth_whole_record_missing"] = (
+            f"no whole-record STH (and no sth.png / weighted_spectra.png): {result.duration_s:.1f} s of input "
+            f"give fewer than {s.min_averages} Welch segments of {1 / s.resolution_hz:g} s at "
+            f"{s.overlap * 100:g} % overlap" if sth is None else
+            "no whole-record STH peak: no coherent, excited bin in the STH band")
     return report
 
 

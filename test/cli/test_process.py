@@ -199,7 +199,11 @@ def test_bad_samples_are_counted_as_the_node_counts_them(tmp_path: Path) -> None
                                                  "orientation.w": 1.0}, strings={"header.frame_id": "imu"})
     done = _run(BIN / "process", bag, "--out", tmp_path / "out", "--no-plots")
     assert done.returncode == 0, done.stderr
-    counts = json.loads((tmp_path / "out" / "bad" / "report.json").read_text())["input"]
+    report = json.loads((tmp_path / "out" / "bad" / "report.json").read_text())
+    counts = report["input"]
+    # 14 s of stamps hold 6 Welch segments of 4 s: too few for a whole-record STH, and the report says why.
+    assert "sth_peak_whole_record" not in report
+    assert "fewer than 8 Welch segments of 4 s" in report["sth_whole_record_missing"]
     assert counts["dropped_backwards"] == 1 and counts["dropped_duplicate"] == 1
     assert counts["dropped_non_finite"] == 1 and counts["gap_restarts"] == 1
     assert counts["used"] == n - 3
