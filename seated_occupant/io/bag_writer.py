@@ -347,14 +347,21 @@ class BagWriter:
 
     def _write_interleaved(self, items: list[_Item]) -> None:
         """Every topic stamped alike: time order is one record of each topic per stamp, built in place."""
+        buf, widths = self._dense_rows(items)
+        self._add_interleaved(buf, widths.tolist(), [it[0] for it in items], items[0][1])
+
+    def _dense_rows(self, items: list[_Item]) -> tuple[np.ndarray, np.ndarray]:
+        """(n, row bytes) array of the records of topics that share their n stamps, one record of each
+        topic per row in mapping order, and each topic's record width."""
         times = items[0][1]
         n = times.shape[0]
-        widths = [MESSAGE_HEADER.itemsize + p.shape[1] for _, _, p, _ in items]  # type: ignore[union-attr]
-        buf = np.empty((n, sum(widths)), np.uint8)
+        widths = np.array([MESSAGE_HEADER.itemsize + p.shape[1] for _, _, p, _ in items],  # type: ignore[union-attr]
+                          np.int64)
+        buf = np.empty((n, int(widths.sum())), np.uint8)
         headers = self._headers(times)
         raw_headers = headers.view(np.uint8).reshape(n, MESSAGE_HEADER.itemsize)
         col = 0
-        for (t, _, payloads, seq), width in zip(items, widths, strict=True):
+        for (t, _, payloads, seq), width in zip(items, widths.tolist(), strict=True):
             assert isinstance(payloads, np.ndarray)
             headers["length"] = width - 9
             headers["channel"] = t.channel_id
@@ -362,7 +369,7 @@ class BagWriter:
             buf[:, col : col + MESSAGE_HEADER.itemsize] = raw_headers
             buf[:, col + MESSAGE_HEADER.itemsize : col + width] = payloads
             col += width
-        self._add_interleaved(buf, widths, [it[0] for it in items], times)
+        return buf, widths
 
     def _write_dense_and_sparse(self, items: list[_Item], dense: list[int]) -> None:
         """Time order of a batch whose ``dense`` topics share strictly increasing stamps: their records are
@@ -372,21 +379,8 @@ class BagWriter:
         dense_items = [items[j] for j in dense]
         times = dense_items[0][1]
         n = times.shape[0]
-        widths = np.array([MESSAGE_HEADER.itemsize + p.shape[1] for _, _, p, _ in dense_items],  # type: ignore[union-attr]
-                          np.int64)
+        buf, widths = self._dense_rows(dense_items)
         row_width = int(widths.sum())
-        buf = np.empty((n, row_width), np.uint8)
-        headers = self._headers(times)
-        raw_headers = headers.view(np.uint8).reshape(n, MESSAGE_HEADER.itemsize)
-        col = 0
-        for (t, _, payloads, seq), width in zip(dense_items, widths.tolist(), strict=True):
-            assert isinstance(payloads, np.ndarray)
-            headers["length"] = width - 9
-            headers["channel"] = t.channel_id
-            headers["sequence"] = seq
-            buf[:, col : col + MESSAGE_HEADER.itemsize] = raw_headers
-            buf[:, col + MESSAGE_HEADER.itemsize : col + width] = payloads
-            col += width
         dense_flat = buf.reshape(-1)
         # Sparse records in stable time order, each with the byte offset in the dense rows it goes before.
         sparse = [(j, _records(*items[j])) for j in range(len(items)) if j not in dense]
