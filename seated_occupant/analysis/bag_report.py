@@ -93,7 +93,7 @@ def report_dict(result: ProcessResult, *, options: dict[str, Any], output_dir: P
         s = result.settings.sth_settings()
         report["sth_whole_record_missing"] = (
             f"no whole-record STH (and no sth.png / weighted_spectra.png): {result.duration_s:.1f} s of input "
-            f"give fewer than {s.min_averages} Welch segments of {1 / s.resolution_hz:g} s at "
+            f"give fewer than {s.min_averages} Welch segments of {1 / result.settings.sth_resolution_hz:g} s at "
             f"{s.overlap * 100:g} % overlap" if sth is None else
             "no whole-record STH peak: no coherent, excited bin in the STH band")
     return report
