@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from datetime import datetime, timezone
 from typing import Any
 
-from seated_occupant.cli._common import Parser, emit, to_json
+from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, run, to_json
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -35,8 +35,12 @@ def _qos(profiles: Sequence[Any]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit code."""
+    """Entry point; returns the exit code (0, 2 unusable bag, 130 SIGINT)."""
     args = _parser().parse_args(argv)
+    return run("bag_info", lambda: _main(args))
+
+
+def _main(args: argparse.Namespace) -> int:
     from seated_occupant.errors import SeatedOccupantError
     from seated_occupant.io.bag_reader import open_bag
 
@@ -44,10 +48,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         info = open_bag(args.bag, salvage=args.salvage)
     except SeatedOccupantError as exc:
         print(f"bag_info: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("bag_info: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_USAGE
     size = sum(f.stat().st_size for f in info.files)
     duration = max(0, info.end_ns - info.start_ns)
     if args.json:

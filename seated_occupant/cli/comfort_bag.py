@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from seated_occupant.cli._common import emit, to_json
+from seated_occupant.cli._common import EXIT_USAGE, emit, to_json
 
 __all__ = ["add_bag_options", "is_bag", "main_bag"]
 
@@ -97,10 +97,7 @@ def main_bag(args: argparse.Namespace) -> int:
                              provenance={"seated_occupant.version": __version__})
         report = report_dict(result, options=options, output_dir=Path("."))
         report["provenance"]["tool"] = "comfort"
-    except SeatedOccupantError as error:
+    except SeatedOccupantError as error:  # SIGINT: the comfort command's run() makes it one line and 130
         print(f"comfort: error: {error}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("comfort: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_USAGE
     return emit("comfort", to_json(report) if args.json else _table(report, axes))
