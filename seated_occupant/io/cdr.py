@@ -194,13 +194,18 @@ class MessagePacker:
         return bytes(buffer)
 
 
+def float_fields(layout: CdrLayout) -> tuple[str, ...]:
+    """The float64 fields of ``layout`` in the order of the serialized message (declaration order)."""
+    return tuple(sorted((p for p, s in layout.slots.items() if s.dtype == "<f8"), key=lambda p: layout.slots[p].offset))
+
+
 def packer(layout: CdrLayout, fields: Sequence[str] | None = None) -> MessagePacker:
     """A :class:`MessagePacker` of ``layout`` for the float64 ``fields`` (default: every float64 slot, in
     the order of the serialized message, i.e. declaration order). Every ``...stamp.sec`` / ``...stamp.nanosec``
     pair of slots (a message's ``header.stamp``, a MarkerArray's ``m<i>.stamp``) takes the message's stamp.
     """
     if fields is None:
-        fields = sorted((p for p, s in layout.slots.items() if s.dtype == "<f8"), key=lambda p: layout.slots[p].offset)
+        fields = float_fields(layout)
     offsets = []
     for path in fields:
         slot = layout.field(path)

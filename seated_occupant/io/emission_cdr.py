@@ -53,6 +53,20 @@ def _probe_layout(store: Any, msgtype: str, message: Any, leaves: Sequence[tuple
     return cdr.CdrLayout(msgtype=msgtype, strings=strings, size=len(template), template=template, slots=slots)
 
 
+def _float_values(payload: Any) -> list[float]:
+    """The float64 fields of a fixed-layout payload in message declaration order, which is the order of its
+    layout's float64 slots (:func:`cdr.float_fields`)."""
+    if isinstance(payload, JointStateData):
+        return [*payload.position.tolist(), *payload.velocity.tolist()]
+    if isinstance(payload, AccelData):
+        return [*payload.linear, *payload.angular]
+    if isinstance(payload, Vector3Data):
+        return list(payload)
+    if isinstance(payload, MarkerArrayData):
+        return np.concatenate([np.ravel(m.points) for m in payload.markers]).astype(np.float64, copy=False).tolist()
+    raise TypeError(f"no fixed layout for payload {type(payload).__name__}")
+
+
 def _marker_signature(payload: MarkerArrayData) -> tuple[Any, ...]:
     """What fixes a MarkerArray's byte layout apart from stamps and point coordinates."""
     return tuple((m.namespace, m.id, m.type, np.shape(m.points), tuple(m.scale), tuple(m.color))
@@ -122,19 +136,12 @@ class EmissionEncoder:
         The same bytes as :meth:`encode` and :meth:`serialize` give for it.
         """
         data = emission.payload
-        values: Sequence[float]  # in declaration order, the packer's order (cdr.packer's default)
         if isinstance(data, JointStateData):
             key: tuple[Any, ...] = ("joint", emission.frame_id, data.name)
-            values = (*data.position.tolist(), *data.velocity.tolist())
-        elif isinstance(data, AccelData):
+        elif isinstance(data, (AccelData, Vector3Data)):
             key = (emission.topic.ros_type, emission.frame_id)
-            values = (*data.linear, *data.angular)
-        elif isinstance(data, Vector3Data):
-            key = (emission.topic.ros_type, emission.frame_id)
-            values = data
         elif isinstance(data, MarkerArrayData):
             key = ("markers", emission.frame_id, _marker_signature(data))
-            values = np.concatenate([np.ravel(m.points) for m in data.markers]).astype(np.float64, copy=False).tolist()
         else:
             return None
         packer = self._packers.get(key)
@@ -143,7 +150,7 @@ class EmissionEncoder:
             if layout is None:
                 return None
             packer = self._packers[key] = cdr.packer(layout)
-        return packer.pack(emission.stamp_ns, values)
+        return packer.pack(emission.stamp_ns, _float_values(data))
 
     def pack_block(self, block: SampleBlock) -> list[bytes]:
         """The CDR bytes of each message of a per-sample block, one at a time (:meth:`pack_one`'s packing;
@@ -176,48 +183,18 @@ class EmissionEncoder:
         return batch
 
     def _encode_group(self, group: list[Emission]) -> tuple[np.ndarray, np.ndarray | list[bytes]]:
+        """One topic's emissions: column by column where they all share one fixed layout (same frame_id,
+        joint names or marker structure), else one by one through rosbags."""
         stamps = np.fromiter((e.stamp_ns for e in group), dtype=np.int64, count=len(group))
-        first = group[0]
-        payload = first.payload
-        frame_id = first.frame_id
-        if isinstance(payload, Vector3Data) and all(e.frame_id == frame_id for e in group):
-            xyz = np.array([e.payload for e in group], dtype=np.float64).reshape(-1, 3)
-            layout = self._fixed(first.topic.ros_type, frame_id)
-            return stamps, cdr.encode(layout, len(group), {"header.stamp": stamps, "vector.x": xyz[:, 0],
-                                                           "vector.y": xyz[:, 1], "vector.z": xyz[:, 2]})
-        same_frame = all(e.frame_id == frame_id for e in group)
-        if isinstance(payload, AccelData) and same_frame:
-            accels = [cast(AccelData, e.payload) for e in group]
-            rows = np.array([(*a.linear, *a.angular) for a in accels], dtype=np.float64).reshape(-1, 6)
-            columns: dict[str, Any] = {"header.stamp": stamps}
-            for k, path in enumerate(("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")):
-                columns[f"accel.{path}"] = rows[:, k]
-            return stamps, cdr.encode(self._fixed(first.topic.ros_type, frame_id), len(group), columns)
-        if isinstance(payload, JointStateData) and same_frame:
-            joints = [cast(JointStateData, e.payload) for e in group]
-            if all(j.name == payload.name for j in joints):
-                layout = self._joint_layout(frame_id, payload.name)
-                position = np.array([j.position for j in joints], dtype=np.float64)
-                velocity = np.array([j.velocity for j in joints], dtype=np.float64)
-                joint_columns: dict[str, Any] = {"header.stamp": stamps}
-                for k in range(len(payload.name)):
-                    joint_columns[f"position.{k}"] = position[:, k]
-                    joint_columns[f"velocity.{k}"] = velocity[:, k]
-                return stamps, cdr.encode(layout, len(group), joint_columns)
-        if isinstance(payload, MarkerArrayData) and same_frame:
-            signature = _marker_signature(payload)
-            arrays = [cast(MarkerArrayData, e.payload) for e in group]
-            if all(_marker_signature(a) == signature for a in arrays):
-                layout = self._marker_layout(first)
-                marker_columns: dict[str, Any] = {}
-                for i in range(len(payload.markers)):
-                    marker_columns[f"m{i}.stamp"] = stamps
-                    points = np.array([a.markers[i].points for a in arrays], dtype=np.float64).reshape(
-                        len(group), -1)
-                    for k in range(points.shape[1]):
-                        marker_columns[f"m{i}.p{k}"] = points[:, k]
-                return stamps, cdr.encode(layout, len(group), marker_columns)
-        return stamps, [self.serialize(e) for e in group]
+        layout = self.layout(group[0])
+        if layout is None or any(self.layout(e) is not layout for e in group[1:]):
+            return stamps, [self.serialize(e) for e in group]
+        fields = cdr.float_fields(layout)
+        rows = np.array([_float_values(e.payload) for e in group], dtype=np.float64).reshape(len(group), len(fields))
+        # Every header stamp of the message (a MarkerArray has one per marker) takes the emission's stamp.
+        columns: dict[str, Any] = {path[: -len(".sec")]: stamps for path in layout.slots if path.endswith("stamp.sec")}
+        columns.update({path: rows[:, k] for k, path in enumerate(fields)})
+        return stamps, cdr.encode(layout, len(group), columns)
 
     def _marker_layout(self, emission: Emission) -> cdr.CdrLayout:
         """Layout of a MarkerArray of fixed structure (markers, point counts, scales, colours, frame_id): the
