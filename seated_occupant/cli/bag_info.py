@@ -42,10 +42,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _main(args: argparse.Namespace) -> int:
     from seated_occupant.errors import SeatedOccupantError
-    from seated_occupant.io.bag_reader import open_bag
+    from seated_occupant.io.bag_reader import check_readable, open_bag
 
     try:
         info = open_bag(args.bag, salvage=args.salvage)
+        if not args.salvage:
+            check_readable(info)  # a folder is described from metadata.yaml: its damaged .mcap is found here
     except SeatedOccupantError as exc:
         print(f"bag_info: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -154,3 +154,11 @@ def test_bag_info_text_and_json(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert bag_info.main([str(cut)]) == 2
     assert "truncated or corrupt" in capsys.readouterr().err
     assert bag_info.main([str(cut), "--salvage"]) == 0
+    capsys.readouterr()
+    # A bag folder is described from its metadata.yaml; its truncated .mcap is still named.
+    folder = tmp_path / "cut_folder"
+    folder.mkdir()
+    (folder / "metadata.yaml").write_bytes((out / "metadata.yaml").read_bytes())
+    (folder / "bag_0.mcap").write_bytes((out / "bag_0.mcap").read_bytes()[:3000])
+    assert bag_info.main([str(folder)]) == 2
+    assert "bag_0.mcap: truncated or corrupt" in capsys.readouterr().err
