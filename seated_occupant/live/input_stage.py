@@ -1,7 +1,7 @@
 """The live pipeline's input stage: the rules every floor sample passes before the model sees it. No ROS.
 
 One implementation for one sample (:meth:`InputStage.take`) and for the clean runs of a chunk
-(:meth:`InputStage.clean_runs`, :meth:`InputStage.continues`, :meth:`InputStage.to_floor`,
+(:meth:`InputStage.columns`, :meth:`InputStage.continues`, :meth:`InputStage.to_floor`,
 :meth:`InputStage.advance`), so chunked and one-at-a-time input give the same samples. The rules, in order:
 
 1. **Values**: every axis finite and within :data:`~seated_occupant.limits.MAX_ACCELERATION_MPS2`, else
@@ -35,6 +35,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from seated_occupant.errors import InputSignalError
 from seated_occupant.limits import MAX_ACCELERATION_MPS2
 from seated_occupant.live.outputs import EventKind, EventLevel, PipelineEvent
 from seated_occupant.live.parameters import LiveSettings
@@ -245,6 +246,19 @@ class InputStage:
         self.last_ns = None
 
     # ---- columns ----------------------------------------------------------------------------------------
+
+    def columns(self, stamps_ns: np.ndarray, accel: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """A chunk's stamps as (n,) int64 and samples as (n, 3) float64 (InputSignalError when they do not
+        pair up or the stamps are not integer ns), with :meth:`clean_runs` of them."""
+        stamps = np.asarray(stamps_ns).reshape(-1)
+        samples = np.asarray(accel, dtype=np.float64).reshape(-1, 3)
+        if samples.shape[0] != stamps.shape[0]:
+            raise InputSignalError(f"floor samples: {stamps.shape[0]} stamps but {samples.shape[0]} samples")
+        if not np.issubdtype(stamps.dtype, np.integer):
+            raise InputSignalError(f"floor samples: stamps must be integer nanoseconds, got dtype {stamps.dtype}")
+        stamps = stamps.astype(np.int64, copy=False)
+        return (stamps, samples, *self.clean_runs(stamps, samples))
 
     def clean_runs(self, stamps: np.ndarray, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For stamps (n,) int64 and sensor samples (n, 3): whether each passes rules 1-2 without help (no

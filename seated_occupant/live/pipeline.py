@@ -26,21 +26,15 @@ API::
     pipeline.update_settings(metrics_period_s=0.5)   # run-time changeable settings only
     pipeline.topics                  # the TopicSpec of every topic it may emit
 
-The input rules (values, zero stamps, the timeline, rotation and gravity) are the input stage's: every
-sample is used, held, or dropped and counted, and no single sample decides the timeline. A stamp gap up to
-``max_gap_s`` is bridged by the first-order hold of the model and of the grid; a stream that restarts
-(after a longer gap, or back in time: a looped replay) restarts the occupant from equilibrium, the running
-r.m.s. and the STH window there (doses carry on). An integration that diverges restarts the occupant from
-equilibrium at that sample and is counted. Comfort bands and health zones change (status text and an
-event) only once the value has left the present band by :data:`BAND_HYSTERESIS` (relative).
-
-Schedules run on input-stamp time only: a scheduled stage falls due at the first sample whose stamp
-reaches it, and its snapshot is stamped with that sample's stamp. ``push_many`` / ``push_columns`` take runs
-of clean samples between two scheduled outputs as arrays (stepper, grid and metric streams in one call
-each) and every other sample as ``push`` does, with the same arithmetic in the same order, so chunked and
-one-at-a-time input give identical emissions (``test/live/test_pipeline.py`` checks it). Cost: about
-25 us per sample one at a time with every output on; about 3 us in chunks of 5000 (1 kHz, the
-metrics every 0.1 s included).
+The rules are the stages': the input rules (values, zero stamps, the timeline, rotation and gravity) in
+:mod:`.input_stage`; a gap up to ``max_gap_s`` is bridged by the first-order hold of the model and of the
+grid, and a stream that restarts (a longer gap, or back in time) restarts the occupant, the running r.m.s.
+and the STH window there while the doses carry on; a diverging integration restarts the occupant
+(:mod:`.occupant_stage`); bands change with hysteresis (:mod:`.bands`). Schedules run on input-stamp time
+(:class:`~.stages.Scheduler`). ``push_many`` / ``push_columns`` take runs of clean samples between two
+scheduled outputs as arrays and every other sample as ``push`` does, with the same arithmetic in the same
+order, so chunked and one-at-a-time input give identical emissions (``test/live/test_pipeline.py``). Cost:
+about 25 us per sample one at a time with every output on; about 3 us in chunks of 5000 (1 kHz).
 """
 
 from __future__ import annotations
@@ -51,7 +45,7 @@ from typing import TypeVar
 
 import numpy as np
 
-from seated_occupant.errors import DivergenceError, InputSignalError, SeatedOccupantError
+from seated_occupant.errors import DivergenceError, SeatedOccupantError
 from seated_occupant.limits import STANDARD_GRAVITY_MPS2
 from seated_occupant.live import topics as T
 from seated_occupant.live.bands import BAND_HYSTERESIS
@@ -70,7 +64,7 @@ from seated_occupant.live.outputs import (
 )
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.snapshots import ComfortSnapshot, OccupantSample, Snapshot
-from seated_occupant.live.stages import STAGES, Requires, Schedule, ScheduledStage, Scheduler, StageContext, StageSpec
+from seated_occupant.live.stages import ScheduledStage, Scheduler, StageContext, StageSet
 from seated_occupant.live.status import LOW_RATE_WARN_HZ, STATUS_COUNTS, PipelineStatus
 from seated_occupant.occupant.model import OccupantModel, load_model
 
@@ -103,9 +97,7 @@ class LivePipeline:
         self._grid: UniformGrid | None = None
         self._pending = PendingRows()  # rows held until the grid rate is known
         self._no_metrics = ""
-        self._built: set[str] = set()
-        self._scheduled: list[tuple[StageSpec, ScheduledStage]] = []  # in table order
-        self._once: list[ScheduledStage] = []  # run with the first published occupant sample
+        self._stages = StageSet()
         self._comfort: ComfortStage | None = None
         self._latest: dict[type, Snapshot] = {}
         self._build()
@@ -116,21 +108,9 @@ class LivePipeline:
             self.status.metrics = f"running on a {s.metrics_rate_hz:.6g} Hz grid (metrics_rate_hz)"
 
     def _build(self) -> None:
-        """Build the stages of the table whose requirements are met now; all of them or none (a stage that
-        cannot run at the grid rate raises, and none of the new ones is kept)."""
-        have = {Requires.MODEL} if self._occupant is not None else set()
-        if self._grid is not None:
-            have.add(Requires.GRID)
-        context = StageContext(self.settings, self._sensor, self._occupant, self._grid)
-        new = [(spec, spec.build(context)) for spec in STAGES if spec.build is not None
-               and spec.name not in self._built and set(spec.requires) <= have]
-        self._built.update(spec.name for spec, _ in new)
-        self._once += [stage for spec, stage in new if spec.schedule is Schedule.ONCE]
-        order = {spec.name: i for i, spec in enumerate(STAGES)}
-        self._scheduled = sorted(self._scheduled + [(spec, stage) for spec, stage in new
-                                                    if spec.schedule is not Schedule.ONCE],
-                                 key=lambda item: order[item[0].name])
-        self._comfort = next((st for _, st in self._scheduled if isinstance(st, ComfortStage)), None)
+        """Build the table's stages whose requirements are met now (StageSet.build: all or none)."""
+        self._stages.build(StageContext(self.settings, self._sensor, self._occupant, self._grid))
+        self._comfort = self._stages.find(ComfortStage)
 
     # ---- public API -------------------------------------------------------------------------------------
 
@@ -166,18 +146,11 @@ class LivePipeline:
         outputs go through the stepper and the grid as arrays; any other sample takes the one-sample path.
         Both do the same arithmetic in the same order, so the messages are identical.
         """
-        stamps = np.asarray(stamps_ns).reshape(-1)
-        samples = np.asarray(accel, dtype=np.float64).reshape(-1, 3)
-        if samples.shape[0] != stamps.shape[0]:
-            raise InputSignalError(f"floor samples: {stamps.shape[0]} stamps but {samples.shape[0]} samples")
-        if not np.issubdtype(stamps.dtype, np.integer):
-            raise InputSignalError(f"floor samples: stamps must be integer nanoseconds, got dtype {stamps.dtype}")
-        stamps = stamps.astype(np.int64, copy=False)
+        stamps, samples, good, breaks = self._input.columns(stamps_ns, accel)
         n = stamps.shape[0]
         received = None if receive_ns is None else np.broadcast_to(np.asarray(receive_ns), stamps.shape)
         sink = ColumnSink(self._emitter)
         events: list[PipelineEvent] = []
-        good, breaks = self._input.clean_runs(stamps, samples)
         i = 0
         while i < n:
             if not (good[i] and self._fast_ready() and self._input.continues(int(stamps[i]))):
@@ -252,9 +225,9 @@ class LivePipeline:
                     own = OccupantSample(stamp, row)
                     produced.append(own)
                     self._emitter.occupant_sample(own, emissions)
-                if self._once:
-                    self._run(self._once, stamp, emissions, events, produced)
-                    self._once = []
+                if self._stages.once:
+                    once, self._stages.once = self._stages.once, []
+                    self._run(once, stamp, emissions, events, produced)
                 if on_sample is not None:
                     on_sample(emissions)
                     emissions.clear()
@@ -267,8 +240,7 @@ class LivePipeline:
         self._to_grid(stamp, t, values, events)
         due = self._schedules.due(stamp, self.settings)
         if due:
-            self._run([stage for spec, stage in self._scheduled if spec.schedule in due], stamp, emissions, events,
-                      produced)
+            self._run(self._stages.due(due), stamp, emissions, events, produced)
 
     def _run(self, stages: list[ScheduledStage], stamp_ns: int, emissions: list[Emission],
              events: list[PipelineEvent], produced: list[Snapshot]) -> None:
@@ -348,7 +320,8 @@ class LivePipeline:
     def _fast_ready(self) -> bool:
         """Whether the array path applies: the grid rate is known (or has failed), the first sample is in and
         the once-only stages have run."""
-        return self._origin_ns is not None and (self._grid is not None or bool(self._no_metrics)) and not self._once
+        grid_known = self._grid is not None or bool(self._no_metrics)
+        return self._origin_ns is not None and grid_known and not self._stages.once
 
     def _take_one(self, stamp: int, row: np.ndarray, receive_ns: int | None, sink: ColumnSink,
                   events: list[PipelineEvent]) -> None:
@@ -400,8 +373,7 @@ class LivePipeline:
             emissions: list[Emission] = []
             due_now = self._schedules.due(st.last_stamp_ns, self.settings)
             if due_now:
-                self._run([stage for spec, stage in self._scheduled if spec.schedule in due_now], st.last_stamp_ns,
-                          emissions, events, sink.snapshots)
+                self._run(self._stages.due(due_now), st.last_stamp_ns, emissions, events, sink.snapshots)
             sink.add_emissions(emissions)
             start = end
         st.recent_stamps_ns.extend(stamps[-(st.recent_stamps_ns.maxlen or m):].tolist())

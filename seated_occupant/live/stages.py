@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from enum import Enum
-from typing import NamedTuple, Protocol
+from typing import NamedTuple, Protocol, TypeVar
 
 from seated_occupant.live.comfort_stage import ComfortStage
 from seated_occupant.live.grid import UniformGrid
@@ -33,8 +33,8 @@ from seated_occupant.live.snapshots import (
 )
 from seated_occupant.live.sth_stage import SthStage
 
-__all__ = ["PERIODIC", "STAGES", "Requires", "Schedule", "ScheduledStage", "Scheduler", "StageContext", "StageSpec",
-           "markdown_table"]
+__all__ = ["PERIODIC", "STAGES", "Requires", "Schedule", "ScheduledStage", "Scheduler", "StageContext", "StageSet",
+           "StageSpec", "markdown_table"]
 
 
 class Schedule(str, Enum):
@@ -119,6 +119,41 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec("sth", "grid: base_accel, head_z", (SthSnapshot,), Schedule.STH, (_M, _G), _sth),
     StageSpec("posture", "occupant (last row)", (PostureSnapshot,), Schedule.MARKERS, (_M,), _posture),
 )
+
+
+_T = TypeVar("_T")
+
+
+class StageSet:
+    """The stages of :data:`STAGES` built so far, in table order: the scheduled ones and the once-only ones
+    not yet run."""
+
+    def __init__(self) -> None:
+        self._built: set[str] = set()
+        self.scheduled: list[tuple[StageSpec, ScheduledStage]] = []
+        self.once: list[ScheduledStage] = []
+
+    def build(self, context: StageContext) -> None:
+        """Build every stage whose requirements ``context`` meets and that is not built yet; all of them or
+        none (a builder that raises, e.g. at a grid rate too low for a stage, leaves the set as it was)."""
+        have = {Requires.MODEL} if context.occupant is not None else set()
+        if context.grid is not None:
+            have.add(Requires.GRID)
+        new = [(spec, spec.build(context)) for spec in STAGES
+               if spec.build is not None and spec.name not in self._built and set(spec.requires) <= have]
+        self._built.update(spec.name for spec, _ in new)
+        self.once += [stage for spec, stage in new if spec.schedule is Schedule.ONCE]
+        order = {spec.name: i for i, spec in enumerate(STAGES)}
+        scheduled = self.scheduled + [(spec, stage) for spec, stage in new if spec.schedule is not Schedule.ONCE]
+        self.scheduled = sorted(scheduled, key=lambda item: order[item[0].name])
+
+    def due(self, schedules: tuple[Schedule, ...]) -> list[ScheduledStage]:
+        """The scheduled stages of these schedules, in table order."""
+        return [stage for spec, stage in self.scheduled if spec.schedule in schedules]
+
+    def find(self, kind: type[_T]) -> _T | None:
+        """The built scheduled stage of this class, if any."""
+        return next((stage for _, stage in self.scheduled if isinstance(stage, kind)), None)
 
 
 class Scheduler:
