@@ -66,6 +66,8 @@ class Emitter:
     def __init__(self, settings: LiveSettings) -> None:
         self.frame_id = settings.frame_id
         self.sensor = T.sensor_location_name(settings.sensor_location)
+        #: every topic this pipeline may emit, in order of first emission
+        self.topics = T.output_topics(settings.sensor_location)
         self._metric_topics = {location: tuple(T.comfort_topic(location, *m) for m in T.COMFORT_METRICS)
                                for location in (self.sensor, "head", "trunk")}
         self._exposure_topic = T.comfort_topic(self.sensor, *T.EXPOSURE_METRIC)

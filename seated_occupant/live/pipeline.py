@@ -47,7 +47,6 @@ import numpy as np
 
 from seated_occupant.errors import DivergenceError, SeatedOccupantError
 from seated_occupant.limits import STANDARD_GRAVITY_MPS2
-from seated_occupant.live import topics as T
 from seated_occupant.live.bands import BAND_HYSTERESIS
 from seated_occupant.live.comfort_stage import ComfortStage, LocationMetrics
 from seated_occupant.live.emission import JOINT_NAMES, ColumnSink, Emitter
@@ -80,17 +79,16 @@ class LivePipeline:
 
     def __init__(self, settings: LiveSettings | None = None, *, model: OccupantModel | None = None) -> None:
         self.settings = s = LiveSettings() if settings is None else settings
-        self._sensor = T.sensor_location_name(s.sensor_location)
+        self._emitter = Emitter(s)  # the only place topics are chosen
         self.model: OccupantModel | None = None
         if s.model_driven:
             self.model = model if model is not None else load_model(s.occupant_file or None)
-        self.topics = T.output_topics(s.sensor_location)
+        self.topics = self._emitter.topics
         self.status = PipelineStatus(model="running" if s.model_driven else
                                      "not run: the sensor is on the seat surface (seat metrics only)")
         self._occupant = None if self.model is None else OccupantStage(self.model, s, self.status)
         gravity = self.model.params.gravity if self.model is not None else STANDARD_GRAVITY_MPS2
         self._input = InputStage(s, gravity, self.status)
-        self._emitter = Emitter(s)
         self._schedules = Scheduler()
         self._origin_ns: int | None = None
         self._bridged_ns: float | None = None  # an interval longer than this is a bridged gap (rate known)
@@ -109,7 +107,7 @@ class LivePipeline:
 
     def _build(self) -> None:
         """Build the table's stages whose requirements are met now (StageSet.build: all or none)."""
-        self._stages.build(StageContext(self.settings, self._sensor, self._occupant, self._grid))
+        self._stages.build(StageContext(self.settings, self._emitter.sensor, self._occupant, self._grid))
         self._comfort = self._stages.find(ComfortStage)
 
     # ---- public API -------------------------------------------------------------------------------------
