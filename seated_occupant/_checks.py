@@ -83,10 +83,13 @@ def within(what: str, value: object, *, low: float = -math.inf, high: float = ma
     return result
 
 
-def integer(what: str, value: object, *, minimum: int, error: type[Exception] = ParameterError) -> int:
-    """``value`` as an int >= ``minimum`` (bools and floats refused)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or int(value) < minimum:
-        raise _reject(what, value, "", f"an integer >= {minimum}", error)
+def integer(what: str, value: object, *, minimum: int, maximum: int | None = None, unit: str = "",
+            error: type[Exception] = ParameterError) -> int:
+    """``value`` as an int >= ``minimum`` (and <= ``maximum`` if given; bools and floats refused)."""
+    expected = f"an integer >= {minimum}" if maximum is None else f"an integer in [{minimum}, {maximum}]"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or int(value) < minimum or (
+            maximum is not None and int(value) > maximum):
+        raise _reject(what, value, "", f"{expected} {unit}".rstrip(), error)
     return int(value)
 
 

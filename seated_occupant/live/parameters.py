@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import TYPE_CHECKING, Any, NamedTuple
 
+from seated_occupant import _checks
 from seated_occupant.errors import ParameterError
 
 if TYPE_CHECKING:
@@ -52,30 +53,22 @@ class ParameterSpec(NamedTuple):
     description: str
 
     def check(self, value: object) -> Any:
-        """``value`` converted to the setting's Python type, or ParameterError naming setting and value."""
-        if self.type is ParameterType.BOOL:
-            if not isinstance(value, bool):
-                raise ParameterError(f"parameter {self.name!r}: value {value!r} is not a bool")
-            return value
-        if self.type is ParameterType.STRING:
-            if not isinstance(value, str):
-                raise ParameterError(f"parameter {self.name!r}: value {value!r} is not a string")
-            if self.choices and value not in self.choices:
-                raise ParameterError(
-                    f"parameter {self.name!r}: value {value!r} is not allowed; expected one of "
-                    f"{', '.join(self.choices)}")
-            return value
-        integer = self.type is ParameterType.INTEGER
-        numeric = isinstance(value, int) if integer else isinstance(value, (int, float))
-        if isinstance(value, bool) or not numeric:
-            kind = "an integer" if integer else "a number"
-            raise ParameterError(f"parameter {self.name!r}: value {value!r} is not {kind}")
-        number = int(value) if integer else float(value)  # type: ignore[call-overload,arg-type]
-        if not math.isfinite(number) or (self.low is not None and number < self.low) or (
-                self.high is not None and number > self.high):
-            raise ParameterError(
-                f"parameter {self.name!r}: value {value!r} is out of range {self.range_text} {self.unit}".rstrip())
-        return number
+        """``value`` as the setting's Python type, or ParameterError in the package's one style
+        (:mod:`seated_occupant._checks`: ``parameter 'name': value unit, expected ...``)."""
+        what = f"parameter {self.name!r}"
+        if self.type is ParameterType.INTEGER:
+            low, high = (None if b is None else int(b) for b in (self.low, self.high))
+            return _checks.integer(what, value, minimum=-(2 ** 63) if low is None else low, maximum=high,
+                                   unit=self.unit)
+        if self.type is ParameterType.DOUBLE:
+            return _checks.within(what, value, low=-math.inf if self.low is None else self.low,
+                                  high=math.inf if self.high is None else self.high, unit=self.unit)
+        kind, expected = (bool, "a bool") if self.type is ParameterType.BOOL else (str, "a string")
+        if not isinstance(value, kind):
+            raise ParameterError(f"{what}: {_checks.describe(value)} (a {type(value).__name__}), expected {expected}")
+        if self.choices and value not in self.choices:
+            raise ParameterError(f"{what}: {_checks.describe(value)}, expected one of {', '.join(self.choices)}")
+        return value
 
     @property
     def range_text(self) -> str:
@@ -186,7 +179,8 @@ class LiveSettings:
         for spec in PARAMETER_TABLE:
             object.__setattr__(self, spec.name, spec.check(getattr(self, spec.name)))
         if not self.frame_id.strip():
-            raise ParameterError("parameter 'frame_id': value '' is empty; give the output frame, e.g. seat_floor")
+            raise ParameterError(f"parameter 'frame_id': {_checks.describe(self.frame_id)}, expected a non-empty "
+                                 "frame id, e.g. seat_floor")
         _check_combinations(self)
 
     @property

@@ -47,12 +47,35 @@ def test_layouts_plot_only_published_topics() -> None:
 
 
 @pytest.mark.parametrize(("name", "value", "match"), [
-    ("metrics_period_s", 0.0, "out of range"), ("publish_every_n_samples", 1.5, "not an integer"),
-    ("input_kind", "g", "not allowed"), ("max_gap_s", "0.1", "not a number"), ("frame_id", " ", "empty"),
+    ("metrics_period_s", 0.0, r"0.0 s, expected a finite number in \[0.01, 60\] s"),
+    ("publish_every_n_samples", 1.5, r"1.5, expected an integer in \[1, 10000\] samples"),
+    ("input_kind", "g", "'g', expected one of specific_force, acceleration"),
+    ("max_gap_s", "0.1", r"'0.1' \(a str\), expected a finite number"), ("frame_id", " ", "expected a non-empty"),
     ("sth_band_low_hz", 30.0, "not below")])
 def test_bad_settings_are_refused_naming_them(name: str, value: object, match: str) -> None:
     with pytest.raises(ParameterError, match=f"{name}.*{match}"):
         LiveSettings.from_mapping({name: value})
+
+
+def _bad_values(spec: parameters.ParameterSpec) -> list[object]:
+    if spec.type is parameters.ParameterType.STRING:
+        return [3, True] + (["not_a_choice"] if spec.choices else [])
+    values: list[object] = [True, "1", float("nan")]
+    values += [spec.low - 1] if spec.low is not None else []
+    values += [spec.high + 1] if spec.high is not None else []
+    return values + ([1.5] if spec.type is parameters.ParameterType.INTEGER else [])
+
+
+@pytest.mark.parametrize("spec", PARAMETER_TABLE, ids=[s.name for s in PARAMETER_TABLE])
+def test_every_setting_is_checked_in_the_package_style(spec: parameters.ParameterSpec) -> None:
+    # The one argument-check style (seated_occupant._checks): "what: value, expected ...", one short line.
+    for value in _bad_values(spec):
+        with pytest.raises(ParameterError) as caught:
+            spec.check(value)
+        message = str(caught.value)
+        assert re.match(rf"^parameter '{spec.name}': .+, expected .+$", message) and "\n" not in message, message
+        assert len(message) < 200 and ("(a bool)" in message) == isinstance(value, bool), message
+    assert spec.check(spec.default) == spec.default
 
 
 def test_unknown_parameter_is_refused() -> None:

@@ -204,7 +204,7 @@ def test_schedules_run_on_stamp_time_and_runtime_changes_apply() -> None:
     assert np.all(np.diff(markers) == 100_000_000)
     with pytest.raises(ValueError, match="max_gap_s.*read-only"):
         pipeline.update_settings(max_gap_s=0.5)
-    with pytest.raises(ValueError, match="metrics_period_s.*out of range"):
+    with pytest.raises(ValueError, match="metrics_period_s.*-1.0 s, expected a finite number in"):
         pipeline.update_settings(metrics_period_s=-1.0)
 
 
