@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import difflib
 import time
-from collections.abc import Sequence
-from typing import Any, cast
+from collections.abc import Callable, Sequence
+from typing import Any, TypeVar, cast
 
 import numpy as np
 from geometry_msgs.msg import AccelStamped
@@ -37,6 +37,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import Imu
@@ -59,10 +60,19 @@ from seated_occupant.live.outputs import (
 from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSettings, ParameterSpec, ParameterType
 from seated_occupant.live.pipeline import JOINT_NAMES, LivePipeline, warm_up
 from seated_occupant.live.posture import posture_markers
-from seated_occupant.live.topics import DIAGNOSTICS, HEAD_ACCEL, JOINT_STATES, MARKERS, QosKind, comfort_topic
+from seated_occupant.live.topics import (
+    DIAGNOSTICS,
+    HEAD_ACCEL,
+    JOINT_STATES,
+    MARKERS,
+    QosKind,
+    TopicSpec,
+    comfort_topic,
+)
 from seated_occupant.occupant.model import OccupantModel
+from seated_occupant.ros._rclpy_private import InputWait, QueueTake, parameter_overrides
 from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile
-from seated_occupant.ros.wire import InputDecoder, InputWait, WireEncoder
+from seated_occupant.ros.wire import InputDecoder, WireEncoder
 
 __all__ = ["BURST_MAX", "BURST_MIN", "INPUT_QOS", "OccupantNode", "parameter_descriptor"]
 
@@ -70,6 +80,8 @@ __all__ = ["BURST_MAX", "BURST_MIN", "INPUT_QOS", "OccupantNode", "parameter_des
 #: 5 ms of slack, less than a Python process can be sure of on a busy machine.
 INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
                        durability=DurabilityPolicy.VOLATILE)
+
+_E = TypeVar("_E")  # a publisher or a subscription
 
 _MAX_DRAIN = 256  # messages taken in one callback before the executor runs the other callbacks
 #: How long one callback keeps taking input as it arrives before the executor's next round (timers,
@@ -123,22 +135,12 @@ def _as_declared(spec: ParameterSpec, value: Any) -> Any:
     return value
 
 
-def _overrides(node: Node) -> dict[str, Parameter]:
-    """The parameter overrides rcl gave this node (``-p``, ``--params-file``, ``parameter_overrides``).
-
-    rclpy keeps them in ``Node._parameter_overrides`` and has no public getter (rclcpp's is
-    ``get_parameter_overrides()``); without it the node would have to parse rcl's arguments again.
-    """
-    found = getattr(node, "_parameter_overrides", None)
-    return dict(found) if isinstance(found, dict) else {}
-
-
 class OccupantNode(Node):
     """Seat-floor acceleration in; occupant motion, comfort metrics, STH, markers and diagnostics out."""
 
     def __init__(self, node_name: str = "occupant_node", **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        overrides = _overrides(self)
+        overrides = parameter_overrides(self)
         given = {spec.name: _as_declared(spec, overrides[spec.name].value) for spec in PARAMETER_TABLE
                  if spec.name in overrides}
         settings = LiveSettings.from_mapping(given)  # ParameterError naming the first bad one
@@ -165,12 +167,11 @@ class OccupantNode(Node):
         # two waitables per publisher that every executor round walks, about 80 for the 40 outputs, which
         # cost more than a sample's processing at 1 kHz. A mismatched subscriber still warns on its side.
         quiet = PublisherEventCallbacks(use_default_callbacks=False)
-        self._publishers_by_topic = {
-            topic.name: self.create_publisher(message_class(topic.ros_type), topic.name, qos_profile(topic.qos),
-                                              event_callbacks=quiet)
-            for topic in self._pipeline.topics if topic is not DIAGNOSTICS}
-        self._diagnostics_pub = self.create_publisher(message_class(DIAGNOSTICS.ros_type), DIAGNOSTICS.name,
-                                                      qos_profile(DIAGNOSTICS.qos))
+        # Every output's history, depth and reliability can be overridden like the input's
+        # (qos_overrides./<topic>.publisher.depth, ...), as ros2/demos' talkers allow.
+        self._publishers_by_topic = {topic.name: self._publisher(topic, overrides, event_callbacks=quiet)
+                                     for topic in self._pipeline.topics if topic is not DIAGNOSTICS}
+        self._diagnostics_pub = self._publisher(DIAGNOSTICS, overrides)
         self._convert = Converter()
         self._encode = WireEncoder()
         self._encode.prepare(_layout_samples(settings.frame_id, model))
@@ -188,20 +189,32 @@ class OccupantNode(Node):
         imu = settings.input_type == "imu"
         self._decode = InputDecoder(Imu if imu else AccelStamped)
         self._input_kind = "sensor_msgs/msg/Imu" if imu else "geometry_msgs/msg/AccelStamped"
-        try:
-            self._subscription = self.create_subscription(
-                Imu if imu else AccelStamped, "imu", self._on_input, INPUT_QOS, raw=True,
-                qos_overriding_options=QoSOverridingOptions.with_default_policies())
-        except (RuntimeError, ValueError, TypeError) as error:  # rclpy's QoS override checks, rcl's RCLError
-            prefix = f"qos_overrides.{self.resolve_topic_name('imu')}.subscription."
-            named = sorted(repr(name) for name in overrides if name.startswith(prefix)) or ["of the input"]
-            text = " ".join(str(error).split()).split(", at /")[0]
-            raise ParameterError(f"parameter {', '.join(named)}: {text}") from None
+        self._subscription = self._overridable("imu", "subscription", overrides, lambda: self.create_subscription(
+            Imu if imu else AccelStamped, "imu", self._on_input, INPUT_QOS, raw=True,
+            qos_overriding_options=QoSOverridingOptions.with_default_policies()))
         self._input_wait = InputWait(self._subscription, self.context)
+        self._take_queued = QueueTake(self._subscription)
         self._warn_undeclared(overrides)
         self.get_logger().info(
             f"ready: subscribed to {self._subscription.topic_name} ({self._input_kind}, {settings.input_kind}) "
             f"after {time.perf_counter() - started:.1f} s (compiled kernels {compile_s:.1f} s)")
+
+    def _overridable(self, topic: str, side: str, overrides: dict[str, Parameter], create: Callable[[], _E]) -> _E:
+        """``create()`` of a publisher or subscription that takes QoS overrides; a bad override is a
+        :class:`ParameterError` naming it (rclpy raises RuntimeError, ValueError or TypeError)."""
+        try:
+            return create()
+        except (RuntimeError, ValueError, TypeError) as error:  # rclpy's QoS override checks, rcl's RCLError
+            prefix = f"qos_overrides.{self.resolve_topic_name(topic)}.{side}."
+            named = sorted(repr(name) for name in overrides if name.startswith(prefix)) or [f"of {topic}"]
+            text = " ".join(str(error).split()).split(", at /")[0]
+            raise ParameterError(f"parameter {', '.join(named)}: {text}") from None
+
+    def _publisher(self, topic: TopicSpec, overrides: dict[str, Parameter], **options: Any) -> Publisher:
+        """The publisher of one output topic, its QoS overridable (``qos_overrides./<topic>.publisher.*``)."""
+        return self._overridable(topic.name, "publisher", overrides, lambda: self.create_publisher(
+            message_class(topic.ros_type), topic.name, qos_profile(topic.qos),
+            qos_overriding_options=QoSOverridingOptions.with_default_policies(), **options))
 
     def _warn_undeclared(self, overrides: dict[str, Parameter]) -> None:
         """One warning naming every override that no declared parameter took (a typo, or a QoS override for
@@ -267,18 +280,6 @@ class OccupantNode(Node):
                                      "carries on (dropped_undecodable in /diagnostics)", 0,
                                      EventKind.UNDECODABLE),))
         return samples
-
-    def _take_queued(self, limit: int) -> list[bytes]:
-        """Up to ``limit`` serialized messages already waiting in the subscription's queue."""
-        handle, kind = self._subscription.handle, self._subscription.msg_type
-        out: list[bytes] = []
-        with handle:
-            while len(out) < limit:
-                taken = handle.take_message(kind, True)
-                if taken is None:
-                    break
-                out.append(taken[0])
-        return out
 
     def _process(self, samples: Sequence[tuple[int, float, float, float]]) -> None:
         """Samples (stamp ns, x, y, z) through the pipeline, their messages published in order."""

@@ -25,11 +25,13 @@ from seated_occupant.io.bag_metadata import QosProfile
 from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability
 from seated_occupant.io.bag_writer import TopicSpec
 from seated_occupant.io.cdr import header_stamp_ns
+from seated_occupant.ros._rclpy_private import QueueTake
 from seated_occupant.ros.replay import leads_with_header, message_class, to_qos_profile
 
 __all__ = ["OutputRecorder"]
 
 _RECORD_DEPTH = 10_000
+_DRAIN_MAX = 256  # messages of one topic taken per callback, so the other topics get their turn
 #: A topic without a header counts as complete after this long without a new message (s).
 HEADERLESS_QUIET_S = 0.5
 
@@ -65,6 +67,7 @@ class OutputRecorder:
         self._recent: dict[str, deque[int]] = {t: deque(maxlen=17) for t in self._topics}
         self._last_received: dict[str, float] = {}  # monotonic s of each topic's latest message
         self._subscriptions: dict[str, Any] = {}
+        self._take_queued: dict[str, QueueTake] = {}
         self._has_header: dict[str, bool] = {}
         self._metadata = metadata
         self._writer: Any = None
@@ -99,13 +102,22 @@ class OutputRecorder:
             self._has_header[topic] = leads_with_header(cls)
             self._writer.add_topic(TopicSpec(topic, types[0], offered_qos=tuple(_profile(o) for o in offered)))
             self._subscriptions[topic] = self._node.create_subscription(
-                cls, topic, lambda data, name=topic: self._on_message(name, data), to_qos_profile(spec), raw=True)
+                cls, topic, lambda data, name=topic: self._on_messages(name, data), to_qos_profile(spec), raw=True)
+            self._take_queued[topic] = QueueTake(self._subscriptions[topic])
             notes.append(f"recording {topic} ({types[0]}) with {spec.reliability.value}/{spec.durability.value}")
         return notes
 
     def unmatched(self) -> list[str]:
         """Subscribed topics whose subscription has not matched a publisher yet."""
         return [t for t, s in self._subscriptions.items() if s.get_publisher_count() == 0]
+
+    def _on_messages(self, topic: str, data: bytes) -> None:
+        """``data`` and what else is queued on ``topic`` (bounded): one executor round per message of a 1 kHz
+        topic costs more than writing it, and a recorder that falls behind loses what the publisher's
+        history no longer holds."""
+        self._on_message(topic, data)
+        for more in self._take_queued[topic](_DRAIN_MAX):
+            self._on_message(topic, more)
 
     def _on_message(self, topic: str, data: bytes) -> None:
         stamp = header_stamp_ns(data) if self._has_header[topic] else None

@@ -31,7 +31,7 @@ from sensor_msgs.msg import Imu
 
 from seated_occupant.live.outputs import Emission, SampleBlock
 
-__all__ = ["InputDecoder", "InputWait", "WireEncoder"]
+__all__ = ["InputDecoder", "WireEncoder"]
 
 _CDR_LE = b"\x00\x01"  # encapsulation kind CDR_LE (the options bytes that follow carry padding only)
 _STAMP = struct.Struct("<iI")
@@ -93,41 +93,6 @@ class InputDecoder:
         a = msg.linear_acceleration if self._type is Imu else msg.accel.linear
         stamp = msg.header.stamp
         return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec), a.x, a.y, a.z
-
-
-class InputWait:
-    """Waits up to a timeout for a message on one subscription, without an executor round.
-
-    The node's input callback uses it to stay with a steady stream for a few milliseconds: rclpy's
-    executor rebuilds its wait set from every entity of the node each round (100-300 us of CPU here),
-    this one holds the subscription alone. It uses rclpy's own wait set binding (the one its executors
-    use); where that is not available it reports "nothing arrived", and the executor takes over as before.
-    """
-
-    def __init__(self, subscription: Any, context: Any) -> None:
-        self._subscription, self._context = subscription, context
-        self._wait_set: Any = None
-        try:
-            from rclpy.impl.implementation_singleton import rclpy_implementation
-
-            with context.handle:
-                self._wait_set = rclpy_implementation.WaitSet(1, 0, 0, 0, 0, 0, context.handle)
-        except (ImportError, AttributeError, TypeError, RuntimeError):
-            self._wait_set = None
-
-    def wait(self, timeout_s: float) -> bool:
-        """Whether a message is ready within ``timeout_s`` (False at once when the context is shutting down)."""
-        wait_set = self._wait_set
-        if wait_set is None or not self._context.ok():
-            return False
-        try:
-            with self._subscription.handle, self._context.handle:
-                wait_set.clear_entities()
-                wait_set.add_subscription(self._subscription.handle)
-                wait_set.wait(int(timeout_s * 1e9))
-                return bool(wait_set.get_ready_entities("subscription"))
-        except Exception:  # noqa: BLE001 (a destroyed handle or shut-down context: the executor decides)
-            return False
 
 
 class WireEncoder:

@@ -7,6 +7,7 @@ Waits have generous hang guards and no timing assertions (a loaded 2-core machin
 from __future__ import annotations
 
 import math
+import re
 import time
 from collections import defaultdict
 from collections.abc import Callable, Iterator
@@ -26,6 +27,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
+from seated_occupant.errors import ParameterError  # noqa: E402
 from seated_occupant.live.parameters import PARAMETER_TABLE, LiveSettings, ParameterType  # noqa: E402
 from seated_occupant.live.pipeline import LivePipeline  # noqa: E402
 from seated_occupant.occupant.model import load_model  # noqa: E402
@@ -252,3 +254,51 @@ def test_parameters_service_namespaces_and_sim_time(ros: Any) -> None:
     finally:
         passenger.destroy_node()
         h.close()
+
+
+def test_node_runs_on_rclpy_public_api_alone(ros: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """With the private wait set and queue take unavailable (an rclpy whose internals moved), the executor
+    delivers every message one callback at a time: the same head accelerations, none lost."""
+    from seated_occupant.ros import _rclpy_private
+
+    monkeypatch.setattr(_rclpy_private.InputWait, "wait", lambda self, timeout_s: False)
+    monkeypatch.setattr(_rclpy_private.QueueTake, "__call__", lambda self, limit: [])
+    rate, n = 1000.0, 600
+    t = np.arange(n) / rate
+    a = np.sin(2 * math.pi * 4.0 * t)
+    stamps = T0_NS + np.arange(n, dtype=np.int64) * 1_000_000
+    node = OccupantNode(context=ros, parameter_overrides=RELIABLE_INPUT)
+    h = Harness(ros, node)
+    h.watch("/occupant/head/accel", AccelStamped)
+    try:
+        h.connect()
+        h.send(stamps, np.column_stack([np.zeros(n), np.zeros(n), G + a]))
+        h.settle("/occupant/head/accel", n)
+    finally:
+        h.close()
+    got = h.received["/occupant/head/accel"]
+    assert [stamp_ns(m.header.stamp) for m in got] == stamps.tolist()
+    reference = simulate_base_acceleration(load_model(), t, a).head_vertical_accel
+    head = np.array([m.accel.linear.z for m in got])
+    assert np.max(np.abs(head - reference)) < 1e-9 * np.sqrt(np.mean(reference ** 2))
+
+
+def test_output_qos_is_overridable_like_the_input(ros: Any) -> None:
+    """``qos_overrides./<topic>.publisher.*`` set an output's QoS (ros2/demos' qos_overrides talker); a bad one
+    is a ParameterError naming it."""
+    node = OccupantNode(context=ros, parameter_overrides=[
+        Parameter("qos_overrides./occupant/joint_states.publisher.depth", value=7),
+        Parameter("qos_overrides./occupant/joint_states.publisher.reliability", value="best_effort"),
+        Parameter("qos_overrides./diagnostics.publisher.depth", value=3)])
+    try:
+        by_topic = {p.topic_name: p.qos_profile for p in node.publishers}
+        assert by_topic["/occupant/joint_states"].depth == 7
+        assert by_topic["/occupant/joint_states"].reliability is ReliabilityPolicy.BEST_EFFORT
+        assert by_topic["/occupant/head/accel"].depth == 1000  # the others keep the table's profile
+        assert by_topic["/occupant/head/accel"].reliability is ReliabilityPolicy.RELIABLE
+        assert by_topic["/diagnostics"].depth == 3
+    finally:
+        node.destroy_node()
+    bad = "qos_overrides./occupant/head/accel.publisher.reliability"
+    with pytest.raises(ParameterError, match=re.escape(repr(bad))):
+        OccupantNode(context=ros, parameter_overrides=[Parameter(bad, value="sometimes")])
