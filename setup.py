@@ -148,6 +148,7 @@ setup(
             f"replay = {PACKAGE}.cli.replay:main",
             f"process = {PACKAGE}.cli.process:main",
             f"fleet = {PACKAGE}.cli.fleet:main",
+            f"exposure = {PACKAGE}.cli.exposure:main",
         ],
     },
 )
