@@ -27,7 +27,7 @@ LIGHT_MODULES = [
     "seated_occupant.cli.comfort",
     "seated_occupant.cli.model_report",
 ]
-COMMANDS = ["comfort", "model_report"]
+COMMANDS = ["comfort", "model_report", "exposure"]
 
 
 def _run(code: str) -> subprocess.CompletedProcess[str]:

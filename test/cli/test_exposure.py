@@ -130,7 +130,8 @@ def test_the_sheet_opens_with_every_number_equal_to_exposure_json_on_one_a4_page
     assert sheet.pdf_pages() == 1
 
 
-def test_a_bag_operation_is_measured_from_its_samples(tmp_path: Path, imu_bag: Callable[..., Path]) -> None:
+def test_a_bag_operation_is_measured_from_its_samples(tmp_path: Path, imu_bag: Callable[..., Path],
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
     """exposure BAG:2h BAG:1h --location seat-surface; the reused recording is a warning, not an error."""
     from seated_occupant.comfort.metrics import axis_metrics
     from seated_occupant.comfort.spinal_dose import record_spinal_dose
@@ -141,7 +142,7 @@ def test_a_bag_operation_is_measured_from_its_samples(tmp_path: Path, imu_bag: C
     z = 9.80665 + 1.5 * np.sin(2 * np.pi * 4.0 * t) + 6.0 * np.exp(-(((t - 5.0) / 0.02) ** 2))  # vibration and a shock
     bag = imu_bag(tmp_path / "drive", n, z, rate_hz=rate, speed=False)
     out = tmp_path / "out"
-    done = _run(f"{bag}:2h", f"{bag}:1h", "--out", out, "--location", "seat-surface", "--json")
+    done = _in_process(capsys, f"{bag}:2h", f"{bag}:1h", "--out", out, "--location", "seat-surface", "--json")
     assert done.returncode == 0, done.stderr
     document = json.loads(done.stdout)
     assert document == json.loads((out / "exposure.json").read_text(encoding="utf-8"))
@@ -165,7 +166,16 @@ def _one_line(done: subprocess.CompletedProcess[str], code: int, *fragments: str
         assert fragment in done.stderr, done.stderr
 
 
-def test_bad_input_exits_2_in_one_line_naming_the_operation(tmp_path: Path) -> None:
+def _in_process(capsys: pytest.CaptureFixture[str], *args: object) -> subprocess.CompletedProcess[str]:
+    """The command's main() on ``args`` in this process (the same code as the executable, without its start-up)."""
+    from seated_occupant.cli.exposure import main
+
+    code = main([str(a) for a in args])
+    captured = capsys.readouterr()
+    return subprocess.CompletedProcess(["exposure", *map(str, args)], code, captured.out, captured.err)
+
+
+def test_bad_input_exits_2_in_one_line_naming_the_operation(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     a = _report(tmp_path / "p" / "drive_a", sensor="floor", rms={"z": 0.5}, vdv={"z": 4.0}, measured_s=600.0)
     s = _report(tmp_path / "p" / "drive_s", sensor="seat", rms={"z": 0.5}, vdv={"z": 4.0}, measured_s=600.0)
     broken = tmp_path / "p" / "drive_b" / "report.json"
@@ -174,24 +184,27 @@ def test_bad_input_exits_2_in_one_line_naming_the_operation(tmp_path: Path) -> N
         "z": {"metrics": {"rms": {"value": 0.3}}}}}}}), encoding="utf-8")
     out = tmp_path / "out"
     _one_line(_run(f"{a}:30h", "--out", out), 2, "operation drive_a", "'30h' is 30 h, expected at most 24 h")
-    _one_line(_run(f"{a}:0min", "--out", out), 2, "operation drive_a", "is zero")
-    _one_line(_run(f"{a}:2h", f"{s}:2h", "--out", out), 2, "operation drive_s", "seat surface", "one sensor location")
-    _one_line(_run(f"{a}:2h", f"{broken}:1h", "--out", out), 2, "operation drive_b", str(broken),
+    _one_line(_in_process(capsys, f"{a}:0min", "--out", out), 2, "operation drive_a", "is zero")
+    _one_line(_in_process(capsys, f"{a}:2h", f"{s}:2h", "--out", out), 2, "operation drive_s", "seat surface",
+              "one sensor location")
+    _one_line(_in_process(capsys, f"{a}:2h", f"{broken}:1h", "--out", out), 2, "operation drive_b", str(broken),
               "no locations.floor.axes.z.metrics.vdv")
-    _one_line(_run(f"{a}:2h", f"{tmp_path / 'missing'}:1h", "--out", out), 2, "operation missing", "does not exist")
+    _one_line(_in_process(capsys, f"{a}:2h", f"{tmp_path / 'missing'}:1h", "--out", out), 2, "operation missing",
+              "does not exist")
     assert not out.exists()
 
 
-def test_a_folder_of_the_users_is_kept_and_force_adds_beside(tmp_path: Path) -> None:
+def test_a_folder_of_the_users_is_kept_and_force_adds_beside(tmp_path: Path,
+                                                            capsys: pytest.CaptureFixture[str]) -> None:
     a = _report(tmp_path / "p" / "drive_a", sensor="seat", rms={"z": 0.5}, vdv={"z": 4.0}, measured_s=600.0)
     out = tmp_path / "out"
     out.mkdir()
     (out / "notes.txt").write_text("mine\n")
-    _one_line(_run(f"{a}:2h", "--out", out), 2, "did not make", "--force")
+    _one_line(_in_process(capsys, f"{a}:2h", "--out", out), 2, "did not make", "--force")
     (out / "exposure.json").write_text("mine too\n")
-    _one_line(_run(f"{a}:2h", "--out", out, "--force"), 2, str(out / "exposure.json"))
+    _one_line(_in_process(capsys, f"{a}:2h", "--out", out, "--force"), 2, str(out / "exposure.json"))
     (out / "exposure.json").unlink()
-    done = _run(f"{a}:2h", "--out", out, "--force")
+    done = _in_process(capsys, f"{a}:2h", "--out", out, "--force")
     assert done.returncode == 0, done.stderr
     assert (out / "notes.txt").read_text() == "mine\n" and (out / "exposure.json").is_file()
     assert not (out / ".seated_occupant_output").exists()  # the folder stays the user's
