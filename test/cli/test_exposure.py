@@ -48,11 +48,12 @@ def _report(folder: Path, *, sensor: str, rms: dict[str, float], vdv: dict[str, 
 
 
 # The day of docs/exposure.md section 4 (a_w without k; VDV over T_meas), with small values on the other axes.
-DAY = {"A": dict(time_h=2.0, rms={"x": 0.05, "y": 0.05, "z": 0.8}, vdv={"x": 0.4, "y": 0.4, "z": 6.0},
-                 measured_s=1800.0, spinal_dose=20.0),
-       "B": dict(time_h=0.5, rms={"x": 1.0, "y": 0.05, "z": 0.1}, vdv={"x": 5.0, "y": 0.3, "z": 0.7}, measured_s=600.0),
-       "C": dict(time_h=1.5, rms={"x": 0.05, "y": 0.05, "z": 0.4}, vdv={"x": 0.3, "y": 0.3, "z": 3.0}, measured_s=900.0,
-                 spinal_dose=10.0)}
+DAY: dict[str, dict[str, Any]] = {
+    "A": dict(time_h=2.0, rms={"x": 0.05, "y": 0.05, "z": 0.8}, vdv={"x": 0.4, "y": 0.4, "z": 6.0}, measured_s=1800.0,
+              spinal_dose=20.0),
+    "B": dict(time_h=0.5, rms={"x": 1.0, "y": 0.05, "z": 0.1}, vdv={"x": 5.0, "y": 0.3, "z": 0.7}, measured_s=600.0),
+    "C": dict(time_h=1.5, rms={"x": 0.05, "y": 0.05, "z": 0.4}, vdv={"x": 0.3, "y": 0.3, "z": 3.0}, measured_s=900.0,
+              spinal_dose=10.0)}
 
 
 @pytest.fixture(scope="module")
@@ -230,3 +231,26 @@ def test_the_help_names_the_annex_c_defaults_of_the_library() -> None:
     who = SpinalOccupant()
     assert exposure._SPINAL_DEFAULTS == {"sex": who.sex.value, "start_age": who.start_age_years,  # noqa: SLF001
                                          "years": who.exposure_years, "days_per_year": who.days_per_year}
+
+
+def test_a_csv_record_of_a_day_file_is_read_with_its_columns(tmp_path: Path,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    """A day file naming a CSV record's columns; its a_w and D_z are those of the samples."""
+    from seated_occupant.comfort.metrics import axis_metrics
+    from seated_occupant.comfort.spinal_dose import record_spinal_dose
+    from seated_occupant.comfort.weighting import Weighting
+
+    rate = 500.0  # the bag test's rate: the filter designs are made once per process
+    t = np.arange(int(8 * rate)) / rate
+    z = 0.9 * np.sin(2 * np.pi * 6.0 * t) + 4.0 * np.exp(-(((t - 5.0) / 0.03) ** 2))
+    rows = "\n".join(f"{a:.6f},{b!r}" for a, b in zip(t.tolist(), z.tolist(), strict=True))
+    (tmp_path / "grading.csv").write_text(f"clock_s,seat_vertical\n{rows}\n", encoding="utf-8")
+    (tmp_path / "day.csv").write_text("recording,duration,time_column,z_column,location\n"
+                                      "grading.csv,6h,clock_s,seat_vertical,seat-surface\n", encoding="utf-8")
+    done = _in_process(capsys, tmp_path / "day.csv", "--out", tmp_path / "out", "--json")
+    assert done.returncode == 0, done.stderr
+    op = json.loads(done.stdout)["operations"][0]
+    assert list(op["a_w"]) == ["z"] and op["location"] == "seat surface"
+    assert op["a_w"]["z"] == pytest.approx(axis_metrics(z, rate, weighting=Weighting.WK).rms, rel=1e-9)
+    assert op["spinal_dose"] == pytest.approx(record_spinal_dose(z, rate).dose, rel=1e-9)
+    assert op["partial_a8"]["z"] == pytest.approx(op["a_w"]["z"] * math.sqrt(6 / 8), rel=1e-12)
