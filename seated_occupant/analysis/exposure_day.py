@@ -95,11 +95,15 @@ class MeasuredOperation:
 
 
 def _digest(path: Path) -> dict[str, Any]:
-    from seated_occupant.fleet.tasks import file_sha256
+    from seated_occupant.io.digest import file_sha256
 
-    if path.is_dir():  # a rosbag2 folder: each of its files
-        return {"files": [{"name": p.name, "sha256": file_sha256(p)} for p in sorted(path.iterdir()) if p.is_file()]}
-    return {"sha256": file_sha256(path)}
+    try:
+        if path.is_dir():  # a rosbag2 folder: each of its files
+            return {"files": [{"name": p.name, "sha256": file_sha256(p)} for p in sorted(path.iterdir())
+                              if p.is_file()]}
+        return {"sha256": file_sha256(path)}
+    except OSError as error:
+        raise InputSignalError(f"{str(error.filename or path)!r} cannot be read ({error.strerror or error})") from None
 
 
 def _measure_axes(axes: Mapping[Axis, np.ndarray], rate_hz: float, location: MeasurementLocation
