@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import TYPE_CHECKING, Any, NamedTuple
 
-from seated_occupant import _checks
 from seated_occupant.errors import ParameterError
 
 if TYPE_CHECKING:
@@ -55,6 +54,8 @@ class ParameterSpec(NamedTuple):
     def check(self, value: object) -> Any:
         """``value`` as the setting's Python type, or ParameterError in the package's one style
         (:mod:`seated_occupant._checks`: ``parameter 'name': value unit, expected ...``)."""
+        from seated_occupant import _checks  # here: it imports numpy, which a command's --help must not load
+
         what = f"parameter {self.name!r}"
         if self.type is ParameterType.INTEGER:
             low, high = (None if b is None else int(b) for b in (self.low, self.high))
@@ -179,8 +180,8 @@ class LiveSettings:
         for spec in PARAMETER_TABLE:
             object.__setattr__(self, spec.name, spec.check(getattr(self, spec.name)))
         if not self.frame_id.strip():
-            raise ParameterError(f"parameter 'frame_id': {_checks.describe(self.frame_id)}, expected a non-empty "
-                                 "frame id, e.g. seat_floor")
+            raise ParameterError(f"parameter 'frame_id': {self.frame_id!r}, expected a non-empty frame id, e.g. "
+                                 "seat_floor")
         _check_combinations(self)
 
     @property
