@@ -1,14 +1,15 @@
 """The one call from a fleet task into the per-recording ``process`` pipeline.
 
 :func:`process_recording` is the default processor of every fleet task. It runs exactly what ``process
-BAG`` runs, the same library call (:func:`seated_occupant.analysis.bag_process.process_recording`) with the
-same topic, namespace, node parameters, occupant file and salvage options, and returns process's JSON report
-(the ``report.json`` that ``process`` writes) plus the recording's own metadata. Then
+BAG`` runs, the same library call (:func:`seated_occupant.offline.recording.process_recording`) with the
+same topic, namespace, node parameters, occupant file and salvage options, and returns process's report
+(the :class:`~seated_occupant.offline.report.ProcessReport` that ``process`` writes as report.json) plus the
+recording's own metadata. Then
 :func:`seated_occupant.fleet.rows.rows_from_report` turns it into rows. Without ``--reports`` nothing is
 written (no output bag, no plots); with it the output folder of ``process`` (output bag, report.json, plots)
 goes to ``report_dir``.
 
-The report fields fleet reads (see :mod:`seated_occupant.analysis.bag_report`): ``duration_s``,
+The report fields fleet reads (see :mod:`seated_occupant.offline.report`): ``duration_s``,
 ``grid_rate_hz``, ``samples``, ``accounting`` (dropped, invalid, gaps bridged, model restarts), ``sensor``,
 ``locations.<floor|seat|trunk|head>`` (the comfort command's layout: ``axes.<x|y|z>.metrics.<rms|vdv|mtvv|
 crest_factor>.value``, ``motion_sickness.msdv``, ``total_value``, ``comfort.reactions``, ``health.a8``,
