@@ -118,9 +118,9 @@ def _measure_axes(axes: Mapping[Axis, np.ndarray], rate_hz: float, location: Mea
 
 
 def _bag(op: PlannedOperation) -> tuple[Mapping[Axis, np.ndarray], float, dict[str, Any]]:
-    from seated_occupant.analysis.bag_process import choose_topic
     from seated_occupant.comfort.resample import resample_uniform
     from seated_occupant.io.accel_reader import AccelerationReader
+    from seated_occupant.offline.bag_process import choose_topic
 
     topic, msgtype = choose_topic(op.recording, op.topic)
     chunks = list(AccelerationReader(op.recording, topic))
