@@ -1,8 +1,9 @@
 """The fleet's output folder under the package-wide overwrite rule.
 
 Fleet writes these names in ``--out DIR`` (:data:`FLEET_NAMES`): ``fleet.json``, ``results.parquet``,
-``results.csv``, ``summary/``, ``parts/`` and, with ``--reports``, ``reports/``. Unlike the other commands'
-output it is updated in place (a run resumes from ``parts/``), so the rule is applied name by name:
+``results.csv``, ``report.html``, ``summary/``, ``parts/`` and, with ``--reports``, ``reports/``. Unlike the
+other commands' output it is updated in place (a run resumes from ``parts/``), so the rule is applied name by
+name:
 
 * A folder carrying the package's marker (:func:`~seated_occupant.io.outdir.is_package_output`) is the
   package's own: fleet replaces its names there and resumes. A missing or empty folder becomes fleet's own
@@ -38,7 +39,8 @@ __all__ = ["FLEET_NAMES", "FleetOutput", "MANIFEST_NAME", "OWN_FILES_NAME", "Out
 
 MANIFEST_NAME = "fleet.json"
 PARTS_NAME, SUMMARY_NAME, REPORTS_NAME = "parts", "summary", "reports"
-FILE_NAMES = (MANIFEST_NAME, TABLE_NAME, CSV_NAME)
+REPORT_PAGE_NAME = "report.html"  # written by fleet/report_page.py
+FILE_NAMES = (MANIFEST_NAME, TABLE_NAME, CSV_NAME, REPORT_PAGE_NAME)
 FOLDER_NAMES = (PARTS_NAME, SUMMARY_NAME, REPORTS_NAME)
 FLEET_NAMES = FILE_NAMES + FOLDER_NAMES
 #: In ``parts/`` of a user's folder: the SHA-256 of each top-level file fleet wrote there.

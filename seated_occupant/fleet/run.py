@@ -5,6 +5,7 @@ Output folder layout (``--out DIR``; what may be written where is :mod:`seated_o
     fleet.json        manifest: the run's provenance, counts and state
     parts/KEY.parquet one part file per finished recording (see parts.py)
     results.parquet   the consolidated table (schema.py), results.csv the same rows
+    report.html       the fleet report: recordings table, distributions, links to reports/ (report_page.py)
     summary/          plots and summary.txt (summary.py)
     reports/NAME-KEY/NAME/ process's output folder per recording: outputs/, report.json, plots (--reports)
 
@@ -310,15 +311,19 @@ def _finish(output: FleetOutput, manifest: dict[str, Any], tasks: Sequence[Fleet
         final = tally([], recordings=len(tasks), todo_keys=todo_keys)
         progress.close(final)
         return FleetResult(tally=final, elapsed_s=time.perf_counter() - start, interrupted=True, table=None)
+    from seated_occupant.fleet.report_page import REPORT_PAGE_NAME, write_report_page
     from seated_occupant.fleet.summary import write_summary
 
     rows = _table(output, [t.key for t in tasks], fresh=bool(todo)).to_pylist()
     final = tally(rows, recordings=len(tasks), todo_keys=todo_keys)
     progress.close(final)
+    finished = {**manifest, "state": "interrupted" if interrupted else "complete", "counts": dict(final.counts),
+                "finished_utc": datetime.now(timezone.utc).isoformat()}
     try:
         write_summary(rows, output.summary_folder(), counts=final.counts)
-        output.write_manifest({**manifest, "state": "interrupted" if interrupted else "complete",
-                               "counts": dict(final.counts), "finished_utc": datetime.now(timezone.utc).isoformat()})
+        output.replace_file(REPORT_PAGE_NAME, lambda path: write_report_page(rows, path, manifest=finished,
+                                                                             out_dir=output.root))
+        output.write_manifest(finished)
     except OSError as error:
         raise OutputFolderError(f"--out {str(output.root)!r}: cannot write {str(error.filename or output.root)!r} "
                                 f"({error.strerror or error})") from None

@@ -95,9 +95,10 @@ class FleetTask:
     reports_dir: str | None  # per-recording report folder, or None without --reports
 
 
-def report_folder_name(recording: Recording, key: str) -> str:
-    """Folder name of a recording's report: its name and the key's first digits (names repeat across drives)."""
-    name = Path(recording.path).name
+def report_folder_name(recording: Recording | str, key: str) -> str:
+    """Folder name of a recording's report (a Recording or its path): its name and the key's first digits
+    (names repeat across drives)."""
+    name = Path(recording if isinstance(recording, str) else recording.path).name
     for suffix in (".mcap",):
         name = name.removesuffix(suffix)
     return f"{name}-{key[:8]}"

@@ -26,6 +26,7 @@ from seated_occupant.io.outdir import MARKER_NAME, is_package_output
 USER_ENTRIES = {
     "results.parquet": b"PAR1 my own table PAR1",
     "results.csv": b"drive,verdict\nA,fine\n",
+    "report.html": b"<!DOCTYPE html><title>my notes on the fleet</title>\n",
     "fleet.json": json.dumps({"tool": "seated_occupant fleet", "state": "complete"}).encode(),
     "summary/summary.txt": b"my summary of last week\n",
     "parts/notes.parquet": b"mine",
@@ -107,7 +108,7 @@ def test_force_adds_fleet_files_beside_the_users_and_knows_them_on_the_next_run(
         assert code == 0, lines
         after = _snapshot(out)
         assert {k: after.get(k) for k in before} == before  # every user byte is still there
-        assert {"fleet.json", "results.parquet", "results.csv", "summary", "parts"} <= set(after)
+        assert {"fleet.json", "results.parquet", "results.csv", "report.html", "summary", "parts"} <= set(after)
         assert not is_package_output(out)  # the folder stays the user's
         assert is_package_output(out / "parts") and is_package_output(out / "summary")
         assert (out / "parts" / OWN_FILES_NAME).is_file()

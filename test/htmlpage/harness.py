@@ -17,6 +17,7 @@ wait has a 30 s timeout: a hang guard, never a speed target (benchmarks/bench_ht
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import os
@@ -236,6 +237,15 @@ class Browser:
 @pytest.fixture(scope="session")
 def browser() -> Iterator[Browser]:
     """Headless Debian Chromium through Playwright, one per session; skips with the reason when unusable."""
+    with launched() as chromium:
+        yield chromium
+
+
+@contextlib.contextmanager
+def launched() -> Iterator[Browser]:
+    """Chromium under Playwright until the block ends (skips with the reason when unusable). While it runs,
+    Playwright holds the thread's event loop: a module whose other tests run asyncio (a Dask client) in the
+    main thread overrides ``browser`` with a module-scoped fixture of this."""
     reason = browser_unavailable()
     if reason:
         pytest.skip(reason)
