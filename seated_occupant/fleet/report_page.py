@@ -68,12 +68,12 @@ TableRow = Mapping[str, Any]
 _UNITS = {c.name: "" if c.unit == "1" else c.unit for c in COLUMNS}  # "1": a ratio
 _TONES = {ExposureZone.BELOW_ACTION.value: Tone.GOOD, ExposureZone.ABOVE_ACTION.value: Tone.CAUTION,
           ExposureZone.ABOVE_LIMIT.value: Tone.BAD}
-# Number columns of the table after the metadata: (results table column, heading, from the head's row).
+# Value columns after the metadata: (results table column, heading, from the head's row). Kept to what a
+# fleet is sorted by: the page's open time grows with its cells (benchmarks/bench_html.py); the rest of a
+# recording's values are in results.csv and in its own report.
 _NUMBERS = (("duration_s", "duration", False), ("a8", "A(8)", False), ("a8_eu_zone", "A(8) EU 2002/44/EC", False),
             ("daily_vdv", "daily VDV", False), ("daily_vdv_eu_zone", "VDV EU 2002/44/EC", False),
-            ("total_value", "total value", False), ("a_w_z", "head a_w z", True),
-            ("sth_peak_frequency_hz", "STH peak", False), ("sth_peak_gain", "STH gain", False),
-            ("dropped_samples", "dropped", False), ("model_restarts", "restarts", False))
+            ("a_w_z", "head a_w z", True), ("sth_peak_frequency_hz", "STH peak", False))
 _METADATA = (("road_class", "road class"), ("speed_mps", "speed"))
 
 
@@ -125,21 +125,21 @@ def _table(rows: Sequence[TableRow], links: Mapping[str, str]) -> Table:
     recordings = _recordings(rows)
     metadata = [(c, t) for c, t in _METADATA if any(r[c] is not None for _, r, _ in recordings)]
     failed = any(r["status"] != Status.OK.value for _, r, _ in recordings)
-    columns: list[Column | str] = ["recording", "location", "status",
+    columns: list[Column | str] = ["recording", "status",
                                    *(Column(t, _UNITS[c]) for c, t in metadata),
                                    *(Column(t, _UNITS[c]) for c, t, _ in _NUMBERS), *(["error"] if failed else [])]
     table_rows = []
     for index, row, head in recordings:
         name = Path(row["recording"]).name
         link = links.get(row["task_key"])
-        cells: list[Cell] = [Link(name, link) if link else name, row["location"], row["status"]]
+        cells: list[Cell] = [Link(name, link) if link else name, row["status"]]
         cells += [_cell(rows, index, c) for c, _ in metadata]
         cells += [_cell(rows, head if from_head else index, c) for c, _, from_head in _NUMBERS]
         if failed:
             cells.append(_cell(rows, index, "error") if row["status"] != Status.OK.value else None)
         table_rows.append(Row(cells, status=row["status"]))
-    return Table(columns, table_rows, caption="recordings (sensor location; head: the model's head)",
-                 interactive=True)
+    return Table(columns, table_rows, caption="recordings: values at the sensor location (floor or seat); head a_w "
+                 "z: the model's head", interactive=True)
 
 
 def _distributions(rows: Sequence[TableRow]) -> list[Block]:
