@@ -8,7 +8,9 @@ Pages (the demo pages of test/htmlpage/demo_pages.py, synthetic data at the real
                accounting, provenance
   report 10 h  the same for 10 h (at 100 Hz: a page's size does not depend on the rate); the running r.m.s.
                becomes min/max bands
-  fleet 1000   a fleet of 1000 recordings: the sortable, filterable table and two A(8) distributions
+  fleet 1000   the fleet's report.html (seated_occupant.fleet.report_page, the page `fleet` writes) of a
+               synthetic results table of 1000 recordings (floor, trunk and head rows; every 37th failed;
+               road class and speed): the sortable, filterable table, A(8) and daily VDV distributions
 
   write        median of N runs of building the page from its data and writing it (wall, and CPU of this
                process); baseline: writing the same bytes to a file in one call (ratio page / baseline)
@@ -35,6 +37,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from seated_occupant.fleet.report_page import fleet_page
 from seated_occupant.htmlpage import Page
 
 REPO = Path(__file__).resolve().parents[1]
@@ -85,16 +88,50 @@ def _test_module(name: str) -> Any:
     return module
 
 
+def fleet_results(recordings: int, seed: int = 21) -> list[dict[str, Any]]:
+    """Rows shaped as results.parquet holds them: floor, trunk and head per recording, every 37th failed."""
+    import numpy as np
+
+    from seated_occupant.comfort.assessment import EU_A8_ACTION, EU_A8_LIMIT, EU_VDV_ACTION, EU_VDV_LIMIT
+    from seated_occupant.comfort.assessment import ExposureZone as Zone
+    from seated_occupant.fleet.schema import COLUMN_NAMES
+
+    rng = np.random.default_rng(seed)
+    rows = []
+    for i in range(recordings):
+        common = {"recording": f"/data/week{i % 7}/drive_{i:04d}", "task_key": f"{i:032x}", "error": "",
+                  "road_class": "ABCDE"[i % 5], "speed_mps": float(rng.uniform(5, 35))}
+        if i % 37 == 36:
+            rows.append({**dict.fromkeys(COLUMN_NAMES), **common, "status": "failed",
+                         "error": f"{common['recording']}: topic /imu holds no message"})
+            continue
+        a8, vdv = float(rng.lognormal(-1.0, 0.5)), float(rng.lognormal(1.6, 0.4))
+        common.update(status="ok", duration_s=float(rng.uniform(600, 7200)), sth_peak_frequency_hz=float(
+            rng.uniform(4, 6)), sth_peak_gain=float(rng.uniform(1.2, 2)), dropped_samples=int(rng.integers(0, 9)),
+            model_restarts=0)
+        for location, gain in (("floor", 1.0), ("trunk", 0.9), ("head", 0.7)):
+            row = {**dict.fromkeys(COLUMN_NAMES), **common, "location": location, "a_w_z": a8 * gain}
+            if location == "floor":
+                row.update(a8=a8, a8_eu_zone=Zone.of(a8, EU_A8_ACTION, EU_A8_LIMIT).value, daily_vdv=vdv,
+                           daily_vdv_eu_zone=Zone.of(vdv, EU_VDV_ACTION, EU_VDV_LIMIT).value, total_value=a8 * 1.2)
+            rows.append(row)
+    return rows
+
+
 def bench_writes(folder: Path, runs: int) -> dict[str, Path]:
     demo = _test_module("demo_pages")
     print(f"write (median of {runs}; data made beforehand, as process and fleet have it)")
     signals_1h = demo.recording_signals(duration_s=3600.0, rate_hz=1000.0)
     signals_10h = demo.recording_signals(duration_s=36000.0, rate_hz=100.0)
-    fleet = demo.fleet_document(1000)
+    fleet = fleet_results(1000)
+    manifest = {"tool": "seated_occupant fleet", "recordings": 1000, "state": "complete",
+                "counts": {"ok": sum(r["location"] == "floor" for r in fleet), "failed": 1000 // 37}}
+    links = {r["task_key"]: f"reports/{Path(r['recording']).name}-{r['task_key'][:8]}/report.html" for r in fleet
+             if r["location"] == "floor"}  # as --reports gives them (the benchmark opens the fleet page only)
     builders: dict[str, Callable[[], Page]] = {
         "report 1 h": lambda: demo.recording_page(signals_1h),
         "report 10 h": lambda: demo.recording_page(signals_10h),
-        "fleet 1000": lambda: demo.fleet_page(fleet),
+        "fleet 1000": lambda: fleet_page(fleet, manifest, links),
     }
     written = {}
     for name, build in builders.items():
