@@ -8,7 +8,7 @@ Modules:
     worker: the Dask task; parts: atomic, write-once part files; table: consolidation to Parquet and CSV.
     cluster: LocalCluster (hosted by local_host, in a session of its own) or an existing scheduler.
     outfolder: the output folder under the package-wide overwrite rule; tally: every count of a run.
-    run: the whole command; summary: plots for managers.
+    run: the whole command; summary: plots for managers; report_page: the report.html to open in a browser.
 
 dask, distributed and pyarrow come with the ``fleet`` extra (``pip install seated_occupant[fleet]``); they
 are imported only where used, so this package imports without them.

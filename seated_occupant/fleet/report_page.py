@@ -182,7 +182,7 @@ def fleet_page(rows: Sequence[TableRow], manifest: Mapping[str, Any], links: Map
         Section("Recordings", [_table(rows, links)] if rows else [], anchor="recordings"),
         Section("Exposure across the fleet", _distributions(rows), anchor="distributions"),
         Section("Provenance", [Provenance(manifest, key=FLEET_KEY, title="fleet.json")], anchor="provenance"),
-    ], subtitle=f"{manifest.get('tool', 'seated_occupant fleet')}: results.parquet, one row per recording")
+    ], subtitle="seated_occupant fleet: the numbers of results.parquet (one row per recording here) and fleet.json")
 
 
 def write_report_page(rows: Sequence[TableRow], path: Path, *, manifest: Mapping[str, Any], out_dir: Path) -> Path:
