@@ -24,7 +24,6 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from seated_occupant.offline.files import REPORT_FILE, output_name
 from seated_occupant.comfort.assessment import (
     EU_A8_ACTION,
     EU_A8_LIMIT,
@@ -57,6 +56,7 @@ from seated_occupant.htmlpage import (
     join_key,
     relative_href,
 )
+from seated_occupant.offline.files import REPORT_FILE, output_name
 
 __all__ = ["RECORDING_PAGES", "REPORT_PAGE_NAME", "fleet_page", "recording_links", "write_report_page"]
 

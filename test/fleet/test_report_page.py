@@ -16,13 +16,13 @@ from typing import Any
 import pytest
 from conftest import Fleet
 
-from seated_occupant.offline.files import output_name
 from seated_occupant.comfort.assessment import EU_A8_ACTION, EU_A8_LIMIT, ExposureZone
 from seated_occupant.fleet.report_page import REPORT_PAGE_NAME, fleet_page, recording_links, write_report_page
 from seated_occupant.fleet.schema import COLUMN_NAMES, Status
 from seated_occupant.fleet.table import read_table
 from seated_occupant.fleet.tasks import report_folder_name
 from seated_occupant.htmlpage import Page, Paragraph
+from seated_occupant.offline.files import output_name
 
 RUNNER = Path(__file__).with_name("run_fleet_testing.py")
 ROAD = ("A", "B", "C", None)
