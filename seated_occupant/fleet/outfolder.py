@@ -1,8 +1,9 @@
 """The fleet's output folder under the package-wide overwrite rule.
 
 Fleet writes these names in ``--out DIR`` (:data:`FLEET_NAMES`): ``fleet.json``, ``results.parquet``,
-``results.csv``, ``summary/``, ``parts/`` and, with ``--reports``, ``reports/``. Unlike the other commands'
-output it is updated in place (a run resumes from ``parts/``), so the rule is applied name by name:
+``results.csv``, ``report.html``, ``summary/``, ``parts/`` and, with ``--reports``, ``reports/``. Unlike the
+other commands' output it is updated in place (a run resumes from ``parts/``), so the rule is applied name by
+name:
 
 * A folder carrying the package's marker (:func:`~seated_occupant.io.outdir.is_package_output`) is the
   package's own: fleet replaces its names there and resumes. A missing or empty folder becomes fleet's own
@@ -19,7 +20,6 @@ good), and until the run has finished a recording :meth:`FleetOutput.rollback` r
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import shutil
@@ -32,13 +32,15 @@ from typing import Any
 from seated_occupant import __version__
 from seated_occupant.errors import OutputFolderError, ParameterError
 from seated_occupant.fleet.table import CSV_NAME, TABLE_NAME
+from seated_occupant.io.digest import file_sha256
 from seated_occupant.io.outdir import MARKER_NAME, is_package_output
 
 __all__ = ["FLEET_NAMES", "FleetOutput", "MANIFEST_NAME", "OWN_FILES_NAME", "OutputKind"]
 
 MANIFEST_NAME = "fleet.json"
 PARTS_NAME, SUMMARY_NAME, REPORTS_NAME = "parts", "summary", "reports"
-FILE_NAMES = (MANIFEST_NAME, TABLE_NAME, CSV_NAME)
+REPORT_PAGE_NAME = "report.html"  # written by fleet/report_page.py
+FILE_NAMES = (MANIFEST_NAME, TABLE_NAME, CSV_NAME, REPORT_PAGE_NAME)
 FOLDER_NAMES = (PARTS_NAME, SUMMARY_NAME, REPORTS_NAME)
 FLEET_NAMES = FILE_NAMES + FOLDER_NAMES
 #: In ``parts/`` of a user's folder: the SHA-256 of each top-level file fleet wrote there.
@@ -51,14 +53,6 @@ class OutputKind(str, Enum):
     NEW = "new"  # missing or empty: becomes fleet's own
     OWN = "own"  # carries the package's marker
     USERS = "user's"  # a folder of the user's, written into with force
-
-
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as stream:
-        for block in iter(lambda: stream.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def _write_marker(folder: Path) -> None:
@@ -131,7 +125,7 @@ class FleetOutput:
         if name in FOLDER_NAMES:
             ours = path.is_dir() and not path.is_symlink() and is_package_output(path)
         else:
-            ours = path.is_file() and not path.is_symlink() and _sha256(path) in self._own_files.get(name, [])
+            ours = path.is_file() and not path.is_symlink() and file_sha256(path) in self._own_files.get(name, [])
         if not ours:
             what = "symlink" if path.is_symlink() else "folder" if path.is_dir() else "file"
             raise OutputFolderError(f"--out {str(self.root)!r}: --force adds fleet's files beside yours, but "
@@ -182,7 +176,7 @@ class FleetOutput:
                 # Recorded before the rename, beside the digest of what is there now: an interruption between
                 # the two leaves a file that a later forced run still knows as fleet's own.
                 current = self._own_files.get(name, [])[-1:]
-                self._save_own_files({**self._own_files, name: [*current, _sha256(temporary)]})
+                self._save_own_files({**self._own_files, name: [*current, file_sha256(temporary)]})
             os.replace(temporary, final)
         finally:
             temporary.unlink(missing_ok=True)

@@ -19,6 +19,7 @@ from typing import Any
 from seated_occupant import __version__
 from seated_occupant.errors import ConfigFileError
 from seated_occupant.fleet.inputs import Recording
+from seated_occupant.io.digest import file_sha256 as _file_sha256
 
 __all__ = ["FleetTask", "RunIdentity", "file_sha256", "run_identity", "task_key", "make_tasks", "report_folder_name"]
 
@@ -26,15 +27,12 @@ KEY_HEX_DIGITS = 32  # 128 bits: collisions are not a concern for any fleet size
 
 
 def file_sha256(path: str | Path) -> str:
-    """SHA-256 of a file's bytes (hex)."""
-    digest = hashlib.sha256()
+    """SHA-256 of a file's bytes (hex, :func:`seated_occupant.io.digest.file_sha256`); ConfigFileError naming
+    the file when it cannot be read."""
     try:
-        with open(path, "rb") as stream:
-            for block in iter(lambda: stream.read(1 << 20), b""):
-                digest.update(block)
+        return _file_sha256(path)
     except OSError as error:
         raise ConfigFileError(f"{str(path)!r}: cannot be read ({error.strerror or error})") from None
-    return digest.hexdigest()
 
 
 def _canonical(value: Any) -> str:
@@ -95,9 +93,10 @@ class FleetTask:
     reports_dir: str | None  # per-recording report folder, or None without --reports
 
 
-def report_folder_name(recording: Recording, key: str) -> str:
-    """Folder name of a recording's report: its name and the key's first digits (names repeat across drives)."""
-    name = Path(recording.path).name
+def report_folder_name(recording: Recording | str, key: str) -> str:
+    """Folder name of a recording's report (a Recording or its path): its name and the key's first digits
+    (names repeat across drives)."""
+    name = Path(recording if isinstance(recording, str) else recording.path).name
     for suffix in (".mcap",):
         name = name.removesuffix(suffix)
     return f"{name}-{key[:8]}"

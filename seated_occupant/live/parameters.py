@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
 from typing import TYPE_CHECKING, Any, NamedTuple
 
+from seated_occupant import _checks
 from seated_occupant.errors import ParameterError
 
 if TYPE_CHECKING:
@@ -52,24 +54,31 @@ class ParameterSpec(NamedTuple):
     description: str
 
     def check(self, value: object) -> Any:
-        """``value`` as the setting's Python type, or ParameterError in the package's one style
-        (:mod:`seated_occupant._checks`: ``parameter 'name': value unit, expected ...``)."""
-        from seated_occupant import _checks  # here: it imports numpy, which a command's --help must not load
-
+        """``value`` converted to the setting's Python type, or ParameterError naming setting and value (in the
+        message style of :mod:`seated_occupant._checks`)."""
         what = f"parameter {self.name!r}"
-        if self.type is ParameterType.INTEGER:
-            low, high = (None if b is None else int(b) for b in (self.low, self.high))
-            return _checks.integer(what, value, minimum=-(2 ** 63) if low is None else low, maximum=high,
-                                   unit=self.unit)
-        if self.type is ParameterType.DOUBLE:
-            return _checks.within(what, value, low=-math.inf if self.low is None else self.low,
-                                  high=math.inf if self.high is None else self.high, unit=self.unit)
-        kind, expected = (bool, "a bool") if self.type is ParameterType.BOOL else (str, "a string")
-        if not isinstance(value, kind):
-            raise ParameterError(f"{what}: {_checks.describe(value)} (a {type(value).__name__}), expected {expected}")
-        if self.choices and value not in self.choices:
-            raise ParameterError(f"{what}: {_checks.describe(value)}, expected one of {', '.join(self.choices)}")
-        return value
+        if self.type is ParameterType.BOOL:
+            if not isinstance(value, bool):
+                raise _checks.refuse(what, value, "true or false", reason="is not a bool")
+            return value
+        if self.type is ParameterType.STRING:
+            if not isinstance(value, str):
+                raise _checks.refuse(what, value, "a string", reason="is not a string")
+            if self.choices and value not in self.choices:
+                raise _checks.refuse(what, value, f"one of {', '.join(self.choices)}", reason="is not allowed")
+            return value
+        integer = self.type is ParameterType.INTEGER
+        expected = "an integer" if integer else "a finite number"
+        if self.low is not None or self.high is not None:
+            expected = f"{expected} in {self.range_text} {self.unit}".rstrip()
+        number: float
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral if integer else numbers.Real):
+            raise _checks.refuse(what, value, expected, reason=f"is not {'an integer' if integer else 'a number'}")
+        number = int(value) if isinstance(value, numbers.Integral) and integer else float(value)
+        if not math.isfinite(number) or (self.low is not None and number < self.low) or (
+                self.high is not None and number > self.high):
+            raise _checks.refuse(what, value, expected, unit=self.unit, reason="is out of range")
+        return number
 
     @property
     def range_text(self) -> str:
@@ -180,8 +189,7 @@ class LiveSettings:
         for spec in PARAMETER_TABLE:
             object.__setattr__(self, spec.name, spec.check(getattr(self, spec.name)))
         if not self.frame_id.strip():
-            raise ParameterError(f"parameter 'frame_id': {self.frame_id!r}, expected a non-empty frame id, e.g. "
-                                 "seat_floor")
+            raise ParameterError("parameter 'frame_id': value '' is empty; give the output frame, e.g. seat_floor")
         _check_combinations(self)
 
     @property

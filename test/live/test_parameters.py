@@ -47,10 +47,8 @@ def test_layouts_plot_only_published_topics() -> None:
 
 
 @pytest.mark.parametrize(("name", "value", "match"), [
-    ("metrics_period_s", 0.0, r"0.0 s, expected a finite number in \[0.01, 60\] s"),
-    ("publish_every_n_samples", 1.5, r"1.5, expected an integer in \[1, 10000\] samples"),
-    ("input_kind", "g", "'g', expected one of specific_force, acceleration"),
-    ("max_gap_s", "0.1", r"'0.1' \(a str\), expected a finite number"), ("frame_id", " ", "expected a non-empty"),
+    ("metrics_period_s", 0.0, "out of range"), ("publish_every_n_samples", 1.5, "not an integer"),
+    ("input_kind", "g", "not allowed"), ("max_gap_s", "0.1", "not a number"), ("frame_id", " ", "empty"),
     ("sth_band_low_hz", 30.0, "not below")])
 def test_bad_settings_are_refused_naming_them(name: str, value: object, match: str) -> None:
     with pytest.raises(ParameterError, match=f"{name}.*{match}"):
