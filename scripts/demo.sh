@@ -35,12 +35,18 @@ if [ -z "$bag" ]; then
   make_bag "$bag" --signal road --class C --speed 20 --duration "$duration" --seed 1 --force
 fi
 
-# The node reads the IMU reliably with a deep queue, so a busy machine drops no sample between replay and it.
+# The node reads the IMU reliably with a deep queue, and keeps 20 s of its per-sample outputs for the
+# recorder (the default keeps 1 s), so a process starved of CPU for a few seconds on a busy machine catches
+# up instead of losing samples: reliable keep-last history drops what a slow reader has not taken in time.
 node_log=$out/occupant_node.log
 echo "demo: starting occupant_node (log: $node_log)"
+deep_outputs=()
+for t in /occupant/joint_states /occupant/head/accel /occupant/trunk/accel; do
+  deep_outputs+=(-p "qos_overrides.$t.publisher.depth:=20000")
+done
 occupant_node --ros-args -r "imu:=$topic" \
   -p qos_overrides."$topic".subscription.reliability:=reliable \
-  -p qos_overrides."$topic".subscription.depth:=20000 >"$node_log" 2>&1 &
+  -p qos_overrides."$topic".subscription.depth:=20000 "${deep_outputs[@]}" >"$node_log" 2>&1 &
 node_pid=$!
 stop_node() {
   if kill -0 "$node_pid" 2>/dev/null; then
@@ -51,7 +57,7 @@ stop_node() {
 trap stop_node EXIT
 
 qos=$out/replay_qos.yaml
-printf '%s:\n  reliability: reliable\n  depth: 1000\n' "$topic" >"$qos"
+printf '%s:\n  reliability: reliable\n  depth: 20000\n' "$topic" >"$qos"
 outputs=(/occupant/joint_states /occupant/head/accel /occupant/trunk/accel /occupant/sth/linear
          /occupant/markers /comfort/floor/rms /comfort/floor/running_rms /comfort/floor/mtvv
          /comfort/floor/vdv /comfort/floor/exposure /comfort/head/rms /comfort/head/mtvv /comfort/head/vdv
