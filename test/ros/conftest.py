@@ -11,14 +11,15 @@ import os
 import signal
 import subprocess
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
 
-pytest.importorskip("rclpy")
+rclpy = pytest.importorskip("rclpy")
 pytest.importorskip("rosbags")
 
 T0_NS = 1_700_000_000_000_000_000
@@ -125,6 +126,15 @@ def read_bag(path: Path) -> dict[str, list[tuple[int, object]]]:
 def stamp_ns(msg: object) -> int:
     stamp = msg.header.stamp  # type: ignore[attr-defined]
     return int(stamp.sec) * 10**9 + int(stamp.nanosec)
+
+
+@pytest.fixture(scope="module")
+def ros() -> Iterator[Any]:
+    """An rclpy context of the test module's own (its nodes and executors use it)."""
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    yield context
+    rclpy.try_shutdown(context=context)
 
 
 @pytest.fixture

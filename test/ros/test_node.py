@@ -10,7 +10,7 @@ import math
 import re
 import time
 from collections import defaultdict
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -41,14 +41,6 @@ HANG_GUARD_S = 120.0
 RELIABLE_INPUT = [Parameter("qos_overrides./imu.subscription.reliability", value="reliable"),
                   Parameter("qos_overrides./imu.subscription.depth", value=2000)]
 DEEP = QoSProfile(depth=20000, reliability=ReliabilityPolicy.RELIABLE)
-
-
-@pytest.fixture(scope="module")
-def ros() -> Iterator[Any]:
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    yield context
-    rclpy.try_shutdown(context=context)
 
 
 class Harness:

@@ -3,7 +3,6 @@ the public behaviour where it does not (``test_node.py`` runs the node on the fa
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from types import SimpleNamespace
 from typing import Any
 
@@ -15,14 +14,6 @@ from rclpy.parameter import Parameter  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 
 from seated_occupant.ros._rclpy_private import InputWait, QueueTake, parameter_overrides  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def ros() -> Iterator[Any]:
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    yield context
-    rclpy.try_shutdown(context=context)
 
 
 def test_the_private_calls_work_in_this_rclpy(ros: Any) -> None:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import struct
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -154,14 +153,6 @@ def test_malformed_input_is_undecodable_never_an_exception() -> None:
                               little_endian=False)
     assert decode(bytes(big)) == (1_700_000_000_000_000_000, 0.0, 0.0, 9.81)
     assert InputDecoder(AccelStamped)(raw[:20]) is None
-
-
-@pytest.fixture(scope="module")
-def ros() -> Iterator[Any]:
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    yield context
-    rclpy.try_shutdown(context=context)
 
 
 def _captured_node(context: Any, sensor_location: str) -> tuple[OccupantNode, list[tuple[str, Any]]]:
