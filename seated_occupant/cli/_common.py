@@ -11,6 +11,7 @@ import math
 import os
 import sys
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any, NoReturn
 
 EXIT_OK, EXIT_OUTPUT, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -22,6 +23,30 @@ class Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         """Print one line naming the option and exit 2."""
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def file_argument(text: str) -> str:
+    """argparse type of a file or folder argument, as typed; an empty one is refused: ``Path('')`` is the
+    current folder, so an unset shell variable (``--out "$OUT"``) would read or write there."""
+    if not text:
+        raise argparse.ArgumentTypeError("'' is an empty path; give a file or folder")
+    return text
+
+
+def path_argument(text: str) -> Path:
+    """:func:`file_argument` as a Path."""
+    return Path(file_argument(text))
+
+
+def occupant_argument(text: str) -> str:
+    """argparse type of ``--occupant``: a file or a shipped occupant's name; an empty one is refused (leave the
+    option out for the default occupant)."""
+    if not text:
+        from seated_occupant.occupant.shipped import SHIPPED_OCCUPANTS
+
+        raise argparse.ArgumentTypeError(f"'' is empty; give an occupant file or a shipped occupant "
+                                         f"({', '.join(SHIPPED_OCCUPANTS)}), or leave the option out for the default")
+    return text
 
 
 def run(prog: str, main: Callable[[], int]) -> int:

@@ -18,12 +18,12 @@ from collections.abc import Sequence
 from datetime import datetime, timezone
 from typing import Any
 
-from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, run, to_json
+from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, file_argument, run, to_json
 
 
 def _parser() -> argparse.ArgumentParser:
     p = Parser(prog="bag_info", description="Describe a rosbag2 bag folder (MCAP or sqlite3) or a bare .mcap file.")
-    p.add_argument("bag", metavar="BAG")
+    p.add_argument("bag", type=file_argument, metavar="BAG")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--salvage", action="store_true", help="describe the readable part of a damaged MCAP file")
     p.add_argument("--check", action="store_true", help="also read every chunk (its CRC, its records against "

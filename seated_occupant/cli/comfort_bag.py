@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from seated_occupant.cli._common import EXIT_USAGE, emit, to_json
+from seated_occupant.cli._common import EXIT_USAGE, emit, occupant_argument, to_json
 
 __all__ = ["add_bag_options", "is_bag", "main_bag"]
 
@@ -35,7 +35,8 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
                        "default: the bag's only IMU")
     group.add_argument("--axes", default="xyz", help="axes of the floor signal to report (default xyz)")
     group.add_argument("--salvage", action="store_true", help="use what can be read from a damaged bag")
-    group.add_argument("--occupant", metavar="FILE_OR_NAME", help="occupant file or shipped occupant "
+    group.add_argument("--occupant", type=occupant_argument, metavar="FILE_OR_NAME",
+                       help="occupant file or shipped occupant "
                        "(bae_kang_2018, iso5982_mean; default bae_kang_2018)")
 
 

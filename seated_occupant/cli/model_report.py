@@ -17,7 +17,16 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from seated_occupant.cli._common import EXIT_OUTPUT, EXIT_USAGE, Parser, emit, run, to_json
+from seated_occupant.cli._common import (
+    EXIT_OUTPUT,
+    EXIT_USAGE,
+    Parser,
+    emit,
+    occupant_argument,
+    path_argument,
+    run,
+    to_json,
+)
 from seated_occupant.occupant.shipped import SHIPPED_OCCUPANTS
 
 REPORT_FILES = ("report.txt", "report.json", "sth.png", "modes.png")
@@ -28,12 +37,12 @@ def _parser() -> argparse.ArgumentParser:
         prog="model_report",
         description="Report the 5-DOF occupant model: static equilibrium, natural frequencies and mode shapes, "
                     "seat-to-head transmissibility. Writes report.txt, report.json, sth.png and modes.png.")
-    parser.add_argument("--occupant", default=None, metavar="FILE_OR_NAME",
+    parser.add_argument("--occupant", default=None, type=occupant_argument, metavar="FILE_OR_NAME",
                         help="occupant YAML file or shipped occupant (" + ", ".join(SHIPPED_OCCUPANTS) + "; default: "
                         "bae_kang_2018, config/occupant_bae_kang_2018.yaml)")
     parser.add_argument("--backrest", choices=("fixed", "moving"), default=None,
                         help="override the file's backrest option for the equilibrium and modes")
-    parser.add_argument("--out", "--output", dest="out", type=Path, default=Path("out/model_report"),
+    parser.add_argument("--out", "--output", dest="out", type=path_argument, default=Path("out/model_report"),
                         help="folder for the report (default out/model_report); replaced as a whole if it is a "
                              "report folder made by this command or empty, otherwise refused (see --force)")
     parser.add_argument("--force", action="store_true",

@@ -10,6 +10,8 @@ import argparse
 import re
 import sys
 
+from seated_occupant.cli._common import Parser
+
 __all__ = ["main"]
 
 
@@ -18,7 +20,7 @@ def _parser() -> argparse.ArgumentParser:
 
     params = "\n".join(f"  {s.name} ({s.type.value}, default {s.default!r}{', run-time' if s.runtime else ''})"
                        for s in PARAMETER_TABLE)
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="occupant_node", formatter_class=argparse.RawDescriptionHelpFormatter,
         usage="occupant_node [-h] [--ros-args -r imu:=TOPIC -p NAME:=VALUE --params-file FILE ...]",
         description="Seat-floor acceleration (sensor_msgs/Imu on 'imu') in; predicted head and trunk motion, ISO "
