@@ -18,3 +18,8 @@ MAX_SAMPLE_RATE_HZ = 1.0e6
 Whole-body vibration lies below 100 Hz and vibration data loggers sample at most a few hundred kHz; a
 higher rate is a unit mistake (stamps in us or ns read as s) and would make the weighting filters
 (bilinear poles crowding z = 1) and the 1 s running windows meaningless or huge."""
+
+MAX_STAMP_TOLERANCE = 1.0
+"""Largest tolerance of a record's stamp spacing deviation, a fraction of the median spacing, below which the
+stamps are taken as uniform (above it the record is resampled): a spacing off by the median spacing itself is
+never jitter to ignore, and a larger tolerance would take any stamps up to the drop-out limit as uniform."""

@@ -21,9 +21,9 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, run, to_json, with_options
+from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, file_argument, run, to_json, with_options
 from seated_occupant.errors import ParameterError
-from seated_occupant.limits import MAX_SAMPLE_RATE_HZ
+from seated_occupant.limits import MAX_SAMPLE_RATE_HZ, MAX_STAMP_TOLERANCE
 from seated_occupant.live.parameters import PARAMETERS
 
 # The weighting names and location spellings of this command; checked against the library by a test.
@@ -82,7 +82,8 @@ def _parser() -> argparse.ArgumentParser:
                "(linear interpolation at the median spacing) and the report says so; drop-outs (a spacing over "
                "5 x the median) are rejected, never bridged.",
     )
-    parser.add_argument("file", metavar="FILE", help="CSV file: a header line, a time column in s or ms "
+    parser.add_argument("file", type=file_argument, metavar="FILE",
+                        help="CSV file: a header line, a time column in s or ms "
                         "(or --rate) and one to three acceleration columns; - reads the CSV from stdin")
     source = parser.add_argument_group("reading the file")
     source.add_argument("--rate", type=_number(unit="Hz", what="sample rate", minimum=0.0, inclusive=False,
@@ -96,9 +97,10 @@ def _parser() -> argparse.ArgumentParser:
                         help="unit of acceleration columns whose header names none (default m/s^2); it must "
                              "agree with any unit the header names")
     source.add_argument("--stamp-tolerance", type=_number(unit="", what="stamp tolerance", minimum=0.0,
-                                                          inclusive=True),
+                                                          inclusive=True, maximum=MAX_STAMP_TOLERANCE),
                         default=0.01, metavar="FRACTION",
-                        help="stamp spacing deviation beyond which the record is resampled (default 0.01)")
+                        help="stamp spacing deviation, a fraction of the median spacing, beyond which the record is "
+                             f"resampled, 0 to {MAX_STAMP_TOLERANCE:g} (default 0.01)")
     source.add_argument("--remove-gravity", action="store_true", help="subtract each axis's record mean")
     source.add_argument("--subtract", action="append", default=[], metavar="AXIS=VALUE",
                         help="subtract a constant from an axis, in the file's unit of that column (header "
@@ -265,7 +267,7 @@ def _main(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     try:
         unit = AccelerationUnit.parse(args.unit) if args.unit is not None else None
         offsets = _offsets(args.subtract)
-        mapping = {Axis(a): getattr(args, a) for a in "xyz" if getattr(args, a)}
+        mapping = {Axis(a): getattr(args, a) for a in "xyz" if getattr(args, a) is not None}
         options = dict(sample_rate_hz=args.rate, time_column=args.time_column, axis_columns=mapping or None,
                        unit=unit, stamp_tolerance=args.stamp_tolerance)
         if args.file == "-":

@@ -314,6 +314,7 @@ def total_value_caveat(location: MeasurementLocation, weightings: Mapping[Axis, 
 def check_settle_time(settle_s: float, n_samples: int, sample_rate_hz: float, *, tau_s: float = 1.0) -> int:
     """Settle samples ``round(settle_s fs)`` of a record of ``n_samples``; ParameterError unless at least
     ``tau_s`` of the record is left to measure (MTVV needs one running-r.m.s. window)."""
+    settle_s = _checks.within("settle_s", settle_s, low=0.0, unit="s")
     settle = int(round(settle_s * sample_rate_hz))
     if settle == 0:
         return 0  # a record shorter than tau: the metrics say so
@@ -359,9 +360,11 @@ def assess_record(acceleration: Mapping[Axis, ArrayLike], sample_rate_hz: float,
     sickness = Axis.Z in axes and location.has_health
     if sickness:
         channels.append(ChannelSpec("z (Wf)", axes.index(Axis.Z), Weighting.WF))
+    # Before the stream: a settle time far beyond the record would not fit its sample counters.
+    check_settle_time(settle_s, data.shape[0], _checks.sample_rate(sample_rate_hz),
+                      tau_s=_checks.positive("tau_s", tau_s, unit="s"))
     stream = WeightedMetricsStream(sample_rate_hz, channels, tau_s=tau_s, running_method=running_method,
                                    settle_s=settle_s, start_window_s=start_window_s)
-    check_settle_time(settle_s, data.shape[0], stream.sample_rate_hz, tau_s=stream.tau_s)
     stream.update(data, outputs=False)
     stream.flush(outputs=False)
     metrics = stream.metrics()

@@ -50,7 +50,7 @@ from seated_occupant import _checks
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.comfort.resample import DEFAULT_MAX_GAP_FACTOR, find_gaps, resample_uniform
 from seated_occupant.errors import ParameterError, RecordFormatError
-from seated_occupant.limits import MAX_ACCELERATION_MPS2, MAX_SAMPLE_RATE_HZ, STANDARD_GRAVITY_MPS2
+from seated_occupant.limits import MAX_ACCELERATION_MPS2, MAX_SAMPLE_RATE_HZ, MAX_STAMP_TOLERANCE, STANDARD_GRAVITY_MPS2
 
 __all__ = ["AccelerationUnit", "TimeUnit", "AccelerationRecord", "read_acceleration_csv", "parse_acceleration_csv",
            "decode_text", "remove_offsets", "STANDARD_GRAVITY"]
@@ -470,7 +470,7 @@ def read_acceleration_csv(path: str | Path, *, sample_rate_hz: float | None = No
 def _check_options(sample_rate_hz: float | None, stamp_tolerance: float, max_gap_factor: float) -> None:
     if sample_rate_hz is not None:
         _checks.sample_rate(sample_rate_hz)
-    _checks.within("stamp tolerance", stamp_tolerance, low=0.0)
+    _checks.within("stamp tolerance", stamp_tolerance, low=0.0, high=MAX_STAMP_TOLERANCE)
     _checks.within("max gap factor", max_gap_factor, low=1.0, low_inclusive=False)
 
 
