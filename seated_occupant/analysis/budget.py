@@ -15,9 +15,10 @@ import math
 from seated_occupant.errors import ParameterError
 
 __all__ = ["FRF_MAX_FREQUENCY_HZ", "FRF_START_HZ", "FRF_STEP_HZ", "IDENTIFY_MAX_BAND_HZ",
-           "IDENTIFY_MAX_CURVE_POINTS", "IDENTIFY_MIN_RESOLUTION_HZ", "MAX_CURVE_POINTS", "MAX_LINEAR_ANALYSES",
-           "SWEEP_MAX_AMPLITUDES", "SWEEP_MAX_DWELL_S", "SWEEP_MAX_SIMULATED_S", "SWEEP_MAX_STEPS", "frf_points",
-           "max_workers", "posture_analyses", "require", "stiffness_analyses", "sweep_steps", "veering_analyses"]
+           "IDENTIFY_MAX_CURVE_POINTS", "IDENTIFY_MIN_RESOLUTION_HZ", "IDENTIFY_RESOLUTION_HZ", "MAX_CURVE_POINTS",
+           "MAX_LINEAR_ANALYSES", "POSTURE_MAX_STEP_DEG", "SWEEP_MAX_AMPLITUDES", "SWEEP_MAX_AMPLITUDE_M",
+           "SWEEP_MAX_DWELL_S", "SWEEP_MAX_SIMULATED_S", "SWEEP_MAX_STEPS", "frf_points", "max_workers",
+           "posture_analyses", "require", "stiffness_analyses", "sweep_steps", "veering_analyses"]
 
 #: The frequency grid of ``analyze frf``: from 0.1 Hz in 0.05 Hz steps.
 FRF_START_HZ, FRF_STEP_HZ = 0.1, 0.05
@@ -35,15 +36,19 @@ MAX_LINEAR_ANALYSES = 30_000
 SWEEP_MAX_STEPS = 1000
 SWEEP_MAX_DWELL_S = 600.0
 SWEEP_MAX_AMPLITUDES = 16
+SWEEP_MAX_AMPLITUDE_M = 0.1
 SWEEP_MAX_SIMULATED_S = 100_000.0
 #: Identification: highest band edge, Hz (default 20; the model's STH is searched on a 0.01 Hz grid over
 #: the band at every evaluation), target points in the band (the built-in ISO 5982 curve has 196), finest
-#: resolution of the STH estimated from a bag, Hz (default 0.25; 100 s segments).
+#: resolution of the STH estimated from a bag, Hz (100 s segments), and its default.
 IDENTIFY_MAX_BAND_HZ = 100.0
 IDENTIFY_MAX_CURVE_POINTS = 20_000
 IDENTIFY_MIN_RESOLUTION_HZ = 0.01
+IDENTIFY_RESOLUTION_HZ = 0.25
 #: Angle ranges of the posture study, deg (parametric.POSTURE_RANGES_DEG), and its fixed extra points.
 _POSTURE_SPANS_DEG = (20.0, 50.0, 60.0)
+#: Largest posture angle step, deg: the smallest range (the seat pan's); a larger step adds no angle to it.
+POSTURE_MAX_STEP_DEG = min(_POSTURE_SPANS_DEG)
 _POSTURE_EXTRA_POINTS = 3 * 2
 #: Stiffness study: six stiffnesses, each at its factors plus 0.5, 1 and 2, plus two analyses each for the
 #: sensitivities; veering: each grid point and a step of each of the two parameters.

@@ -57,8 +57,9 @@ class SweepSettings:
 
     def __post_init__(self) -> None:
         amplitudes = tuple(float(a) for a in self.amplitudes_m)
-        if not amplitudes or not all(math.isfinite(a) and 0 < a <= 0.1 for a in amplitudes):
-            raise ParameterError(f"sweep: amplitudes {list(self.amplitudes_m)!r} m must be in (0, 0.1] m")
+        if not amplitudes or not all(math.isfinite(a) and 0 < a <= budget.SWEEP_MAX_AMPLITUDE_M for a in amplitudes):
+            raise ParameterError(f"sweep: amplitudes {list(self.amplitudes_m)!r} m must be in (0, "
+                                 f"{budget.SWEEP_MAX_AMPLITUDE_M:g}] m")
         budget.require("sweep: amplitudes", len(amplitudes), budget.SWEEP_MAX_AMPLITUDES, "amplitudes",
                        parameters=("amplitudes_m",))
         object.__setattr__(self, "amplitudes_m", tuple(sorted(amplitudes)))

@@ -22,8 +22,9 @@ from pathlib import Path
 from typing import Any
 
 from seated_occupant.analysis import budget
-from seated_occupant.cli._common import Parser
+from seated_occupant.cli._common import Parser, file_argument, occupant_argument, path_argument
 from seated_occupant.errors import ParameterError
+from seated_occupant.names import topic_option
 from seated_occupant.occupant.shipped import SHIPPED_OCCUPANTS
 
 _SUBCOMMANDS = ("modes", "frf", "sweep", "posture", "stiffness", "veering", "identify")
@@ -58,12 +59,13 @@ def _positive(*, unit: str, what: str, integer: bool = False) -> Callable[[str],
 
 def _parser() -> argparse.ArgumentParser:
     common = Parser(add_help=False)
-    common.add_argument("--occupant", default=None, metavar="FILE_OR_NAME",
+    common.add_argument("--occupant", default=None, type=occupant_argument, metavar="FILE_OR_NAME",
                         help="occupant YAML file or shipped occupant (" + ", ".join(SHIPPED_OCCUPANTS) + "; default: "
                         "bae_kang_2018 with a fixed backrest, the paper's model)")
     common.add_argument("--backrest", choices=("fixed", "moving"), default=None,
                         help="override the occupant's backrest option")
-    common.add_argument("--out", type=Path, default=None, help="output folder (default out/analyze/SUBCOMMAND)")
+    common.add_argument("--out", type=path_argument, default=None,
+                        help="output folder (default out/analyze/SUBCOMMAND)")
     common.add_argument("--json", action="store_true", help="print the JSON document instead of the summary")
     common.add_argument("--force", action="store_true",
                         help="write into the output folder even if this package did not make it (its files stay)")
@@ -90,7 +92,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser("sweep", parents=[common], help="nonlinear stepped-sine response up and down (Figs. 9-10)")
     sweep.add_argument("--amplitudes", type=_number_list(unit="mm", what="floor amplitudes"), default=[3, 6, 9, 12],
                        help=f"floor displacement amplitudes, mm (default 3,6,9,12; at most "
-                       f"{budget.SWEEP_MAX_AMPLITUDES}, each up to 100 mm)")
+                       f"{budget.SWEEP_MAX_AMPLITUDES}, each up to {budget.SWEEP_MAX_AMPLITUDE_M * 1000:g} mm)")
     sweep.add_argument("--frequencies", type=_number_list(unit="Hz", what="low,high,step"), default=[0.1, 5.0, 0.1],
                        help=f"low,high,step in Hz (default 0.1,5,0.1; at most {budget.SWEEP_MAX_STEPS} steps)")
     sweep.add_argument("--dwell", type=_positive(unit="s", what="dwell per step"), default=50.0,
@@ -126,16 +128,18 @@ def _identify_parser(sub: Any, common: Parser) -> None:
     identify = sub.add_parser("identify", parents=[common],
                               help="fit stiffness and damping to target frequencies and an STH curve (Eqs. 10-13)")
     source = identify.add_mutually_exclusive_group()
-    source.add_argument("--target", default=None, metavar="CSV_OR_NAME",
+    source.add_argument("--target", type=file_argument, default=None, metavar="CSV_OR_NAME",
                         help="target STH curve: CSV with frequency (Hz), magnitude and optional phase columns, or "
                         "iso5982 (built in: the ISO 5982:2001 mean modulus and phase, 0.5-20 Hz; a file of that name "
                         f"is ./iso5982); at most {budget.IDENTIFY_MAX_CURVE_POINTS} points in the band")
-    source.add_argument("--bag", type=Path, default=None,
+    source.add_argument("--bag", type=path_argument, default=None,
                         help="rosbag2 folder with seat-floor and head vertical accelerations (not a seat pad)")
-    identify.add_argument("--floor-topic", default=None, help="seat-floor acceleration topic in --bag")
-    identify.add_argument("--head-topic", default=None, help="head acceleration topic in --bag")
-    identify.add_argument("--resolution", type=_positive(unit="Hz", what="frequency resolution"), default=0.25,
-                          help="frequency resolution of the STH estimated from --bag, Hz (default 0.25, at least "
+    identify.add_argument("--floor-topic", type=topic_option, default=None,
+                          help="seat-floor acceleration topic in --bag")
+    identify.add_argument("--head-topic", type=topic_option, default=None, help="head acceleration topic in --bag")
+    identify.add_argument("--resolution", type=_positive(unit="Hz", what="frequency resolution"), default=None,
+                          help="frequency resolution of the STH estimated from --bag, Hz (default "
+                          f"{budget.IDENTIFY_RESOLUTION_HZ:g}, at least "
                           f"{budget.IDENTIFY_MIN_RESOLUTION_HZ:g})")
     identify.add_argument("--frequencies", type=_number_list(unit="Hz", what="target natural frequencies"),
                           default=None, help="target natural frequencies, Hz, ascending (default: the peaks of "
@@ -179,6 +183,8 @@ def _check_work(args: argparse.Namespace) -> None:
         budget.require(value, budget.frf_points(args.max_frequency), budget.frf_points(budget.FRF_MAX_FREQUENCY_HZ),
                        "frequencies", hint=f"--max-frequency at most {budget.FRF_MAX_FREQUENCY_HZ:g} Hz")
     elif command == "posture" and args.step is not None:
+        budget.require(f"--step {args.step:g} deg", args.step, budget.POSTURE_MAX_STEP_DEG, "deg",
+                       hint="the seat-pan angle range; a larger step adds no angle to it")
         budget.require(f"--step {args.step:g} deg", budget.posture_analyses(args.step), budget.MAX_LINEAR_ANALYSES,
                        "linear analyses")
     elif command in ("stiffness", "veering"):
@@ -188,18 +194,38 @@ def _check_work(args: argparse.Namespace) -> None:
     elif command == "sweep":
         _check_sweep(args)
     elif command == "identify":
-        budget.require(f"--curve-tolerance {args.curve_tolerance:g}", args.curve_tolerance, 100.0, "%",
-                       hint="an error of 100 % is a model that does not move")
-        budget.require(f"--band {','.join(f'{v:g}' for v in args.band)}: upper edge", max(args.band),
-                       budget.IDENTIFY_MAX_BAND_HZ, "Hz")
-        if args.bag is not None and args.resolution < budget.IDENTIFY_MIN_RESOLUTION_HZ:
-            raise ParameterError(f"--resolution {args.resolution:g} Hz: segments of {1 / args.resolution:.3g} s; the "
-                                 f"finest resolution is {budget.IDENTIFY_MIN_RESOLUTION_HZ:g} Hz")
+        _check_identify(args)
+
+
+def _check_identify(args: argparse.Namespace) -> None:
+    if args.bag is None:  # the options of a bag do not apply without one
+        bag_options = (("--floor-topic", args.floor_topic), ("--head-topic", args.head_topic),
+                       ("--resolution", args.resolution))
+        given = [(flag, value) for flag, value in bag_options if value is not None]
+        if given:
+            raise ParameterError(f"{given[0][0]} {given[0][1]!r}: applies to --bag only (the STH estimated from a bag)")
+    if args.name is not None and not args.name.strip():
+        raise ParameterError(f"--name {args.name!r}: empty; give the identified occupant a name (or leave the option "
+                             "out for OCCUPANT_identified)")
+    if args.frequencies is not None:
+        budget.require(f"--frequencies {','.join(f'{v:g}' for v in args.frequencies)}: highest", max(args.frequencies),
+                       budget.IDENTIFY_MAX_BAND_HZ, "Hz", hint="the highest band edge")
+    budget.require(f"--curve-tolerance {args.curve_tolerance:g}", args.curve_tolerance, 100.0, "%",
+                   hint="an error of 100 % is a model that does not move")
+    budget.require(f"--band {','.join(f'{v:g}' for v in args.band)}: upper edge", max(args.band),
+                   budget.IDENTIFY_MAX_BAND_HZ, "Hz")
+    if args.resolution is not None and args.resolution < budget.IDENTIFY_MIN_RESOLUTION_HZ:
+        raise ParameterError(f"--resolution {args.resolution:g} Hz: segments of {1 / args.resolution:.3g} s; the "
+                             f"finest resolution is {budget.IDENTIFY_MIN_RESOLUTION_HZ:g} Hz")
 
 
 def _check_sweep(args: argparse.Namespace) -> None:
-    budget.require(f"--amplitudes {','.join(f'{a:g}' for a in args.amplitudes)}", len(args.amplitudes),
-                   budget.SWEEP_MAX_AMPLITUDES, "amplitudes")
+    amplitudes = f"--amplitudes {','.join(f'{a:g}' for a in args.amplitudes)}"
+    budget.require(amplitudes, len(args.amplitudes), budget.SWEEP_MAX_AMPLITUDES, "amplitudes")
+    budget.require(f"{amplitudes}: largest", max(args.amplitudes), budget.SWEEP_MAX_AMPLITUDE_M * 1000, "mm")
+    if args.measure is not None and args.measure > args.dwell:
+        raise ParameterError(f"--measure {args.measure:g} s: longer than --dwell {args.dwell:g} s (the amplitude is "
+                             "fitted over the end of each step)")
     budget.require(f"--dwell {args.dwell:g}", args.dwell, budget.SWEEP_MAX_DWELL_S, "s per step",
                    hint="the samples of a step are held in memory")
     if args.workers is not None:

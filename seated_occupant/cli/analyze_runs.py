@@ -315,7 +315,9 @@ def _groups(option: str, text: str) -> tuple[str, ...]:
     from seated_occupant.analysis.identify import STIFFNESS_GROUPS
 
     names = tuple(t.strip() for t in text.split(",") if t.strip())
-    if names in ((), ("none",)):
+    if not names:
+        raise ParameterError(f"{option}: {text!r} names no group; give {', '.join(STIFFNESS_GROUPS)} or none")
+    if names == ("none",):
         return ()
     for name in names:
         if name not in STIFFNESS_GROUPS:
@@ -341,7 +343,8 @@ def run_identify(args: argparse.Namespace) -> Run:
         from seated_occupant.io.bag_sth import bag_transmissibility
 
         curve = bag_transmissibility(args.bag, floor_topic=args.floor_topic, head_topic=args.head_topic,
-                                     resolution_hz=args.resolution, band_hz=(max(args.band[0], 0.1), args.band[1]))
+                                     resolution_hz=args.resolution or budget.IDENTIFY_RESOLUTION_HZ,
+                                     band_hz=(max(args.band[0], 0.1), args.band[1]))
     elif args.target is not None:
         from seated_occupant.analysis.iso5982 import BUILTIN_TARGETS, builtin_target
 
@@ -350,8 +353,9 @@ def run_identify(args: argparse.Namespace) -> Run:
         budget.require(f"--target {args.target}", inside, budget.IDENTIFY_MAX_CURVE_POINTS, "points in the band")
     if curve is None and args.frequencies is None:
         raise ParameterError("identify: give --frequencies, --target CSV or --bag (nothing to fit to)")
+    damping = _groups("--fit-damping", args.fit_damping)  # checked also where no curve makes it apply
     settings = IdentifySettings(stiffness_groups=_groups("--fit-stiffness", args.fit_stiffness),
-                                damping_groups=_groups("--fit-damping", args.fit_damping) if curve is not None else (),
+                                damping_groups=damping if curve is not None else (),
                                 band_hz=(args.band[0], args.band[1]), curve_tolerance=args.curve_tolerance / 100,
                                 start_from_paper_initial=args.start == "paper-initial")
     occupant = _occupant(args)
