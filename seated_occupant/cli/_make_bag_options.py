@@ -179,6 +179,10 @@ def _stepped(args: argparse.Namespace) -> int:
     _below_nyquist(args, "start_hz", "stop_hz")
     if not start < stop:
         raise ParameterError(f"--start-hz {_g(start)} Hz: expected below --stop-hz {_g(stop)} Hz")
+    if args.step_hz > (stop - start) * (1 + 1e-9):
+        raise ParameterError(f"--step-hz {_g(args.step_hz)} Hz: expected at most the {_g(stop - start)} Hz from "
+                             f"--start-hz {_g(start)} to --stop-hz {_g(stop)} Hz (a larger step never reaches the "
+                             "stop)")
     steps = stepped_sine_steps(start, stop, args.step_hz, down=not args.up_only)
     per_step = round(args.dwell * args.rate)
     if per_step < 1:

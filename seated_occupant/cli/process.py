@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
 import sys
 from collections.abc import Callable
@@ -27,21 +28,26 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from seated_occupant.cli._common import Parser
-from seated_occupant.names import namespace_option
+from seated_occupant.cli._common import Parser, file_argument, occupant_argument, path_argument
+from seated_occupant.names import namespace_option, topic_option
 
 _PROG = "process"
+#: Bags processed at once per core at most: each job is CPU-bound, so more only queue for the cores and hold
+#: memory (fleet's LocalCluster workers have the same limit).
+_JOBS_PER_CORE = 2
 
 
 def add_pipeline_options(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
     """The options of the live pipeline over a bag, shared by ``process`` and ``fleet`` (one spelling)."""
-    parser.add_argument("--topic", help="acceleration topic (sensor_msgs/Imu or geometry_msgs/AccelStamped); "
+    parser.add_argument("--topic", type=topic_option,
+                        help="acceleration topic (sensor_msgs/Imu or geometry_msgs/AccelStamped); "
                         "default: the bag's only one")
     parser.add_argument("--namespace", default="", type=namespace_option,
                         help="namespace of the output topics, as the node would run in (a valid ROS 2 namespace)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="a node parameter (repeatable), e.g. sth_window_s=30; YAML values")
-    parser.add_argument("--occupant", metavar="FILE_OR_NAME", help="occupant parameter file or shipped occupant "
+    parser.add_argument("--occupant", type=occupant_argument, metavar="FILE_OR_NAME",
+                        help="occupant parameter file or shipped occupant "
                         "(bae_kang_2018, iso5982_mean; the occupant_file parameter; default bae_kang_2018)")
     parser.add_argument("--salvage", action="store_true", help="process what can be read from a damaged bag")
 
@@ -49,15 +55,17 @@ def add_pipeline_options(parser: argparse.ArgumentParser | argparse._ArgumentGro
 def _parser() -> argparse.ArgumentParser:
     parser = Parser(prog=_PROG, description="Run the occupant node's live pipeline over recorded bags as fast as "
                      "possible: output bag, JSON report and plots per bag, and a summary table.")
-    parser.add_argument("bags", nargs="+", metavar="BAG", help="rosbag2 folder (MCAP or sqlite3) or .mcap file")
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    parser.add_argument("bags", nargs="+", type=file_argument, metavar="BAG",
+                        help="rosbag2 folder (MCAP or sqlite3) or .mcap file")
+    parser.add_argument("--out", required=True, type=path_argument, metavar="DIR", help="output folder")
     add_pipeline_options(parser)
     parser.add_argument("--force", action="store_true", help="replace an earlier output for a bag; into a folder "
                         "this package did not make, add the new files beside the ones there (none of those is "
                         "deleted or replaced: a name clash is refused)")
-    parser.add_argument("--jobs", type=int, default=1, metavar="N", help="bags processed at once (default 1)")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N", help="bags processed at once (default 1, at most "
+                        f"{_JOBS_PER_CORE} per core)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    parser.add_argument("--compare", type=Path, metavar="LIVE_BAG",
+    parser.add_argument("--compare", type=path_argument, metavar="LIVE_BAG",
                         help="afterwards, compare a live node's recorded outputs (replay --record) of the same bag "
                              "with the offline ones: same stamps, max difference / r.m.s. per topic (exit 1 if "
                              "stamps differ or a difference exceeds 1e-9 of the r.m.s.)")
@@ -206,8 +214,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.compare is not None and len(args.bags) != 1:
             raise SeatedOccupantError("--compare takes one input bag (the one the live run replayed)")
-        if args.jobs < 1:
-            raise SeatedOccupantError(f"--jobs {args.jobs}: must be at least 1")
+        cores = os.cpu_count() or 1
+        if not 1 <= args.jobs <= _JOBS_PER_CORE * cores:
+            raise SeatedOccupantError(f"--jobs {args.jobs}: expected 1 to {_JOBS_PER_CORE * cores} ({_JOBS_PER_CORE} "
+                                      f"per core on {cores} core(s))")
         _check_targets(args)  # first: it needs no numpy
         _check_bags(args)
         _settings(args)  # a bad --param or --occupant is refused before any bag starts

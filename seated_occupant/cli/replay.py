@@ -27,13 +27,16 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from seated_occupant.cli._common import Parser, with_options
+from seated_occupant.cli._common import Parser, file_argument, path_argument, with_options
 from seated_occupant.names import topic_option
 
 _PROG = "replay"
 
 
-def _positive(what: str, *, allow_zero: bool = False) -> Callable[[str], float]:
+_MAX_WAIT_S = 3600.0  # the harness's longest wait, for subscribers, publishers or the last outputs
+
+
+def _positive(what: str, *, allow_zero: bool = False, maximum: float = math.inf) -> Callable[[str], float]:
     def parse(text: str) -> float:
         try:
             value = float(text)
@@ -41,6 +44,8 @@ def _positive(what: str, *, allow_zero: bool = False) -> Callable[[str], float]:
             raise argparse.ArgumentTypeError(f"{text!r} is not a number ({what})") from None
         if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
             raise argparse.ArgumentTypeError(f"{what} {text}: must be finite and {'>=' if allow_zero else '>'} 0")
+        if value > maximum:
+            raise argparse.ArgumentTypeError(f"{what} {text} s: expected at most {maximum:g} s")
         return value
 
     return parse
@@ -76,7 +81,8 @@ _OPTIONS = {"topics": "--topics", "exclude_topics": "--exclude-topics", "remaps"
 def _parser() -> argparse.ArgumentParser:
     parser = Parser(prog=_PROG, description="Publish a rosbag2 bag's topics with their recorded timing, "
                      "optionally recording a node's outputs into a bag (harness mode).")
-    parser.add_argument("bag", metavar="BAG", help="rosbag2 folder (MCAP or sqlite3) or a .mcap / .db3 file")
+    parser.add_argument("bag", type=file_argument, metavar="BAG",
+                        help="rosbag2 folder (MCAP or sqlite3) or a .mcap / .db3 file")
     play = parser.add_argument_group("playback")
     play.add_argument("--rate", type=_positive("--rate"), default=1.0, help="rate factor (default 1: real time)")
     play.add_argument("--start-offset", type=_positive("--start-offset", allow_zero=True), default=0.0,
@@ -89,7 +95,7 @@ def _parser() -> argparse.ArgumentParser:
                       help="publish bag topic FROM as TO (repeatable)")
     play.add_argument("--clock", nargs="?", type=_clock_rate, const=100.0, default=0.0, metavar="HZ",
                       help="publish /clock with the bag time at HZ (default 100, at most 1000) for use_sim_time nodes")
-    play.add_argument("--qos-profile-overrides-path", type=Path, metavar="FILE",
+    play.add_argument("--qos-profile-overrides-path", type=path_argument, metavar="FILE",
                       help="YAML {topic: {reliability, durability, history, depth}} replacing the bag's QoS")
     play.add_argument("--salvage", action="store_true", help="play what can be read from a damaged bag")
     play.add_argument("--wait-for-subscribers", action="store_true",
@@ -97,12 +103,14 @@ def _parser() -> argparse.ArgumentParser:
     harness = parser.add_argument_group("harness mode (record while playing)")
     harness.add_argument("--record", nargs="+", default=[], type=topic_option, metavar="TOPIC",
                          help="topics to record")
-    harness.add_argument("--record-output", type=Path, metavar="BAG", help="output bag folder (MCAP)")
+    harness.add_argument("--record-output", type=path_argument, metavar="BAG", help="output bag folder (MCAP)")
     harness.add_argument("--force", action="store_true", help="replace an existing output bag")
-    harness.add_argument("--wait-timeout", type=_positive("--wait-timeout"), default=60.0, metavar="S",
-                         help="how long to wait for subscribers and recorded publishers (default 60)")
-    harness.add_argument("--drain-timeout", type=_positive("--drain-timeout"), default=30.0, metavar="S",
-                         help="after playback, how long to wait for the recorded topics (default 30)")
+    harness.add_argument("--wait-timeout", type=_positive("--wait-timeout", maximum=_MAX_WAIT_S), default=60.0,
+                         metavar="S", help="how long to wait for subscribers and recorded publishers (default 60, "
+                                           f"at most {_MAX_WAIT_S:g})")
+    harness.add_argument("--drain-timeout", type=_positive("--drain-timeout", maximum=_MAX_WAIT_S), default=30.0,
+                         metavar="S", help="after playback, how long to wait for the recorded topics (default 30, "
+                                           f"at most {_MAX_WAIT_S:g})")
     return parser
 
 
