@@ -114,10 +114,27 @@ def _model_report(bag: Path, out: Path, force: bool, plots: bool) -> int:
     return model_report.main(["--out", str(out), *_options(force, plots)])
 
 
-def _analyze(bag: Path, out: Path, force: bool, plots: bool) -> int:
-    from seated_occupant.cli import analyze
+# Each analyze subcommand on a small study (seconds at most where it runs) and the names it writes.
+_ANALYZE: dict[str, tuple[list[str], tuple[str, ...]]] = {
+    "modes": ([], ("modes.json", "modes.png")),
+    "frf": (["--max-frequency", "5"], ("frf.json", "frf.png", "sth.png")),
+    "posture": (["--step", "15"], ("posture.json", "posture.png")),
+    "stiffness": (["--points", "3"], ("stiffness.json", "stiffness.png")),
+    "veering": (["--points", "3"], ("veering.json", "veering.png")),
+    "sweep": (["--amplitudes", "3", "--frequencies", "1,1.5,0.25", "--dwell", "2", "--workers", "1"],
+              ("sweep.json", "sweep.png", "sweep_peaks.png")),
+    "identify": (["--frequencies", "4.9", "--fit-stiffness", "seat"],
+                 ("identify.json", "identify.png", "identified_occupant.yaml")),
+}
 
-    return analyze.main(["modes", "--out", str(out), *_options(force, plots)])
+
+def _analyze(subcommand: str) -> Callable[[Path, Path, bool, bool], int]:
+    def run(bag: Path, out: Path, force: bool, plots: bool) -> int:
+        from seated_occupant.cli import analyze
+
+        return analyze.main([subcommand, *_ANALYZE[subcommand][0], "--out", str(out), *_options(force, plots)])
+
+    return run
 
 
 # (command, the folder it is given relative to the target, the names it writes there and in subfolders)
@@ -125,7 +142,7 @@ _COMMANDS: dict[str, tuple[Callable[[Path, Path, bool, bool], int], dict[str, tu
     "process": (_process, {".": ("summary.json", "summary.txt", "sine"),
                            "sine": ("report.json", "outputs", "time_history.png", "running_rms.png")}),
     "model_report": (_model_report, {".": ("report.txt", "report.json", "sth.png", "modes.png")}),
-    "analyze": (_analyze, {".": ("modes.json", "modes.png")}),
+    **{f"analyze {name}": (_analyze(name), {".": names}) for name, (_, names) in _ANALYZE.items()},
 }
 
 
@@ -179,3 +196,51 @@ def test_forced_into_a_users_folder_adds_beside_and_keeps_every_byte(bag: Path, 
     after = _snapshot(target)
     assert {k: v for k, v in after.items() if k in before} == before
     assert {n for n in names["."] if not n.endswith(".png")} <= set(after) and ADDED_NAME in after
+
+
+# ---- a user's plain file, or a folder of theirs where a bag goes: never replaced, with or without --force ----
+
+
+def _make_bag(bag: Path, out: Path, force: bool, plots: bool) -> int:
+    from seated_occupant.cli import make_bag
+
+    return make_bag.main([str(out), "--signal", "random", "--duration", "1", "--quiet", *_options(force, True)])
+
+
+def _fleet(bag: Path, out: Path, force: bool, plots: bool) -> int:
+    pytest.importorskip("distributed")
+    from seated_occupant.cli import fleet
+
+    return fleet.main([str(bag), "--out", str(out), "--no-progress", *(["--force"] if force else [])])
+
+
+_EVERY_WRITER = {**{name: run for name, (run, _) in _COMMANDS.items()}, "make_bag": _make_bag, "fleet": _fleet}
+
+
+@pytest.mark.parametrize("force", [False, True])
+@pytest.mark.parametrize("command", sorted(_EVERY_WRITER))
+def test_a_users_plain_file_at_the_target_is_never_replaced(bag: Path, tmp_path: Path,
+                                                              capsys: pytest.CaptureFixture[str], command: str,
+                                                              force: bool) -> None:
+    target = tmp_path / "target"
+    target.write_bytes(b"the user's own file\n")
+    code = _EVERY_WRITER[command](bag, target, force, False)
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err and "target" in err, err
+    assert target.read_bytes() == b"the user's own file\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["target"], "nothing made beside it"
+
+
+@pytest.mark.parametrize("force", [False, True])
+def test_make_bag_never_replaces_a_users_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                force: bool) -> None:
+    """A forced make_bag replaces only a bag: a folder of the user's (no metadata.yaml) stays as it is."""
+    target = tmp_path / "target"
+    _user_entries(target, {".": ("metadata.yaml.bak", "notes")}, "folder")
+    before = _snapshot(target)
+    assert _make_bag(tmp_path, target, force, False) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "not a rosbag2 bag" in err, err
+    assert _snapshot(target) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["target"]
