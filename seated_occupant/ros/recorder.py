@@ -25,11 +25,15 @@ from seated_occupant.io.bag_metadata import QosProfile
 from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability
 from seated_occupant.io.bag_writer import TopicSpec
 from seated_occupant.io.cdr import header_stamp_ns
+from seated_occupant.ros._rclpy_private import QueueTake
 from seated_occupant.ros.replay import leads_with_header, message_class, to_qos_profile
 
 __all__ = ["OutputRecorder"]
 
 _RECORD_DEPTH = 10_000
+_DRAIN_MAX = 256  # messages of one topic taken per callback, so the other topics get their turn
+#: A topic without a header counts as complete after this long without a new message (s).
+HEADERLESS_QUIET_S = 0.5
 
 
 def _spec_of(profile: Any) -> QosSpec:
@@ -61,7 +65,9 @@ class OutputRecorder:
         self.counts: dict[str, int] = dict.fromkeys(self._topics, 0)
         self.latest_stamp_ns: dict[str, int | None] = dict.fromkeys(self._topics, None)
         self._recent: dict[str, deque[int]] = {t: deque(maxlen=17) for t in self._topics}
+        self._last_received: dict[str, float] = {}  # monotonic s of each topic's latest message
         self._subscriptions: dict[str, Any] = {}
+        self._take_queued: dict[str, QueueTake] = {}
         self._has_header: dict[str, bool] = {}
         self._metadata = metadata
         self._writer: Any = None
@@ -96,13 +102,22 @@ class OutputRecorder:
             self._has_header[topic] = leads_with_header(cls)
             self._writer.add_topic(TopicSpec(topic, types[0], offered_qos=tuple(_profile(o) for o in offered)))
             self._subscriptions[topic] = self._node.create_subscription(
-                cls, topic, lambda data, name=topic: self._on_message(name, data), to_qos_profile(spec), raw=True)
+                cls, topic, lambda data, name=topic: self._on_messages(name, data), to_qos_profile(spec), raw=True)
+            self._take_queued[topic] = QueueTake(self._subscriptions[topic])
             notes.append(f"recording {topic} ({types[0]}) with {spec.reliability.value}/{spec.durability.value}")
         return notes
 
     def unmatched(self) -> list[str]:
         """Subscribed topics whose subscription has not matched a publisher yet."""
         return [t for t, s in self._subscriptions.items() if s.get_publisher_count() == 0]
+
+    def _on_messages(self, topic: str, data: bytes) -> None:
+        """``data`` and what else is queued on ``topic`` (bounded): one executor round per message of a 1 kHz
+        topic costs more than writing it, and a recorder that falls behind loses what the publisher's
+        history no longer holds."""
+        self._on_message(topic, data)
+        for more in self._take_queued[topic](_DRAIN_MAX):
+            self._on_message(topic, more)
 
     def _on_message(self, topic: str, data: bytes) -> None:
         stamp = header_stamp_ns(data) if self._has_header[topic] else None
@@ -111,6 +126,7 @@ class OutputRecorder:
                 return
             self._writer.write(topic, time.time_ns(), data)
             self.counts[topic] += 1
+            self._last_received[topic] = time.monotonic()
             if stamp is not None:
                 previous = self.latest_stamp_ns[topic]
                 self.latest_stamp_ns[topic] = stamp if previous is None else max(previous, stamp)
@@ -129,7 +145,9 @@ class OutputRecorder:
         A topic published on a schedule of stamp time (every 0.1 s, say) cannot reach the last input stamp
         when that falls between two due times; it counts as complete once its next message would be
         stamped after the last input stamp (latest stamp + its median interval > last input stamp).
-        A topic without a header counts as complete after its first message.
+        A topic without a header has no stamp to compare: it counts as complete once it has had a message
+        and then none for :data:`HEADERLESS_QUIET_S` (a burst still arriving on a loaded machine is waited
+        for, not cut off after its first message).
         """
         with self._lock:
             short = []
@@ -137,7 +155,10 @@ class OutputRecorder:
                 latest = self.latest_stamp_ns[topic]
                 if self.counts[topic] == 0:
                     short.append(topic)
-                elif not self._has_header.get(topic) or last_input_stamp_ns is None:
+                elif not self._has_header.get(topic):
+                    if time.monotonic() - self._last_received.get(topic, 0.0) < HEADERLESS_QUIET_S:
+                        short.append(topic)
+                elif last_input_stamp_ns is None:
                     continue
                 elif latest is None or latest < last_input_stamp_ns:
                     interval = self.interval_ns(topic)
