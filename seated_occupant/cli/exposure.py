@@ -17,7 +17,17 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from seated_occupant.cli._common import EXIT_OUTPUT, EXIT_USAGE, Parser, emit, run, to_json
+from seated_occupant.cli._common import (
+    EXIT_OUTPUT,
+    EXIT_USAGE,
+    Parser,
+    emit,
+    file_argument,
+    path_argument,
+    run,
+    to_json,
+)
+from seated_occupant.names import topic_option
 
 OUTPUT_FILES = ("exposure.json", "exposure.html", "exposure.png", "exposure.pdf")
 # SpinalOccupant's defaults, written here so that --help loads no numerics (a test keeps them equal)
@@ -36,9 +46,10 @@ def _parser() -> argparse.ArgumentParser:
                "comments); the recording is a bag, a CSV record or a process report.json, relative to the day "
                "file. Durations: 2h, 1.5h, 30min, 5400s (more than 0, at most 24 h; 1:30 is refused). On the "
                "command line RECORDING:DURATION takes bags and report.json files. See docs/exposure.md.")
-    parser.add_argument("operations", nargs="+", metavar="DAY_FILE | RECORDING:DURATION",
+    parser.add_argument("operations", nargs="+", type=file_argument,
+                        metavar="DAY_FILE | RECORDING:DURATION",
                         help="a day file (day.csv), or one RECORDING:DURATION per operation")
-    parser.add_argument("--out", "--output", dest="out", type=Path, required=True,
+    parser.add_argument("--out", "--output", dest="out", type=path_argument, required=True,
                         help="folder for the outputs (replaced whole if this package made it or it is empty)")
     parser.add_argument("--force", action="store_true",
                         help="write into a folder of yours, beside its files (a file of yours with an output's name "
@@ -47,8 +58,9 @@ def _parser() -> argparse.ArgumentParser:
     reading.add_argument("--location", choices=("seat-surface", "seat-floor"), default="seat-floor",
                          help="where the sensors of bags and CSV records were, unless the day file says (default "
                               "seat-floor; the directive assesses the seat surface)")
-    reading.add_argument("--topic", help="acceleration topic of every bag, unless the day file says (default: the "
-                                         "bag's only IMU)")
+    reading.add_argument("--topic", type=topic_option,
+                         help="acceleration topic of every bag, unless the day file says (default: the "
+                              "bag's only IMU)")
     sheet = parser.add_argument_group("the sheet's heading (free text)")
     for name, what in (("operator", "the operator"), ("machine", "the machine or vehicle"),
                        ("date", "the day assessed"), ("measured-at", "the measurement location, in words"),
@@ -93,7 +105,12 @@ def _occupant(args: argparse.Namespace, plan: Any) -> Any:
                              "one of them")
     chosen = {"sex": args.sex, "start_age_years": args.start_age, "exposure_years": args.years,
               "days_per_year": days if days is not None else plan.days_per_year}
-    return SpinalOccupant(**{k: v for k, v in chosen.items() if v is not None})
+    try:
+        return SpinalOccupant(**{k: v for k, v in chosen.items() if v is not None})
+    except ParameterError as error:  # the library names its fields; the user typed the options
+        given = [f"{flag} {value}" for flag, value in (("--start-age", args.start_age), ("--years", args.years),
+                                                        ("--days-per-year", days)) if value is not None]
+        raise ParameterError(f"{', '.join(given)}: {error}" if given else str(error)) from None
 
 
 def _summary(document: dict[str, Any], target: Path) -> str:
@@ -127,7 +144,7 @@ def _main(args: argparse.Namespace) -> int:
         from seated_occupant.analysis.exposure_day import LOCATION_OF, SheetDetails, exposure_day
 
         plan = _plan(args)
-        if args.topic:
+        if args.topic is not None:
             from dataclasses import replace
 
             plan = replace(plan, operations=tuple(op if op.topic else replace(op, topic=args.topic)
