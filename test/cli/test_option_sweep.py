@@ -26,7 +26,17 @@ from typing import NamedTuple
 import numpy as np
 import pytest
 
-from seated_occupant.cli import analyze, bag_info, comfort, make_bag, model_report, occupant_node, process, replay
+from seated_occupant.cli import (
+    analyze,
+    bag_info,
+    comfort,
+    exposure,
+    make_bag,
+    model_report,
+    occupant_node,
+    process,
+    replay,
+)
 
 BIN = Path(sys.executable).parent
 HUGE = "1" + "0" * 20
@@ -154,6 +164,10 @@ def _bag_info(inputs: Inputs, option: Option) -> Line:
     return Line([str(inputs.bag)])
 
 
+def _exposure(inputs: Inputs, option: Option) -> Line:
+    return Line([f"{inputs.bag}:1h"], {"--out": "out"})
+
+
 def _model_report(inputs: Inputs, option: Option) -> Line:
     return Line([], {"--out": "out", "--no-plots": None})
 
@@ -227,10 +241,11 @@ def _sweeps() -> list[Sweep]:
         Sweep("comfort (CSV)", comfort.main, comfort._parser(), _comfort_csv,
               lambda o: o.dest in comfort._CSV_ONLY + comfort._BOTH),
         Sweep("comfort (bag)", comfort.main, comfort._parser(), _comfort_bag,
-              lambda o: o.dest in comfort._BAG_ONLY + comfort._BOTH or o.dest == "occupant"),
+              lambda o: o.dest in comfort._BAG_ONLY + comfort._BOTH),
         Sweep("process", process.main, process._parser(), _process),
         Sweep("bag_info", bag_info.main, bag_info._parser(), _bag_info),
         Sweep("model_report", model_report.main, model_report._parser(), _model_report),
+        Sweep("exposure", exposure.main, exposure._parser(), _exposure),
         *(Sweep(f"analyze {name}", analyze.main, sub, _analyze(name), command_parser=analyze._parser())
           for name, sub in analyze_parsers.items()),
         Sweep("make_bag", make_bag.main, make_bag._parser(), _make_bag),
@@ -253,7 +268,9 @@ SWEEPS = {sweep.name: sweep for sweep in _sweeps()}
 ACCEPTED: dict[tuple[str, str], tuple[frozenset[str], str]] = {
     # (sweep, option): (values accepted, why)
     **{(name, "--out"): (NAMES, "the name of a folder to create") for name in SWEEPS
-       if name.startswith(("process", "model_report", "analyze", "fleet"))},
+       if name.startswith(("process", "model_report", "analyze", "fleet", "exposure"))},
+    **{("exposure", f"--{name}"): (frozenset(BAD_VALUES), "free text of the sheet's heading")
+       for name in ("operator", "machine", "date", "measured-at", "instrument")},
     ("make_bag", "OUT"): (NAMES, "the name of a bag folder to create"),
     ("replay", "--record-output"): (NAMES, "the name of a bag folder to create"),
     ("analyze identify", "--name"): (NAMES, "a name for the identified occupant"),
@@ -271,6 +288,7 @@ ACCEPTED: dict[tuple[str, str], tuple[frozenset[str], str]] = {
     ("replay", "--start-offset"): (frozenset({"0"}), "from the start, the default"),
     ("replay", "--rate"): (frozenset({HUGE}), "as fast as messages can be published (as ros2 bag play --rate)"),
     ("replay", "--duration"): (frozenset({HUGE}), "longer than the bag: the whole bag"),
+    ("exposure", "--start-age"): (frozenset({"0"}), "SpinalOccupant takes any age b >= 0 (Annex C sets no lower one)"),
     ("fleet", "--allowed-failures"): (frozenset({"0"}), "no worker death allowed"),
 }
 
@@ -387,7 +405,8 @@ def _remove(path: Path) -> None:
 
 def test_the_sweep_covers_every_executable_and_the_exceptions_are_options() -> None:
     swept = {s.split()[0] for s, _ in CASES}
-    assert {"comfort", "process", "bag_info", "model_report", "analyze", "make_bag", "replay", "occupant_node"} <= swept
+    assert {"comfort", "process", "bag_info", "model_report", "analyze", "make_bag", "replay", "occupant_node",
+            "exposure"} <= swept
     known = {(s, o.flag) for s, o in CASES}
     assert set(ACCEPTED) <= known | {k for k in ACCEPTED if k[0] not in SWEEPS}, set(ACCEPTED) - known
     for (_, _), (values, reason) in ACCEPTED.items():
