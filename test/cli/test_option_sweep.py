@@ -404,7 +404,11 @@ def _remove(path: Path) -> None:
 
 
 def test_the_sweep_covers_every_executable_and_the_exceptions_are_options() -> None:
+    from importlib.metadata import entry_points
+
     swept = {s.split()[0] for s, _ in CASES}
+    installed = {e.name for e in entry_points(group="console_scripts") if e.value.startswith("seated_occupant.")}
+    assert installed - ({"fleet"} if "fleet" not in SWEEPS else set()) <= swept, "an executable is not swept"
     assert {"comfort", "process", "bag_info", "model_report", "analyze", "make_bag", "replay", "occupant_node",
             "exposure"} <= swept
     known = {(s, o.flag) for s, o in CASES}
