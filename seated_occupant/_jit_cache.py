@@ -66,7 +66,7 @@ def _kernel_cache_class() -> Any:
         _impl_class = KernelCacheImpl
 
         def __init__(self, py_func: Any, stamp: tuple[str, str]) -> None:
-            super().__init__(py_func)
+            super().__init__(py_func)  # type: ignore[no-untyped-call]  # numba's cache methods are unannotated
             base = self._impl.filename_base
             self._cache_file = caching.IndexDataCacheFile(self._cache_path, base, stamp)
             # Only where the module's folder is not writable and no NUMBA_CACHE_DIR is set: that variable
@@ -76,7 +76,7 @@ def _kernel_cache_class() -> Any:
             self._installed = caching.IndexDataCacheFile(installed, base, stamp) if in_user_cache else None
 
         def _load_overload(self, sig: Any, target_context: Any) -> Any:
-            data = super()._load_overload(sig, target_context)
+            data = super()._load_overload(sig, target_context)  # type: ignore[no-untyped-call]  # numba's cache methods are unannotated
             if data is None and self._enabled and self._installed is not None:
                 try:
                     payload = self._installed.load(self._index_key(sig, target_context.codegen()))
@@ -88,7 +88,7 @@ def _kernel_cache_class() -> Any:
 
         def _save_overload(self, sig: Any, data: Any) -> None:
             try:
-                super()._save_overload(sig, data)
+                super()._save_overload(sig, data)  # type: ignore[no-untyped-call]  # numba's cache methods are unannotated
             except OSError:  # nowhere writable (the read-only install folder): the kernel stays in memory
                 pass
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -43,7 +43,7 @@ def frequency_responses(linear: LinearModel, frequencies_hz: np.ndarray, outputs
     for i in np.flatnonzero(static):
         x[i] = np.linalg.lstsq(dynamic[i], forcing[i], rcond=None)[0]
     rows = np.array([output_row(linear, o) for o in outputs])
-    return rows @ x.T
+    return cast("np.ndarray", rows @ x.T)
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -205,7 +205,8 @@ def _with_groups(params: OccupantParameters, groups: dict[str, tuple[str, ...]],
 
 
 def _model_sth(params: OccupantParameters, frequencies_hz: np.ndarray) -> np.ndarray:
-    return frequency_responses(linearize(build_model(params)), frequencies_hz, [Output.HEAD_VERTICAL])[0]
+    responses = frequency_responses(linearize(build_model(params)), frequencies_hz, [Output.HEAD_VERTICAL])
+    return cast("np.ndarray", responses[0])
 
 
 def _model_frequencies(params: OccupantParameters, kind: str, count: int, band_hz: tuple[float, float]) -> np.ndarray:
@@ -337,7 +338,7 @@ def identify_occupant(start: OccupantParameters, *, frequencies_hz: Sequence[flo
             got = _model_frequencies(trial, kind, len(targets), band)
         except SeatedOccupantError:
             return np.full(len(targets), 10.0)
-        return weights * (got / target_array - 1)
+        return cast("np.ndarray", weights * (got / target_array - 1))
 
     def damping_residual(values: dict[str, float]) -> np.ndarray:
         assert curve is not None

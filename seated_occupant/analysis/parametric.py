@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -110,20 +110,20 @@ class ParameterSweep:
     @property
     def stable(self) -> np.ndarray:
         """(n,) whether every mode has a positive eigenvalue at that value."""
-        return np.all(np.isfinite(self.frequencies_hz), axis=1)
+        return cast("np.ndarray", np.all(np.isfinite(self.frequencies_hz), axis=1))
 
     @property
     def baseline_frequencies_hz(self) -> np.ndarray:
         """Frequencies (5,) at the value nearest the baseline."""
-        return self.frequencies_hz[int(np.argmin(np.abs(self.values - self.baseline)))]
+        return cast("np.ndarray", self.frequencies_hz[int(np.argmin(np.abs(self.values - self.baseline)))])
 
     def relative_change(self) -> np.ndarray:
         """(n, 5) change of each frequency from its baseline value, unit-free (0.1 = +10 %)."""
-        return self.frequencies_hz / self.baseline_frequencies_hz - 1.0
+        return cast("np.ndarray", self.frequencies_hz / self.baseline_frequencies_hz - 1.0)
 
     def at(self, value: float) -> np.ndarray:
         """Frequencies (5,) at the grid value nearest ``value`` (SI)."""
-        return self.frequencies_hz[int(np.argmin(np.abs(self.values - value)))]
+        return cast("np.ndarray", self.frequencies_hz[int(np.argmin(np.abs(self.values - value)))])
 
     def as_dict(self, *, display_scale: float = 1.0, display_unit: str | None = None) -> dict[str, Any]:
         """JSON-ready; ``values_display`` in ``display_unit`` (deg for angles, x baseline for stiffness)."""
@@ -188,4 +188,4 @@ def log_sensitivity(params: OccupantParameters, names: Sequence[str] = ELEMENT_S
         variants += [params.replace(**{name: base * (1 + step)}), params.replace(**{name: base * (1 - step)})]
     frequencies, _, _ = batched_modes(*linear_matrices(variants)[:2])
     up, down = frequencies[0::2], frequencies[1::2]
-    return (np.log(up) - np.log(down)) / (math.log1p(step) - math.log1p(-step))
+    return cast("np.ndarray", (np.log(up) - np.log(down)) / (math.log1p(step) - math.log1p(-step)))

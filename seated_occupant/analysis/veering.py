@@ -21,7 +21,7 @@ the index needs the derivative to a few digits, not more, and this costs one ass
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -49,7 +49,7 @@ def veering_index(mass: np.ndarray, shapes: np.ndarray, eigenvalues: np.ndarray,
     def coupling(a: int) -> np.ndarray:
         # (n, d): alpha_{a k} = phi_k^T (K' - lambda_a M') phi_a for every k.
         operator = d_stiffness - eigenvalues[:, a, None, None] * d_mass
-        return np.einsum("nrk,nrs,ns->nk", shapes, operator, shapes[:, :, a])
+        return cast("np.ndarray", np.einsum("nrk,nrs,ns->nk", shapes, operator, shapes[:, :, a]))
 
     def mdf(a: int, b: int, alpha_a: np.ndarray) -> np.ndarray:
         gap = eigenvalues[:, a, None] - eigenvalues
@@ -57,13 +57,13 @@ def veering_index(mass: np.ndarray, shapes: np.ndarray, eigenvalues: np.ndarray,
         self_term = -0.5 * np.einsum("nr,nrs,ns->n", shapes[:, :, a], d_mass, shapes[:, :, a])
         coefficients[:, a] = self_term
         # phi_a' = shapes @ coefficients; with mass-normalised shapes, phi_a'^T M phi_k = coefficient k.
-        return coefficients[:, b] ** 2 / np.sum(coefficients ** 2, axis=1)
+        return cast("np.ndarray", coefficients[:, b] ** 2 / np.sum(coefficients ** 2, axis=1))
 
     alpha_i, alpha_j = coupling(i), coupling(j)
     sigma_i, sigma_j = alpha_i[:, i], alpha_j[:, j]
     a_ij = alpha_i[:, j]
     csq = a_ij ** 2 / (a_ij ** 2 + (0.5 * (sigma_j - sigma_i)) ** 2)
-    return mdf(i, j, alpha_i) * csq * mdf(j, i, alpha_j)
+    return cast("np.ndarray", mdf(i, j, alpha_i) * csq * mdf(j, i, alpha_j))
 
 
 @dataclass(frozen=True)
@@ -81,7 +81,7 @@ class VeeringStudy:
 
     def gap_hz(self) -> np.ndarray:
         """(a, b) f5 - f4, Hz."""
-        return self.frequencies_hz[..., 4] - self.frequencies_hz[..., 3]
+        return cast("np.ndarray", self.frequencies_hz[..., 4] - self.frequencies_hz[..., 3])
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready (factors of the baseline, Hz, unit-free indices)."""

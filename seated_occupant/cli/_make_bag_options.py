@@ -14,7 +14,7 @@ import argparse
 import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 from seated_occupant.errors import ParameterError
 
@@ -192,7 +192,7 @@ def _stepped(args: argparse.Namespace) -> int:
     _samples_check(float(steps) * per_step, f"--start-hz {_g(start)} to --stop-hz {_g(stop)} Hz in --step-hz "
                    f"{_g(args.step_hz)} Hz ({steps:.4g} steps) of --dwell {_g(args.dwell)} s at --rate "
                    f"{_g(args.rate)} Hz")
-    return steps * per_step
+    return cast("int", steps * per_step)
 
 
 def _random_band(args: argparse.Namespace, n: int) -> None:
@@ -245,7 +245,7 @@ def _drive(args: argparse.Namespace, segments: Sequence[Segment], given: frozens
         raise ParameterError(f"--segment: a drive of {_g(sum(s.length_m for s in segments))} m needs a road profile of "
                       f"{points:.4g} points {spacing:.3g} m apart (the slowest speed / --rate, or 1/20 of the shortest "
                       f"--band wavelength), more than the {signals.MAX_ROAD_POINTS} make_bag holds in memory")
-    return n
+    return cast("int", n)
 
 
 def _bumps_on_road(args: argparse.Namespace, bumps: Sequence[Bump], segments: Sequence[Segment]) -> None:

@@ -11,7 +11,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -51,8 +51,9 @@ def _title(occupant: AnalysisOccupant) -> str:
 
 
 def _document(args: argparse.Namespace, occupant: AnalysisOccupant | None, results: dict[str, Any]) -> dict[str, Any]:
-    return json_ready({"provenance": provenance(f"analyze {args.command}", occupant, _options(args)),
-                       "occupant": None if occupant is None else occupant.describe(), "results": results})
+    document = json_ready({"provenance": provenance(f"analyze {args.command}", occupant, _options(args)),
+                           "occupant": None if occupant is None else occupant.describe(), "results": results})
+    return cast("dict[str, Any]", document)
 
 
 def run_modes(args: argparse.Namespace) -> Run:
@@ -254,7 +255,8 @@ def run_veering(args: argparse.Namespace) -> Run:
 
 def run_sweep(args: argparse.Namespace) -> Run:
     """Nonlinear stepped-sine responses up and down at each amplitude."""
-    from seated_occupant.analysis.sweep import MEASURED, SweepSettings, amplitude_sweep
+    from seated_occupant.analysis.stepped_sine import MEASURED
+    from seated_occupant.analysis.sweep import SweepSettings, amplitude_sweep
     from seated_occupant.occupant.model import build_model
 
     if len(args.frequencies) != 3:

@@ -51,6 +51,7 @@ def main(argv: list[str] | None = None) -> int:
             ParameterException,
         )
         from rclpy.executors import ExternalShutdownException
+        from rclpy.utilities import ok, try_shutdown
     except ImportError as error:
         print(f"occupant_node: cannot import rclpy ({error}); source a ROS 2 Jazzy install first", file=sys.stderr)
         return 3
@@ -74,13 +75,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"occupant_node: {error}", file=sys.stderr)
         return 2
     except Exception:
-        if rclpy.ok():
+        if ok():
             raise
         # SIGINT while starting (e.g. during the kernel warm-up) invalidates the context: a clean stop.
     finally:
         if node is not None:
             node.destroy_node()
-        rclpy.try_shutdown()
+        try_shutdown()
     return 0
 
 

@@ -195,6 +195,7 @@ def main(argv: list[str] | None = None) -> int:
     try:  # after parsing, so that --help works where ROS is not installed
         import rclpy
         from rclpy.executors import ExternalShutdownException
+        from rclpy.utilities import try_shutdown
     except ImportError as error:
         _say(f"error: replay publishes over ROS 2 and needs rclpy ({error}); source a ROS 2 Jazzy install")
         return 2
@@ -330,7 +331,7 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         stop_spinning()
         node.destroy_node()
-        rclpy.try_shutdown()
+        try_shutdown()
         for number, handler in previous.items():
             signal.signal(number, handler)
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -144,7 +144,7 @@ class WeightedMetricsStream:
         k = rows.shape[0]
         streaming.run_chunk(self._state, rows, weighted[:k] if weighted.shape[0] else weighted,
                             running[:k] if running.shape[0] else running)
-        return k
+        return cast("int", k)
 
     def update_into(self, chunk: NDArray[np.float64], weighted: NDArray[np.float64],
                     running: NDArray[np.float64]) -> int:
@@ -156,7 +156,7 @@ class WeightedMetricsStream:
             bad = streaming.run_chunk(self._state, chunk, weighted, running)
             if bad != -1:
                 self._raise_for(bad, chunk, weighted, running, chunk.shape[0])
-            return chunk.shape[0]
+            return cast("int", chunk.shape[0])
         rows = self.released_rows(chunk.shape[0])
         self._check_arrays(chunk, weighted, running, rows)
         self._reject_non_finite(chunk)

@@ -29,6 +29,7 @@ containing one is rejected whole and leaves the state unchanged).
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -88,8 +89,8 @@ def _run(values: ArrayLike, sample_rate_hz: float, what: str, *, weighting: Weig
         stream.update(x, outputs=False)
         stream.flush(outputs=False)
         return stream, np.empty(0)
-    _, running = stream.update(x)  # type: ignore[misc]
-    _, rest = stream.flush()  # type: ignore[misc]
+    _, running = stream.update(x)  # type: ignore[misc]  # outputs=True: a pair, never None
+    _, rest = stream.flush()  # type: ignore[misc]  # outputs=True: a pair, never None
     return stream, np.concatenate([running[:, 0], rest[:, 0]])
 
 
@@ -129,9 +130,9 @@ def mtvv(weighted: ArrayLike, sample_rate_hz: float, *, tau_s: float = 1.0,
 
 def vibration_dose_value(weighted: ArrayLike, sample_rate_hz: float) -> float:
     """VDV = (sum a_w^4 dt)^(1/4) of an already weighted record (m/s^1.75)."""
-    return (
+    return cast("float", (
         _totals(weighted, sample_rate_hz, "weighted acceleration").sum_4th / _checks.sample_rate(sample_rate_hz)
-    ) ** 0.25
+    ) ** 0.25)
 
 
 def motion_sickness_dose_value(wf_weighted: ArrayLike, sample_rate_hz: float) -> float:

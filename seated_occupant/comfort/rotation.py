@@ -30,6 +30,7 @@ as white noise of LSB / sqrt(12) per sample (0.061 deg/s LSB: 1.4e-5 rad/s/sqrt(
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -67,7 +68,7 @@ def angular_acceleration(angular_velocity: ArrayLike, sample_rate_hz: float, *,
     fs = _checks.sample_rate(sample_rate_hz, what="angular acceleration sample rate")
     omega = _block("angular velocity", angular_velocity)
     if omega.shape[0] == 0:
-        return omega.copy()
+        return cast("NDArray[np.float64]", omega.copy())
     before = omega[:1] if previous is None else _block("previous angular velocity", previous).reshape(omega[:1].shape)
     return np.diff(omega, axis=0, prepend=before) * fs
 
@@ -93,7 +94,7 @@ class AngularAccelerationStream:
             raise InputSignalError(f"angular velocity block: shape {omega.shape}, expected (n, "
                                    f"{', '.join(map(str, self._last.shape[1:]))}) as before")
         if omega.shape[0] == 0:
-            return omega.copy()
+            return cast("NDArray[np.float64]", omega.copy())
         alpha = angular_acceleration(omega, self.sample_rate_hz, previous=self._last)
         self._last = omega[-1:].copy()
         self._received += omega.shape[0]

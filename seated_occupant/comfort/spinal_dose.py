@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -253,7 +254,7 @@ def response_peaks(response: ArrayLike) -> NDArray[np.float64]:
     if state[kernel.IN_RUN]:
         out[closed] = state[kernel.RUN_MAX]
         closed += 1
-    return out[:closed].copy()
+    return cast("NDArray[np.float64]", out[:closed].copy())
 
 
 def record_spinal_dose(acceleration: ArrayLike, sample_rate_hz: float, *, method: SpinalMethod = SpinalMethod.FFT,

@@ -22,7 +22,7 @@ import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from enum import Enum
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -132,7 +132,7 @@ def _dose(what: str, value: object) -> float:
 
 def dose_from_sixth_power_sum(sixth_power_sum: float) -> float:
     """Formula 3 from ``sum A_z,i^6`` ((m/s^2)^6): ``1.07 (sum)^(1/6)`` (m/s^2)."""
-    return DOSE_FACTOR * sixth_power_sum ** (1 / 6)
+    return cast("float", DOSE_FACTOR * sixth_power_sum ** (1 / 6))
 
 
 def acceleration_dose(peaks: ArrayLike) -> float:
@@ -168,7 +168,7 @@ def daily_dose_of_conditions(conditions: Iterable[ShockCondition]) -> float:
         terms.append(dose**6 * (exposure / measured))
     if not terms:
         raise InputSignalError("daily dose: need at least one shock condition")
-    return math.fsum(terms) ** (1 / 6)
+    return cast("float", math.fsum(terms) ** (1 / 6))
 
 
 def injury_probability(risk_factor: float, sex: Sex) -> float:

@@ -20,10 +20,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
-from numba import njit
+from numba import njit  # applied as @njit(): numba's stubs type a kernel's calls from its annotations then
 from numpy.typing import NDArray
 
 from seated_occupant._jit_cache import cache_kernels
@@ -52,8 +52,9 @@ STARTED, WINDOW_POS, COUNT, ACCUMULATED, SETTLE, EXPONENTIAL, COLUMNS = 0, 1, 2,
 BAD_SHAPE = -2  # metrics_chunk: the arrays do not fit (see there)
 
 
-@njit
-def sos_filter_chunk(x, sos, state, out) -> int:
+@njit()
+def sos_filter_chunk(x: NDArray[np.float64], sos: NDArray[np.float64], state: NDArray[np.float64],
+                     out: NDArray[np.float64]) -> int:
     """Transposed-direct-form-II cascade over one chunk ``x`` (n,), written to ``out`` (n,).
 
     ``sos`` (S, 6) scipy layout; ``state`` (S, 2) is updated (the caller sets its start, see
@@ -82,7 +83,7 @@ def start_level(samples: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array([math.fsum(samples[:, j]) / k for j in range(samples.shape[1])], dtype=np.float64)
 
 
-@njit
+@njit()
 def _compensated_add(total: float, compensation: float, value: float) -> tuple[float, float]:
     """One compensated step on a (total, compensation) pair held in locals: Knuth's branch-free TwoSum
     gives the exact rounding error of ``total + value`` (Neumaier's result, without a branch)."""
@@ -92,9 +93,10 @@ def _compensated_add(total: float, compensation: float, value: float) -> tuple[f
     return t, compensation
 
 
-@njit
-def metrics_chunk(x, counters, coefficients, acc, window, params,
-                  out_weighted, out_running) -> int:
+@njit()
+def metrics_chunk(x: NDArray[np.float64], counters: NDArray[np.int64], coefficients: NDArray[np.float64],
+                  acc: NDArray[np.float64], window: NDArray[np.float64], params: NDArray[np.float64],
+                  out_weighted: NDArray[np.float64], out_running: NDArray[np.float64]) -> int:
     """Weight and accumulate every channel over one chunk.
 
     ``x`` (n, n_inputs) raw acceleration; channel ``c`` reads column ``counters[COLUMNS + c]``, filters
@@ -296,7 +298,7 @@ class StartWindow:
         taken = min(self.missing, rows.shape[0])
         self._buffer[self.count:self.count + taken] = rows[:taken]
         self.count += taken
-        return taken
+        return cast("int", taken)
 
     @property
     def rows(self) -> NDArray[np.float64]:

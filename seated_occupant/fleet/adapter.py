@@ -28,7 +28,7 @@ import dataclasses
 import importlib
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from seated_occupant.errors import ParameterError
 
@@ -98,4 +98,4 @@ def load_processor(name: str) -> Processor:
     function = getattr(module, function_name, None)
     if not callable(function):
         raise ParameterError(f"processor {name!r}: {module_name} has no function {function_name!r}")
-    return function
+    return cast("Processor", function)

@@ -206,7 +206,7 @@ def _probe(address: str, timeout_s: float) -> None:
     (whose finaliser would print a traceback at exit)."""
     import asyncio
 
-    from distributed.comm import connect as open_comm
+    from distributed.comm.core import connect as open_comm
     from distributed.security import Security
 
     async def probe() -> None:

@@ -120,7 +120,7 @@ def dense_rows(items: list[Item]) -> tuple[np.ndarray, np.ndarray]:
     topic per row in mapping order, and each topic's record width."""
     times = items[0][1]
     n = times.shape[0]
-    widths = np.array([MESSAGE_HEADER.itemsize + p.shape[1] for _, _, p, _ in items],  # type: ignore[union-attr]
+    widths = np.array([MESSAGE_HEADER.itemsize + p.shape[1] for _, _, p, _ in items],  # type: ignore[union-attr]  # dense: arrays
                       np.int64)
     buf = np.empty((n, int(widths.sum())), np.uint8)
     headers = message_headers(times)

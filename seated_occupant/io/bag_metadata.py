@@ -15,7 +15,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from seated_occupant.errors import BagError, ParameterError
 
@@ -229,7 +229,7 @@ class _Fields:
         self.file, self.where = file, where
         if not isinstance(node, Mapping):
             self.fail("", f"expected a mapping, got {_kind(node)}")
-        self.node: Mapping[str, Any] = node  # type: ignore[assignment]
+        self.node: Mapping[str, Any] = node  # type: ignore[assignment]  # checked a Mapping above
 
     def fail(self, key: str, what: str) -> None:
         path = ".".join(p for p in (self.where, key) if p)
@@ -266,7 +266,7 @@ class _Fields:
             return []
         if not isinstance(value, list):
             self.fail(key, f"expected a list, got {_kind(value)}")
-        return value
+        return cast("list[Any]", value)
 
 
 def _kind(value: object) -> str:

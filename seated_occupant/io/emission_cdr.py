@@ -63,7 +63,8 @@ def _float_values(payload: Any) -> list[float]:
     if isinstance(payload, Vector3Data):
         return list(payload)
     if isinstance(payload, MarkerArrayData):
-        return np.concatenate([np.ravel(m.points) for m in payload.markers]).astype(np.float64, copy=False).tolist()
+        points = np.concatenate([np.ravel(m.points) for m in payload.markers]).astype(np.float64, copy=False)
+        return cast("list[float]", points.tolist())
     raise TypeError(f"no fixed layout for payload {type(payload).__name__}")
 
 

@@ -24,7 +24,7 @@ import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any, BinaryIO, cast
 
 import numpy as np
 
@@ -58,7 +58,7 @@ class ChunkMessages:
             return np.lib.stride_tricks.as_strided(self.records[int(starts[0]) :], shape=(starts.size, size),
                                                    strides=(int(steps[0]), 1), writeable=False)
         index = starts[:, None] + np.arange(size, dtype=np.int64)[None, :]
-        return self.records[index]
+        return cast("np.ndarray", self.records[index])
 
 
 def seeking_reader(stream: BinaryIO) -> Any:
@@ -170,7 +170,7 @@ def _decompress(compression: str, data: bytes, size: int) -> bytes:
             raise _SizeError(f"its zstd frame holds {declared} bytes, the chunk says {size}")
         out = zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
     else:
-        import lz4.frame  # type: ignore[import-untyped]
+        import lz4.frame  # type: ignore[import-untyped]  # lz4 ships no type information
 
         out = bytes(lz4.frame.decompress(data))
     if len(out) != size:

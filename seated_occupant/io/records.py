@@ -244,7 +244,7 @@ def _check_cells(path: Path, data: NDArray[np.float64], lines: list[tuple[int, s
 
 def _plain(value: object) -> str:
     """A number as a plain float (never a ``np.float64(...)`` repr)."""
-    return repr(float(value))  # type: ignore[arg-type]
+    return repr(float(value))  # type: ignore[arg-type]  # callers pass numbers; float() rejects others
 
 
 def decode_text(data: bytes, source: str | Path) -> str:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 
@@ -91,7 +91,7 @@ def road_profile(n_points: int, spacing_m: float, spec: RoadSpec, rng: np.random
         amplitude[-1] = 0.0  # the Nyquist bin has no phase freedom
     phases = rng.uniform(0.0, 2.0 * np.pi, n.shape[0])
     # irfft(X)[k] = (1/N) sum X_i e^{2 pi j i k / N}: X_i = (N/2) A_i e^{j phi_i} gives sum A_i cos(...).
-    return scipy.fft.irfft(amplitude * np.exp(1j * phases) * (size / 2.0), size)[:n_points]
+    return cast("np.ndarray", scipy.fft.irfft(amplitude * np.exp(1j * phases) * (size / 2.0), size)[:n_points])
 
 
 class Bump(NamedTuple):

@@ -92,7 +92,7 @@ def sine(*, frequency_hz: float, duration_s: float, rate_hz: float, displacement
     t = _samples(duration_s, rate_hz)
     omega = np.full_like(t, 2 * np.pi * frequency_hz)
     amplitude = displacement_m if displacement_m is not None else acceleration_mps2
-    return _from_phase(float(amplitude), omega * t, omega, np.zeros_like(t),  # type: ignore[arg-type]
+    return _from_phase(float(amplitude), omega * t, omega, np.zeros_like(t),  # type: ignore[arg-type]  # exactly one amplitude is given (checked)
                        displacement_amplitude=displacement_m is not None, rate_hz=rate_hz)
 
 
@@ -142,7 +142,7 @@ def sweep(*, start_hz: float, stop_hz: float, duration_s: float, rate_hz: float,
         phase = 2 * np.pi * (start_hz * t + 0.5 * c * t**2)
         df = np.full_like(t, c)
     amplitude = displacement_m if displacement_m is not None else acceleration_mps2
-    return _from_phase(float(amplitude), phase, 2 * np.pi * f, 2 * np.pi * df,  # type: ignore[arg-type]
+    return _from_phase(float(amplitude), phase, 2 * np.pi * f, 2 * np.pi * df,  # type: ignore[arg-type]  # exactly one amplitude is given (checked)
                        displacement_amplitude=displacement_m is not None, rate_hz=rate_hz)
 
 

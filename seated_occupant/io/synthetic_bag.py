@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -74,7 +74,7 @@ class ImuModel:
             self.pitch_rad)
         rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
         ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-        return rx @ ry
+        return cast("np.ndarray", rx @ ry)
 
     def read(self, vertical_accel: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """(n, 3) specific force in the sensor frame, m/s^2."""
@@ -85,7 +85,7 @@ class ImuModel:
         reading += np.asarray(self.bias_mps2)
         if self.noise_std_mps2 > 0:
             reading += rng.normal(0.0, self.noise_std_mps2, (n, 3))
-        return reading
+        return cast("np.ndarray", reading)
 
 
 def write_signal_bag(out: str, signal: FloorSignal, imu: ImuModel, *, rng: np.random.Generator,

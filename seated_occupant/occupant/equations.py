@@ -23,12 +23,21 @@ by :func:`pack_parameters`; its layout is the ``P_*`` index constants below.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 from numba import njit
 
 from seated_occupant._jit_cache import cache_kernels
 from seated_occupant.occupant.parameters import Backrest, ContactModel, OccupantParameters
+
+if TYPE_CHECKING:
+    from typing import TypeAlias
+
+    from numpy.typing import NDArray
+
+    #: What every array argument of the kernels is (numba compiles one specialisation per dtype).
+    Float64Array: TypeAlias = NDArray[np.float64]
 
 __all__ = [
     "N_DOF",
@@ -94,7 +103,8 @@ def pack_parameters(params: OccupantParameters, offsets: np.ndarray | None = Non
 
 
 @njit(inline="always")
-def _element_geometry(q, zb, p, delta, grad, dzb):
+def _element_geometry(q: Float64Array, zb: float, p: Float64Array, delta: Float64Array, grad: Float64Array,
+                      dzb: Float64Array) -> None:
     """Deflections ``delta`` (6,), gradients ``grad`` (6, 5) d(delta)/dq and ``dzb`` (6,) d(delta)/dzb."""
     th1, th2 = q[2], q[3]
     s1, c1 = math.sin(th1), math.cos(th1)
@@ -129,7 +139,9 @@ def _element_geometry(q, zb, p, delta, grad, dzb):
 
 
 @njit(inline="always")
-def _element_forces(q, v, zb, zbd, p, delta, grad, dzb, rate, force, contact):
+def _element_forces(q: Float64Array, v: Float64Array, zb: float, zbd: float, p: Float64Array, delta: Float64Array,
+                    grad: Float64Array, dzb: Float64Array, rate: Float64Array, force: Float64Array,
+                    contact: Float64Array) -> None:
     """Tension-positive element forces ``force`` (6,), N or N m; ``contact`` (2,) seat-pan contact flags."""
     _element_geometry(q, zb, p, delta, grad, dzb)
     mode = int(p[P_CONTACT])
@@ -154,7 +166,7 @@ def _element_forces(q, v, zb, zbd, p, delta, grad, dzb, rate, force, contact):
 
 
 @njit(inline="always")
-def _mass_matrix(q, p, a):
+def _mass_matrix(q: Float64Array, p: Float64Array, a: Float64Array) -> None:
     """Mass matrix ``a`` (5, 5) at configuration ``q``, kg / kg m / kg m^2."""
     m1, m2, m3 = p[P_M1], p[P_M2], p[P_M3]
     a1, a2, a3, ltr = 0.5 * p[P_LTH], 0.5 * p[P_LTR], 0.5 * p[P_LH], p[P_LTR]
@@ -180,7 +192,9 @@ def _mass_matrix(q, p, a):
 
 
 @njit(inline="always")
-def _generalized_forces(q, v, zb, zbd, p, b, delta, grad, dzb, rate, force, contact):
+def _generalized_forces(q: Float64Array, v: Float64Array, zb: float, zbd: float, p: Float64Array, b: Float64Array,
+                        delta: Float64Array, grad: Float64Array, dzb: Float64Array, rate: Float64Array,
+                        force: Float64Array, contact: Float64Array) -> None:
     """Right-hand side ``b`` (5,) of ``A q'' = b``: centripetal, gravity and element forces, N / N m."""
     m1, m2, m3, g = p[P_M1], p[P_M2], p[P_M3], p[P_G]
     a1, a2, a3, ltr = 0.5 * p[P_LTH], 0.5 * p[P_LTR], 0.5 * p[P_LH], p[P_LTR]
@@ -202,7 +216,7 @@ def _generalized_forces(q, v, zb, zbd, p, b, delta, grad, dzb, rate, force, cont
 
 
 @njit(inline="always")
-def _solve_spd5(a, b, x):
+def _solve_spd5(a: Float64Array, b: Float64Array, x: Float64Array) -> bool:
     """Solve the symmetric positive definite 5x5 system ``a x = b`` by Cholesky; ``a`` is overwritten.
 
     Returns False if ``a`` is not positive definite (a diverged configuration).
@@ -235,7 +249,9 @@ def _solve_spd5(a, b, x):
 
 
 @njit(inline="always")
-def _accelerations(q, v, zb, zbd, p, qdd, work5x5, b, delta, grad, dzb, rate, force, contact):
+def _accelerations(q: Float64Array, v: Float64Array, zb: float, zbd: float, p: Float64Array, qdd: Float64Array,
+                   work5x5: Float64Array, b: Float64Array, delta: Float64Array, grad: Float64Array, dzb: Float64Array,
+                   rate: Float64Array, force: Float64Array, contact: Float64Array) -> bool:
     """Generalised accelerations ``qdd`` (5,); returns False if the mass matrix is singular."""
     _mass_matrix(q, p, work5x5)
     _generalized_forces(q, v, zb, zbd, p, b, delta, grad, dzb, rate, force, contact)
@@ -249,7 +265,7 @@ def _read_only(packed: np.ndarray) -> np.ndarray:
         return packed
     view = packed.view()
     view.flags.writeable = False
-    return view
+    return cast("np.ndarray", view)
 
 
 def _scratch() -> tuple[np.ndarray, ...]:

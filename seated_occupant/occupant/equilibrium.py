@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -113,11 +114,11 @@ def free_lengths(params: OccupantParameters) -> np.ndarray:
     q0 = paper_posture(params)
     geometric, grad = _geometric_deflections(params, q0)
     if params.seat_preload is SeatPreload.UNSTRESSED_AT_POSTURE:
-        return geometric.copy()
+        return cast("np.ndarray", geometric.copy())
     stiffness = np.array(params.element_stiffness)
     gravity_force = generalized_forces(q0, np.zeros(N_DOF), 0.0, 0.0, _gravity_only(params))
     if stiffness[2] == 0.0 and stiffness[3] == 0.0:
-        return geometric - _split_without_backrest(params, stiffness, grad, gravity_force)
+        return cast("np.ndarray", geometric - _split_without_backrest(params, stiffness, grad, gravity_force))
     # Unknowns: common seat deflection, backrest 3, backrest 4, hip, neck deflections.
     columns = np.column_stack([
         stiffness[0] * grad[0] + stiffness[1] * grad[1],
@@ -136,7 +137,7 @@ def free_lengths(params: OccupantParameters) -> np.ndarray:
                "weight; use seat_preload 'unstressed_at_posture' for a weightless occupant")
         raise ParameterError(msg, parameters=("gravity", "seat_preload"))
     wanted = np.array([unknowns[0], unknowns[0], *unknowns[1:]])
-    return geometric - wanted
+    return cast("np.ndarray", geometric - wanted)
 
 
 def _split_without_backrest(params: OccupantParameters, stiffness: np.ndarray, grad: np.ndarray,
@@ -238,4 +239,4 @@ def _newton(
     if not np.all(np.isfinite(q)):
         msg = f"occupant {params.name!r}: static equilibrium solve diverged"
         raise SolverError(msg)
-    return q
+    return cast("np.ndarray", q)

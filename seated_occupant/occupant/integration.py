@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit  # applied as @njit(): numba's stubs type a kernel's calls from its annotations then
 
 from seated_occupant._jit_cache import cache_kernels
 from seated_occupant.occupant import equations as _equations
@@ -157,7 +157,7 @@ def _solve_w(w_blocks: np.ndarray, a: float, f: np.ndarray, k: np.ndarray, r0: n
         k[i] = f[i] + a * k[5 + i]
 
 
-@njit
+@njit()
 def _refresh_w_inverse(h: float, jac: np.ndarray, w_blocks: np.ndarray, cache: np.ndarray) -> None:
     """Store the blocks :func:`_solve_w` needs for step ``h``.
 
@@ -266,7 +266,7 @@ def _write_outputs(y: np.ndarray, driver: int, u: np.ndarray, dy: np.ndarray, qd
         table[k, COL_BASE_ACCEL] = math.nan
 
 
-@njit
+@njit()
 def run_samples(y: np.ndarray, dy: np.ndarray, driver: int, t_prev: float, u_prev: np.ndarray, stamps: np.ndarray,
                 inputs: np.ndarray, max_step: float, p: np.ndarray, hp: np.ndarray, jac: np.ndarray, w_inv: np.ndarray,
                 cache: np.ndarray, y_ref: np.ndarray, max_translation: float, max_rotation: float, outputs: np.ndarray
@@ -343,7 +343,7 @@ def run_samples(y: np.ndarray, dy: np.ndarray, driver: int, t_prev: float, u_pre
     return STATUS_OK, n
 
 
-@njit
+@njit()
 def outputs_at(y: np.ndarray, driver: int, u: np.ndarray, p: np.ndarray, hp: np.ndarray, row: np.ndarray,
                dy: np.ndarray) -> int:
     """Output row (N_OUTPUTS,) of one state and its derivative ``dy`` (13,) (first sample, references)."""
@@ -354,7 +354,7 @@ def outputs_at(y: np.ndarray, driver: int, u: np.ndarray, p: np.ndarray, hp: np.
     return status
 
 
-@njit
+@njit()
 def state_derivative(y: np.ndarray, driver: int, u: np.ndarray, p: np.ndarray, hp: np.ndarray, dy: np.ndarray) -> int:
     """State derivative (13,) for external ODE solvers; returns status."""
     return _rhs(y, driver, u, p, hp, dy, np.empty(4), np.empty(N_DOF))

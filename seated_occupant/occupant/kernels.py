@@ -10,6 +10,7 @@ that both agree to round-off on random states.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from numba import njit
 
@@ -42,9 +43,12 @@ from seated_occupant.occupant.equations import (
     P_TH20,
 )
 
+if TYPE_CHECKING:
+    from seated_occupant.occupant.equations import Float64Array
+
 
 @njit(inline="always")
-def _seat_force(k, c, delta, rate, mode):
+def _seat_force(k: float, c: float, delta: float, rate: float, mode: int) -> tuple[float, float]:
     """Tension-positive seat-pan element force and contact flag for the contact law ``mode``."""
     f = k * delta + c * rate
     if mode == CONTACT_CLIPPED:
@@ -55,7 +59,8 @@ def _seat_force(k, c, delta, rate, mode):
 
 
 @njit(inline="always")
-def fast_accelerations(q, v, zb, zbd, p, qdd, seat):
+def fast_accelerations(q: Float64Array, v: Float64Array, zb: float, zbd: float, p: Float64Array, qdd: Float64Array,
+                       seat: Float64Array) -> bool:
     """Write q'' (5,) and the seat-pan state ``seat`` (4,) = (force 1, force 2, contact 1, contact 2).
 
     Forces are tension-positive, N. Returns False when the mass matrix is not positive definite.

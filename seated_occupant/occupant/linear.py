@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
+from typing import cast
 
 import numpy as np
 import scipy.linalg
@@ -85,7 +86,7 @@ class Modes:
         Column j is ``v_i (M v)_i / v^T M v`` for mode shape ``v``; columns sum to one.
         """
         mv = self.mass @ self.shapes
-        return self.shapes * mv / np.sum(self.shapes * mv, axis=0)
+        return cast("np.ndarray", self.shapes * mv / np.sum(self.shapes * mv, axis=0))
 
 
 def linearize(model: OccupantModel, q: np.ndarray | None = None) -> LinearModel:
@@ -170,7 +171,7 @@ def output_row(linear: LinearModel, output: Output | str) -> np.ndarray:
         row = np.zeros(N_DOF)
         row[index] = 1.0
         return row
-    return centre_of_mass_jacobian(segment, linear.q_ref, linear.lengths)[index].copy()
+    return cast("np.ndarray", centre_of_mass_jacobian(segment, linear.q_ref, linear.lengths)[index].copy())
 
 
 def frequency_response(linear: LinearModel, frequencies_hz: np.ndarray, output: Output | str = Output.HEAD_VERTICAL

@@ -8,7 +8,7 @@ at a time (the input is linear inside an interval and kinks at the samples). A s
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -43,7 +43,7 @@ def _solve(model: OccupantModel, driver: int, stamps: np.ndarray, inputs: np.nda
         if status != kernel.STATUS_OK:
             msg = f"reference solution: singular configuration at t = {t!r} s"
             raise SolverError(msg)
-        return dy.copy()
+        return cast("np.ndarray", dy.copy())
 
     jac = _jacobian(model, driver, hp)
     options: dict[str, object] = {"rtol": rtol, "atol": atol}

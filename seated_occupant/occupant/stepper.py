@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import cast
 
 import numpy as np
 
@@ -222,7 +223,7 @@ class _Integrator:
             self.settings.max_step_s, self.model.packed, self.hp, self.jac, self.w_inv, self.cache, self.y_ref,
             DIVERGENCE_TRANSLATION_M, DIVERGENCE_ROTATION_RAD, row), self._one_stamp, 0)
         self.t_prev = stamp
-        return row[0]
+        return cast("np.ndarray", row[0])
 
     def _interval_error(self, what: str, index: str, stamp: float, before: float) -> None:
         """Raise the error for a sample interval that is not positive or is longer than ``max_gap_s``."""
@@ -296,7 +297,7 @@ class OccupantStepper:
     @property
     def state(self) -> np.ndarray:
         """Copy of the 13-element state (q, q', base-filter states)."""
-        return self._integrator.y.copy()
+        return cast("np.ndarray", self._integrator.y.copy())
 
     def reset(self) -> None:
         """Return to the static equilibrium; the next sample starts a new record."""

@@ -33,7 +33,8 @@ import numpy as np
 from geometry_msgs.msg import AccelStamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rcl_interfaces.msg import ParameterType as RosParameterType
-from rclpy.clock import Clock, ClockType
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -358,4 +359,4 @@ class OccupantNode(Node):
         throttle = getattr(self, "_throttle", None)  # None if the start failed before it
         if throttle is not None:
             self._write_log(throttle.due(time.monotonic(), final=True))
-        super().destroy_node()
+        super().destroy_node()  # type: ignore[no-untyped-call]  # unannotated in rclpy

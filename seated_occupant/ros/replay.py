@@ -64,7 +64,7 @@ class PlaybackStats:
     published: int = 0
     loops: int = 0
     last_input_stamp_ns: int | None = None
-    timing_errors_s: array = field(default_factory=lambda: array("d"))
+    timing_errors_s: array[float] = field(default_factory=lambda: array("d"))
     interrupted: bool = False
     clock_published: int = 0
     clock_skipped: int = 0
