@@ -33,12 +33,15 @@ import statistics
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.fleet.report_page import fleet_page
-from seated_occupant.htmlpage import Page
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from seated_occupant.htmlpage import Page
 
 REPO = Path(__file__).resolve().parents[1]
 MB = 1e6

@@ -36,9 +36,8 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.signal
@@ -51,6 +50,9 @@ from seated_occupant.occupant.kernels import fast_accelerations
 from seated_occupant.occupant.model import OccupantModel, build_model
 from seated_occupant.occupant.reference import reference_base_acceleration
 from seated_occupant.occupant.stepper import OccupantStepper, StepperSettings, _jacobian, simulate_base_acceleration
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 RATE_HZ = 1000.0
 HEAD = COLUMN["head_vertical_accel"]

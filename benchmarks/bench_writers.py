@@ -32,15 +32,17 @@ import os
 import shutil
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from benchmarks.bench_bags import _rosbags_per_message, _rosbags_preserialized, _serialize_all
 from seated_occupant.io.bag_metadata import SENSOR_DATA_QOS
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 IMU = "sensor_msgs/msg/Imu"
 BLOCK = 20_000

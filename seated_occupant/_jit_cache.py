@@ -24,9 +24,11 @@ import hashlib
 import inspect
 import os
 import warnings
-from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Mapping
 
 __all__ = ["cache_folders", "cache_kernels", "sources_digest"]
 
@@ -119,7 +121,7 @@ def cache_kernels(module_file: str, namespace: Mapping[str, Any], *, depends_on:
             if not _KERNEL_CACHE:
                 _KERNEL_CACHE.append(_kernel_cache_class())
             # What Dispatcher.enable_caching does, with this cache class.
-            value._cache = _KERNEL_CACHE[0](py_func, stamp)
+            value._cache = _KERNEL_CACHE[0](py_func, stamp)  # noqa: SLF001 - numba has no public way to set a cache
         except (AttributeError, TypeError) as error:
             # A numba whose cache internals differ: uncached rather than numba's own cache, which would
             # load kernels compiled against older versions of the files in depends_on.

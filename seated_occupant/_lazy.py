@@ -7,8 +7,10 @@ importing a light module of the package (parameters, records) does not load numb
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Mapping
 
 
 def lazy_exports(package: str, namespace: dict[str, Any], homes: Mapping[str, tuple[str, ...]],

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
@@ -17,6 +17,9 @@ from seated_occupant.comfort.transmissibility import StreamingTransmissibility, 
 from seated_occupant.comfort.weighting import Weighting, WeightingFilter, apply_weighting, design_weighting
 from seated_occupant.errors import ParameterError
 from seated_occupant.limits import MAX_SAMPLE_RATE_HZ
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 SIGNAL = np.sin(np.arange(4000) / 10.0)
 RATE_USERS: dict[str, Callable[[object], object]] = {

@@ -66,8 +66,7 @@ def test_the_lazy_package_names_still_resolve() -> None:
 
 
 def test_lazy_tables_list_every_public_name_once() -> None:
-    import seated_occupant.comfort as comfort
-    import seated_occupant.occupant as occupant
+    from seated_occupant import comfort, occupant
 
     for package in (comfort, occupant):
         names = [name for names in package._HOMES.values() for name in names]

@@ -153,7 +153,7 @@ class Derivation:
 
         self.eom = eom_s
         self.A = eom_s.jacobian(sp.Matrix(A_SYM)).applyfunc(lambda e: sp.factor_terms(sp.trigsimp(e)))
-        self.b = (-eom_s.subs({a: 0 for a in A_SYM})).applyfunc(sp.expand)
+        self.b = (-eom_s.subs(dict.fromkeys(A_SYM, 0))).applyfunc(sp.expand)
         assert all(e.diff(a) == 0 for e in self.A for a in A_SYM), "A must not contain q''"
         self.delta = tuple(to_sym(d) for d in delta)
         self.delta_rate = tuple(to_sym(d.diff(t)) for d in delta)
@@ -232,7 +232,7 @@ def linearised_matrices(moving_backrest: bool) -> dict[str, sp.Matrix]:
     """
     der = derive(moving_backrest)
     q0 = dict(zip(Q_SYM, (0, 0, th10, th20, th30), strict=True))
-    at_rest = {**q0, **{v: 0 for v in V_SYM}, ZB: 0, ZBD: 0}
+    at_rest = {**q0, **dict.fromkeys(V_SYM, 0), ZB: 0, ZBD: 0}
     # delta_e = geometric_e - offset_e: the offset that makes delta_e(q0, zb=0) zero.
     unstressed = {off: (d + off).subs({**q0, ZB: 0}) for off, d in zip(OFFSET_SYMBOLS, der.delta, strict=True)}
     b = der.b.subs(unstressed)
@@ -369,7 +369,7 @@ def compare_with_paper(moving_backrest: bool = False) -> list[str]:
 # Readable output.
 def _readable_b(der: Derivation) -> list[str]:
     """b_i as inertial/gravity terms minus sum_e (k_e delta_e + c_e delta_e') * d(delta_e)/dq_i, verified."""
-    zero_elements = {s: 0 for s in (*STIFFNESS, *DAMPING)}
+    zero_elements = dict.fromkeys((*STIFFNESS, *DAMPING), 0)
     lines = []
     for i in range(5):
         base = sp.trigsimp(sp.factor_terms(der.b[i].subs(zero_elements)))

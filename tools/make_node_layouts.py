@@ -90,16 +90,16 @@ def plotjuggler() -> str:
     topics = sorted({topic for _, series in PLOTS for topic, _, _ in series})
     selected = "".join(f'    <topic name="{t}"/>\n' for t in topics)
     return ("<?xml version='1.0' encoding='UTF-8'?>\n<root>\n"
-            " <tabbed_widget name=\"Main Window\" parent=\"main_window\">\n"
-            "  <Tab containers=\"1\" tab_name=\"occupant_node\">\n   <Container>\n"
-            f"    <DockSplitter orientation=\"-\" sizes=\"{sizes}\" count=\"{len(areas)}\">\n" + "".join(areas)
-            + "    </DockSplitter>\n   </Container>\n  </Tab>\n  <currentTabIndex index=\"0\"/>\n </tabbed_widget>\n"
-            " <use_relative_time_offset enabled=\"1\"/>\n <Plugins>\n  <plugin ID=\"ROS2 Topic Subscriber\">\n"
-            "   <use_header_stamp value=\"true\"/>\n   <discard_large_arrays value=\"true\"/>\n"
-            "   <max_array_size value=\"500\"/>\n   <selected_topics>\n" + selected
-            + "   </selected_topics>\n  </plugin>\n  <plugin ID=\"DataLoad ROS2 bags\">\n"
-            "   <use_header_stamp value=\"true\"/>\n   <discard_large_arrays value=\"true\"/>\n"
-            "   <max_array_size value=\"500\"/>\n  </plugin>\n </Plugins>\n"
+            ' <tabbed_widget name="Main Window" parent="main_window">\n'
+            '  <Tab containers="1" tab_name="occupant_node">\n   <Container>\n'
+            f'    <DockSplitter orientation="-" sizes="{sizes}" count="{len(areas)}">\n' + "".join(areas)
+            + '    </DockSplitter>\n   </Container>\n  </Tab>\n  <currentTabIndex index="0"/>\n </tabbed_widget>\n'
+            ' <use_relative_time_offset enabled="1"/>\n <Plugins>\n  <plugin ID="ROS2 Topic Subscriber">\n'
+            '   <use_header_stamp value="true"/>\n   <discard_large_arrays value="true"/>\n'
+            '   <max_array_size value="500"/>\n   <selected_topics>\n' + selected
+            + '   </selected_topics>\n  </plugin>\n  <plugin ID="DataLoad ROS2 bags">\n'
+            '   <use_header_stamp value="true"/>\n   <discard_large_arrays value="true"/>\n'
+            '   <max_array_size value="500"/>\n  </plugin>\n </Plugins>\n'
             " <customMathEquations/>\n <snippets/>\n</root>\n")
 
 

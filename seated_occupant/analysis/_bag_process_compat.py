@@ -7,11 +7,9 @@ content as a dict (the typed call, :func:`seated_occupant.offline.recording.proc
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
-from typing import ParamSpec
+from typing import TYPE_CHECKING, ParamSpec
 
 from seated_occupant.offline import recording
-from seated_occupant.offline._json import JsonValue
 from seated_occupant.offline.bag_process import (
     ProcessOptions,
     ProcessResult,
@@ -21,7 +19,12 @@ from seated_occupant.offline.bag_process import (
     process_bag,
 )
 from seated_occupant.offline.files import OWNED_NAMES, PLOT_FILES, REPORT_FILE, output_name, owned_names
-from seated_occupant.offline.report import ProcessReport
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from seated_occupant.offline._json import JsonValue
+    from seated_occupant.offline.report import ProcessReport
 
 __all__ = ["OWNED_NAMES", "PLOT_FILES", "REPORT_FILE", "ProcessOptions", "ProcessResult", "choose_topic",
            "live_settings", "occupant_provenance", "output_name", "owned_names", "process_bag", "process_recording"]

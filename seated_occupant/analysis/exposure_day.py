@@ -23,11 +23,10 @@ recording used by two operations is a warning, not an error (a measured drive is
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -48,12 +47,16 @@ from seated_occupant.comfort.daily_exposure import (
     OperationExposure,
     daily_exposure,
 )
-from seated_occupant.comfort.metrics import AxisMetrics
 from seated_occupant.comfort.spinal_dose import SpinalMethod, record_spinal_dose
 from seated_occupant.comfort.spinal_response import MIN_SAMPLE_RATE_HZ
 from seated_occupant.comfort.spinal_risk import SpinalOccupant
 from seated_occupant.errors import InputSignalError, SeatedOccupantError
 from seated_occupant.io.day_plan import DayPlan, PlannedOperation, RecordingKind
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from seated_occupant.comfort.metrics import AxisMetrics
 
 __all__ = ["ExposureDay", "MeasuredOperation", "OperationError", "SheetDetails", "exposure_day", "measure_operation"]
 

@@ -8,8 +8,7 @@ drawn by :mod:`~seated_occupant.analysis.exposure_figure`.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.comfort.assessment import CautionZone, ExposureZone
 from seated_occupant.htmlpage import (
@@ -28,6 +27,9 @@ from seated_occupant.htmlpage import (
     Verdict,
     join_key,
 )
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
 
 __all__ = ["AXES", "TITLE", "sheet_page", "zone_tone"]
 

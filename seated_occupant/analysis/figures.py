@@ -7,20 +7,32 @@ the occupant, axes with units, a legend, and the paper's reference points where 
 from __future__ import annotations
 
 import math
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from seated_occupant.analysis.frf import NOTES_STH_POINTS, OUTPUT_UNITS, FrfStudy
-from seated_occupant.analysis.modes import ModalAnalysis
 from seated_occupant.analysis.parametric import PAPER_POSTURE_GRID_DEG, ParameterSweep
 from seated_occupant.analysis.report import PAPER_TABLE_2_HZ, segment_points
 from seated_occupant.analysis.veering import VEERING_PARAMETERS, VeeringStudy
 from seated_occupant.occupant.linear import Output
 
-__all__ = ["draw_reference_sth", "pyplot", "plot_mode_shapes", "plot_frf", "plot_posture", "plot_sth", "plot_stiffness",
-           "plot_veering", "save"]
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from seated_occupant.analysis.modes import ModalAnalysis
+
+__all__ = [
+    "draw_reference_sth",
+    "plot_frf",
+    "plot_mode_shapes",
+    "plot_posture",
+    "plot_sth",
+    "plot_stiffness",
+    "plot_veering",
+    "pyplot",
+    "save",
+]
 
 _SEGMENT_COLOURS = ("tab:red", "tab:blue", "black")  # lower body, trunk, head (as the paper's Figure 3)
 _ANGLE_LABELS = {"seat_pan_angle": "seat-pan angle theta10", "backrest_angle": "backrest angle theta20",

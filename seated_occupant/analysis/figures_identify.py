@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from seated_occupant.analysis.figures import pyplot, save
-from seated_occupant.analysis.identify import Identification
+
+if TYPE_CHECKING:
+    from seated_occupant.analysis.identify import Identification
 
 __all__ = ["plot_identification"]
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -10,6 +10,9 @@ from seated_occupant.analysis.figures import pyplot, save
 from seated_occupant.analysis.frf import NOTES_STH_POINTS
 from seated_occupant.analysis.stepped_sine import MEASURED
 from seated_occupant.analysis.sweep import PAPER_SECTION_4, SweepStudy
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 __all__ = ["plot_sweep", "plot_sweep_peaks"]
 

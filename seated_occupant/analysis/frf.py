@@ -8,9 +8,8 @@ the result equals :func:`~seated_occupant.occupant.linear.frequency_response` po
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -20,7 +19,10 @@ from seated_occupant.occupant.linear import LinearModel, Output, linearize, outp
 from seated_occupant.occupant.model import build_model
 from seated_occupant.occupant.parameters import Backrest, OccupantParameters
 
-__all__ = ["FrfStudy", "frequency_responses", "frf_study", "OUTPUT_UNITS", "NOTES_STH_POINTS"]
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+__all__ = ["NOTES_STH_POINTS", "OUTPUT_UNITS", "FrfStudy", "frequency_responses", "frf_study"]
 
 #: Unit of each output per metre of floor displacement.
 OUTPUT_UNITS = {o: ("rad/m" if o.value.endswith("pitch") else "m/m") for o in Output}

@@ -20,9 +20,8 @@ sensitivities: a group whose value can move along an (almost) null direction is 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -34,8 +33,18 @@ from seated_occupant.occupant.linear import Output, linearize, natural_modes
 from seated_occupant.occupant.model import build_model
 from seated_occupant.occupant.parameters import PARAMETER_TABLE, OccupantParameters
 
-__all__ = ["DAMPING_GROUPS", "IdentifySettings", "Identification", "PAPER_INITIAL", "STIFFNESS_GROUPS",
-           "identify_occupant", "sth_error"]
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+__all__ = [
+    "DAMPING_GROUPS",
+    "PAPER_INITIAL",
+    "STIFFNESS_GROUPS",
+    "Identification",
+    "IdentifySettings",
+    "identify_occupant",
+    "sth_error",
+]
 
 STIFFNESS_GROUPS: dict[str, tuple[str, ...]] = {
     "seat": ("seat_spring_1_stiffness", "seat_spring_2_stiffness"),
@@ -267,7 +276,7 @@ def _fit(residual: Callable[[dict[str, float]], np.ndarray], groups: Sequence[st
 def _determined(jac: np.ndarray, groups: Sequence[str]) -> dict[str, bool]:
     """A group is determined unless it has a sizeable share in a direction the residuals do not see."""
     if jac.size == 0:
-        return {g: False for g in groups}
+        return dict.fromkeys(groups, False)
     _, s, vt = np.linalg.svd(jac, full_matrices=True)
     largest = s[0] if s.size else 0.0
     rank = int(np.sum(s > _NULL_TOLERANCE * largest)) if largest > 0 else 0

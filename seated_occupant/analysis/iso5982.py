@@ -15,12 +15,14 @@ compared with it, band by band (:data:`REPORT_BANDS_HZ`).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from seated_occupant.io.targets import TargetCurve
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
 
 __all__ = ["BUILTIN_TARGETS", "ISO5982_BAND_HZ", "ISO5982_CONDITIONS", "ISO5982_LABEL", "REPORT_BANDS_HZ",
            "band_errors", "builtin_target", "iso5982_sth", "reference_document"]

@@ -11,15 +11,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from seated_occupant.analysis.report import COORDINATE_NAMES, PAPER_TABLE_2_HZ
 from seated_occupant.occupant.linear import LinearModel, Modes, linearize, natural_modes
-from seated_occupant.occupant.model import OccupantModel
 
-__all__ = ["ModalAnalysis", "PAIRING_MAC", "modal_analysis", "damped_poles"]
+if TYPE_CHECKING:
+    from seated_occupant.occupant.model import OccupantModel
+
+__all__ = ["PAIRING_MAC", "ModalAnalysis", "damped_poles", "modal_analysis"]
 
 #: Least mass-weighted MAC at which a damped pole is taken as the damped form of an undamped mode.
 PAIRING_MAC = 0.8

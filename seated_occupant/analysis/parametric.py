@@ -12,9 +12,8 @@ negative eigenvalue are NaN and ``stable`` is False there.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -30,8 +29,19 @@ from seated_occupant.occupant.parameters import (
     SeatPreload,
 )
 
-__all__ = ["ParameterSweep", "batched_modes", "linear_matrices", "posture_study", "stiffness_study",
-           "POSTURE_RANGES_DEG", "STIFFNESS_FACTORS", "PAPER_POSTURE_GRID_DEG"]
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+__all__ = [
+    "PAPER_POSTURE_GRID_DEG",
+    "POSTURE_RANGES_DEG",
+    "STIFFNESS_FACTORS",
+    "ParameterSweep",
+    "batched_modes",
+    "linear_matrices",
+    "posture_study",
+    "stiffness_study",
+]
 
 #: Angle ranges of the paper's Figure 5, deg, with the finer grid computed here (step).
 POSTURE_RANGES_DEG = {"seat_pan_angle": (0.0, 20.0, 1.0), "backrest_angle": (80.0, 130.0, 2.0),

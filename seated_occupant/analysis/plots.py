@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from seated_occupant.analysis.report import ModelReport, segment_points
 
-__all__ = ["plot_sth", "plot_modes"]
+if TYPE_CHECKING:
+    from pathlib import Path
+
+__all__ = ["plot_modes", "plot_sth"]
 
 
 def _pyplot() -> Any:

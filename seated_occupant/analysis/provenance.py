@@ -10,12 +10,14 @@ from __future__ import annotations
 import platform
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.io.digest import file_sha256
 from seated_occupant.occupant.parameters import Backrest, OccupantParameters, load_occupant
 from seated_occupant.occupant.shipped import resolve_occupant_file
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 __all__ = ["AnalysisOccupant", "json_ready", "load_analysis_occupant", "provenance"]
 

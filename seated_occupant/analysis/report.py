@@ -20,7 +20,7 @@ from seated_occupant.occupant.linear import (
 from seated_occupant.occupant.model import OccupantModel, build_model
 from seated_occupant.occupant.parameters import Backrest
 
-__all__ = ["ModelReport", "make_report", "COORDINATE_NAMES", "PAPER_TABLE_2_HZ"]
+__all__ = ["COORDINATE_NAMES", "PAPER_TABLE_2_HZ", "ModelReport", "make_report"]
 
 COORDINATE_NAMES = ("hip fore-aft", "hip vertical", "lower-body angle", "trunk angle", "head angle")
 #: Bae & Kang 2018, Table 2 (proposed model), Hz.

@@ -10,14 +10,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from seated_occupant.errors import ParameterError
-from seated_occupant.occupant.model import OccupantModel
 from seated_occupant.occupant.stepper import DisplacementStepper
 
-__all__ = ["SteppedSineResult", "stepped_sine", "sine_amplitude"]
+if TYPE_CHECKING:
+    from seated_occupant.occupant.model import OccupantModel
+
+__all__ = ["SteppedSineResult", "sine_amplitude", "stepped_sine"]
 
 #: Outputs measured at each step (response columns).
 MEASURED = ("hip_vertical", "head_angle", "head_vertical")

@@ -13,9 +13,8 @@ from __future__ import annotations
 
 import math
 import signal
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,10 +23,14 @@ from seated_occupant.analysis.frf import frequency_responses
 from seated_occupant.analysis.stepped_sine import MEASURED, SteppedSineResult, stepped_sine
 from seated_occupant.errors import ParameterError
 from seated_occupant.occupant.linear import Output, linearize
-from seated_occupant.occupant.model import OccupantModel
 from seated_occupant.occupant.stepper import DisplacementStepper
 
-__all__ = ["SweepSettings", "SweepStudy", "amplitude_sweep", "JUMP_THRESHOLD", "PAPER_SECTION_4"]
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from seated_occupant.occupant.model import OccupantModel
+
+__all__ = ["JUMP_THRESHOLD", "PAPER_SECTION_4", "SweepSettings", "SweepStudy", "amplitude_sweep"]
 
 #: Up and down amplitudes differing by more than this fraction of the peak at a step count as a jump.
 JUMP_THRESHOLD = 0.05

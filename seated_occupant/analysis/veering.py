@@ -21,15 +21,17 @@ the index needs the derivative to a few digits, not more, and this costs one ass
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from seated_occupant.analysis import budget
 from seated_occupant.analysis.parametric import batched_modes, linear_matrices
-from seated_occupant.occupant.parameters import OccupantParameters
 
-__all__ = ["VeeringStudy", "veering_index", "veering_study", "VEERING_PARAMETERS"]
+if TYPE_CHECKING:
+    from seated_occupant.occupant.parameters import OccupantParameters
+
+__all__ = ["VEERING_PARAMETERS", "VeeringStudy", "veering_index", "veering_study"]
 
 VEERING_PARAMETERS = ("seat_spring_2_stiffness", "neck_torsional_stiffness")
 

@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple, cast
+from typing import TYPE_CHECKING, Any, NamedTuple, cast
 
 from seated_occupant.errors import ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
 
 MAX_SEGMENTS = 1000
 """Most ``--segment`` of one drive."""
@@ -57,7 +59,7 @@ def flag(dest: str) -> str:
 
 def given_options(parser: argparse.ArgumentParser, argv: Sequence[str]) -> frozenset[str]:
     """The destinations of the options ``argv`` gives explicitly (defaults left out)."""
-    for action in parser._actions:
+    for action in parser._actions:  # noqa: SLF001 - argparse has no public list of its options
         action.default = argparse.SUPPRESS
     return frozenset(vars(parser.parse_args(argv)))
 

@@ -17,15 +17,17 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.analysis import budget
 from seated_occupant.cli._common import Parser, file_argument, occupant_argument, path_argument
 from seated_occupant.errors import ParameterError
 from seated_occupant.names import topic_option
 from seated_occupant.occupant.shipped import SHIPPED_OCCUPANTS
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 _SUBCOMMANDS = ("modes", "frf", "sweep", "posture", "stiffness", "veering", "identify")
 

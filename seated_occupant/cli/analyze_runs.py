@@ -6,12 +6,10 @@ analyses themselves live in :mod:`seated_occupant.analysis`.
 
 from __future__ import annotations
 
-import argparse
 import math
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -19,7 +17,11 @@ from seated_occupant.analysis import budget
 from seated_occupant.analysis.provenance import AnalysisOccupant, json_ready, load_analysis_occupant, provenance
 from seated_occupant.errors import ParameterError
 
-__all__ = ["Run", "run_modes", "run_frf", "run_posture", "run_stiffness", "run_veering", "run_sweep", "run_identify"]
+if TYPE_CHECKING:
+    import argparse
+    from collections.abc import Callable
+
+__all__ = ["Run", "run_frf", "run_identify", "run_modes", "run_posture", "run_stiffness", "run_sweep", "run_veering"]
 
 _COMMON = ("occupant", "backrest", "out", "json", "force", "no_plots", "command")
 _PARAMETRIC_METHOD = ("linear analysis about the paper posture of each variant; free lengths re-solved with equal "
@@ -164,7 +166,7 @@ def run_posture(args: argparse.Namespace) -> Run:
         "model_f1_80_deg_hz": f80, "model_f1_130_deg_hz": f130, "model_f1_baseline_hz": base,
         "model_f1_change_80_to_130": f130 / f80 - 1, "model_f1_80_vs_baseline": f80 / base - 1,
         "model_f1_130_vs_baseline": f130 / base - 1,
-        "largest_change_per_angle": {k: v for k, v in spread.items()},
+        "largest_change_per_angle": dict(spread),
     }
     results = {"method": _PARAMETRIC_METHOD,
                "sweeps": {name: s.as_dict(display_scale=180 / math.pi, display_unit="deg")

@@ -12,13 +12,15 @@ data-section CRC, reading the whole bag.
 
 from __future__ import annotations
 
-import argparse
 import sys
-from collections.abc import Sequence
 from datetime import datetime, timezone
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, file_argument, run, to_json
+
+if TYPE_CHECKING:
+    import argparse
+    from collections.abc import Sequence
 
 
 def _parser() -> argparse.ArgumentParser:

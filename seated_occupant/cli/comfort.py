@@ -18,13 +18,15 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, file_argument, run, to_json, with_options
 from seated_occupant.errors import ParameterError
 from seated_occupant.limits import MAX_SAMPLE_RATE_HZ, MAX_STAMP_TOLERANCE
 from seated_occupant.live.parameters import PARAMETERS
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 # The weighting names and location spellings of this command; checked against the library by a test.
 _WEIGHTINGS = ("Wk", "Wd", "Wf", "Wc", "We", "Wb")
@@ -268,8 +270,8 @@ def _main(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         unit = AccelerationUnit.parse(args.unit) if args.unit is not None else None
         offsets = _offsets(args.subtract)
         mapping = {Axis(a): getattr(args, a) for a in "xyz" if getattr(args, a) is not None}
-        options = dict(sample_rate_hz=args.rate, time_column=args.time_column, axis_columns=mapping or None,
-                       unit=unit, stamp_tolerance=args.stamp_tolerance)
+        options = {"sample_rate_hz": args.rate, "time_column": args.time_column, "axis_columns": mapping or None,
+                   "unit": unit, "stamp_tolerance": args.stamp_tolerance}
         if args.file == "-":
             record = parse_acceleration_csv(sys.stdin.buffer.read(), source="<stdin>", **options)
         else:

@@ -11,7 +11,6 @@ report.json (without plots or an output bag).
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -19,6 +18,8 @@ from typing import TYPE_CHECKING
 from seated_occupant.cli._common import EXIT_USAGE, emit, occupant_argument, to_json
 
 if TYPE_CHECKING:
+    import argparse
+
     from seated_occupant.offline.report import ProcessReport
 
 __all__ = ["add_bag_options", "is_bag", "main_bag"]

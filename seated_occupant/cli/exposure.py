@@ -12,10 +12,9 @@ measured, mixed sensor locations) exits 2 with one line naming the operation; SI
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.cli._common import (
     EXIT_OUTPUT,
@@ -28,6 +27,9 @@ from seated_occupant.cli._common import (
     to_json,
 )
 from seated_occupant.names import topic_option
+
+if TYPE_CHECKING:
+    import argparse
 
 OUTPUT_FILES = ("exposure.json", "exposure.html", "exposure.png", "exposure.pdf")
 # SpinalOccupant's defaults, written here so that --help loads no numerics (a test keeps them equal)

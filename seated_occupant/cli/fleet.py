@@ -12,12 +12,15 @@ import argparse
 import importlib.util
 import signal
 import sys
-from collections.abc import Callable
-from types import FrameType
+from typing import TYPE_CHECKING
 
 from seated_occupant.cli._common import EXIT_INTERRUPTED, EXIT_USAGE, Parser
 from seated_occupant.cli.process import add_pipeline_options
 from seated_occupant.fleet.adapter import DEFAULT_PROCESSOR
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from types import FrameType
 
 _EXTRA = ("dask", "distributed", "pyarrow")
 

@@ -23,10 +23,12 @@ import json
 import math
 import signal
 import sys
-from collections.abc import Callable, Sequence
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from seated_occupant.cli._common import Parser
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
 
 DRIVE_HELP = ("LENGTH_M:CLASS:SPEED_M_S, CLASS an ISO 8608 letter A-H, a Gd(n0) in m^3 (e.g. 1e-4) or smooth; "
               "repeatable, in driving order")

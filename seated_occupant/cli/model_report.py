@@ -12,10 +12,9 @@ one of the report's is refused before anything is computed, and nothing of their
 
 from __future__ import annotations
 
-import argparse
 import sys
-from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from seated_occupant.cli._common import (
     EXIT_OUTPUT,
@@ -28,6 +27,10 @@ from seated_occupant.cli._common import (
     to_json,
 )
 from seated_occupant.occupant.shipped import SHIPPED_OCCUPANTS
+
+if TYPE_CHECKING:
+    import argparse
+    from collections.abc import Callable
 
 REPORT_FILES = ("report.txt", "report.json", "sth.png", "modes.png")
 

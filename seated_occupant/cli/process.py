@@ -18,20 +18,21 @@ SIGINT or SIGTERM (the bags finished so far are complete; the one in progress is
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import signal
 import sys
-from collections.abc import Callable
 from pathlib import Path
-from types import FrameType
 from typing import TYPE_CHECKING
 
 from seated_occupant.cli._common import Parser, file_argument, occupant_argument, path_argument
 from seated_occupant.names import namespace_option, topic_option
 
 if TYPE_CHECKING:
+    import argparse
+    from collections.abc import Callable
+    from types import FrameType
+
     from seated_occupant.io.outdir import OutputCollection
     from seated_occupant.live.parameters import LiveSettings
     from seated_occupant.offline.report import ProcessReport

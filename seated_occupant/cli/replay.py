@@ -22,13 +22,15 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable
 from pathlib import Path
-from types import FrameType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.cli._common import Parser, file_argument, path_argument, with_options
 from seated_occupant.names import topic_option
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from types import FrameType
 
 _PROG = "replay"
 

@@ -6,14 +6,17 @@ The definitions are in :mod:`seated_occupant.comfort.metrics`, which imports the
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
-from seated_occupant.comfort import streaming
 from seated_occupant.comfort.weighting import Weighting
 from seated_occupant.errors import InputSignalError, ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from seated_occupant.comfort import streaming
 
 __all__ = ["CREST_FACTOR_LIMIT", "MTVV_RATIO_LIMIT", "VDV_RATIO_LIMIT", "AxisMetrics", "ChannelSpec",
            "RunningRmsMethod", "finite_or_none"]

@@ -7,17 +7,20 @@ names from here; the batch functions there run this stream on a whole record, so
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import NamedTuple, cast
+from typing import TYPE_CHECKING, NamedTuple, cast
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from seated_occupant import _checks
 from seated_occupant.comfort import streaming
 from seated_occupant.comfort._metric_record import AxisMetrics, ChannelSpec, RunningRmsMethod
 from seated_occupant.comfort.weighting import DEFAULT_START_WINDOW_S, design_weighting, start_window_samples
 from seated_occupant.errors import InputSignalError, ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["ChannelValues", "WeightedMetricsStream"]
 

@@ -15,14 +15,18 @@ takes those above :data:`COUNT_FLOOR` only (docs/exposure.md section 2).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numba import njit
-from numpy.typing import NDArray
 
 from seated_occupant import limits
 from seated_occupant._jit_cache import flush_if_sources_changed
 from seated_occupant.comfort import streaming
 from seated_occupant.comfort.streaming import _compensated_add
+
+if TYPE_CHECKING:
+    from numpy.typing import NDArray
 
 __all__ = ["BAD_SHAPE", "COUNT_FLOOR", "DIRECT", "IN_RUN", "LARGEST", "LEVEL", "PEAKS", "RUN_MAX", "SAMPLES",
            "SECTIONS_AT", "SUM6", "SUM6_C", "close_run", "condition_chunk", "first_bad", "new_state", "peaks_chunk",

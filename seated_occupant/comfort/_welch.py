@@ -11,15 +11,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 import scipy.fft
 import scipy.signal
-from numpy.typing import ArrayLike, NDArray
 
 from seated_occupant import _checks
 from seated_occupant.errors import InputSignalError, ParameterError
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["DEFAULT_RESOLUTION_HZ", "DEFAULT_SETTINGS", "EXCITATION_FLOOR", "MIN_SEGMENT_SAMPLES", "Detrend",
            "SegmentPlan", "SpectraSums", "SpectralWindow", "TransmissibilityEstimate", "TransmissibilityPeak",

@@ -29,13 +29,11 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from seated_occupant import _checks
 from seated_occupant.comfort.axes import Axis
@@ -56,13 +54,41 @@ from seated_occupant.comfort.metrics import (
 from seated_occupant.comfort.weighting import DEFAULT_START_WINDOW_S, Weighting
 from seated_occupant.errors import InputSignalError, ParameterError
 
+if TYPE_CHECKING:
+    from collections.abc import Mapping, Sequence
+
+    from numpy.typing import ArrayLike
+
 __all__ = [
-    "Axis", "MeasurementLocation", "ExposureZone", "CautionZone", "ComfortReaction", "RmsRatio",
-    "HealthAssessment", "ComfortAssessment", "RecordAssessment",
-    "DEFAULT_WEIGHTINGS", "HEALTH_K", "COMFORT_K", "REFERENCE_DURATION_S",
-    "EU_A8_ACTION", "EU_A8_LIMIT", "EU_VDV_ACTION", "EU_VDV_LIMIT", "CAUTION_ZONE_RMS_8H", "CAUTION_ZONE_VDV",
-    "caution_zone_rms_bounds", "comfort_reactions", "assess_health", "assess_comfort", "rms_ratio",
-    "seat_transmissibility", "assess_record", "assess_metrics", "total_value_caveat", "check_settle_time",
+    "CAUTION_ZONE_RMS_8H",
+    "CAUTION_ZONE_VDV",
+    "COMFORT_K",
+    "DEFAULT_WEIGHTINGS",
+    "EU_A8_ACTION",
+    "EU_A8_LIMIT",
+    "EU_VDV_ACTION",
+    "EU_VDV_LIMIT",
+    "HEALTH_K",
+    "REFERENCE_DURATION_S",
+    "Axis",
+    "CautionZone",
+    "ComfortAssessment",
+    "ComfortReaction",
+    "ExposureZone",
+    "HealthAssessment",
+    "MeasurementLocation",
+    "RecordAssessment",
+    "RmsRatio",
+    "assess_comfort",
+    "assess_health",
+    "assess_metrics",
+    "assess_record",
+    "caution_zone_rms_bounds",
+    "check_settle_time",
+    "comfort_reactions",
+    "rms_ratio",
+    "seat_transmissibility",
+    "total_value_caveat",
 ]
 
 
@@ -205,6 +231,7 @@ def assess_health(axes: Mapping[Axis, AxisMetrics], *, exposure_s: float = REFER
 @dataclass(frozen=True)
 class ComfortAssessment:
     """Comfort assessment: the total value a_v (m/s^2), the k factors used and the reactions it falls in."""
+
     total_value: float  # a_v, m/s^2
     k_factors: Mapping[Axis, float]
     reactions: tuple[ComfortReaction, ...]
@@ -254,6 +281,7 @@ def seat_transmissibility(seat_surface: AxisMetrics, floor: AxisMetrics) -> floa
 @dataclass(frozen=True)
 class RecordAssessment:
     """Everything assessed about one record: per-axis metrics, motion sickness, health, comfort and notes."""
+
     location: MeasurementLocation
     axes: Mapping[Axis, AxisMetrics]
     motion_sickness: AxisMetrics | None  # vertical, Wf (MSDV); seat locations with a z axis only

@@ -29,8 +29,8 @@ The EU values, k factors, the 8 h reference and the caution zones are those of
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from seated_occupant import _checks
 from seated_occupant.comfort.assessment import (
@@ -47,7 +47,6 @@ from seated_occupant.comfort.assessment import (
     caution_zone_rms_bounds,
 )
 from seated_occupant.comfort.axes import Axis
-from seated_occupant.comfort.metrics import AxisMetrics
 from seated_occupant.comfort.spinal_risk import (
     ShockCondition,
     SpinalOccupant,
@@ -56,6 +55,11 @@ from seated_occupant.comfort.spinal_risk import (
     spinal_risk,
 )
 from seated_occupant.errors import InputSignalError, ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping, Sequence
+
+    from seated_occupant.comfort.metrics import AxisMetrics
 
 __all__ = ["DAY_S", "POINTS_AT_ACTION", "DailyExposure", "DailySpinalDose", "Operation", "OperationExposure",
            "daily_exposure", "exposure_points"]

@@ -33,17 +33,19 @@ gives floor values, labelled so, as before.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from enum import Enum
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 from seated_occupant.comfort.axes import Axis, MotionAxis, RotationAxis
 from seated_occupant.comfort.weighting import Weighting
 from seated_occupant.errors import ParameterError
 
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
 __all__ = [
-    "AxisFactor",
     "COMFORT_TABLE",
+    "AxisFactor",
     "ComfortPoint",
     "MeasurementLocation",
     "axis_factor",
@@ -214,7 +216,7 @@ def default_weightings(location: MeasurementLocation) -> Mapping[Axis, Weighting
     """The weighting of each translational axis at ``location``: the table's, or Wk on every axis for the
     occupant's own motion (head, trunk), which ISO does not weight (a convention, labelled so)."""
     if location.is_occupant:
-        return {a: Weighting.WK for a in Axis}
+        return dict.fromkeys(Axis, Weighting.WK)
     return {a: axis_factor(location, a).weighting for a in Axis}
 
 

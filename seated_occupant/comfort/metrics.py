@@ -29,10 +29,9 @@ containing one is rejected whole and leaves the state unchanged).
 from __future__ import annotations
 
 import math
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from seated_occupant import _checks
 from seated_occupant.comfort import streaming
@@ -49,24 +48,27 @@ from seated_occupant.comfort._metric_stream import ChannelValues, WeightedMetric
 from seated_occupant.comfort.weighting import DEFAULT_START_WINDOW_S, Weighting
 from seated_occupant.errors import InputSignalError
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike, NDArray
+
 __all__ = [
-    "RunningRmsMethod",
-    "ChannelSpec",
-    "ChannelValues",
-    "AxisMetrics",
-    "WeightedMetricsStream",
-    "axis_metrics",
-    "weighted_rms",
-    "running_rms",
-    "mtvv",
-    "vibration_dose_value",
-    "motion_sickness_dose_value",
-    "crest_factor",
-    "peak",
+    "CREST_FACTOR_LIMIT",
     "MTVV_RATIO_LIMIT",
     "VDV_RATIO_LIMIT",
-    "CREST_FACTOR_LIMIT",
+    "AxisMetrics",
+    "ChannelSpec",
+    "ChannelValues",
+    "RunningRmsMethod",
+    "WeightedMetricsStream",
+    "axis_metrics",
+    "crest_factor",
     "finite_or_none",
+    "motion_sickness_dose_value",
+    "mtvv",
+    "peak",
+    "running_rms",
+    "vibration_dose_value",
+    "weighted_rms",
 ]
 
 
@@ -106,7 +108,7 @@ def axis_metrics(acceleration: ArrayLike, sample_rate_hz: float, *, weighting: W
 
 def _totals(weighted: ArrayLike, sample_rate_hz: float, what: str) -> streaming.ChannelTotals:
     stream, _ = _run(weighted, sample_rate_hz, what)
-    return streaming.totals(stream._state)[0]
+    return streaming.totals(stream._state)[0]  # noqa: SLF001 - this module's own stream
 
 
 def weighted_rms(weighted: ArrayLike) -> float:

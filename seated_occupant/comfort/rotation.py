@@ -30,14 +30,16 @@ as white noise of LSB / sqrt(12) per sample (0.061 deg/s LSB: 1.4e-5 rad/s/sqrt(
 from __future__ import annotations
 
 import math
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from seated_occupant import _checks
 from seated_occupant.comfort.weighting import Weighting, analog_response
 from seated_occupant.errors import InputSignalError
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "AngularAccelerationStream",

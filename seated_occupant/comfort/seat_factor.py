@@ -35,12 +35,10 @@ completes), so every value is independent of how the samples were cut into block
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from seated_occupant import _checks
 from seated_occupant.comfort.axes import Axis
@@ -48,6 +46,11 @@ from seated_occupant.comfort.locations import MeasurementLocation, axis_factor
 from seated_occupant.comfort.metrics import ChannelSpec, WeightedMetricsStream, finite_or_none
 from seated_occupant.comfort.weighting import DEFAULT_START_WINDOW_S, Weighting
 from seated_occupant.errors import InputSignalError, ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "DEFAULT_MIN_FLOOR_RMS_MPS2",

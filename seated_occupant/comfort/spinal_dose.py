@@ -29,10 +29,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from seated_occupant import _checks
 from seated_occupant.comfort import _spinal_kernel as kernel
@@ -54,6 +53,9 @@ from seated_occupant.comfort.spinal_risk import (
 from seated_occupant.comfort.weighting import DEFAULT_START_WINDOW_S, start_window_samples
 from seated_occupant.errors import InputSignalError, ParameterError
 from seated_occupant.limits import MAX_ACCELERATION_MPS2
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["SpinalDose", "SpinalDoseStream", "SpinalMethod", "record_spinal_dose", "response_peaks",
            "spinal_response"]

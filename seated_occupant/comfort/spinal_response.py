@@ -33,14 +33,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from seated_occupant import _checks
 from seated_occupant.comfort.weighting import DEFAULT_START_WINDOW_S, frequency_array, start_window_samples
 from seated_occupant.errors import InputSignalError, ParameterError
 from seated_occupant.limits import MAX_ACCELERATION_MPS2
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "ACCURACY_BAND_HZ", "FORMULA_1_POLES", "FORMULA_1_ZERO", "HIGH_PASS_HZ", "LOW_PASS_HZ", "MIN_SAMPLE_RATE_HZ",

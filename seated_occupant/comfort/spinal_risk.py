@@ -19,21 +19,36 @@ The standard sets no limit value on R or P; Table C.2 is for reading a result.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from enum import Enum
-from typing import NamedTuple, cast
+from typing import TYPE_CHECKING, NamedTuple, cast
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from seated_occupant import _checks
 from seated_occupant.errors import InputSignalError, ParameterError
 
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Mapping
+
+    from numpy.typing import ArrayLike
+
 __all__ = [
-    "ANNEX_C", "DOSE_FACTOR", "STATIC_STRESS_ACCELERATION", "ULTIMATE_STRENGTH_MPA", "AnnexCConstants",
-    "ShockCondition", "Sex", "SpinalOccupant", "SpinalRisk", "acceleration_dose", "daily_dose",
-    "daily_dose_of_conditions", "dose_from_sixth_power_sum", "injury_probability", "spinal_risk",
+    "ANNEX_C",
+    "DOSE_FACTOR",
+    "STATIC_STRESS_ACCELERATION",
+    "ULTIMATE_STRENGTH_MPA",
+    "AnnexCConstants",
+    "Sex",
+    "ShockCondition",
+    "SpinalOccupant",
+    "SpinalRisk",
+    "acceleration_dose",
+    "daily_dose",
+    "daily_dose_of_conditions",
+    "dose_from_sixth_power_sum",
+    "injury_probability",
+    "spinal_risk",
 ]
 
 DOSE_FACTOR = 1.07  # Formula 3

@@ -20,17 +20,30 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple, cast
+from typing import TYPE_CHECKING, NamedTuple, cast
 
 import numpy as np
 from numba import njit  # applied as @njit(): numba's stubs type a kernel's calls from its annotations then
-from numpy.typing import NDArray
 
 from seated_occupant._jit_cache import cache_kernels
 from seated_occupant.errors import ParameterError
 
-__all__ = ["ChannelTotals", "MetricsState", "StartWindow", "copy_state", "new_metrics_state", "run_chunk",
-           "metrics_chunk", "sos_filter_chunk", "start_level", "start_metrics_state", "totals"]
+if TYPE_CHECKING:
+    from numpy.typing import NDArray
+
+__all__ = [
+    "ChannelTotals",
+    "MetricsState",
+    "StartWindow",
+    "copy_state",
+    "metrics_chunk",
+    "new_metrics_state",
+    "run_chunk",
+    "sos_filter_chunk",
+    "start_level",
+    "start_metrics_state",
+    "totals",
+]
 
 # The kernel takes few, packed arrays: numba's dispatch costs time per array argument and more per Python
 # scalar, which is what a chunk of one sample pays (benchmarks/README.md has the streaming costs).

@@ -31,9 +31,8 @@ metrics of every location to :func:`assess_points`.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant import _checks
 from seated_occupant.comfort.assessment import (
@@ -53,6 +52,9 @@ from seated_occupant.comfort.locations import (
 )
 from seated_occupant.comfort.metrics import AxisMetrics, ChannelSpec, finite_or_none
 from seated_occupant.errors import ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Mapping, Sequence
 
 __all__ = [
     "AxisComponent",

@@ -27,18 +27,22 @@ band (0.5-2, 2-8 and 8-20 Hz by default), over the measured curve's excited and 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from enum import Enum
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from seated_occupant import _checks
 from seated_occupant.comfort.locations import MeasurementLocation
 from seated_occupant.comfort.metrics import finite_or_none
-from seated_occupant.comfort.transmissibility import TransmissibilityEstimate
 from seated_occupant.errors import InputSignalError, ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from numpy.typing import ArrayLike
+
+    from seated_occupant.comfort.transmissibility import TransmissibilityEstimate
 
 __all__ = ["COMPARISON_BANDS_HZ", "BandError", "MeasuredPath", "band_errors"]
 

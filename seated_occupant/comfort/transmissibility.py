@@ -33,9 +33,10 @@ number; NaN bins never count as coherent, so `TransmissibilityEstimate.peak` ign
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
-from numpy.typing import ArrayLike
 
 from seated_occupant.comfort._welch import (
     DEFAULT_RESOLUTION_HZ,
@@ -56,6 +57,9 @@ from seated_occupant.comfort._welch import (
 )
 from seated_occupant.comfort._welch_streams import RecordTransmissibility, StreamingTransmissibility, WindowedEstimate
 from seated_occupant.errors import InputSignalError
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 __all__ = [
     "DEFAULT_RESOLUTION_HZ",

@@ -47,26 +47,28 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 from functools import lru_cache
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from seated_occupant import _checks
 from seated_occupant.errors import InputSignalError, ParameterError
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike, NDArray
+
 __all__ = [
+    "DEFAULT_START_WINDOW_S",
+    "DigitalWeighting",
     "Weighting",
     "WeightingDefinition",
-    "DigitalWeighting",
     "WeightingFilter",
     "analog_response",
-    "design_weighting",
     "apply_weighting",
+    "design_weighting",
     "frequency_array",
     "parse_weighting",
     "start_window_samples",
-    "DEFAULT_START_WINDOW_S",
 ]
 
 _INF = math.inf

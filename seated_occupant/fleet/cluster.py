@@ -215,7 +215,7 @@ def _probe(address: str, timeout_s: float) -> None:
 
     try:
         asyncio.run(probe())
-    except Exception as error:  # noqa: BLE001 - OSError, TimeoutError, a TLS set-up error, ...
+    except Exception as error:  # noqa: BLE001 - whatever Dask raises, one line naming the address
         raise ClusterError(f"--scheduler {address}: cannot reach the Dask scheduler ({_reason(error)})") from None
 
 

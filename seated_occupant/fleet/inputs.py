@@ -17,13 +17,15 @@ A recording's identity for resuming is its resolved path, total size and latest 
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Sequence
 from enum import Enum
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 from seated_occupant.errors import ConfigFileError, ParameterError
 from seated_occupant.io.outdir import is_package_output
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Sequence
 
 __all__ = ["Recording", "RecordingKind", "discover", "read_list_file", "recording_at"]
 

@@ -26,7 +26,7 @@ from typing import IO
 from seated_occupant.errors import ClusterError
 from seated_occupant.fleet.worker import THREAD_LIMIT_ENV
 
-__all__ = ["LocalHost", "START_TIMEOUT_S"]
+__all__ = ["START_TIMEOUT_S", "LocalHost"]
 
 #: How long the host may take to start its workers (imports and a first compile on a loaded machine).
 START_TIMEOUT_S = 180.0
@@ -36,7 +36,7 @@ class LocalHost:
     """A running host process (client side); :meth:`stop` ends it and every process it started."""
 
     def __init__(self, workers: int, allowed_failures: int) -> None:
-        self._log: IO[str] = tempfile.TemporaryFile(mode="w+", encoding="utf-8", errors="replace")
+        self._log: IO[str] = tempfile.TemporaryFile(mode="w+", encoding="utf-8", errors="replace")  # noqa: SIM115 - open while the host runs
         self.process = subprocess.Popen(
             [sys.executable, "-m", __name__, str(workers), str(allowed_failures)], stdin=subprocess.PIPE,
             stdout=subprocess.PIPE, stderr=self._log, text=True, start_new_session=True)

@@ -24,10 +24,9 @@ import json
 import os
 import shutil
 import uuid
-from collections.abc import Callable, Mapping
 from enum import Enum
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant import __version__
 from seated_occupant.errors import OutputFolderError, ParameterError
@@ -35,7 +34,10 @@ from seated_occupant.fleet.table import CSV_NAME, TABLE_NAME
 from seated_occupant.io.digest import file_sha256
 from seated_occupant.io.outdir import MARKER_NAME, is_package_output
 
-__all__ = ["FLEET_NAMES", "FleetOutput", "MANIFEST_NAME", "OWN_FILES_NAME", "OutputKind"]
+if TYPE_CHECKING:
+    from collections.abc import Callable, Mapping
+
+__all__ = ["FLEET_NAMES", "MANIFEST_NAME", "OWN_FILES_NAME", "FleetOutput", "OutputKind"]
 
 MANIFEST_NAME = "fleet.json"
 PARTS_NAME, SUMMARY_NAME, REPORTS_NAME = "parts", "summary", "reports"

@@ -11,16 +11,17 @@ from __future__ import annotations
 
 import os
 import uuid
-from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 from seated_occupant.fleet.schema import COLUMN_NAMES, arrow_schema
 
 if TYPE_CHECKING:
+    from collections.abc import Iterable, Sequence
+
     import pyarrow as pa
 
-__all__ = ["PART_SUFFIX", "PartState", "part_path", "part_state", "write_part", "read_part", "rows_table"]
+__all__ = ["PART_SUFFIX", "PartState", "part_path", "part_state", "read_part", "rows_table", "write_part"]
 
 PART_SUFFIX = ".parquet"
 

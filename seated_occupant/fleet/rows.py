@@ -10,16 +10,19 @@ equal what ``process`` reports for it.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from datetime import datetime, timezone
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.errors import InputSignalError
 from seated_occupant.fleet.schema import AXES, COLUMN_NAMES, LOCATIONS, Status
-from seated_occupant.fleet.tasks import FleetTask
-from seated_occupant.offline.location_report import LocationReport
 from seated_occupant.offline.report import ProcessReport
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from seated_occupant.fleet.tasks import FleetTask
+    from seated_occupant.offline.location_report import LocationReport
 
 __all__ = ["RunTime", "failure_row", "rows_from_report"]
 

@@ -25,12 +25,10 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
-from pathlib import Path
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 from seated_occupant import __version__
 from seated_occupant.errors import ClusterError, OutputFolderError, ParameterError
@@ -46,7 +44,11 @@ from seated_occupant.fleet.tasks import FleetTask, make_tasks, run_identity
 from seated_occupant.fleet.worker import TaskOutcome, run_task
 from seated_occupant.occupant.shipped import DEFAULT_OCCUPANT
 
-__all__ = ["FleetConfig", "FleetResult", "INTERRUPTED", "MANIFEST_NAME", "run_fleet"]
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterator, Mapping, Sequence
+    from pathlib import Path
+
+__all__ = ["INTERRUPTED", "MANIFEST_NAME", "FleetConfig", "FleetResult", "run_fleet"]
 
 INTERRUPTED = 130
 _HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -340,7 +342,7 @@ def _table(output: FleetOutput, keys: Sequence[str], *, fresh: bool) -> Any:
             table = read_table(output.root)
             if set(table.column("task_key").to_pylist()) == set(keys):
                 return table
-        except Exception:  # noqa: BLE001 - a damaged or foreign table is rebuilt from the parts
+        except Exception:  # noqa: BLE001 - the cluster is being stopped anyway
             pass
     try:
         return consolidate(output.root, output.parts_dir, keys, replace=output.replace_file)

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, NamedTuple
 if TYPE_CHECKING:
     import pyarrow as pa
 
-__all__ = ["Column", "COLUMNS", "COLUMN_NAMES", "LOCATIONS", "RUN_TIME_COLUMNS", "Status", "arrow_schema"]
+__all__ = ["COLUMNS", "COLUMN_NAMES", "LOCATIONS", "RUN_TIME_COLUMNS", "Column", "Status", "arrow_schema"]
 
 LOCATIONS = ("floor", "seat", "trunk", "head")  # row order within a recording
 AXES = ("x", "y", "z")

@@ -14,12 +14,14 @@ removed, so an earlier run's plot never stands beside a new summary.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.comfort.assessment import EU_A8_ACTION, EU_A8_LIMIT, EU_VDV_ACTION, EU_VDV_LIMIT
 from seated_occupant.fleet.schema import Status
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping, Sequence
 
 __all__ = ["SUMMARY_FILES", "WORST_COUNT", "write_summary"]
 

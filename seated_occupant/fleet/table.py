@@ -20,7 +20,7 @@ from seated_occupant.fleet.schema import LOCATIONS
 if TYPE_CHECKING:
     import pyarrow as pa
 
-__all__ = ["TABLE_NAME", "CSV_NAME", "consolidate", "read_table"]
+__all__ = ["CSV_NAME", "TABLE_NAME", "consolidate", "read_table"]
 
 TABLE_NAME = "results.parquet"
 CSV_NAME = "results.csv"

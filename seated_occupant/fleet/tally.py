@@ -8,10 +8,12 @@ first two, counted by status.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterable, Mapping
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from seated_occupant.fleet.schema import Status
+
+if TYPE_CHECKING:
+    from collections.abc import Collection, Iterable, Mapping
 
 __all__ = ["Tally", "counts_text", "status_counts", "tally"]
 

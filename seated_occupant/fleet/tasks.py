@@ -11,17 +11,20 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant import __version__
 from seated_occupant.errors import ConfigFileError
-from seated_occupant.fleet.inputs import Recording
 from seated_occupant.io.digest import file_sha256 as _file_sha256
 
-__all__ = ["FleetTask", "RunIdentity", "file_sha256", "run_identity", "task_key", "make_tasks", "report_folder_name"]
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from seated_occupant.fleet.inputs import Recording
+
+__all__ = ["FleetTask", "RunIdentity", "file_sha256", "make_tasks", "report_folder_name", "run_identity", "task_key"]
 
 KEY_HEX_DIGITS = 32  # 128 bits: collisions are not a concern for any fleet size
 

@@ -13,16 +13,18 @@ import time
 import traceback
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from seated_occupant.errors import SeatedOccupantError
 from seated_occupant.fleet.adapter import load_processor
 from seated_occupant.fleet.parts import part_path, read_part, write_part
 from seated_occupant.fleet.rows import RunTime, failure_row, rows_from_report
 from seated_occupant.fleet.schema import Status
-from seated_occupant.fleet.tasks import FleetTask
 
-__all__ = ["TaskOutcome", "THREAD_LIMIT_ENV", "run_task", "worker_versions"]
+if TYPE_CHECKING:
+    from seated_occupant.fleet.tasks import FleetTask
+
+__all__ = ["THREAD_LIMIT_ENV", "TaskOutcome", "run_task", "worker_versions"]
 
 #: Each worker is one single-threaded process: numerical libraries must not start thread pools of their own
 #: (2 workers x 2 BLAS threads on 2 cores would oversubscribe the machine).
@@ -76,7 +78,7 @@ def _process(task: FleetTask) -> list[dict[str, Any]]:
         report = processor(recording.path, options=task.run.options, occupant_file=task.run.occupant_file,
                            report_dir=task.reports_dir)
         return rows_from_report(task, report, runtime())
-    except Exception as error:  # any failure of one recording becomes its row, never a stopped fleet
+    except Exception as error:  # noqa: BLE001 - any failure of one recording becomes its row, never a stopped fleet
         return [failure_row(task, Status.FAILED, _error_text(recording.path, error), runtime())]
 
 

@@ -10,12 +10,14 @@ from __future__ import annotations
 import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.errors import ParameterError
-from seated_occupant.htmlpage._render import Block, Render
 from seated_occupant.htmlpage._text import attributes, escape
 from seated_occupant.htmlpage.values import Cell, Tone, Value, join_key, render_cell
+
+if TYPE_CHECKING:
+    from seated_occupant.htmlpage._render import Block, Render
 
 __all__ = ["Facts", "Notes", "Notice", "Paragraph", "Provenance", "Section"]
 
@@ -73,7 +75,7 @@ class Notes:
         if not self.items:
             return
         heading = f"<h3>{escape(self.title)}</h3>" if self.title else ""
-        out.add(heading + "<ul class=\"notes\">" + "".join(f"<li>{escape(i)}</li>" for i in self.items) + "</ul>")
+        out.add(heading + '<ul class="notes">' + "".join(f"<li>{escape(i)}</li>" for i in self.items) + "</ul>")
 
 
 @dataclass(frozen=True)

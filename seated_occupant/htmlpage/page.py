@@ -15,17 +15,20 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
-from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from seated_occupant.errors import OutputExistsError, OutputFolderError
 from seated_occupant.htmlpage import assets
 from seated_occupant.htmlpage._render import Block, Render
 from seated_occupant.htmlpage._text import attributes, escape, inline_script, inline_style, json_script
 
-__all__ = ["GENERATOR", "PrintLayout", "Page", "is_package_page"]
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+__all__ = ["GENERATOR", "Page", "PrintLayout", "is_package_page"]
 
 #: The generator meta tag's content prefix: a page holding it was written here (and may be replaced).
 GENERATOR = "seated_occupant.htmlpage"

@@ -15,19 +15,23 @@ from __future__ import annotations
 
 import base64
 import re
-from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from seated_occupant import _checks
 from seated_occupant.errors import ParameterError
-from seated_occupant.htmlpage._render import Render
 from seated_occupant.htmlpage._text import attributes, escape
 from seated_occupant.htmlpage.values import unit_text
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from numpy.typing import ArrayLike, NDArray
+
+    from seated_occupant.htmlpage._render import Render
 
 __all__ = ["PALETTE", "Axis", "Band", "Line", "Mark", "Plot", "PlotKind", "Scale", "distribution_plot",
            "min_max_envelope", "time_history"]

@@ -9,13 +9,17 @@ JavaScript the table is still complete.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from seated_occupant.errors import ParameterError
-from seated_occupant.htmlpage._render import Render
 from seated_occupant.htmlpage._text import attributes, escape
 from seated_occupant.htmlpage.values import Cell, Link, Value, Verdict, render_cell, unit_html
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from seated_occupant.htmlpage._render import Render
 
 __all__ = ["Column", "Row", "Table"]
 
@@ -122,7 +126,7 @@ class Table:
             if any(isinstance(r.cells[index], Link) for r in rows) or len(words) > self.max_choices:
                 box = attributes(type="search", size=12, data_filter="contains", data_col=index,
                                  placeholder="contains")
-                controls.append(f'<label data-words>{escape(column.title)} <input{box}></label>')
+                controls.append(f"<label data-words>{escape(column.title)} <input{box}></label>")
             elif len(words) > 1:
                 controls.append(_choice(column.title, words, attributes(data_filter="equals", data_col=index)))
         shown = f"{len(rows)} of {len(rows)} rows"

@@ -49,7 +49,7 @@ def _check_key(key: str) -> str:
     return key
 
 
-def format_number(value: float | int, digits: int = 3) -> str:
+def format_number(value: float, digits: int = 3) -> str:
     """``value`` for reading: ``digits`` significant digits, plain from 0.001 up to a million, else with an
     exponent; integers in full with thin-space thousands (``3 600 000``); non-finite as a dash."""
     if isinstance(value, numbers.Integral) and not isinstance(value, bool):

@@ -6,13 +6,16 @@ from __future__ import annotations
 
 import csv
 import re
-from collections.abc import Mapping
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 from seated_occupant import _checks
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.errors import RecordFormatError
 from seated_occupant.io.record_units import TIME_NAME_UNIT, split_unit
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+    from pathlib import Path
 
 _TIME_NAMES = {"t", "time", "time_s", "times", "timestamp", "stamp", "seconds", "sec", "secs"}
 _AXIS_PATTERN = re.compile(r"(?:.*[_.\s\-/])?(?:a|acc|accel|acceleration)?[_.\s\-]?([xyz])")

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import TYPE_CHECKING
 
-from seated_occupant.errors import SeatedOccupantError
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from seated_occupant.errors import SeatedOccupantError
 
 
 def read_text_file(file: Path, *, where: str, error: type[SeatedOccupantError]) -> str:

@@ -25,9 +25,7 @@ API::
 
 from __future__ import annotations
 
-import os
-from collections.abc import Iterator, Mapping
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -35,7 +33,12 @@ from seated_occupant.errors import BagError
 from seated_occupant.io import cdr
 from seated_occupant.io.bag_messages import RawMessage, UnindexedMcap, file_messages, mcap_chunks
 from seated_occupant.io.bag_reader import open_bag
-from seated_occupant.io.mcap_index import ChunkMessages
+
+if TYPE_CHECKING:
+    import os
+    from collections.abc import Iterator, Mapping
+
+    from seated_occupant.io.mcap_index import ChunkMessages
 
 ACCELERATION_FIELDS: Mapping[str, str] = {
     "sensor_msgs/msg/Imu": "linear_acceleration",
@@ -275,6 +278,6 @@ class AccelerationReader:
     def _deserialize(self, message: RawMessage) -> Any:
         try:
             return self._store.deserialize_cdr(message.data, self.topic.msgtype)
-        except Exception as exc:  # rosbags raises several types for malformed bytes
+        except Exception as exc:  # noqa: BLE001 - rosbags raises several types for malformed bytes
             raise BagError(f"{self.info.path}: topic {self.topic.name}: message at log time {message.log_time_ns} ns "
                            f"is not a valid {self.topic.msgtype} ({type(exc).__name__}: {exc})") from None

@@ -23,17 +23,19 @@ API::
 
 from __future__ import annotations
 
-import os
 import sqlite3
-from collections.abc import Iterable, Iterator, Mapping
-from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from seated_occupant.errors import BagError
 from seated_occupant.io.bag_reader import BagInfo, open_bag
 from seated_occupant.io.mcap_index import ChunkMessages, iter_chunks, read_summary, stream_messages
+
+if TYPE_CHECKING:
+    import os
+    from collections.abc import Iterable, Iterator, Mapping
+    from pathlib import Path
 
 
 class RawMessage(NamedTuple):
@@ -129,7 +131,7 @@ def _mcap_messages(file: Path, wanted: set[str] | None, types: Mapping[str, str]
             raise
         if problems is not None:
             problems.append(f"{exc}; the rest of the file was skipped")
-    except Exception as exc:  # the mcap library raises several unrelated types for damage
+    except Exception as exc:  # noqa: BLE001 - the mcap library raises several unrelated types for damage
         where = f"after {count} messages" + (f" (log time {last_ns} ns)" if last_ns is not None else "")
         text = f"{file}: truncated or corrupt MCAP data {where} ({type(exc).__name__}: {exc})"
         if not salvage:
@@ -222,7 +224,7 @@ def _merged_mcap(file: Path, wanted: set[str] | None, types: Mapping[str, str], 
             return list(iter_chunks(stream, part, ids, file, problems=problems if salvage else None))
         except BagError:
             raise
-        except Exception as exc:  # struct / index errors from damaged records
+        except Exception as exc:  # noqa: BLE001 - struct / index errors from damaged records
             text = f"{file}: corrupt MCAP chunk data ({type(exc).__name__}: {exc})"
             if not salvage:
                 raise BagError(text + "; salvage (--salvage) processes what can be read") from None

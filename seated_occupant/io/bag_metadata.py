@@ -14,10 +14,12 @@ import json
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 from seated_occupant.errors import BagError, ParameterError
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 METADATA_VERSION = 9
 ROS_DISTRO = "jazzy"
@@ -116,10 +118,7 @@ def _emit(value: Any, indent: int, lines: list[str]) -> None:
     pad = " " * indent
     if isinstance(value, Mapping):
         for key, item in value.items():
-            if isinstance(item, Mapping) and item:
-                lines.append(f"{pad}{key}:")
-                _emit(item, indent + 2, lines)
-            elif isinstance(item, list) and item:
+            if (isinstance(item, Mapping) and item) or (isinstance(item, list) and item):
                 lines.append(f"{pad}{key}:")
                 _emit(item, indent + 2, lines)
             elif item is None or (isinstance(item, Mapping) and not item):

@@ -17,8 +17,16 @@ from typing import Any, NamedTuple
 from seated_occupant.errors import ConfigFileError
 from seated_occupant.io._text import read_text_file
 
-__all__ = ["Durability", "History", "QosSpec", "Reliability", "combine_offered", "load_qos_overrides",
-           "qos_from_profile", "DEFAULT_QOS"]
+__all__ = [
+    "DEFAULT_QOS",
+    "Durability",
+    "History",
+    "QosSpec",
+    "Reliability",
+    "combine_offered",
+    "load_qos_overrides",
+    "qos_from_profile",
+]
 
 
 class Reliability(Enum):

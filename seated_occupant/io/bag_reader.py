@@ -22,16 +22,18 @@ API::
 
 from __future__ import annotations
 
-import os
 import sqlite3
-from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.errors import BagError
 from seated_occupant.io.bag_metadata import BagMetadata, parse_offered_qos, read_metadata
 from seated_occupant.io.mcap_index import read_summary, seeking_reader, stream_messages
+
+if TYPE_CHECKING:
+    import os
+    from collections.abc import Iterable, Mapping
 
 
 @dataclass(frozen=True)
@@ -160,7 +162,7 @@ def _mcap_scan(file: Path) -> tuple[dict[str, TopicInfo], int, int, int]:
                 start = message.log_time if start is None else min(start, message.log_time)
                 end = message.log_time if end is None else max(end, message.log_time)
                 total += 1
-        except Exception:  # the damage itself is reported when messages are read
+        except Exception:  # noqa: BLE001 - the damage itself is reported when messages are read
             pass
     topics = {name: TopicInfo(name, types[name], n, (), encodings[name]) for name, n in counts.items()}
     return topics, int(start or 0), int(end or 0), total
@@ -216,7 +218,7 @@ def _mcap_metadata(file: Path) -> dict[str, dict[str, str]]:
     try:
         with open(file, "rb") as stream:
             return {m.name: dict(m.metadata) for m in seeking_reader(stream).iter_metadata()}
-    except Exception:  # metadata is optional; damage is reported when messages are read
+    except Exception:  # noqa: BLE001 - metadata is optional; damage is reported when messages are read
         return {}
 
 

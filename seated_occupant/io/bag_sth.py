@@ -18,18 +18,20 @@ The bag is read with the package's bag reader (:mod:`.bag_messages`), messages d
 from __future__ import annotations
 
 import re
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from seated_occupant.errors import InputSignalError, RecordFormatError
 from seated_occupant.io.targets import MIN_POINTS, TargetCurve
 
-__all__ = ["read_bag_acceleration", "bag_transmissibility", "SEAT_PAD_PATTERN"]
+if TYPE_CHECKING:
+    from pathlib import Path
+
+__all__ = ["SEAT_PAD_PATTERN", "bag_transmissibility", "read_bag_acceleration"]
 
 #: Topic or frame names of accelerometers on the cushion surface rather than the seat floor.
-SEAT_PAD_PATTERN = re.compile(r"seat[_\-/]?pad|cushion|seat[_\-/]?surface|sit[_\-]?pad|buttock", re.I)
+SEAT_PAD_PATTERN = re.compile(r"seat[_\-/]?pad|cushion|seat[_\-/]?surface|sit[_\-]?pad|buttock", re.IGNORECASE)
 _FIELDS = {
     "sensor_msgs/msg/Imu": ("linear_acceleration",),
     "geometry_msgs/msg/AccelStamped": ("accel", "linear"),
@@ -77,7 +79,7 @@ def read_bag_acceleration(bag: str | Path, topics: tuple[str, ...]) -> dict[str,
         for raw in iter_messages_in_log_order(info.path, list(given), info=info):
             try:
                 message: Any = store.deserialize_cdr(raw.data, raw.msgtype)
-            except Exception as exc:  # rosbags raises several types for malformed bytes
+            except Exception as exc:  # noqa: BLE001 - rosbags raises several types for malformed bytes
                 raise RecordFormatError(f"{where}: topic {raw.topic!r}: message at log time {raw.log_time_ns} ns is "
                                         f"not a valid {raw.msgtype} ({type(exc).__name__}: {exc})") from None
             stamps, values, frame = data[given[raw.topic]]

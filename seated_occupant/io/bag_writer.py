@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import os
 import shutil
-from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -65,6 +64,8 @@ from seated_occupant.io.staging import remove_stale, staging_folder, swap_in
 from seated_occupant.names import plain_topic
 
 if TYPE_CHECKING:
+    from collections.abc import Callable, Mapping
+
     from numpy.typing import ArrayLike
 
 __all__ = ["BagWriter", "TopicSpec", "check_output"]
@@ -128,7 +129,7 @@ class BagWriter:
                                     f"({error.strerror or error})") from None
         self.file_name = f"{self.path.name}_0.mcap"
         try:
-            self._stream = open(self._tmp / self.file_name, "wb", buffering=1 << 20)
+            self._stream = open(self._tmp / self.file_name, "wb", buffering=1 << 20)  # noqa: SIM115 - closed by close()
             self._mcap = McapFileWriter(self._stream, profile="ros2", library=f"seated_occupant {__version__}",
                                         compression=self._compression, compression_level=compression_level,
                                         chunk_size=chunk_size)

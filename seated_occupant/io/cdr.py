@@ -17,7 +17,6 @@ relative to the start of the payload after the 4-byte encapsulation header ``00 
 from __future__ import annotations
 
 import struct
-from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -26,6 +25,8 @@ import numpy as np
 from seated_occupant.errors import ParameterError
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping, Sequence
+
     from numpy.typing import ArrayLike
 
 ENCAPSULATION_CDR_LE = b"\x00\x01\x00\x00"

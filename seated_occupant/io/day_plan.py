@@ -27,13 +27,16 @@ from __future__ import annotations
 import csv
 import io
 import re
-from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from seated_occupant.comfort.daily_exposure import DAY_S
 from seated_occupant.errors import ParameterError, RecordFormatError
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping, Sequence
 
 __all__ = ["LOCATIONS", "DayPlan", "PlannedOperation", "RecordingKind", "parse_duration",
            "plan_from_words", "read_day_file"]

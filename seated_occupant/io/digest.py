@@ -5,7 +5,10 @@ folder of the user's. Light: no numpy."""
 from __future__ import annotations
 
 import hashlib
-import os
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import os
 
 __all__ = ["file_sha256"]
 

@@ -11,8 +11,7 @@ bytes it publishes are the bytes this module writes to a bag.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -26,6 +25,9 @@ from seated_occupant.live.outputs import (
     SampleBlock,
     Vector3Data,
 )
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Sequence
 
 __all__ = ["EmissionEncoder"]
 
@@ -200,7 +202,7 @@ class EmissionEncoder:
     def _marker_layout(self, emission: Emission) -> cdr.CdrLayout:
         """Layout of a MarkerArray of fixed structure (markers, point counts, scales, colours, frame_id): the
         header stamps and point coordinates found by serializing it with one value changed at a time."""
-        payload = cast(MarkerArrayData, emission.payload)
+        payload = cast("MarkerArrayData", emission.payload)
         key = ("visualization_msgs/msg/MarkerArray", emission.frame_id, _marker_signature(payload))
         if key in self._layouts:
             return self._layouts[key]
@@ -226,7 +228,7 @@ class EmissionEncoder:
             for k in range(marker.points.size):
                 points = marker.points.copy()
                 points.reshape(-1)[k] = probe
-                markers = zeroed[:i] + (marker._replace(points=points),) + zeroed[i + 1:]
+                markers = (*zeroed[:i], marker._replace(points=points), *zeroed[i + 1:])
                 slots[f"m{i}.p{k}"] = cdr.FieldSlot(int(changed(base._replace(payload=MarkerArrayData(markers)))[0]),
                                                      "<f8")
         layout = cdr.CdrLayout(msgtype=emission.topic.ros_type, strings=(("header.frame_id", emission.frame_id),),

@@ -21,14 +21,16 @@ are streamed with :func:`stream_messages` (the salvage path of :mod:`seated_occu
 from __future__ import annotations
 
 import struct
-from collections.abc import Iterator
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, BinaryIO, cast
+from typing import TYPE_CHECKING, Any, BinaryIO, cast
 
 import numpy as np
 
 from seated_occupant.errors import BagError
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
+    from pathlib import Path
 
 OP_MESSAGE, OP_CHUNK, OP_MESSAGE_INDEX = 0x05, 0x06, 0x07
 
@@ -83,7 +85,7 @@ def read_summary(file: Path) -> Any:
                 _check_summary_crc(stream, file)
     except BagError:
         raise
-    except Exception as exc:  # the mcap library raises several unrelated types for damage
+    except Exception as exc:  # noqa: BLE001 - the mcap library raises several unrelated types for damage
         raise BagError(f"{file}: truncated or corrupt MCAP file ({type(exc).__name__}: {exc}); "
                        "salvage (--salvage) reads the messages before the damage") from None
     if summary is None:
@@ -258,7 +260,7 @@ def _chunk(stream: BinaryIO, ci: Any, channel_ids: set[int] | None, file: Path) 
     pos, crc = _chunk_records_at(raw, ci, file)
     try:
         data = _decompress(ci.compression, raw[pos:], ci.uncompressed_size)
-    except Exception as exc:  # zstandard / lz4 errors on damaged data, or sizes that do not agree
+    except Exception as exc:  # noqa: BLE001 - zstandard / lz4 errors on damaged data, or sizes that do not agree
         raise _corrupt(file, str(exc) if isinstance(exc, _SizeError) else f"{type(exc).__name__}: {exc}",
                        chunk=where) from None
     if crc and zlib.crc32(data) != crc:
@@ -368,7 +370,7 @@ def check_file(file: Path, *, deep: bool = False) -> None:
             try:
                 for _ in stream_messages(stream):
                     pass
-            except Exception as exc:  # the mcap library raises several unrelated types for damage
+            except Exception as exc:  # noqa: BLE001 - the mcap library raises several unrelated types for damage
                 raise _corrupt(file, f"{type(exc).__name__}: {exc}") from None
         end = stream.seek(0, 2)
         stream.seek(end - _FOOTER.size - 8)

@@ -8,10 +8,13 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from seated_occupant.occupant.parameters import PARAMETER_TABLE, OccupantParameters
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
 
 __all__ = ["occupant_yaml", "write_occupant_yaml"]
 

@@ -33,14 +33,16 @@ import os
 import shutil
 import signal
 import threading
-from collections.abc import Iterable, Mapping
 from pathlib import Path
-from types import FrameType, TracebackType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.errors import OutputExistsError, OutputFolderError
 from seated_occupant.io.digest import file_sha256
 from seated_occupant.io.staging import signals_deferred, staging_folder, swap_in
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Mapping
+    from types import FrameType, TracebackType
 
 __all__ = ["ADDED_NAME", "MARKER_NAME", "OutputCollection", "OutputFolder", "check_output_folder",
            "is_package_output"]

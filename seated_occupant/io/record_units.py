@@ -10,10 +10,13 @@ from __future__ import annotations
 
 import re
 from enum import Enum
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 from seated_occupant.errors import ParameterError, RecordFormatError
 from seated_occupant.limits import STANDARD_GRAVITY_MPS2
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 __all__ = ["STANDARD_GRAVITY", "TIME_NAME_UNIT", "AccelerationUnit", "TimeUnit", "header_acceleration_unit",
            "header_time_unit", "split_unit"]
@@ -27,6 +30,7 @@ _G_SPELLINGS = {"g", "g0", "gn", "g_n"}
 
 class AccelerationUnit(Enum):
     """Unit of an acceleration column: m/s^2 or standard gravities."""
+
     MPS2 = "m/s^2"
     G = "g"
 

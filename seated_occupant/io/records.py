@@ -39,16 +39,13 @@ import io
 import math
 import re
 import warnings
-from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from seated_occupant import _checks
-from seated_occupant.comfort.axes import Axis
 from seated_occupant.comfort.resample import DEFAULT_MAX_GAP_FACTOR, find_gaps, resample_uniform
 from seated_occupant.errors import ParameterError, RecordFormatError
 from seated_occupant.io import _csv_columns as csv_header
@@ -61,8 +58,23 @@ from seated_occupant.io.record_units import (
 )
 from seated_occupant.limits import MAX_ACCELERATION_MPS2, MAX_SAMPLE_RATE_HZ, MAX_STAMP_TOLERANCE
 
-__all__ = ["AccelerationUnit", "TimeUnit", "AccelerationRecord", "read_acceleration_csv", "parse_acceleration_csv",
-           "decode_text", "remove_offsets", "STANDARD_GRAVITY"]
+if TYPE_CHECKING:
+    from collections.abc import Iterator, Mapping
+
+    from numpy.typing import NDArray
+
+    from seated_occupant.comfort.axes import Axis
+
+__all__ = [
+    "STANDARD_GRAVITY",
+    "AccelerationRecord",
+    "AccelerationUnit",
+    "TimeUnit",
+    "decode_text",
+    "parse_acceleration_csv",
+    "read_acceleration_csv",
+    "remove_offsets",
+]
 
 DEFAULT_STAMP_TOLERANCE = 0.01  # stamp spacing deviation (fraction of the median) beyond which a record is resampled
 

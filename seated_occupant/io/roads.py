@@ -16,13 +16,15 @@ not depend on an integrator step.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import NamedTuple, cast
+from typing import TYPE_CHECKING, NamedTuple, cast
 
 import numpy as np
 
 from seated_occupant.errors import ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
 
 N0_CYCLES_PER_M = 0.1
 ISO_CLASSES = "ABCDEFGH"

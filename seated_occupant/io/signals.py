@@ -9,13 +9,15 @@ Randomness comes only from the ``numpy.random.Generator`` passed in, so a seed r
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from seated_occupant.errors import ParameterError
 from seated_occupant.io import roads
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
 
 MAX_SAMPLES = 15_000_000
 """Most samples one signal may have (about 4 h at 1 kHz; the generators hold whole records, ~170 B/sample)."""

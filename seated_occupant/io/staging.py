@@ -29,9 +29,11 @@ import shutil
 import signal
 import socket
 import threading
-from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterator
 
 __all__ = ["StaleFolder", "pid_alive", "remove_stale", "signals_deferred", "staging_folder", "staging_prefix",
            "swap_in"]

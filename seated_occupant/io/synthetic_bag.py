@@ -27,17 +27,20 @@ writer on its fastest path, and a consumer may decimate).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from seated_occupant.errors import ParameterError
 from seated_occupant.io.bag_metadata import RELIABLE_QOS, SENSOR_DATA_QOS
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
-from seated_occupant.io.signals import FloorSignal
 from seated_occupant.limits import STANDARD_GRAVITY_MPS2
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Mapping
+
+    from seated_occupant.io.signals import FloorSignal
 
 STANDARD_GRAVITY = STANDARD_GRAVITY_MPS2  # m/s^2, added to the vertical of a specific-force bag
 DEFAULT_START_NS = 1_767_225_600_000_000_000  # 2026-01-01T00:00:00Z: a fixed start keeps bags reproducible

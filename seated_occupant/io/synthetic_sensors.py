@@ -42,12 +42,11 @@ Randomness comes only from the ``numpy.random.Generator`` passed in, one draw pe
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from seated_occupant import _checks
 from seated_occupant.comfort.locations import MeasurementLocation
@@ -55,6 +54,11 @@ from seated_occupant.comfort.weighting import Weighting, analog_response
 from seated_occupant.errors import InputSignalError, ParameterError
 from seated_occupant.io.signals import FloorSignal
 from seated_occupant.limits import STANDARD_GRAVITY_MPS2
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "BACKREST_FORE_AFT_GAIN",

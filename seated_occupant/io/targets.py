@@ -23,7 +23,7 @@ import numpy as np
 from seated_occupant.errors import RecordFormatError
 from seated_occupant.io._text import read_text_file
 
-__all__ = ["MIN_POINTS", "TargetCurve", "read_target_csv", "curve_peaks"]
+__all__ = ["MIN_POINTS", "TargetCurve", "curve_peaks", "read_target_csv"]
 
 MIN_POINTS = 8
 _FREQUENCY = {"f", "freq", "frequency", "frequency_hz", "freq_hz", "f_hz", "hz"}

@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from collections.abc import Callable
-from typing import Generic, TypeVar
+from typing import TYPE_CHECKING, Generic, TypeVar
 
 from seated_occupant.comfort.assessment import (
     CAUTION_ZONE_RMS_8H,
@@ -23,6 +22,9 @@ from seated_occupant.comfort.assessment import (
     comfort_reactions,
 )
 from seated_occupant.live.snapshots import Bands, Exposure
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 __all__ = ["BAND_HYSTERESIS", "BandTracker"]
 

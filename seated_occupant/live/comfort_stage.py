@@ -15,6 +15,7 @@ the sensor location and the comfort band and health zones held (:mod:`seated_occ
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,8 +26,10 @@ from seated_occupant.errors import InputSignalError
 from seated_occupant.live.bands import BandTracker
 from seated_occupant.live.grid import COLUMN as _COL
 from seated_occupant.live.grid import COLUMNS, UniformGrid
-from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.snapshots import ComfortSnapshot, Exposure, LocationMetrics
+
+if TYPE_CHECKING:
+    from seated_occupant.live.parameters import LiveSettings
 
 __all__ = ["COLUMNS", "ComfortStage", "LocationMetrics"]
 
@@ -37,7 +40,7 @@ _HEALTH_K_XYZ = (HEALTH_K[Axis.X], HEALTH_K[Axis.Y], HEALTH_K[Axis.Z])
 class _Dose:
     """Doses of one channel over the finished segments."""
 
-    __slots__ = ("n", "sum_sq", "vdv4", "mtvv", "peak", "parts")
+    __slots__ = ("mtvv", "n", "parts", "peak", "sum_sq", "vdv4")
 
     def __init__(self) -> None:
         self.n, self.sum_sq, self.vdv4, self.mtvv, self.peak = 0, 0.0, 0.0, 0.0, 0.0

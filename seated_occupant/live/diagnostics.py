@@ -13,7 +13,7 @@ from typing import NamedTuple
 from seated_occupant.live.input_stage import Dropped
 from seated_occupant.live.status import LOW_RATE_WARN_HZ, STATUS_COUNTS, PipelineStatus
 
-__all__ = ["DiagnosticData", "DiagnosticsReporter", "OK", "WARN", "ERROR", "STALE_AFTER_S"]
+__all__ = ["ERROR", "OK", "STALE_AFTER_S", "WARN", "DiagnosticData", "DiagnosticsReporter"]
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 STALE_AFTER_S = 2.0

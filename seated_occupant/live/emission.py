@@ -12,7 +12,7 @@ field table.
 from __future__ import annotations
 
 import math
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -29,7 +29,6 @@ from seated_occupant.live.outputs import (
     SampleBlock,
     Vector3Data,
 )
-from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.posture import markers, posture_points
 from seated_occupant.live.snapshots import (
     ComfortSnapshot,
@@ -41,8 +40,11 @@ from seated_occupant.live.snapshots import (
     SthSnapshot,
 )
 from seated_occupant.occupant.integration import COLUMN, OUTPUT_COLUMNS
-from seated_occupant.occupant.model import OccupantModel
 from seated_occupant.occupant.outputs import COORDINATE_NAMES
+
+if TYPE_CHECKING:
+    from seated_occupant.live.parameters import LiveSettings
+    from seated_occupant.occupant.model import OccupantModel
 
 __all__ = ["JOINT_NAMES", "ColumnSink", "Emitter", "rep103_pitch"]
 

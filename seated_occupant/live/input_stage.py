@@ -28,17 +28,20 @@ One implementation for one sample (:meth:`InputStage.take`) and for the clean ru
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from seated_occupant.errors import InputSignalError
 from seated_occupant.limits import MAX_ACCELERATION_MPS2
 from seated_occupant.live.outputs import EventKind, EventLevel, PipelineEvent
-from seated_occupant.live.parameters import LiveSettings
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from seated_occupant.live.parameters import LiveSettings
 
 __all__ = ["Admitted", "DropReason", "Dropped", "InputCounts", "InputStage"]
 

@@ -10,10 +10,13 @@ caller passes the time (s, a monotonic clock) and logs what it gets back.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from seated_occupant.live.outputs import EventKind, EventLevel, PipelineEvent
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
 
 __all__ = ["THROTTLE_S", "LogThrottle"]
 

@@ -10,18 +10,22 @@ published; the posture stage reads the last row on its own schedule.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from seated_occupant.errors import DivergenceError
 from seated_occupant.live.outputs import EventKind, EventLevel, PipelineEvent
-from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.posture import posture_points
 from seated_occupant.live.snapshots import LinearSth, PostureSnapshot
-from seated_occupant.live.status import PipelineStatus
 from seated_occupant.occupant.integration import COLUMN
 from seated_occupant.occupant.linear import frequency_response, linearize
-from seated_occupant.occupant.model import OccupantModel
 from seated_occupant.occupant.stepper import InputKind, OccupantStepper, StepperSettings
+
+if TYPE_CHECKING:
+    from seated_occupant.live.parameters import LiveSettings
+    from seated_occupant.live.status import PipelineStatus
+    from seated_occupant.occupant.model import OccupantModel
 
 __all__ = ["GRID_SOURCE_COLUMNS", "LinearSthStage", "OccupantStage", "PostureStage"]
 

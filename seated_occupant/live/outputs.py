@@ -13,16 +13,29 @@ from typing import TYPE_CHECKING, NamedTuple, TypeVar, Union
 
 import numpy as np
 
-from seated_occupant.live.topics import TopicSpec
-
 if TYPE_CHECKING:
     from seated_occupant.live.snapshots import Snapshot
+    from seated_occupant.live.topics import TopicSpec
 
 _S = TypeVar("_S", bound="Snapshot")
 
-__all__ = ["AccelData", "ArrayData", "ColumnarOutput", "Emission", "EventKind", "EventLevel", "JointStateData",
-           "MarkerArrayData", "MarkerData", "PipelineEvent", "PipelineOutput", "SampleBlock", "Vector3Data",
-           "MARKER_LINE_LIST", "MARKER_SPHERE_LIST"]
+__all__ = [
+    "MARKER_LINE_LIST",
+    "MARKER_SPHERE_LIST",
+    "AccelData",
+    "ArrayData",
+    "ColumnarOutput",
+    "Emission",
+    "EventKind",
+    "EventLevel",
+    "JointStateData",
+    "MarkerArrayData",
+    "MarkerData",
+    "PipelineEvent",
+    "PipelineOutput",
+    "SampleBlock",
+    "Vector3Data",
+]
 
 
 class JointStateData(NamedTuple):

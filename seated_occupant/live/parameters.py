@@ -16,7 +16,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
-from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -25,10 +24,19 @@ from seated_occupant import _checks
 from seated_occupant.errors import ParameterError
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
     from seated_occupant.comfort.transmissibility import TransmissibilitySettings
 
-__all__ = ["PARAMETER_TABLE", "PARAMETERS", "LiveSettings", "ParameterSpec", "ParameterType",
-           "markdown_table", "yaml_defaults"]
+__all__ = [
+    "PARAMETERS",
+    "PARAMETER_TABLE",
+    "LiveSettings",
+    "ParameterSpec",
+    "ParameterType",
+    "markdown_table",
+    "yaml_defaults",
+]
 
 
 class ParameterType(str, Enum):
@@ -224,9 +232,9 @@ class LiveSettings:
 
     def runtime_change(self, **changes: Any) -> LiveSettings:
         """Like :meth:`replace`, but refuses a setting that cannot change while running (naming it)."""
-        for name in changes:
+        for name, value in changes.items():
             spec = PARAMETERS.get(name)
-            if spec is not None and not spec.runtime and changes[name] != getattr(self, name):
+            if spec is not None and not spec.runtime and value != getattr(self, name):
                 raise ParameterError(f"parameter {name!r} is read-only at run time (structural); restart the node "
                                      "with the new value")
         return self.replace(**changes)

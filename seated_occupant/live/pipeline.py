@@ -40,8 +40,7 @@ about 25 us per sample one at a time with every output on; about 3 us in chunks 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -67,8 +66,19 @@ from seated_occupant.live.stages import ScheduledStage, Scheduler, StageContext,
 from seated_occupant.live.status import LOW_RATE_WARN_HZ, STATUS_COUNTS, PipelineStatus
 from seated_occupant.occupant.model import OccupantModel, load_model
 
-__all__ = ["BAND_HYSTERESIS", "JOINT_NAMES", "LOW_RATE_WARN_HZ", "LivePipeline", "PipelineStatus",
-           "RATE_ESTIMATE_INTERVALS", "STATUS_COUNTS", "warm_up"]
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+__all__ = [
+    "BAND_HYSTERESIS",
+    "JOINT_NAMES",
+    "LOW_RATE_WARN_HZ",
+    "RATE_ESTIMATE_INTERVALS",
+    "STATUS_COUNTS",
+    "LivePipeline",
+    "PipelineStatus",
+    "warm_up",
+]
 
 _HX, _HZ, _TX, _TZ, _BASE = GRID_SOURCE_COLUMNS
 _S = TypeVar("_S", bound=Snapshot)

@@ -11,12 +11,13 @@ input stamps, the stamp of the sample a snapshot was taken at.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import TYPE_CHECKING, NamedTuple, Union
 
-import numpy as np
-
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    import numpy as np
+
     from seated_occupant.comfort.assessment import CautionZone, ComfortReaction, ExposureZone
     from seated_occupant.comfort.metrics import AxisMetrics
     from seated_occupant.comfort.transmissibility import WindowedEstimate

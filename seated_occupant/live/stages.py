@@ -14,14 +14,11 @@ messages in the emission step).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from enum import Enum
-from typing import NamedTuple, Protocol, TypeVar
+from typing import TYPE_CHECKING, NamedTuple, Protocol, TypeVar
 
 from seated_occupant.live.comfort_stage import ComfortStage
-from seated_occupant.live.grid import UniformGrid
 from seated_occupant.live.occupant_stage import LinearSthStage, OccupantStage, PostureStage
-from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.snapshots import (
     ComfortSnapshot,
     LinearSth,
@@ -32,6 +29,12 @@ from seated_occupant.live.snapshots import (
     SthSnapshot,
 )
 from seated_occupant.live.sth_stage import SthStage
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from seated_occupant.live.grid import UniformGrid
+    from seated_occupant.live.parameters import LiveSettings
 
 __all__ = ["PERIODIC", "STAGES", "Requires", "Schedule", "ScheduledStage", "Scheduler", "StageContext", "StageSet",
            "StageSpec", "markdown_table"]

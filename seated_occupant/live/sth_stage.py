@@ -9,12 +9,16 @@ restart) starts the window again.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from seated_occupant.comfort.transmissibility import StreamingTransmissibility
 from seated_occupant.live.grid import COLUMN, UniformGrid
-from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.snapshots import SthPeak, SthSnapshot
+
+if TYPE_CHECKING:
+    from seated_occupant.live.parameters import LiveSettings
 
 __all__ = ["SthStage"]
 

@@ -8,13 +8,30 @@ floor) or ``seat`` (sensor on the seat surface), ``head`` and ``trunk`` (the mod
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from enum import Enum
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
-__all__ = ["COMFORT_METRICS", "DIAGNOSTICS", "QOS", "QosKind", "QosPolicy", "TopicSpec", "comfort_topic",
-           "output_topics", "JOINT_STATES", "HEAD_ACCEL", "TRUNK_ACCEL", "STH_PEAK", "STH_CURVE", "STH_LINEAR",
-           "MARKERS", "markdown_table"]
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+__all__ = [
+    "COMFORT_METRICS",
+    "DIAGNOSTICS",
+    "HEAD_ACCEL",
+    "JOINT_STATES",
+    "MARKERS",
+    "QOS",
+    "STH_CURVE",
+    "STH_LINEAR",
+    "STH_PEAK",
+    "TRUNK_ACCEL",
+    "QosKind",
+    "QosPolicy",
+    "TopicSpec",
+    "comfort_topic",
+    "markdown_table",
+    "output_topics",
+]
 
 
 class QosKind(str, Enum):

@@ -40,14 +40,14 @@ if TYPE_CHECKING:
     Float64Array: TypeAlias = NDArray[np.float64]
 
 __all__ = [
+    "ELEMENT_NAMES",
     "N_DOF",
     "N_ELEMENTS",
-    "ELEMENT_NAMES",
-    "pack_parameters",
-    "mass_matrix",
-    "generalized_forces",
     "accelerations",
     "element_state",
+    "generalized_forces",
+    "mass_matrix",
+    "pack_parameters",
 ]
 
 N_DOF = 5

@@ -18,9 +18,8 @@ Coordinates as in :mod:`seated_occupant.occupant.equations`; the seat floor is a
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -35,6 +34,9 @@ from seated_occupant.occupant.equations import (
     pack_parameters,
 )
 from seated_occupant.occupant.parameters import ELEMENT_STIFFNESS_FIELDS, OccupantParameters, SeatPreload
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 __all__ = ["StaticEquilibrium", "free_lengths", "paper_posture", "solve_equilibrium"]
 

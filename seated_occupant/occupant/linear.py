@@ -16,18 +16,29 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 import scipy.linalg
 
 from seated_occupant.errors import SolverError
 from seated_occupant.occupant.equations import N_DOF, element_state, mass_matrix
-from seated_occupant.occupant.model import OccupantModel
 from seated_occupant.occupant.outputs import Segment, centre_of_mass_jacobian
 
-__all__ = ["LinearModel", "Modes", "Output", "linearize", "natural_modes", "frequency_response", "output_row",
-           "response_peak", "RIGID_MODE_TOLERANCE"]
+if TYPE_CHECKING:
+    from seated_occupant.occupant.model import OccupantModel
+
+__all__ = [
+    "RIGID_MODE_TOLERANCE",
+    "LinearModel",
+    "Modes",
+    "Output",
+    "frequency_response",
+    "linearize",
+    "natural_modes",
+    "output_row",
+    "response_peak",
+]
 
 #: An eigenvalue of ``K v = w^2 M v`` this small relative to the largest is a rigid-body mode (w = 0).
 RIGID_MODE_TOLERANCE = 1e-9

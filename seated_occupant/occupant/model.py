@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from seated_occupant.errors import SeatedOccupantError
 from seated_occupant.occupant.equations import pack_parameters
 from seated_occupant.occupant.equilibrium import StaticEquilibrium, free_lengths, solve_equilibrium
 from seated_occupant.occupant.parameters import OccupantParameters, default_occupant_file, load_occupant
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    import numpy as np
 
 __all__ = ["OccupantModel", "build_model", "load_model"]
 

@@ -15,20 +15,22 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
-from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from seated_occupant import _checks
 from seated_occupant.errors import ParameterError
 from seated_occupant.limits import STANDARD_GRAVITY_MPS2
 
+if TYPE_CHECKING:
+    from pathlib import Path
+
 __all__ = [
     "ELEMENT_DAMPER_FIELDS",
     "ELEMENT_STIFFNESS_FIELDS",
+    "PARAMETER_TABLE",
     "Backrest",
     "ContactModel",
     "OccupantParameters",
-    "PARAMETER_TABLE",
     "ParameterSource",
     "ParameterSpec",
     "SeatPreload",
@@ -277,7 +279,7 @@ class OccupantParameters:
 
     def without_damping(self) -> OccupantParameters:
         """Return a copy with every damper set to zero (for energy checks)."""
-        return self.replace(**{name: 0.0 for name in ELEMENT_DAMPER_FIELDS})
+        return self.replace(**dict.fromkeys(ELEMENT_DAMPER_FIELDS, 0.0))
 
     def to_mapping(self) -> dict[str, Any]:
         """Return the parameters as a plain mapping (enums as their file strings), the file format."""

@@ -8,7 +8,7 @@ at a time (the input is linear inside an interval and kinks at the samples). A s
 
 from __future__ import annotations
 
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -16,8 +16,10 @@ from scipy.integrate import solve_ivp
 from seated_occupant.errors import SolverError
 from seated_occupant.occupant import integration as kernel
 from seated_occupant.occupant.integration import DRIVER_ACCELERATION, DRIVER_DISPLACEMENT, N_OUTPUTS, N_STATE
-from seated_occupant.occupant.model import OccupantModel
 from seated_occupant.occupant.stepper import InputKind, Response, StepperSettings, _jacobian
+
+if TYPE_CHECKING:
+    from seated_occupant.occupant.model import OccupantModel
 
 __all__ = ["reference_base_acceleration", "reference_base_displacement"]
 

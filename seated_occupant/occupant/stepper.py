@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -38,8 +38,10 @@ from seated_occupant.occupant.integration import (
     butterworth3_coefficients,
 )
 from seated_occupant.occupant.linear import linearize
-from seated_occupant.occupant.model import OccupantModel
 from seated_occupant.occupant.outputs import COORDINATE_NAMES
+
+if TYPE_CHECKING:
+    from seated_occupant.occupant.model import OccupantModel
 
 __all__ = [
     "DisplacementStepper",

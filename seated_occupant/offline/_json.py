@@ -15,7 +15,7 @@ from seated_occupant.errors import ReportFormatError
 
 __all__ = ["JsonObject", "JsonValue", "Reader", "finite"]
 
-JsonValue: TypeAlias = "None | bool | int | float | str | Sequence[JsonValue] | Mapping[str, JsonValue]"
+JsonValue: TypeAlias = "bool | int | float | str | Sequence[JsonValue] | Mapping[str, JsonValue] | None"
 JsonObject: TypeAlias = "Mapping[str, JsonValue]"
 
 
@@ -135,11 +135,11 @@ class Reader:
     def document(self, key: str) -> dict[str, JsonValue]:
         """An object taken as it is (settings, options: what the run was given), checked to be JSON."""
         child = self.child(key)
-        return {} if child is None else {name: _checked(value, child._path(name), self.source)
+        return {} if child is None else {name: _checked(value, child._path(name), self.source)  # noqa: SLF001 - another instance of the same class
                                          for name, value in child.value.items()}
 
     def as_document(self) -> dict[str, JsonValue]:
-        """This whole object as it is, checked to be JSON."""
+        """The whole object as it is, checked to be JSON."""
         return {name: _checked(value, self._path(name), self.source) for name, value in self.value.items()}
 
 

@@ -10,8 +10,11 @@ message that could not be decoded) are its *dropped* samples. Light: no numpy.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
 
 __all__ = ["Accounting", "DroppedSamples"]
 

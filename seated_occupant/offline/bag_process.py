@@ -23,10 +23,9 @@ from __future__ import annotations
 
 import contextlib
 import time
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -47,6 +46,9 @@ from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
 from seated_occupant.offline.accounting import DroppedSamples
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
 
 __all__ = ["ProcessOptions", "ProcessResult", "choose_topic", "live_settings", "occupant_provenance", "process_bag"]
 

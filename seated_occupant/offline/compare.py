@@ -8,14 +8,16 @@ run the same pipeline, so the differences should be at rounding level (``process
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from seated_occupant.io.bag_messages import iter_messages
 from seated_occupant.io.bag_reader import open_bag
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
+    from pathlib import Path
 
 __all__ = ["TopicComparison", "compare_output_bags"]
 

@@ -11,12 +11,15 @@ the summary, the fleet table and the commands use. Light: no numpy.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.errors import ReportFormatError
 from seated_occupant.offline._json import JsonObject, Reader
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
 
 __all__ = ["AxisValues", "HealthValues", "LocationReport"]
 

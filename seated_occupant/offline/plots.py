@@ -10,12 +10,13 @@ offline.files.PLOT_FILES`.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from matplotlib.figure import Figure
 
     from seated_occupant.offline.bag_process import ProcessResult

@@ -9,13 +9,16 @@ folder, builds the :class:`~seated_occupant.offline.report.ProcessReport`, draws
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from seated_occupant.io.bag_reader import open_bag
 from seated_occupant.offline.bag_process import ProcessOptions, live_settings, process_bag
 from seated_occupant.offline.files import REPORT_FILE, owned_names
 from seated_occupant.offline.report import ProcessReport
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
 
 __all__ = ["process_recording"]
 

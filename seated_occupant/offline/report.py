@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
@@ -35,6 +34,8 @@ from seated_occupant.offline.accounting import Accounting, DroppedSamples
 from seated_occupant.offline.location_report import LocationReport
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
     from seated_occupant.live.comfort_stage import LocationMetrics
     from seated_occupant.offline.bag_process import ProcessResult
 
@@ -326,7 +327,7 @@ class ProcessReport:
         live = result.sth_peak
         output_bag = None
         if result.output_bag is not None:
-            output_bag = str((output_dir if output_dir is not None else Path(".")) / result.output_bag.name)
+            output_bag = str((output_dir if output_dir is not None else Path()) / result.output_bag.name)
         claimed = result.claimed
         return cls(
             file=str(result.bag), topic=result.topic, msgtype=result.msgtype, output_bag=output_bag,

@@ -8,13 +8,17 @@ head vertical a_w, the sensor location's total value, the dropped samples (every
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from seated_occupant.comfort.axes import Axis
-from seated_occupant.offline._json import JsonValue
 from seated_occupant.offline.files import REPORT_FILE
-from seated_occupant.offline.report import ProcessReport
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from seated_occupant.offline._json import JsonValue
+    from seated_occupant.offline.report import ProcessReport
 
 __all__ = ["SUMMARY_HEADER", "claims_note", "summary_document", "summary_row"]
 

@@ -7,7 +7,7 @@ field, these are what a rosbags converter writes too.
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -17,7 +17,6 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA, Float64MultiArray, Header, MultiArrayDimension
 from visualization_msgs.msg import Marker, MarkerArray
 
-from seated_occupant.live.diagnostics import DiagnosticData
 from seated_occupant.live.outputs import (
     AccelData,
     ArrayData,
@@ -27,6 +26,9 @@ from seated_occupant.live.outputs import (
     Vector3Data,
 )
 from seated_occupant.live.topics import QOS, QosKind
+
+if TYPE_CHECKING:
+    from seated_occupant.live.diagnostics import DiagnosticData
 
 __all__ = ["Converter", "diagnostic_array", "message_class", "qos_profile", "stamp_ns", "time_msg", "to_message"]
 

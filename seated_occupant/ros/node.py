@@ -26,8 +26,7 @@ from __future__ import annotations
 
 import difflib
 import time
-from collections.abc import Callable, Sequence
-from typing import Any, TypeVar, cast
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 import numpy as np
 from geometry_msgs.msg import AccelStamped
@@ -38,7 +37,6 @@ from rclpy.clock_type import ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.publisher import Publisher
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
@@ -54,6 +52,11 @@ from seated_occupant.live.topics import DIAGNOSTICS, QosKind, TopicSpec
 from seated_occupant.ros._rclpy_private import InputWait, QueueTake, parameter_overrides
 from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile
 from seated_occupant.ros.wire import InputDecoder, WireEncoder
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from rclpy.publisher import Publisher
 
 __all__ = ["BURST_MAX", "BURST_MIN", "INPUT_QOS", "OccupantNode", "parameter_descriptor"]
 

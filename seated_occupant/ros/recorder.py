@@ -16,9 +16,7 @@ from __future__ import annotations
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Sequence
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seated_occupant.errors import ParameterError
 from seated_occupant.io.bag_metadata import QosProfile
@@ -27,6 +25,10 @@ from seated_occupant.io.bag_writer import TopicSpec
 from seated_occupant.io.cdr import header_stamp_ns
 from seated_occupant.ros._rclpy_private import QueueTake
 from seated_occupant.ros.replay import leads_with_header, message_class, to_qos_profile
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+    from pathlib import Path
 
 __all__ = ["OutputRecorder"]
 

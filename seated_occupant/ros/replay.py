@@ -19,19 +19,22 @@ from __future__ import annotations
 
 import importlib
 import math
-import threading
 import time
 from array import array
-from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from seated_occupant.errors import BagError, ParameterError
 from seated_occupant.io.bag_messages import RawMessage, iter_messages_in_log_order
 from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability, combine_offered, qos_from_profile
-from seated_occupant.io.bag_reader import BagInfo, TopicInfo
 from seated_occupant.io.cdr import header_stamp_ns
 from seated_occupant.names import plain_topic, plain_topic_problem
+
+if TYPE_CHECKING:
+    import threading
+    from collections.abc import Callable, Iterator
+
+    from seated_occupant.io.bag_reader import BagInfo, TopicInfo
 
 __all__ = ["MAX_CLOCK_HZ", "PlannedTopic", "PlaybackStats", "Player", "ReplayOptions", "leads_with_header",
            "message_class", "plan_topics", "play_window", "to_qos_profile"]

@@ -22,14 +22,16 @@ from __future__ import annotations
 
 import re
 import struct
-from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from geometry_msgs.msg import AccelStamped
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu
 
-from seated_occupant.live.outputs import Emission, SampleBlock
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from seated_occupant.live.outputs import Emission, SampleBlock
 
 __all__ = ["InputDecoder", "WireEncoder"]
 

@@ -81,7 +81,8 @@ def test_docs_state_the_fit_per_band_as_the_model_gives_it() -> None:
     computed = band_errors(target, _shipped_sth(target.frequencies_hz))
     text = (REPO / "docs" / "model.md").read_text(encoding="utf-8")
     for band, e in computed.items():
-        row = re.search(rf"^\| {re.escape(band)} \| ([+-]\d+\.\d) % at ([\d.]+) Hz \| (\d+\.\d) % \|", text, re.M)
+        row = re.search(rf"^\| {re.escape(band)} \| ([+-]\d+\.\d) % at ([\d.]+) Hz \| (\d+\.\d) % \|", text,
+                        re.MULTILINE)
         assert row is not None, f"docs/model.md has no row for {band}"
         assert float(row[1]) == pytest.approx(100 * e["largest_relative_error"], abs=0.051)
         assert float(row[2]) == pytest.approx(e["at_hz"], abs=1e-9)

@@ -3,7 +3,7 @@ force, a folder of the user's refused or (forced) given the new files beside the
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
@@ -12,6 +12,9 @@ from seated_occupant.analysis.bag_process import REPORT_FILE, process_recording
 from seated_occupant.errors import OutputExistsError, OutputFolderError
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
 from seated_occupant.io.outdir import ADDED_NAME, MARKER_NAME, is_package_output
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 T0 = 1_767_225_600_000_000_000
 

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
 
@@ -12,6 +11,9 @@ from seated_occupant.analysis.report_measurement import read_report_measurement
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.comfort.locations import MeasurementLocation
 from seated_occupant.errors import RecordFormatError
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 def _document(**location: Any) -> dict[str, Any]:

@@ -9,7 +9,7 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
@@ -17,6 +17,9 @@ import pytest
 from seated_occupant import __version__
 from seated_occupant.cli.analyze import main
 from seated_occupant.occupant.parameters import default_occupant_file, load_occupant
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 TABLE_2_HZ = (4.20, 7.50, 9.99, 19.70, 21.35)

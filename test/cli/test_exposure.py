@@ -16,12 +16,14 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pytest
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 BIN = Path(sys.executable).parent
 HOUR = 3600.0
@@ -229,8 +231,8 @@ def test_the_help_names_the_annex_c_defaults_of_the_library() -> None:
     from seated_occupant.comfort.spinal_risk import SpinalOccupant
 
     who = SpinalOccupant()
-    assert exposure._SPINAL_DEFAULTS == {"sex": who.sex.value, "start_age": who.start_age_years,  # noqa: SLF001
-                                         "years": who.exposure_years, "days_per_year": who.days_per_year}
+    assert {"sex": who.sex.value, "start_age": who.start_age_years, "years": who.exposure_years,
+            "days_per_year": who.days_per_year} == exposure._SPINAL_DEFAULTS
 
 
 def test_a_csv_record_of_a_day_file_is_read_with_its_columns(tmp_path: Path,

@@ -18,10 +18,9 @@ import argparse
 import socket
 import subprocess
 import sys
-from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 import pytest
@@ -37,6 +36,9 @@ from seated_occupant.cli import (
     process,
     replay,
 )
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterator
 
 BIN = Path(sys.executable).parent
 HUGE = "1" + "0" * 20
@@ -64,8 +66,8 @@ class Option(NamedTuple):
 def parser_options(parser: argparse.ArgumentParser) -> list[Option]:
     """The arguments of ``parser`` (help left out), as argparse holds them."""
     found = []
-    for action in parser._actions:  # noqa: SLF001 - argparse has no public list of its arguments
-        if isinstance(action, (argparse._HelpAction, argparse._SubParsersAction)):  # noqa: SLF001
+    for action in parser._actions:  # argparse has no public list of its arguments
+        if isinstance(action, (argparse._HelpAction, argparse._SubParsersAction)):
             continue
         positional = not action.option_strings
         flag = (action.metavar or action.dest.upper()) if positional else action.option_strings[0]
@@ -75,8 +77,8 @@ def parser_options(parser: argparse.ArgumentParser) -> list[Option]:
 
 def subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
     """The subcommands of ``parser`` by name (analyze's)."""
-    for action in parser._actions:  # noqa: SLF001
-        if isinstance(action, argparse._SubParsersAction):  # noqa: SLF001
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
             return dict(action.choices)
     return {}
 
@@ -330,7 +332,7 @@ def _problem(prog: str, option: Option, value: str, outcome: Outcome) -> str | N
         return f"exit {code}"
     if len(lines) != 1 or any("Traceback" in line for line in lines):
         return f"{len(lines)} lines: {lines}"
-    if not lines[0].startswith(prog.split()[0]):
+    if not lines[0].startswith(prog.split(maxsplit=1)[0]):
         return f"not the command's line: {lines[0]!r}"
     if not option.positional and not _names_option(option, value, lines[0]):
         return f"does not name {option.flag}: {lines[0]!r}"

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
 import scipy.signal
-from numpy.typing import NDArray
 
 from seated_occupant.comfort.transmissibility import (
     Detrend,
@@ -19,6 +18,11 @@ from seated_occupant.comfort.transmissibility import (
     estimate_transmissibility,
 )
 from seated_occupant.errors import InputSignalError, ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from numpy.typing import NDArray
 
 RATE_HZ = 100.0
 

@@ -7,9 +7,8 @@ import logging
 import os
 import shutil
 import sys
-from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import pytest
 
@@ -27,6 +26,9 @@ import fleet_testing  # noqa: E402
 from seated_occupant.fleet.cluster import ClusterSettings  # noqa: E402
 from seated_occupant.fleet.run import FleetConfig, FleetResult, run_fleet  # noqa: E402
 from seated_occupant.fleet.schema import RUN_TIME_COLUMNS  # noqa: E402
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
 
 ROAD_CLASSES = ("A", "B", "C", "D", "E")
 

@@ -12,8 +12,8 @@ import socket
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import fleet_testing
 import pytest
@@ -22,8 +22,12 @@ from conftest import HERE, Fleet, comparable
 from seated_occupant.cli.fleet import main, run
 from seated_occupant.errors import ClusterError
 from seated_occupant.fleet import cluster as fleet_cluster
-from seated_occupant.fleet.run import FleetResult
 from seated_occupant.fleet.table import read_table
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
+
+    from seated_occupant.fleet.run import FleetResult
 
 RUNNER = HERE / "run_fleet_testing.py"
 
@@ -197,7 +201,7 @@ def test_a_signal_before_any_recording_finished_stops_at_once_and_leaves_nothing
     assert len(started) >= 2 and _all_gone(started, timeout_s=10)  # the cluster's host and workers with it
 
 
-@pytest.fixture()
+@pytest.fixture
 def tcp_cluster(tmp_path: Path) -> Iterator[str]:
     """`dask scheduler` and two `dask worker` processes on localhost TCP; yields the scheduler address."""
     dask = Path(sys.executable).parent / "dask"

@@ -7,15 +7,19 @@ check that came too late would show as a connection error instead of the option'
 from __future__ import annotations
 
 import socket
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import fleet_testing
 import pytest
-from conftest import Fleet
 
 from seated_occupant.cli.fleet import run
 from seated_occupant.errors import ParameterError
 from seated_occupant.fleet.cluster import MAX_ALLOWED_FAILURES, ClusterSettings, check_settings, worker_limit
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from conftest import Fleet
 
 BAD_VALUES = {
     "--workers": ["0", "-1", "1000", "1e3", "nan", "many", ""],

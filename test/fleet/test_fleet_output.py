@@ -11,16 +11,21 @@ from __future__ import annotations
 import json
 import os
 import socket
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import fleet_testing
 import pytest
-from conftest import Fleet
 
 from seated_occupant.cli.fleet import run
-from seated_occupant.fleet.cluster import ClusterSettings
 from seated_occupant.fleet.outfolder import OWN_FILES_NAME
 from seated_occupant.io.outdir import MARKER_NAME, is_package_output
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from conftest import Fleet
+
+    from seated_occupant.fleet.cluster import ClusterSettings
 
 #: A user's entry under each name fleet writes (a folder's content is given by a file inside it).
 USER_ENTRIES = {
@@ -80,7 +85,7 @@ def test_force_refuses_each_name_clash_naming_the_path(fleet: Fleet, tmp_path: P
         clash = out / "results.csv"
     else:
         before = _user_folder(out, {name: USER_ENTRIES[name]})
-        clash = out / name.split("/")[0]
+        clash = out / name.split("/", maxsplit=1)[0]
     code, lines = _fleet([str(fleet.good[0]), "--out", str(out), "--force", "--reports"], capsys)
     assert code == 2 and len(lines) == 1
     assert repr(str(clash)) in lines[0] and "fleet did not make" in lines[0]

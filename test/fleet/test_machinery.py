@@ -7,9 +7,9 @@ import re
 import shutil
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
-from conftest import Fleet
 
 from seated_occupant import __version__
 from seated_occupant.errors import ConfigFileError, InputSignalError, ParameterError
@@ -20,6 +20,9 @@ from seated_occupant.fleet.schema import COLUMN_NAMES, COLUMNS, Status
 from seated_occupant.fleet.table import consolidate
 from seated_occupant.fleet.tasks import make_tasks, run_identity, task_key
 from seated_occupant.occupant.parameters import default_occupant_file
+
+if TYPE_CHECKING:
+    from conftest import Fleet
 
 RUNTIME = RunTime("test", datetime(2026, 1, 1, tzinfo=timezone.utc), 0.5)
 
@@ -109,7 +112,7 @@ def test_task_key_changes_with_everything_that_changes_a_row(fleet: Fleet, tmp_p
     assert key != task_key(recording_at(bag), base)
 
 
-def _task(fleet: Fleet, tmp_path: Path, index: int = 0):  # noqa: ANN202 - test helper
+def _task(fleet: Fleet, tmp_path: Path, index: int = 0):
     run = run_identity({"topic": None}, occupant_file=default_occupant_file(), processor="m:f")
     return make_tasks((recording_at(fleet.good[index]),), run, parts_dir=tmp_path / "parts", reports_dir=None)[0]
 

@@ -9,12 +9,10 @@ import json
 import re
 import subprocess
 import sys
-from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
-from conftest import Fleet
 
 from seated_occupant.comfort.assessment import EU_A8_ACTION, EU_A8_LIMIT, ExposureZone
 from seated_occupant.fleet.report_page import REPORT_PAGE_NAME, fleet_page, recording_links, write_report_page
@@ -23,6 +21,11 @@ from seated_occupant.fleet.table import read_table
 from seated_occupant.fleet.tasks import report_folder_name
 from seated_occupant.htmlpage import Page, Paragraph
 from seated_occupant.offline.files import output_name
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
+
+    from conftest import Fleet
 
 RUNNER = Path(__file__).with_name("run_fleet_testing.py")
 ROAD = ("A", "B", "C", None)

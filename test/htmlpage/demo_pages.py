@@ -20,10 +20,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from seated_occupant.comfort.assessment import EU_A8_ACTION, EU_A8_LIMIT, REFERENCE_DURATION_S, ExposureZone
 from seated_occupant.htmlpage import (
@@ -51,6 +50,9 @@ from seated_occupant.htmlpage import (
     min_max_envelope,
     time_history,
 )
+
+if TYPE_CHECKING:
+    from numpy.typing import NDArray
 
 __all__ = ["RecordingSignals", "exposure_page", "fleet_document", "fleet_page", "recording_page",
            "recording_signals"]

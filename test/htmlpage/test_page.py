@@ -6,8 +6,7 @@ from __future__ import annotations
 import json
 import re
 from html.parser import HTMLParser
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
 
@@ -32,6 +31,9 @@ from seated_occupant.htmlpage import (
     is_package_page,
     time_history,
 )
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 class _Tags(HTMLParser):
@@ -92,7 +94,7 @@ def test_the_table_script_comes_with_an_interactive_table_only() -> None:
 
 
 def test_hostile_text_stays_text() -> None:
-    hostile = '</script><script>alert(1)</script><!--'
+    hostile = "</script><script>alert(1)</script><!--"
     page = Page(hostile, [Section(hostile, [Notice(Tone.BAD, hostile),
                                             Table([hostile], [Row([hostile], status=hostile)], interactive=True),
                                             Provenance({hostile: hostile})]),

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import math
 from html.parser import HTMLParser
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
@@ -14,6 +14,9 @@ import pytest
 from seated_occupant.errors import ParameterError
 from seated_occupant.htmlpage import Link, Tone, Value, Verdict, format_number, join_key, relative_href
 from seated_occupant.htmlpage.values import unit_html, unit_text
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 class _Elements(HTMLParser):

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pytest
@@ -14,6 +13,9 @@ from seated_occupant.io.bag_messages import iter_messages
 from seated_occupant.io.bag_metadata import SENSOR_DATA_QOS
 from seated_occupant.io.bag_reader import open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 T0 = 1_700_000_000_000_000_000
 

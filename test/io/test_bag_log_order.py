@@ -4,7 +4,7 @@ the mcap library with chunks out of time order and a JSON channel, rosbags' sqli
 from __future__ import annotations
 
 import json
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
@@ -12,6 +12,9 @@ import pytest
 from seated_occupant.errors import BagError
 from seated_occupant.io.bag_messages import iter_messages_in_log_order
 from seated_occupant.io.bag_reader import check_readable, open_bag, topic_listing
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 T0 = 1_700_000_000_000_000_000
 

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
 
@@ -12,6 +12,9 @@ from seated_occupant.errors import OutputExistsError, OutputFolderError
 from seated_occupant.io.bag_output import check_output, check_writable
 from seated_occupant.io.bag_reader import open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 
 def _bag(path: Path, n: int = 3) -> Path:

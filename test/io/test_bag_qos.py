@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
 
@@ -16,6 +16,9 @@ from seated_occupant.io.bag_qos import (
     combine_offered,
     load_qos_overrides,
 )
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 def test_agreeing_publishers_keep_their_profile_and_differing_ones_get_the_weakest_promise() -> None:

@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 pytest.importorskip("rosbags")
 
-from seated_occupant.errors import InputSignalError, RecordFormatError  # noqa: E402
-from seated_occupant.io.bag_sth import bag_transmissibility  # noqa: E402
+from typing import TYPE_CHECKING
+
+from seated_occupant.errors import InputSignalError, RecordFormatError
+from seated_occupant.io.bag_sth import bag_transmissibility
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 RATE_HZ = 200.0
 

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
 
 from seated_occupant.errors import ParameterError, RecordFormatError
 from seated_occupant.io.day_plan import RecordingKind, parse_duration, plan_from_words, read_day_file
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 @pytest.mark.parametrize(("text", "seconds"), [("2h", 7200.0), ("1.5h", 5400.0), ("30min", 1800.0),

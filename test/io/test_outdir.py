@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
 
 from seated_occupant.errors import OutputFolderError
 from seated_occupant.io.outdir import MARKER_NAME, OutputFolder, check_output_folder, is_package_output
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 def _write(target: Path, content: str, *, force: bool = False) -> None:

@@ -5,15 +5,17 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-from collections.abc import Iterator
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pytest
 
 from seated_occupant.io.bag_messages import iter_messages
 from seated_occupant.io.bag_reader import open_bag
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
+    from pathlib import Path
 
 SAMPLES = ["road_class_c_20mps", "random_0p5_20hz", "drive_a_to_c_bumps"]
 

@@ -7,9 +7,12 @@ import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 from seated_occupant.io import staging
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 def _gone_pid() -> int:

@@ -36,7 +36,7 @@ def _sdof(f: float, fn: float, zeta: float) -> complex:
 
 
 def test_transfers_are_the_documented_sdof_ones() -> None:
-    assert CUSHION == SdofTransfer(4.0, 0.25) and BACKREST_VERTICAL == SdofTransfer(8.0, 0.1)
+    assert SdofTransfer(4.0, 0.25) == CUSHION and SdofTransfer(8.0, 0.1) == BACKREST_VERTICAL
     f = np.array([0.0, 1.0, 3.79, 10.0])
     np.testing.assert_allclose(CUSHION.response(f), [_sdof(v, 4.0, 0.25) for v in f], rtol=1e-14)
     peak_f = np.linspace(3.0, 4.5, 15001)

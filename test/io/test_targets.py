@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
@@ -12,6 +12,9 @@ from seated_occupant.errors import RecordFormatError
 from seated_occupant.io.occupant_file import write_occupant_yaml
 from seated_occupant.io.targets import curve_peaks, read_target_csv
 from seated_occupant.occupant.parameters import Backrest, OccupantParameters, load_occupant
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 def _rows(n: int = 12) -> list[str]:

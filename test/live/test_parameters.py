@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import json
 import re
-import xml.etree.ElementTree as ElementTree
 from pathlib import Path
+from xml.etree import ElementTree
 
 import pytest
 import yaml
@@ -94,7 +94,7 @@ def test_settings_that_can_never_work_together_are_refused_naming_them(values: d
                                                                        named: str) -> None:
     with pytest.raises(ParameterError, match=named):
         LiveSettings.from_mapping(values)
-    with pytest.raises(ParameterError, match=named.split(".*")[0]):  # also as a run-time change would be
+    with pytest.raises(ParameterError, match=named.split(".*", maxsplit=1)[0]):  # also as a run-time change would be
         LiveSettings().replace(**values)
 
 

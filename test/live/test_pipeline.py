@@ -6,17 +6,20 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
 
 from seated_occupant.comfort.metrics import axis_metrics
 from seated_occupant.comfort.weighting import Weighting
-from seated_occupant.live.outputs import Emission
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import LivePipeline
 from seated_occupant.occupant.model import load_model
 from seated_occupant.occupant.stepper import simulate_base_acceleration
+
+if TYPE_CHECKING:
+    from seated_occupant.live.outputs import Emission
 
 G = 9.80665
 T0_NS = 1_700_000_000_000_000_000  # an epoch-like stamp: ns arithmetic must not lose precision

@@ -20,16 +20,16 @@ import pytest
 
 pytest.importorskip("sympy", reason="sympy is needed for the symbolic derivation (tools/derive_equations.py)")
 
-from seated_occupant.occupant.equations import (  # noqa: E402
+from seated_occupant.occupant.equations import (
     accelerations,
     element_state,
     generalized_forces,
     mass_matrix,
     pack_parameters,
 )
-from seated_occupant.occupant.equilibrium import free_lengths  # noqa: E402
-from seated_occupant.occupant.kernels import fast_accelerations  # noqa: E402
-from seated_occupant.occupant.parameters import Backrest, ContactModel, OccupantParameters  # noqa: E402
+from seated_occupant.occupant.equilibrium import free_lengths
+from seated_occupant.occupant.kernels import fast_accelerations
+from seated_occupant.occupant.parameters import Backrest, ContactModel, OccupantParameters
 
 TOOL = Path(__file__).resolve().parents[2] / "tools" / "derive_equations.py"
 RTOL = 1e-10

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import pytest
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 #: make_bag arguments and node parameters of each recording (200 Hz keeps them quick; 70 s give the live STH
 #: its 60 s window and the whole-record STH its 8 Welch segments, 12 s give neither).

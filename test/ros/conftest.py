@@ -11,13 +11,15 @@ import os
 import signal
 import subprocess
 import sys
-from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pytest
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterator, Sequence
 
 rclpy = pytest.importorskip("rclpy")
 pytest.importorskip("rosbags")
@@ -25,7 +27,7 @@ pytest.importorskip("rosbags")
 T0_NS = 1_700_000_000_000_000_000
 BIN = Path(sys.executable).parent
 
-RELAY = '''
+RELAY = """
 import sys
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -56,7 +58,7 @@ except (KeyboardInterrupt, ExternalShutdownException):
 finally:
     node.destroy_node()
     rclpy.try_shutdown()
-'''
+"""
 
 
 def write_imu_bag(path: Path, *, n: int = 500, rate_hz: float = 500.0, storage: str = "mcap",

@@ -10,8 +10,7 @@ import math
 import re
 import time
 from collections import defaultdict
-from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pytest
@@ -34,6 +33,9 @@ from seated_occupant.occupant.model import load_model  # noqa: E402
 from seated_occupant.occupant.stepper import simulate_base_acceleration  # noqa: E402
 from seated_occupant.ros.messages import stamp_ns, time_msg  # noqa: E402
 from seated_occupant.ros.node import OccupantNode  # noqa: E402
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 G = 9.80665
 T0_NS = 1_700_000_000_000_000_000

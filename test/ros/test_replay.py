@@ -10,10 +10,13 @@ import shutil
 import signal
 import subprocess
 import time
-from pathlib import Path
-from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 import pytest
+
+if TYPE_CHECKING:
+    from pathlib import Path
+    from types import SimpleNamespace
 
 
 def test_harness_records_every_message_of_a_node_with_its_stamp(kit, imu_bag, replay_exe, relay,

@@ -182,7 +182,7 @@ def test_clock_ticks_behind_the_wall_clock_are_skipped(tmp_path: Path, monkeypat
     errors = stats.timing_errors_s
     assert stats.published == 200 and max(errors) <= 4.1e-3, "late by two /clock publishes at most, not growing"
     assert ticks == sorted(ticks) and stats.clock_skipped > 0 and stats.clock_published + stats.clock_skipped <= 1000
-    assert 10**9 <= ticks[0] and ticks[-1] <= 10**9 + 199 * 5 * 10**6
+    assert ticks[0] >= 10**9 and ticks[-1] <= 10**9 + 199 * 5 * 10**6
 
 
 def test_sweep_every_numeric_option_with_bad_values(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
