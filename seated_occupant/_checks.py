@@ -156,6 +156,7 @@ def _interval(low: float, high: float, low_inclusive: bool, high_inclusive: bool
     return f"in {'[' if low_inclusive else '('}{low:g}, {high:g}{']' if high_inclusive else ')'}{suffix}"
 
 
+# Any: anything array-like; checked here
 def as_float_array(what: str, values: Any, *, error: type[Exception] = InputSignalError) -> NDArray[np.float64]:
     """``values`` as a float64 array; anything that is not numbers raises ``error`` naming ``what``."""
     import numpy as np

@@ -44,7 +44,7 @@ def sources_digest(paths: Iterable[str | Path]) -> str:
     return digest.hexdigest()
 
 
-def _kernel_cache_class() -> Any:
+def _kernel_cache_class() -> Any:  # Any: numba's cache objects are untyped
     """numba's per-function cache with the stamp given by :func:`cache_kernels`, a read-only second place
     to load from, and saving that gives up quietly where it cannot write. Built on first use (numba is
     imported only by the kernel modules)."""
@@ -58,7 +58,7 @@ def _kernel_cache_class() -> Any:
         """The module's own ``__pycache__``, chosen even when it cannot be written (load only)."""
 
         @classmethod
-        def from_function(cls, py_func: Any, py_file: str) -> Any:
+        def from_function(cls, py_func: Any, py_file: str) -> Any:  # Any: numba's cache objects are untyped
             return cls(py_func, py_file) if os.path.exists(py_file) else None
 
     class KernelCacheImpl(caching.CompileResultCacheImpl):
@@ -67,7 +67,7 @@ def _kernel_cache_class() -> Any:
     class KernelCache(caching.FunctionCache):
         _impl_class = KernelCacheImpl
 
-        def __init__(self, py_func: Any, stamp: tuple[str, str]) -> None:
+        def __init__(self, py_func: Any, stamp: tuple[str, str]) -> None:  # Any: numba's cache objects are untyped
             super().__init__(py_func)  # type: ignore[no-untyped-call]  # numba's cache methods are unannotated
             base = self._impl.filename_base
             self._cache_file = caching.IndexDataCacheFile(self._cache_path, base, stamp)
@@ -77,7 +77,7 @@ def _kernel_cache_class() -> Any:
             in_user_cache = isinstance(self._impl.locator, user_wide)
             self._installed = caching.IndexDataCacheFile(installed, base, stamp) if in_user_cache else None
 
-        def _load_overload(self, sig: Any, target_context: Any) -> Any:
+        def _load_overload(self, sig: Any, target_context: Any) -> Any:  # Any: numba's cache objects are untyped
             data = super()._load_overload(sig, target_context)  # type: ignore[no-untyped-call]  # numba's cache methods are unannotated
             if data is None and self._enabled and self._installed is not None:
                 try:
@@ -88,7 +88,7 @@ def _kernel_cache_class() -> Any:
                     data = self._impl.rebuild(target_context, payload)
             return data
 
-        def _save_overload(self, sig: Any, data: Any) -> None:
+        def _save_overload(self, sig: Any, data: Any) -> None:  # Any: numba's cache objects are untyped
             try:
                 super()._save_overload(sig, data)  # type: ignore[no-untyped-call]  # numba's cache methods are unannotated
             except OSError:  # nowhere writable (the read-only install folder): the kernel stays in memory
@@ -100,6 +100,7 @@ def _kernel_cache_class() -> Any:
 _KERNEL_CACHE: list[Any] = []
 
 
+# Any: JSON/YAML-ready values of mixed types
 def cache_kernels(module_file: str, namespace: Mapping[str, Any], *, depends_on: Iterable[str] = ()) -> None:
     """Give the numba dispatchers defined in ``namespace`` the package's on-disk cache (see the module).
 
@@ -132,12 +133,13 @@ def cache_kernels(module_file: str, namespace: Mapping[str, Any], *, depends_on:
             pass  # no folder at all to keep a cache in: the kernel stays uncached
 
 
+# Any: JSON/YAML-ready values of mixed types
 def flush_if_sources_changed(module_file: str, namespace: Mapping[str, Any], *, depends_on: Iterable[str]) -> None:
     """The former name of :func:`cache_kernels`, for kernel modules written against it."""
     cache_kernels(module_file, namespace, depends_on=depends_on)
 
 
-def cache_folders(namespace: Mapping[str, Any]) -> set[str]:
+def cache_folders(namespace: Mapping[str, Any]) -> set[str]:  # Any: JSON/YAML-ready values of mixed types
     """Folders the dispatchers defined in a kernel module's ``namespace`` save their compiled code in."""
     module = namespace.get("__name__")
     folders: set[str] = set()

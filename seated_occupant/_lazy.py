@@ -13,12 +13,13 @@ if TYPE_CHECKING:
     from collections.abc import Callable, Mapping
 
 
+# Any: JSON/YAML-ready values of mixed types
 def lazy_exports(package: str, namespace: dict[str, Any], homes: Mapping[str, tuple[str, ...]],
                  ) -> tuple[Callable[[str], Any], Callable[[], list[str]]]:
     """``(__getattr__, __dir__)`` for ``package`` whose names live in ``homes`` (submodule -> names)."""
     module_of = {name: module for module, names in homes.items() for name in names}
 
-    def __getattr__(name: str) -> Any:
+    def __getattr__(name: str) -> Any:  # Any: a lazily imported name can be anything
         module = module_of.get(name)
         if module is None:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")

@@ -97,7 +97,7 @@ class MeasuredOperation:
     spinal_note: str | None  # why there is no D_z
 
 
-def _digest(path: Path) -> dict[str, Any]:
+def _digest(path: Path) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
     from seated_occupant.io.digest import file_sha256
 
     try:
@@ -120,6 +120,7 @@ def _measure_axes(axes: Mapping[Axis, np.ndarray], rate_hz: float, location: Mea
     return metrics, record_spinal_dose(axes[Axis.Z], rate_hz, method=SpinalMethod.FFT).dose, None
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _bag(op: PlannedOperation) -> tuple[Mapping[Axis, np.ndarray], float, dict[str, Any]]:
     from seated_occupant.comfort.resample import resample_uniform
     from seated_occupant.io.accel_reader import AccelerationReader
@@ -137,6 +138,7 @@ def _bag(op: PlannedOperation) -> tuple[Mapping[Axis, np.ndarray], float, dict[s
                                    "sample_rate_hz": uniform.rate_hz}
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _csv(op: PlannedOperation) -> tuple[Mapping[Axis, np.ndarray], float, dict[str, Any]]:
     from seated_occupant import _checks
     from seated_occupant.errors import ParameterError
@@ -207,7 +209,7 @@ class ExposureDay:
         """Whether the day rests on seat-floor data alone (the directive assesses the seat surface)."""
         return self.exposure.location is MeasurementLocation.SEAT_FLOOR
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """exposure.json: the sheet's details, each operation, the day, the shock dose, warnings, provenance."""
         e = self.exposure
         spinal = None
@@ -234,6 +236,7 @@ def _axes(values: Mapping[Axis, float]) -> dict[str, float]:
     return {a.value: float(v) for a, v in values.items()}
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _operation_dict(measured: MeasuredOperation, share: OperationExposure) -> dict[str, Any]:
     op, planned = measured.operation, measured.planned
     return {
@@ -251,7 +254,7 @@ def _operation_dict(measured: MeasuredOperation, share: OperationExposure) -> di
     }
 
 
-def _day_dict(e: DailyExposure) -> dict[str, Any]:
+def _day_dict(e: DailyExposure) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
     return {
         "total_s": e.total_s, "total_h": e.total_s / 3600.0, "a8": _axes(e.a8), "vdv": _axes(e.vdv),
         "points": _axes(e.points),
@@ -269,7 +272,7 @@ def _day_dict(e: DailyExposure) -> dict[str, Any]:
 
 def exposure_day(plan: DayPlan, *, location: MeasurementLocation = MeasurementLocation.SEAT_FLOOR,
                  details: SheetDetails | None = None, occupant: SpinalOccupant | None = None,
-                 options: Mapping[str, Any] | None = None) -> ExposureDay:
+                 options: Mapping[str, Any] | None = None) -> ExposureDay:  # Any: JSON/YAML-ready values of mixed types
     """Measure every operation of ``plan`` and assess the day (see the module docstring).
 
     ``location``: where the sensors were, unless an operation says (a report.json says itself); ``occupant``:

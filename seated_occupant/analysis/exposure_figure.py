@@ -43,6 +43,7 @@ def _zone_colour(zone: str) -> str:
     return _GREEN if zone.startswith("below") else _RED if "limit value" in zone and "below" not in zone else _AMBER
 
 
+# Any: matplotlib objects are untyped
 def _bars(ax: Any, values: Mapping[str, float], action: float, limit: float, title: str, unit: str) -> None:
     axes = [a for a in AXES if a in values]
     heights = [values[a] for a in axes]
@@ -60,6 +61,7 @@ def _bars(ax: Any, values: Mapping[str, float], action: float, limit: float, tit
     ax.legend(fontsize=6, loc="lower right")
 
 
+# Any: matplotlib objects are untyped
 def _table(ax: Any, header: Sequence[str], rows: Sequence[Sequence[str]], font: float = 6.5) -> None:
     ax.axis("off")
     if not rows:
@@ -74,6 +76,7 @@ def _table(ax: Any, header: Sequence[str], rows: Sequence[Sequence[str]], font: 
             cell.set_facecolor("#e8e8e8")
 
 
+# Any: matplotlib objects are untyped
 def _lines(fig: Any, top: float, lines: Sequence[tuple[str, str, float]], step: float = 0.0135) -> float:
     """Text lines (text, colour, size) from ``top`` down; the y below the last."""
     y = top
@@ -84,6 +87,7 @@ def _lines(fig: Any, top: float, lines: Sequence[tuple[str, str, float]], step: 
     return y
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _operation_rows(document: Mapping[str, Any]) -> tuple[list[str], list[list[str]]]:
     day = document["day"]
     axes = [a for a in AXES if a in day["a8"]]
@@ -98,6 +102,7 @@ def _operation_rows(document: Mapping[str, Any]) -> tuple[list[str], list[list[s
     return header, rows
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _shock_lines(document: Mapping[str, Any]) -> list[tuple[str, str, float]]:
     spinal = document["spinal"]
     if spinal is None:
@@ -109,6 +114,7 @@ def _shock_lines(document: Mapping[str, Any]) -> list[tuple[str, str, float]]:
              f"{o['exposure_years']} years, {o['days_per_year']} days a year)", "black", 7.5)]
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _provenance_lines(document: Mapping[str, Any]) -> list[tuple[str, str, float]]:
     p = document["provenance"]
     lines = [(f"Provenance: seated_occupant {p['version']}, written {p['created_utc']}", "#333333", 6.0)]
@@ -124,6 +130,7 @@ def _provenance_lines(document: Mapping[str, Any]) -> list[tuple[str, str, float
     return lines
 
 
+# Any: JSON/YAML-ready values of mixed types
 def write_sheet_figure(document: Mapping[str, Any], png: Path, pdf: Path) -> tuple[Path, Path]:
     """Draw the sheet of an exposure.json ``document`` on one A4 page and save it as ``png`` and ``pdf``."""
     from matplotlib.figure import Figure

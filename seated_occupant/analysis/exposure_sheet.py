@@ -45,7 +45,7 @@ def zone_tone(zone: str) -> Tone:
     return _TONES.get(zone, Tone.NEUTRAL)
 
 
-def _details(document: Mapping[str, Any]) -> Facts:
+def _details(document: Mapping[str, Any]) -> Facts:  # Any: JSON/YAML-ready values of mixed types
     labels = {"operator": "operator", "machine": "machine", "date": "date",
               "measurement_location": "measurement location", "instrument": "instrument"}
     items: list[tuple[str, Cell]] = [(label, Value(document["sheet"][k], join_key("sheet", k))
@@ -55,7 +55,7 @@ def _details(document: Mapping[str, Any]) -> Facts:
     return Facts(items)
 
 
-def _operations(document: Mapping[str, Any]) -> Table:
+def _operations(document: Mapping[str, Any]) -> Table:  # Any: JSON/YAML-ready values of mixed types
     axes = [a for a in AXES if a in document["day"]["a8"]]
     governing = document["day"]["governing_axis"]
     columns: list[str | Column] = ["operation", Column("time", "h"), Column("measured", "s")]
@@ -76,7 +76,7 @@ def _operations(document: Mapping[str, Any]) -> Table:
     return Table(columns, rows)
 
 
-def _day(document: Mapping[str, Any]) -> list[Any]:
+def _day(document: Mapping[str, Any]) -> list[Any]:  # Any: JSON/YAML-ready values of mixed types
     day = document["day"]
     axes = [a for a in AXES if a in day["a8"]]
     table = Table(["axis", Column("A(8)", "m/s^2"), Column("points"), Column("daily VDV", "m/s^1.75")],
@@ -101,7 +101,7 @@ def _day(document: Mapping[str, Any]) -> list[Any]:
     return [table, facts]
 
 
-def _shock(document: Mapping[str, Any]) -> list[Any]:
+def _shock(document: Mapping[str, Any]) -> list[Any]:  # Any: JSON/YAML-ready values of mixed types
     spinal = document["spinal"]
     if spinal is None:
         return [Paragraph("No operation has an ISO 2631-5 dose (a recording at 160 Hz or more with a vertical axis "
@@ -120,7 +120,7 @@ def _shock(document: Mapping[str, Any]) -> list[Any]:
     ])]
 
 
-def sheet_page(document: Mapping[str, Any]) -> Page:
+def sheet_page(document: Mapping[str, Any]) -> Page:  # Any: JSON/YAML-ready values of mixed types
     """The sheet of an exposure.json ``document`` (ExposureDay.as_dict, as written)."""
     notices = [Notice(Tone.BAD, line) for line in document["notes"]]
     notices += [Notice(Tone.CAUTION, line) for line in document["warnings"]]

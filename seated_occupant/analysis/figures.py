@@ -41,7 +41,7 @@ _ANGLE_LABELS = {"seat_pan_angle": "seat-pan angle theta10", "backrest_angle": "
 _POSTURE_AXIS = {"seat_pan_angle": 0.05, "backrest_angle": 0.30, "head_angle": 0.05}
 
 
-def pyplot() -> Any:
+def pyplot() -> Any:  # Any: matplotlib objects are untyped
     """matplotlib.pyplot with the Agg backend (no display needed)."""
     import matplotlib
 
@@ -51,7 +51,7 @@ def pyplot() -> Any:
     return plt
 
 
-def save(fig: Any, path: Path, *, dpi: int = 110) -> Path:
+def save(fig: Any, path: Path, *, dpi: int = 110) -> Path:  # Any: matplotlib objects are untyped
     """Save and close ``fig``."""
     fig.savefig(path, dpi=dpi)
     pyplot().close(fig)
@@ -131,6 +131,7 @@ def plot_frf(study: FrfStudy, path: Path, *, title: str, reference: str | None =
     return save(fig, path)
 
 
+# Any: matplotlib objects are untyped
 def draw_reference_sth(ax_gain: Any, ax_phase: Any | None, reference: str) -> None:
     """Draw the built-in reference STH ``reference`` (``iso5982``) on the gain (and phase) axes, over its band."""
     from seated_occupant.analysis.iso5982 import ISO5982_BAND_HZ, ISO5982_LABEL, iso5982_sth

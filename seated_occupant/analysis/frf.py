@@ -57,7 +57,7 @@ class FrfStudy:
     curves: dict[Backrest, dict[Output, np.ndarray]]
     peaks: dict[Backrest, dict[Output, tuple[float, float]]]
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready: gain and phase (deg) per backrest and output, peaks, units, reference points."""
         return {
             "frequencies_hz": self.frequencies_hz.tolist(),

@@ -161,7 +161,7 @@ class Identification:
                 out += [f"{kind}:{g}" for g, ok in step.determined.items() if ok is determined]
         return out
 
-    def band_errors(self) -> dict[str, dict[str, Any]] | None:
+    def band_errors(self) -> dict[str, dict[str, Any]] | None:  # Any: JSON/YAML-ready values of mixed types
         """The fitted STH against the target curve per report band (see :func:`.iso5982.band_errors`)."""
         from seated_occupant.analysis.iso5982 import band_errors
 
@@ -169,9 +169,9 @@ class Identification:
             return None
         return band_errors(self.curve, self.fitted_curve)
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready report (SI units, unit-free errors)."""
-        def step(s: StepReport | None) -> dict[str, Any] | None:
+        def step(s: StepReport | None) -> dict[str, Any] | None:  # Any: JSON/YAML-ready values of mixed types
             return None if s is None else {
                 "groups": list(s.groups), "start": s.start, "fitted": s.fitted, "determined": s.determined,
                 "singular_values": s.singular_values, "evaluations": s.evaluations, "cost": s.cost,

@@ -73,6 +73,7 @@ def builtin_target(name: str) -> TargetCurve:
                        source="ISO 5982:2001 mean seat-to-head transmissibility (built in)")
 
 
+# Any: JSON/YAML-ready values of mixed types
 def band_errors(curve: TargetCurve, model_curve: np.ndarray,
                 bands_hz: Sequence[tuple[float, float]] = REPORT_BANDS_HZ) -> dict[str, dict[str, Any]]:
     """How far ``model_curve`` (complex, on the curve's points) is from ``curve``, per band (both ends in).
@@ -103,6 +104,7 @@ def band_errors(curve: TargetCurve, model_curve: np.ndarray,
     return out
 
 
+# Any: JSON/YAML-ready values of mixed types
 def reference_document(name: str, frequencies_hz: np.ndarray, curves: dict[str, np.ndarray]) -> dict[str, Any]:
     """JSON-ready reference curve ``name`` over the points of ``frequencies_hz`` inside the standard's band,
     and how far each of ``curves`` (label: complex STH on ``frequencies_hz``) is from it per report band."""

@@ -63,7 +63,7 @@ class ModalAnalysis:
         share = self.modes.kinetic_energy_share
         return [COORDINATE_NAMES[int(np.argmax(share[:, i]))] for i in range(share.shape[1])]
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready (Hz, unit-free ratios; shapes in m or rad per sqrt(kg))."""
         f = self.frequencies_hz
         return {

@@ -135,9 +135,10 @@ class ParameterSweep:
         """Frequencies (5,) at the grid value nearest ``value`` (SI)."""
         return cast("np.ndarray", self.frequencies_hz[int(np.argmin(np.abs(self.values - value)))])
 
+    # Any: JSON/YAML-ready values of mixed types
     def as_dict(self, *, display_scale: float = 1.0, display_unit: str | None = None) -> dict[str, Any]:
         """JSON-ready; ``values_display`` in ``display_unit`` (deg for angles, x baseline for stiffness)."""
-        def clean(a: np.ndarray) -> list[Any]:
+        def clean(a: np.ndarray) -> list[Any]:  # Any: JSON/YAML-ready values of mixed types
             return [[None if not math.isfinite(v) else float(v) for v in row] for row in np.atleast_2d(a)]
 
         unstable = [float(v) for v, s in zip(self.values, self.stable, strict=True) if not s]

@@ -14,7 +14,7 @@ if TYPE_CHECKING:
 __all__ = ["plot_modes", "plot_sth"]
 
 
-def _pyplot() -> Any:
+def _pyplot() -> Any:  # Any: matplotlib objects are untyped
     import matplotlib
 
     matplotlib.use("Agg")

@@ -38,14 +38,14 @@ class AnalysisOccupant:
         return (f"occupant {p.name!r} from {self.source}: backrest {p.backrest.value}, contact "
                 f"{p.contact_model.value}, free lengths {p.seat_preload.value}{changed}")
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready: file, hash, overrides and the full parameter mapping (SI units)."""
         return {"file": self.source, "sha256": self.sha256, "overrides": dict(self.overrides),
                 "parameters": self.params.to_mapping()}
 
 
 def load_analysis_occupant(occupant: str | Path | None = None, *, backrest: Backrest | str | None = None,
-                           **overrides: Any) -> AnalysisOccupant:
+                           **overrides: Any) -> AnalysisOccupant:  # Any: occupant parameter overrides of mixed types
     """Load the occupant for an analysis: a file or a shipped occupant's name (``iso5982_mean``).
 
     Default: the shipped occupant file with a fixed backrest, the paper's model as in its figures. With
@@ -67,6 +67,7 @@ def load_analysis_occupant(occupant: str | Path | None = None, *, backrest: Back
     return AnalysisOccupant(params=params, source=str(file), sha256=digest, overrides=shown)
 
 
+# Any: JSON/YAML-ready values of mixed types
 def provenance(command: str, occupant: AnalysisOccupant | None, options: dict[str, Any]) -> dict[str, Any]:
     """Provenance block of one run: package version, command, occupant file and hash, options, time."""
     from seated_occupant import __version__
@@ -82,7 +83,7 @@ def provenance(command: str, occupant: AnalysisOccupant | None, options: dict[st
     }
 
 
-def json_ready(value: Any) -> Any:
+def json_ready(value: Any) -> Any:  # Any: any value to make JSON-ready
     """``value`` with numpy arrays and scalars as plain lists and numbers, NaN and infinities as None."""
     import math
 

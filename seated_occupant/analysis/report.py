@@ -80,7 +80,7 @@ class ModelReport:
             lines.append(f"  peak with {b.value} backrest: {g:.3f} at {f:.3f} Hz")
         return "\n".join(lines)
 
-    def reference_dict(self, reference: str) -> dict[str, Any]:
+    def reference_dict(self, reference: str) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """The reference STH ``reference`` (``iso5982``) on the report's frequencies, and how far the
         occupant's STH is from it per band, for each backrest option."""
         from seated_occupant.analysis.iso5982 import reference_document

@@ -37,7 +37,7 @@ class ReportMeasurement:
     spinal_dose: float | None  # D_z, m/s^2, where the report has one
 
 
-def _at(document: Any, file: Path, *path: str) -> Any:
+def _at(document: Any, file: Path, *path: str) -> Any:  # Any: a parsed JSON document
     node = document
     for depth, part in enumerate(path):
         if not isinstance(node, dict) or part not in node:
@@ -46,7 +46,7 @@ def _at(document: Any, file: Path, *path: str) -> Any:
     return node
 
 
-def _number(document: Any, file: Path, *path: str) -> float:
+def _number(document: Any, file: Path, *path: str) -> float:  # Any: a parsed JSON document
     value = _at(document, file, *path)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
         raise RecordFormatError(f"{file}: {'.'.join(path)} is {json.dumps(value)}, expected a number >= 0")

@@ -130,7 +130,7 @@ class SweepStudy:
             rows.append(np.abs(up - down) / np.max(up))
         return np.array(rows)
 
-    def summary(self) -> dict[str, Any]:
+    def summary(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready numbers: peaks, softening, contact loss, up/down differences, linear peaks."""
         amplitudes_mm = [1e3 * a for a in self.settings.amplitudes_m]
         peaks = self.refined_peaks()
@@ -164,7 +164,7 @@ class SweepStudy:
         out["paper_section_4"] = PAPER_SECTION_4
         return out
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """Everything: settings, per-step amplitudes over the floor amplitude, contact loss, summary."""
         s = self.settings
         return {

@@ -85,9 +85,9 @@ class VeeringStudy:
         """(a, b) f5 - f4, Hz."""
         return cast("np.ndarray", self.frequencies_hz[..., 4] - self.frequencies_hz[..., 3])
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready (factors of the baseline, Hz, unit-free indices)."""
-        def clean(a: np.ndarray) -> Any:
+        def clean(a: np.ndarray) -> Any:  # Any: JSON-ready values of mixed types
             return np.where(np.isfinite(a), a, np.nan).tolist()
 
         gap = self.gap_hz()

@@ -67,10 +67,10 @@ def with_options(message: str, parameters: tuple[str, ...], options: Mapping[str
     return f"{message} (option{'s' if len(flags) > 1 else ''} {', '.join(flags)})" if flags else message
 
 
-def to_json(document: Any) -> str:
+def to_json(document: Any) -> str:  # Any: any value to make JSON-ready
     """``document`` as indented JSON; a non-finite number becomes null (JSON has no NaN), never ``NaN``."""
 
-    def finite(value: Any) -> Any:
+    def finite(value: Any) -> Any:  # Any: any value to make JSON-ready
         if isinstance(value, float) and not math.isfinite(value):
             return None
         if isinstance(value, dict):

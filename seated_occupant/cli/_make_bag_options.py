@@ -379,6 +379,7 @@ def _peak_check(peak: float, what: Callable[[], str]) -> None:
                       "m/s^2 the package's readers take as a measurement (they drop larger values as sensor faults)")
 
 
+# Any: a type from a lazily imported module (keeps --help light)
 def check_peak(args: argparse.Namespace, floor_acceleration: Any) -> None:
     """Refuse a signal whose IMU reading would exceed the readers' physical limit (limits.py)."""
     import numpy as np

@@ -126,7 +126,7 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _identify_parser(sub: Any, common: Parser) -> None:
+def _identify_parser(sub: Any, common: Parser) -> None:  # Any: argparse's subparsers type is private
     identify = sub.add_parser("identify", parents=[common],
                               help="fit stiffness and damping to target frequencies and an STH curve (Eqs. 10-13)")
     source = identify.add_mutually_exclusive_group()
@@ -302,7 +302,7 @@ def _without_prefix(error: Exception, command: str) -> str:
     return text
 
 
-def _write(out: Path, args: argparse.Namespace, result: Any) -> None:
+def _write(out: Path, args: argparse.Namespace, result: Any) -> None:  # Any: any analysis result
     from seated_occupant import __version__
     from seated_occupant.io.outdir import OutputFolder
 

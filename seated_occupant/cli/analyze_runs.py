@@ -38,11 +38,12 @@ class Run:
     extra_files: dict[str, Callable[[Path], object]] = field(default_factory=dict)
 
 
-def _options(args: argparse.Namespace) -> dict[str, Any]:
+def _options(args: argparse.Namespace) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
     return {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items() if k not in _COMMON or
             k in ("occupant", "backrest")}
 
 
+# Any: types from lazily imported modules (keep --help light)
 def _occupant(args: argparse.Namespace, **overrides: Any) -> AnalysisOccupant:
     return load_analysis_occupant(args.occupant, backrest=args.backrest, **overrides)
 
@@ -52,6 +53,7 @@ def _title(occupant: AnalysisOccupant) -> str:
     return f"{p.name} ({p.backrest.value} backrest, {p.seat_preload.value})"
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _document(args: argparse.Namespace, occupant: AnalysisOccupant | None, results: dict[str, Any]) -> dict[str, Any]:
     document = json_ready({"provenance": provenance(f"analyze {args.command}", occupant, _options(args)),
                            "occupant": None if occupant is None else occupant.describe(), "results": results})
@@ -140,7 +142,7 @@ def run_frf(args: argparse.Namespace) -> Run:
     return Run(_document(args, occupant, results), "\n".join(lines), figures)
 
 
-def _reference_lines(reference: dict[str, Any]) -> list[str]:
+def _reference_lines(reference: dict[str, Any]) -> list[str]:  # Any: JSON/YAML-ready values of mixed types
     """Summary lines: how far each curve is from the reference STH, per band."""
     lines = ["", f"|STH| against the {reference['label']}: largest (r.m.s.) relative difference per band"]
     for label, bands in reference["errors_per_band"].items():

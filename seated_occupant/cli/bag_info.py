@@ -37,7 +37,7 @@ def _stamp(ns: int) -> str:
     return f"{datetime.fromtimestamp(ns / 1e9, tz=timezone.utc).isoformat(timespec='milliseconds')} ({ns})"
 
 
-def _qos(profiles: Sequence[Any]) -> str:
+def _qos(profiles: Sequence[Any]) -> str:  # Any: JSON/YAML-ready values of mixed types
     return "; ".join(f"{q.get('reliability', '?')}, {q.get('durability', '?')}, {q.get('history', '?')} "
                      f"{q.get('depth', '?')}" for q in profiles) or "-"
 

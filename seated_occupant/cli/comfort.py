@@ -149,6 +149,7 @@ def _offsets(items: list[str]) -> dict[str, float]:
     return offsets
 
 
+# Any: types from lazily imported modules (keep --help light)
 def _report(record: Any, result: Any, gravity: Any) -> dict[str, Any]:
     """The record's description and the assessment's layout, merged in the order the command prints."""
     source, assessment = record.as_dict(), result.as_dict()
@@ -164,7 +165,7 @@ def _report(record: Any, result: Any, gravity: Any) -> dict[str, Any]:
     return report
 
 
-def _table(report: dict[str, Any]) -> str:
+def _table(report: dict[str, Any]) -> str:  # Any: JSON/YAML-ready values of mixed types
     from seated_occupant.comfort import assessment as iso
 
     def fmt(value: float | None, digits: int = 4) -> str:

@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     return run("exposure", lambda: _main(args))
 
 
-def _plan(args: argparse.Namespace) -> Any:
+def _plan(args: argparse.Namespace) -> Any:  # Any: types from lazily imported modules (keep --help light)
     from seated_occupant.io.day_plan import plan_from_words, read_day_file
 
     words = args.operations
@@ -97,6 +97,7 @@ def _plan(args: argparse.Namespace) -> Any:
     return plan_from_words(words)
 
 
+# Any: types from lazily imported modules (keep --help light)
 def _occupant(args: argparse.Namespace, plan: Any) -> Any:
     from seated_occupant.comfort.spinal_risk import SpinalOccupant
     from seated_occupant.errors import ParameterError
@@ -115,7 +116,7 @@ def _occupant(args: argparse.Namespace, plan: Any) -> Any:
         raise ParameterError(f"{', '.join(given)}: {error}" if given else str(error)) from None
 
 
-def _summary(document: dict[str, Any], target: Path) -> str:
+def _summary(document: dict[str, Any], target: Path) -> str:  # Any: JSON/YAML-ready values of mixed types
     day = document["day"]
     lines = [f"{len(document['operations'])} operation(s), {day['total_h']:.4g} h at the {document['location']}",
              *(f"  {line}" for line in document["notes"] + [f"warning: {w}" for w in document["warnings"]]),

@@ -163,7 +163,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def build_signal(args: argparse.Namespace, rng: Any, segments: Sequence[Any], bumps: Sequence[Any]
-                 ) -> tuple[Any, dict[str, str]]:
+                 ) -> tuple[Any, dict[str, str]]:  # Any: types from lazily imported modules (keep --help light)
     """The floor signal the options ask for (checked by _make_bag_options.check_options, which read
     ``segments`` and ``bumps``), and the metadata entries describing it."""
     from seated_occupant.io import roads, signals

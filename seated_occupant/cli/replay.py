@@ -152,6 +152,7 @@ def _check_output(args: argparse.Namespace) -> None:
     check_writable(out)
 
 
+# Any: types from lazily imported modules (keep --help light)
 def _check_window(bag: Any, options: Any, plan: list[Any]) -> None:
     """Refuse a window that holds no message of the played topics (the first one is read, no more)."""
     from seated_occupant.errors import BagError

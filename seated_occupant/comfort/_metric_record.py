@@ -111,7 +111,7 @@ class AxisMetrics:
         """Whether any ISO 2631-1 6.3 criterion calls for the additional methods."""
         return bool(self.additional_methods_reasons)
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """The metrics as ``{name: {"value": v, "unit": u}}`` (JSON-ready; a non-finite value is None)."""
         quantities = (
             ("rms", self.rms, "m/s^2"), ("mtvv", self.mtvv, "m/s^2"), ("vdv", self.vdv, "m/s^1.75"),

@@ -185,7 +185,7 @@ class HealthAssessment:
     rms_caution_zone: CautionZone
     vdv_caution_zone: CautionZone
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready layout (units beside values; a verdict only where its value is finite)."""
         a8, vdv = finite_or_none(self.a8), finite_or_none(self.daily_vdv)
         rms_value = finite_or_none(self.k_weighted_rms[self.governing_axis])
@@ -236,7 +236,7 @@ class ComfortAssessment:
     k_factors: Mapping[Axis, float]
     reactions: tuple[ComfortReaction, ...]
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready layout: the total value with its unit and the comfort bands containing it."""
         return {"total_value": {"value": finite_or_none(self.total_value), "unit": "m/s^2"},
                 "reactions": [r.label for r in self.reactions]}
@@ -291,7 +291,7 @@ class RecordAssessment:
     weighted_rss: float  # sqrt(sum a_w^2) over the axes as weighted (m/s^2); a_v when comfort is given and k = 1
     total_value_caveat: str | None  # why weighted_rss is not an ISO total value (None: it is one)
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready layout of the whole assessment, the one the command, the node and the bag tools print.
 
         Keys: ``location``, ``notes``, ``running_rms``, ``axes`` (per axis: weighting, metrics with units,

@@ -107,7 +107,7 @@ class SeatAxisFactor:
         return (f"floor a_w on {self.axis.value} is {self.floor_rms:.3g} m/s^2, below min_floor_rms "
                 f"{self.min_floor_rms:g} m/s^2: no SEAT")
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready: the ratios (None where not given), both a_w and VDV with units, the reason."""
         out: dict[str, Any] = {
             "weighting": self.weighting.label, "seat_factor": self.seat, "vdv_ratio": self.vdv_ratio,
@@ -141,8 +141,9 @@ class SeatFactorSnapshot:
         values = self.window if windowed else self.cumulative
         return next((v.seat for v in values or () if v.axis is axis), None)
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready: label, cumulative and window per axis (:meth:`SeatAxisFactor.as_dict`), window span."""
+        # Any: JSON/YAML-ready values of mixed types
         def axes(values: tuple[SeatAxisFactor, ...] | None) -> dict[str, Any] | None:
             return None if values is None else {v.axis.value: v.as_dict() for v in values}
         return {"label": self.label, "cumulative": axes(self.cumulative), "window": axes(self.window),

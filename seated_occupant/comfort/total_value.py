@@ -80,7 +80,7 @@ class AxisComponent:
         """k a_w, m/s^2 (the axis's contribution to the total values)."""
         return self.factor.k * self.weighted_rms
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready: weighting, a_w with its unit, k with its unit, k a_w in m/s^2."""
         f = self.factor
         return {"weighting": f.weighting.label, "a_w": {"value": finite_or_none(self.weighted_rms), "unit": f.unit},
@@ -105,7 +105,7 @@ class PointTotal:
         """The axes measured at the point, in table order."""
         return tuple(c.factor.axis for c in self.components)
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready: the location, the value in m/s^2 and each axis (:meth:`AxisComponent.as_dict`)."""
         return {"location": self.point.location.value, "value": finite_or_none(self.value), "unit": "m/s^2",
                 "axes": {c.factor.axis.value: c.as_dict() for c in self.components}}
@@ -148,7 +148,7 @@ class OverallComfort:
         """The total value of ``point``, or None where it was not measured."""
         return next((p for p in self.points if p.point is point), None)
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready: the overall value, its reactions, the points (``"seat"``, ``"backrest"``, ...) and notes."""
         return {"total_value": {"value": finite_or_none(self.total_value), "unit": "m/s^2"},
                 "reactions": [r.label for r in self.reactions],
@@ -198,7 +198,7 @@ class PointsAssessment:
     health_location: MeasurementLocation | None
     notes: tuple[str, ...]
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready: ``overall`` (:meth:`OverallComfort.as_dict`), ``health`` with its location, ``notes``."""
         out: dict[str, Any] = {"overall": self.comfort.as_dict(), "notes": list(self.notes)}
         if self.health is not None and self.health_location is not None:

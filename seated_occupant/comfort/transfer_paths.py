@@ -85,7 +85,7 @@ class BandError(NamedTuple):
     at_hz: float
     largest_phase_error_deg: float
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready (NaN as None)."""
         return {"band_hz": list(self.band_hz), "bins": self.bins,
                 "rms_relative_error": finite_or_none(self.rms_relative_error),

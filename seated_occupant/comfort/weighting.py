@@ -129,7 +129,7 @@ class Weighting(Enum):
         """Conventional name, e.g. ``"Wk"``."""
         return "W" + self.name[1].lower()
 
-    def __reduce_ex__(self, protocol: object) -> tuple[Any, ...]:
+    def __reduce_ex__(self, protocol: object) -> tuple[Any, ...]:  # Any: JSON/YAML-ready values of mixed types
         # Pickle by name: the values hold NaN (never equal to itself), so the default lookup by value fails.
         return getattr, (type(self), self.name)
 

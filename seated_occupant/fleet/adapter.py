@@ -62,7 +62,7 @@ def _recording_metadata(path: str) -> RecordingMetadata:
 
 
 def process_recording(path: str, *, options: Mapping[str, Any], occupant_file: str,
-                      report_dir: str | None) -> ProcessReport:
+                      report_dir: str | None) -> ProcessReport:  # Any: JSON/YAML-ready values of mixed types
     """Run the ``process`` pipeline on one recording and return its report, with the recording's metadata.
 
     ``report_dir``: where ``process``'s output folder for this recording goes (output bag, report.json,

@@ -150,6 +150,7 @@ def check_settings(settings: ClusterSettings) -> None:
 class Cluster:
     """A connected Dask client (and the local host it owns, if any); close() releases both."""
 
+    # Any: Dask and pyarrow objects are untyped
     def __init__(self, client: Any, host: Any | None, description: str) -> None:
         self.client = client
         self.host = host  # a local_host.LocalHost, or None with an existing scheduler
@@ -184,7 +185,7 @@ class Cluster:
                 self.host.stop(grace_s=1.0 if prompt else 3.0)
 
 
-def _check_versions(client: Any, where: str) -> int:
+def _check_versions(client: Any, where: str) -> int:  # Any: Dask and pyarrow objects are untyped
     versions = client.run(worker_versions)
     if not versions:
         raise ClusterError(f"{where}: no worker is connected")

@@ -187,7 +187,7 @@ class FleetOutput:
         if self.kind is OutputKind.USERS:
             self._save_own_files({**self._own_files, name: self._own_files[name][-1:]})
 
-    def write_manifest(self, content: Mapping[str, Any]) -> None:
+    def write_manifest(self, content: Mapping[str, Any]) -> None:  # Any: JSON/YAML-ready values of mixed types
         """Write ``fleet.json``."""
         text = json.dumps(content, indent=2) + "\n"
         self.replace_file(MANIFEST_NAME, lambda path: path.write_text(text, encoding="utf-8"))

@@ -31,7 +31,7 @@ def part_path(parts_dir: str | Path, key: str) -> Path:
     return Path(parts_dir) / f"{key}{PART_SUFFIX}"
 
 
-def rows_table(rows: Sequence[dict[str, Any]]) -> pa.Table:
+def rows_table(rows: Sequence[dict[str, Any]]) -> pa.Table:  # Any: JSON/YAML-ready values of mixed types
     """Rows (dicts with every column) as a table of the results schema."""
     import pyarrow as pa
 
@@ -40,6 +40,7 @@ def rows_table(rows: Sequence[dict[str, Any]]) -> pa.Table:
     return pa.Table.from_pydict(columns, schema=schema)
 
 
+# Any: JSON/YAML-ready values of mixed types
 def write_part(parts_dir: str | Path, key: str, rows: Sequence[dict[str, Any]]) -> bool:
     """Write the rows of task ``key`` unless its part exists; True if this call created it."""
     import pyarrow.parquet as pq

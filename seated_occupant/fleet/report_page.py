@@ -163,6 +163,7 @@ def _distributions(rows: Sequence[TableRow]) -> list[Block]:
             *blocks]
 
 
+# Any: JSON/YAML-ready values of mixed types
 def fleet_page(rows: Sequence[TableRow], manifest: Mapping[str, Any], links: Mapping[str, str]) -> Page:
     """The fleet report of the results table's ``rows`` (in file order) and the run's ``manifest``
     (fleet.json); ``links``: href of each recording's own report by task key (:func:`recording_links`)."""
@@ -185,6 +186,7 @@ def fleet_page(rows: Sequence[TableRow], manifest: Mapping[str, Any], links: Map
     ], subtitle="seated_occupant fleet: the numbers of results.parquet (one row per recording here) and fleet.json")
 
 
+# Any: JSON/YAML-ready values of mixed types
 def write_report_page(rows: Sequence[TableRow], path: Path, *, manifest: Mapping[str, Any], out_dir: Path) -> Path:
     """Write the fleet report to ``path`` (a temporary name in ``out_dir`` is fine: links are made from
     ``out_dir/report.html``); the path."""

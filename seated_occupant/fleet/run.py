@@ -166,7 +166,7 @@ class _Progress:
         self.stream.flush()
 
 
-def _outcome_of(future: Any, task: FleetTask) -> TaskOutcome:
+def _outcome_of(future: Any, task: FleetTask) -> TaskOutcome:  # Any: Dask and pyarrow objects are untyped
     """The task's outcome; an error Dask raised instead (KilledWorker, a lost task) becomes its row."""
     from distributed import KilledWorker
 
@@ -200,6 +200,7 @@ def _signal_handlers_kept() -> Iterator[None]:
             signal.signal(number, handler)
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _check_processing(options: Mapping[str, Any], occupant_file: Path) -> None:
     """Refuse bad --param and --occupant values before any cluster starts (process's own checks)."""
     from seated_occupant.occupant.parameters import load_occupant
@@ -292,6 +293,7 @@ def _finished_any(output: FleetOutput, tasks: Sequence[FleetTask]) -> bool:
     return any(part_path(output.parts_dir, t.key).exists() for t in tasks)
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _abandon(output: FleetOutput, manifest: dict[str, Any], tasks: Sequence[FleetTask], error: BaseException) -> None:
     """After a failure: remove what a run that finished nothing created, else say in fleet.json why it stopped."""
     if output.is_first_run and not _finished_any(output, tasks):
@@ -304,6 +306,7 @@ def _abandon(output: FleetOutput, manifest: dict[str, Any], tasks: Sequence[Flee
         pass  # the error being raised says more than this one
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _finish(output: FleetOutput, manifest: dict[str, Any], tasks: Sequence[FleetTask], todo: Sequence[FleetTask], *,
             interrupted: bool, progress: _Progress, start: float) -> FleetResult:
     """Consolidate, summarise and write the manifest; the result with the run's tally."""
@@ -333,6 +336,7 @@ def _finish(output: FleetOutput, manifest: dict[str, Any], tasks: Sequence[Fleet
                        table=output.root / "results.parquet")
 
 
+# Any: Dask and pyarrow objects are untyped
 def _table(output: FleetOutput, keys: Sequence[str], *, fresh: bool) -> Any:
     """The consolidated table: rebuilt from the parts unless the one on disk already holds exactly ``keys``."""
     from seated_occupant.fleet.table import TABLE_NAME, consolidate, read_table

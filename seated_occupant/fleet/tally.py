@@ -18,6 +18,7 @@ if TYPE_CHECKING:
 __all__ = ["Tally", "counts_text", "status_counts", "tally"]
 
 
+# Any: JSON/YAML-ready values of mixed types
 def _by_recording(rows: Iterable[Mapping[str, Any]]) -> dict[str, Mapping[str, Any]]:
     """One row per recording (its first), keyed by task key: a processed recording has a row per location."""
     first: dict[str, Mapping[str, Any]] = {}
@@ -26,7 +27,7 @@ def _by_recording(rows: Iterable[Mapping[str, Any]]) -> dict[str, Mapping[str, A
     return first
 
 
-def status_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
+def status_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:  # Any: JSON/YAML-ready values of mixed types
     """Recordings by status, every status named (in :class:`Status` order)."""
     recordings = _by_recording(rows).values()
     return {s.value: sum(1 for r in recordings if r["status"] == s.value) for s in Status}
@@ -66,6 +67,7 @@ class Tally(NamedTuple):
                 f"{counts_text(self.counts)}")
 
 
+# Any: JSON/YAML-ready values of mixed types
 def tally(rows: Iterable[Mapping[str, Any]], *, recordings: int, todo_keys: Collection[str]) -> Tally:
     """The tally of a run from its consolidated table's rows and the task keys it set out to process."""
     by_key = _by_recording(rows)

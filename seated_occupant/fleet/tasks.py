@@ -38,7 +38,7 @@ def file_sha256(path: str | Path) -> str:
         raise ConfigFileError(f"{str(path)!r}: cannot be read ({error.strerror or error})") from None
 
 
-def _canonical(value: Any) -> str:
+def _canonical(value: Any) -> str:  # Any: parsed YAML/JSON values of mixed types
     return json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)
 
 
@@ -72,6 +72,7 @@ class RunIdentity:
         return _canonical(dict(self.options))
 
 
+# Any: JSON/YAML-ready values of mixed types
 def run_identity(options: Mapping[str, Any], *, occupant_file: str | Path, processor: str) -> RunIdentity:
     """The run identity of these options and occupant file with this package version."""
     resolved = Path(occupant_file).expanduser().resolve()

@@ -61,7 +61,7 @@ def _error_text(path: str, error: BaseException) -> str:
     return text if path in text else f"{path}: {text}"
 
 
-def _process(task: FleetTask) -> list[dict[str, Any]]:
+def _process(task: FleetTask) -> list[dict[str, Any]]:  # Any: JSON/YAML-ready values of mixed types
     started_utc = datetime.now(timezone.utc)
     start = time.perf_counter()
     recording = task.recording
@@ -96,7 +96,7 @@ def run_task(task: FleetTask) -> TaskOutcome:
     return TaskOutcome(task.key, rows[0]["status"], _signal_seconds(rows), rows, written)
 
 
-def _signal_seconds(rows: list[dict[str, Any]]) -> float:
+def _signal_seconds(rows: list[dict[str, Any]]) -> float:  # Any: JSON/YAML-ready values of mixed types
     duration = rows[0].get("duration_s")
     return float(duration) if rows[0]["status"] == Status.OK.value and duration is not None else 0.0
 

@@ -31,7 +31,7 @@ class Render:
         self._ids[prefix] += 1
         return f"{prefix}-{self._ids[prefix]}"
 
-    def add_plot(self, spec: dict[str, Any]) -> None:
+    def add_plot(self, spec: dict[str, Any]) -> None:  # Any: JSON/YAML-ready values of mixed types
         """Register a plot's spec (its data goes into the page's one plot-data element)."""
         self.plots.append(spec)
 

@@ -50,7 +50,7 @@ def inline_style(source: str) -> str:
     return "<style>" + _STYLE_END.sub(r"<\\/\1", source) + "</style>"
 
 
-def json_script(element_id: str, data: Any) -> str:
+def json_script(element_id: str, data: Any) -> str:  # Any: any JSON-ready value
     """``data`` as JSON in a ``<script type="application/json">`` element, read back with ``JSON.parse``.
 
     ``<`` is written ``\\u003c`` (the same string to JSON.parse), so no text in the data can close the

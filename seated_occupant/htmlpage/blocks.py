@@ -111,6 +111,7 @@ class Provenance:
         out.add(f'<div class="provenance"><h3>{escape(self.title)}</h3>{self._mapping(self.mapping, self.key, 0)}'
                 "</div>")
 
+    # Any: JSON/YAML-ready values of mixed types
     def _mapping(self, mapping: Mapping[str, Any], key: str, depth: int) -> str:
         items = []
         for name, value in mapping.items():
@@ -121,7 +122,7 @@ class Provenance:
             return f"<details><summary>{len(mapping)} entries</summary>{body}</details>"
         return body
 
-    def _node(self, value: Any, key: str, depth: int) -> str:
+    def _node(self, value: Any, key: str, depth: int) -> str:  # Any: values of mixed types (JSON-ready)
         if isinstance(value, Mapping):
             return self._mapping(value, key, depth) if value else "(none)"
         if isinstance(value, (list, tuple)):

@@ -70,7 +70,7 @@ class Axis:
         """The label with its unit (``"time, s"``)."""
         return f"{self.label}, {unit_text(self.unit)}" if self.unit else self.label
 
-    def spec(self) -> dict[str, Any]:
+    def spec(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """The axis as plots.js reads it."""
         return {"label": self.title, "log": self.scale is Scale.LOG,
                 "limits": None if self.limits is None else [float(v) for v in self.limits]}
@@ -139,7 +139,7 @@ class Plot:
                          style=f"min-height:{self.height_px}px")
         out.add(f'<figure class="plot-figure"><div{box}></div>{caption}</figure>')
 
-    def spec(self, plot_id: str) -> dict[str, Any]:
+    def spec(self, plot_id: str) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """Checked, encoded data and description, as plots.js reads them (``plot_id``: the element's id)."""
         where = f"plot {self.title!r}"
         if not self.series:

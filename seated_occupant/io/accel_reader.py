@@ -275,7 +275,7 @@ class AccelerationReader:
             values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
         return _without(AccelChunk(stamps, log_times, values, _batch_payloads(batch) if self.payloads else None), bad)
 
-    def _deserialize(self, message: RawMessage) -> Any:
+    def _deserialize(self, message: RawMessage) -> Any:  # Any: rosbags/mcap objects and decoded messages are untyped
         try:
             return self._store.deserialize_cdr(message.data, self.topic.msgtype)
         except Exception as exc:  # noqa: BLE001 - rosbags raises several types for malformed bytes

@@ -217,6 +217,7 @@ def _merged_mcap(file: Path, wanted: set[str] | None, types: Mapping[str, str], 
             groups.append([ci])
             group_end = ci.message_end_time
 
+    # Any: rosbags/mcap objects and decoded messages are untyped
     def read(stream: Any, group: list[Any]) -> list[ChunkMessages]:
         part = copy.copy(summary)  # the summary with only this group's chunks
         part.chunk_indexes = group

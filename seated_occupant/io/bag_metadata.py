@@ -55,7 +55,7 @@ class QosProfile:
         if isinstance(self.depth, bool) or not isinstance(self.depth, int) or self.depth < 0:
             raise ParameterError(f"QoS depth {self.depth!r}: expected an integer >= 0")
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """The profile as rosbag2's version-9 YAML mapping (same keys, same order)."""
 
         def duration(value: tuple[int, int]) -> dict[str, int]:
@@ -68,7 +68,7 @@ class QosProfile:
                 "avoid_ros_namespace_conventions": self.avoid_ros_namespace_conventions}
 
     @classmethod
-    def from_dict(cls, node: Mapping[str, Any]) -> QosProfile:
+    def from_dict(cls, node: Mapping[str, Any]) -> QosProfile:  # Any: JSON/YAML-ready values of mixed types
         """A profile from a version-9 mapping (policies as words); ParameterError naming a bad key."""
         def integer(key: str, value: object) -> int:
             if isinstance(value, bool) or not isinstance(value, int):
@@ -102,7 +102,7 @@ _PLAIN = re.compile(r"^[A-Za-z0-9_./][A-Za-z0-9_./ -]*$")
 _RESERVED = {"true", "false", "yes", "no", "on", "off", "null", "~", "y", "n"}
 
 
-def _scalar(value: Any) -> str:
+def _scalar(value: Any) -> str:  # Any: parsed YAML values of any type
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int):
@@ -114,7 +114,7 @@ def _scalar(value: Any) -> str:
     return json.dumps(text)  # a double-quoted YAML scalar (JSON strings are valid YAML)
 
 
-def _emit(value: Any, indent: int, lines: list[str]) -> None:
+def _emit(value: Any, indent: int, lines: list[str]) -> None:  # Any: parsed YAML values of any type
     pad = " " * indent
     if isinstance(value, Mapping):
         for key, item in value.items():
@@ -138,7 +138,7 @@ def _emit(value: Any, indent: int, lines: list[str]) -> None:
                 lines.append(f"{pad}- {_scalar(item)}")
 
 
-def to_yaml(document: Mapping[str, Any] | list[Any]) -> str:
+def to_yaml(document: Mapping[str, Any] | list[Any]) -> str:  # Any: JSON/YAML-ready values of mixed types
     """Block YAML of ``document`` (mappings, lists, str, int, bool, None) in yaml-cpp's layout."""
     lines: list[str] = []
     _emit(document, 0, lines)
@@ -161,6 +161,7 @@ class TopicRecord:
     message_count: int
 
 
+# Any: JSON/YAML-ready values of mixed types
 def bag_information(*, storage: str, relative_file: str, start_ns: int, duration_ns: int,
                     topics: Sequence[TopicRecord], custom_data: Mapping[str, str],
                     compression_format: str = "", compression_mode: str = "") -> dict[str, Any]:
@@ -257,7 +258,7 @@ class _Fields:
             self.fail(key, f"expected an integer from 0 to 2^63-1, got {_kind(value)}")
         return int(value)
 
-    def items(self, key: str, *, required: bool = False) -> list[Any]:
+    def items(self, key: str, *, required: bool = False) -> list[Any]:  # Any: JSON/YAML-ready values of mixed types
         value = self.node.get(key)
         if value is None:
             if required:
@@ -273,6 +274,7 @@ def _kind(value: object) -> str:
     return f"{type(value).__name__} {text[:40]}{'...' if len(text) > 40 else ''}"
 
 
+# Any: JSON/YAML-ready values of mixed types
 def parse_offered_qos(value: object, *, where: str) -> tuple[Mapping[str, Any], ...]:
     """``offered_qos_profiles`` as a tuple of mappings: a YAML list (version 9) or one YAML string (up to 8)."""
     import yaml

@@ -74,13 +74,13 @@ _RMW_RELIABILITY = {1: "reliable", 2: "best_effort"}
 _RMW_DURABILITY = {1: "transient_local", 2: "volatile"}
 
 
-def _policy(value: Any, numbers: Mapping[int, str]) -> str:
+def _policy(value: Any, numbers: Mapping[int, str]) -> str:  # Any: parsed YAML/JSON values of mixed types
     if isinstance(value, int) and not isinstance(value, bool):
         return numbers.get(value, "")
     return str(value).strip().lower()
 
 
-def qos_from_profile(profile: Mapping[str, Any]) -> QosSpec:
+def qos_from_profile(profile: Mapping[str, Any]) -> QosSpec:  # Any: JSON/YAML-ready values of mixed types
     """A QosSpec from one of rosbag2's ``offered_qos_profiles`` entries (policies as words, version 9, or as
     rmw numbers, up to version 8); system-default and unknown policies become the defaults."""
     reliability = (Reliability.BEST_EFFORT if _policy(profile.get("reliability"), _RMW_RELIABILITY) == "best_effort"
@@ -110,7 +110,7 @@ def combine_offered(profiles: Sequence[QosSpec]) -> tuple[QosSpec, str | None]:
     return combined, f"publishers offered different QoS ({offered}); using {combined.describe()}"
 
 
-def _enum_value(kind: type[Enum], value: object, where: str) -> Any:
+def _enum_value(kind: type[Enum], value: object, where: str) -> Any:  # Any: parsed YAML/JSON values of mixed types
     text = str(value).strip().lower()
     for member in kind:
         if member.value == text:
@@ -141,7 +141,7 @@ def _parse_override(entry: object, where: str) -> QosSpec:
     return spec
 
 
-def _kind(node: Any) -> str:
+def _kind(node: Any) -> str:  # Any: parsed YAML/JSON values of mixed types
     import yaml
 
     if isinstance(node, yaml.SequenceNode):

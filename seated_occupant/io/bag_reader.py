@@ -86,6 +86,7 @@ class BagInfo:
 # --- opening ---------------------------------------------------------------------------------------------
 
 
+# Any: rosbags/mcap objects and decoded messages are untyped
 def _qos_list(value: Any) -> tuple[Mapping[str, Any], ...]:
     """An MCAP channel's ``offered_qos_profiles`` metadata (a YAML string); () when it is not readable."""
     try:

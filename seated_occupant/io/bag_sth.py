@@ -40,6 +40,7 @@ _FIELDS = {
 }
 
 
+# Any: rosbags/mcap objects and decoded messages are untyped
 def _vertical(message: Any, path: tuple[str, ...]) -> float:
     value = message
     for name in path:

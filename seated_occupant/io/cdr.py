@@ -71,13 +71,14 @@ class CdrLayout:
                                  f"{', '.join(self.slots)}") from None
 
 
-def typestore() -> Any:
+def typestore() -> Any:  # Any: rosbags/mcap objects and decoded messages are untyped
     """rosbags' type store of ROS 2 Jazzy (message definitions, type hashes, reference serializer)."""
     from rosbags.typesys import Stores, get_typestore
 
     return get_typestore(Stores.ROS2_JAZZY)
 
 
+# Any: rosbags/mcap objects and decoded messages are untyped
 def fixed_layout(msgtype: str, strings: Mapping[str, str] | None = None, *, store: Any = None) -> CdrLayout:
     """Layout of ``msgtype`` (e.g. ``sensor_msgs/msg/Imu``) with the string fields set to ``strings``.
 

@@ -34,6 +34,7 @@ __all__ = ["EmissionEncoder"]
 Batch = dict[str, tuple[np.ndarray, "np.ndarray | list[bytes]"]]
 
 
+# Any: rosbags/mcap objects and decoded messages are untyped
 def _probe_layout(store: Any, msgtype: str, message: Any, leaves: Sequence[tuple[str, Any, int]],
                   strings: tuple[tuple[str, str], ...]) -> cdr.CdrLayout:
     """Layout of a message with sequences of known lengths, found by serializing it with one leaf changed.
@@ -55,7 +56,7 @@ def _probe_layout(store: Any, msgtype: str, message: Any, leaves: Sequence[tuple
     return cdr.CdrLayout(msgtype=msgtype, strings=strings, size=len(template), template=template, slots=slots)
 
 
-def _float_values(payload: Any) -> list[float]:
+def _float_values(payload: Any) -> list[float]:  # Any: rosbags/mcap objects and decoded messages are untyped
     """The float64 fields of a fixed-layout payload in message declaration order, which is the order of its
     layout's float64 slots (:func:`cdr.float_fields`)."""
     if isinstance(payload, JointStateData):
@@ -70,7 +71,7 @@ def _float_values(payload: Any) -> list[float]:
     raise TypeError(f"no fixed layout for payload {type(payload).__name__}")
 
 
-def _marker_signature(payload: MarkerArrayData) -> tuple[Any, ...]:
+def _marker_signature(payload: MarkerArrayData) -> tuple[Any, ...]:  # Any: JSON/YAML-ready values of mixed types
     """What fixes a MarkerArray's byte layout apart from stamps and point coordinates."""
     return tuple((m.namespace, m.id, m.type, np.shape(m.points), tuple(m.scale), tuple(m.color))
                  for m in payload.markers)
@@ -265,7 +266,7 @@ class EmissionEncoder:
             raise TypeError(f"{emission.topic.name}: no CDR conversion for payload {type(p).__name__}")
         return bytes(self._store.serialize_cdr(message, msgtype))
 
-    def _marker(self, header: Any, marker: Any) -> Any:
+    def _marker(self, header: Any, marker: Any) -> Any:  # Any: rosbags/mcap objects and decoded messages are untyped
         t = self._store.types
         point, vector3 = t["geometry_msgs/msg/Point"], t["geometry_msgs/msg/Vector3"]
         pose = t["geometry_msgs/msg/Pose"](point(0.0, 0.0, 0.0), t["geometry_msgs/msg/Quaternion"](0.0, 0.0, 0.0, 1.0))

@@ -63,7 +63,7 @@ class ChunkMessages:
         return cast("np.ndarray", self.records[index])
 
 
-def seeking_reader(stream: BinaryIO) -> Any:
+def seeking_reader(stream: BinaryIO) -> Any:  # Any: rosbags/mcap objects and decoded messages are untyped
     """The mcap library's reader of an open file, no record allowed to claim more bytes than the file holds."""
     from mcap.reader import SeekingReader
 
@@ -72,7 +72,7 @@ def seeking_reader(stream: BinaryIO) -> Any:
     return SeekingReader(stream, record_size_limit=size)
 
 
-def read_summary(file: Path) -> Any:
+def read_summary(file: Path) -> Any:  # Any: rosbags/mcap objects and decoded messages are untyped
     """The summary section of the MCAP ``file`` (mcap.records Summary); BagError when it cannot be read.
 
     The footer's summary CRC is checked when the writer computed it (cheap: the summary is small), and
@@ -123,6 +123,7 @@ def _check_summary_crc(stream: BinaryIO, file: Path) -> None:
                        "salvage (--salvage) streams the file from the start")
 
 
+# Any: JSON/YAML-ready values of mixed types
 def stream_messages(stream: BinaryIO, topics: set[str] | None = None) -> Iterator[tuple[Any, Any, Any]]:
     """(schema, channel, message) of ``topics`` (all when None) in file order, record by record.
 
@@ -199,6 +200,7 @@ def _u64(records: np.ndarray, at: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(records[at[:, None] + np.arange(8)]).view("<u8")[:, 0]
 
 
+# Any: rosbags/mcap objects and decoded messages are untyped
 def iter_chunks(stream: BinaryIO, summary: Any, channel_ids: set[int] | None, file: Path, *,
                 problems: list[str] | None = None) -> Iterator[ChunkMessages]:
     """Messages of ``channel_ids`` (all when None) chunk by chunk, in file order, from an indexed MCAP.
@@ -229,6 +231,7 @@ def iter_chunks(stream: BinaryIO, summary: Any, channel_ids: set[int] | None, fi
 _CHUNK_HEAD = struct.Struct("<BQQQQII")  # opcode, length, start, end, uncompressed size, CRC, compression length
 
 
+# Any: rosbags/mcap objects and decoded messages are untyped
 def _chunk_records_at(raw: bytes, ci: Any, file: Path) -> tuple[int, int]:
     """(start, CRC) of the records in the chunk record that ``raw`` begins (its header at least; the record
     is ``ci.chunk_length`` bytes), after checking the header against the chunk index ``ci``."""
@@ -247,6 +250,7 @@ def _chunk_records_at(raw: bytes, ci: Any, file: Path) -> tuple[int, int]:
     return pos, crc
 
 
+# Any: rosbags/mcap objects and decoded messages are untyped
 def _chunk(stream: BinaryIO, ci: Any, channel_ids: set[int] | None, file: Path) -> ChunkMessages | None:
     import zlib
 
@@ -283,6 +287,7 @@ def message_index(block: bytes, at: int, channel: int, file: Path, chunk: int) -
     return np.frombuffer(block, "<u8", nbytes // 8, at + 15).reshape(-1, 2)
 
 
+# Any: rosbags/mcap objects and decoded messages are untyped
 def _indexed(stream: BinaryIO, ci: Any, wanted: list[int], records: np.ndarray, file: Path) -> ChunkMessages:
     first = min(ci.message_index_offsets.values())
     block = _read(stream, first, ci.message_index_length, file, ci.chunk_start_offset)

@@ -112,7 +112,7 @@ class AccelerationRecord:
         units = set(self.units.values())
         return units.pop() if len(units) == 1 else None
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """JSON-ready description of the record (no samples): where it came from and how it was read.
 
         ``axes`` maps each axis to its column, its unit in the file and whether the header named it.

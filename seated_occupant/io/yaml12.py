@@ -36,7 +36,7 @@ _NAN = re.compile(r"\.(nan|NaN|NAN)")
 _MAX_DIGITS = 4300  # Python's own limit for int(str); longer is not a number anyone meant
 
 
-def resolve_plain_scalar(text: str) -> Any:
+def resolve_plain_scalar(text: str) -> Any:  # Any: parsed YAML values of any type
     """The value of an unquoted YAML 1.2 scalar under the core schema (null, bool, int, float or str)."""
     if _NULL.fullmatch(text):
         return None
@@ -114,7 +114,7 @@ def read_flat_mapping(path: str | Path, *, what: str) -> FlatMapping:
     return FlatMapping(values, lines, root.start_mark.line + 1, root.end_mark.line + 1)
 
 
-def _scalar(node: Any, where: str) -> Any:
+def _scalar(node: Any, where: str) -> Any:  # Any: parsed YAML values of any type
     tag = str(node.tag)
     if node.style is None and tag in (_CORE + "int", _CORE + "float", _CORE + "bool", _CORE + "null",
                                       _CORE + "str"):
@@ -126,7 +126,7 @@ def _scalar(node: Any, where: str) -> Any:
     raise ConfigFileError(f"{where} line {node.start_mark.line + 1}: tag {describe(tag)}, expected a plain value")
 
 
-def _kind(node: Any) -> str:
+def _kind(node: Any) -> str:  # Any: parsed YAML values of any type
     from ruamel.yaml.nodes import MappingNode, SequenceNode
 
     if isinstance(node, SequenceNode):

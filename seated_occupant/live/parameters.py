@@ -61,7 +61,7 @@ class ParameterSpec(NamedTuple):
     runtime: bool
     description: str
 
-    def check(self, value: object) -> Any:
+    def check(self, value: object) -> Any:  # Any: parameter values of mixed types
         """``value`` converted to the setting's Python type, or ParameterError naming setting and value (in the
         message style of :mod:`seated_occupant._checks`)."""
         what = f"parameter {self.name!r}"
@@ -102,6 +102,7 @@ def _num(value: float | None) -> str:
     return "-inf" if value is None else f"{value:g}"
 
 
+# Any: parameter values of mixed types
 def _p(name: str, kind: ParameterType, default: Any, unit: str, description: str, *, low: float | None = None,
        high: float | None = None, choices: tuple[str, ...] = (), runtime: bool = False) -> ParameterSpec:
     return ParameterSpec(name, kind, default, unit, low, high, choices, runtime, description)
@@ -215,7 +216,7 @@ class LiveSettings:
                                         coherence_threshold=self.sth_coherence_threshold)
 
     @classmethod
-    def from_mapping(cls, values: Mapping[str, Any]) -> LiveSettings:
+    def from_mapping(cls, values: Mapping[str, Any]) -> LiveSettings:  # Any: JSON/YAML-ready values of mixed types
         """Settings from ``{name: value}`` (missing names take their defaults); unknown names are refused."""
         unknown = sorted(set(values) - set(PARAMETERS))
         if unknown:
@@ -223,14 +224,14 @@ class LiveSettings:
                                  f"{', '.join(PARAMETERS)}")
         return cls(**dict(values))
 
-    def replace(self, **changes: Any) -> LiveSettings:
+    def replace(self, **changes: Any) -> LiveSettings:  # Any: parameter values of mixed types
         """A copy with ``changes`` applied and validated."""
         unknown = sorted(set(changes) - set(PARAMETERS))
         if unknown:
             raise ParameterError(f"unknown parameter(s) {', '.join(map(repr, unknown))}")
         return dataclasses.replace(self, **changes)
 
-    def runtime_change(self, **changes: Any) -> LiveSettings:
+    def runtime_change(self, **changes: Any) -> LiveSettings:  # Any: parameter values of mixed types
         """Like :meth:`replace`, but refuses a setting that cannot change while running (naming it)."""
         for name, value in changes.items():
             spec = PARAMETERS.get(name)
@@ -300,6 +301,6 @@ def markdown_table() -> str:
     return "\n".join(rows)
 
 
-def yaml_defaults(node_name: str = "occupant_node") -> dict[str, Any]:
+def yaml_defaults(node_name: str = "occupant_node") -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
     """``--params-file`` content with every parameter at its default: ``{node: {ros__parameters: {...}}}``."""
     return {node_name: {"ros__parameters": {s.name: s.default for s in PARAMETER_TABLE}}}

@@ -263,7 +263,7 @@ class OccupantParameters:
         """Paper posture (seat pan, backrest, head) angles from the horizontal, rad."""
         return (self.seat_pan_angle, self.backrest_angle, self.head_angle)
 
-    def replace(self, **changes: Any) -> OccupantParameters:
+    def replace(self, **changes: Any) -> OccupantParameters:  # Any: parameter values of mixed types
         """Return a copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
@@ -281,7 +281,7 @@ class OccupantParameters:
         """Return a copy with every damper set to zero (for energy checks)."""
         return self.replace(**dict.fromkeys(ELEMENT_DAMPER_FIELDS, 0.0))
 
-    def to_mapping(self) -> dict[str, Any]:
+    def to_mapping(self) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """Return the parameters as a plain mapping (enums as their file strings), the file format."""
         out: dict[str, Any] = {"name": self.name}
         out.update({spec.name: getattr(self, spec.name) for spec in PARAMETER_TABLE})
@@ -289,7 +289,7 @@ class OccupantParameters:
         return out
 
 
-def _as_enum(key: str, value: object, enum_type: type[Enum]) -> Any:
+def _as_enum(key: str, value: object, enum_type: type[Enum]) -> Any:  # Any: parameter values of mixed types
     if isinstance(value, enum_type):
         return value
     allowed = ", ".join(repr(m.value) for m in enum_type)
@@ -315,7 +315,7 @@ class ParameterSource:
 
 
 def occupant_from_mapping(data: Mapping[str, Any], *, source: str | ParameterSource = "occupant mapping",
-                          ) -> OccupantParameters:
+                          ) -> OccupantParameters:  # Any: JSON/YAML-ready values of mixed types
     """Build validated parameters from a mapping; every key of :data:`PARAMETER_TABLE` is required.
 
     ``source``: a name for messages, or the :class:`ParameterSource` of a file (messages then name the

@@ -242,6 +242,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         linear_sth=linear_sth, claimed=claimed)
 
 
+# Any: the pipeline's status record; JSON-ready metrics
 def _require_usable(bag: Path, topic: str, samples: int, status: Any, metrics: dict[str, Any] | None) -> None:
     """InputSignalError naming the topic and what it lacks when nothing of it can be assessed (as the comfort
     command refuses a CSV record too short for the metrics): never an empty result passed off as done."""

@@ -32,7 +32,7 @@ class TopicComparison(NamedTuple):
     relative_difference: float
 
 
-def _numbers(message: Any) -> np.ndarray:
+def _numbers(message: Any) -> np.ndarray:  # Any: decoded rosbags messages are untyped
     if hasattr(message, "markers"):
         return np.array([[p.x, p.y, p.z] for m in message.markers for p in m.points], dtype=np.float64).ravel()
     if hasattr(message, "position"):
@@ -45,7 +45,7 @@ def _numbers(message: Any) -> np.ndarray:
     return np.asarray(getattr(message, "data", ()), dtype=np.float64)
 
 
-def _stamp(message: Any, index: int) -> int:
+def _stamp(message: Any, index: int) -> int:  # Any: decoded rosbags messages are untyped
     header = getattr(message, "header", None)
     if header is None and getattr(message, "markers", None):
         header = message.markers[0].header

@@ -26,7 +26,7 @@ class InputWait:
     "nothing arrived" at once and the executor takes over.
     """
 
-    def __init__(self, subscription: Any, context: Any) -> None:
+    def __init__(self, subscription: Any, context: Any) -> None:  # Any: rclpy and ROS message objects are untyped
         self._subscription, self._context = subscription, context
         self._wait_set: Any = None
         try:
@@ -64,7 +64,7 @@ class QueueTake:
     and the executor delivers each message to the callback.
     """
 
-    def __init__(self, subscription: Any) -> None:
+    def __init__(self, subscription: Any) -> None:  # Any: rclpy and ROS message objects are untyped
         self._subscription = subscription
         handle = getattr(subscription, "handle", None)
         self._available = callable(getattr(handle, "take_message", None)) and subscription.raw
@@ -92,7 +92,7 @@ class QueueTake:
         return out
 
 
-def parameter_overrides(node: Any) -> dict[str, Any]:
+def parameter_overrides(node: Any) -> dict[str, Any]:  # Any: rclpy and ROS message objects are untyped
     """The parameter overrides rcl gave ``node`` (``-p``, ``--params-file``, ``parameter_overrides``), by name.
 
     rclpy keeps them in ``Node._parameter_overrides``. Fallback: {} (the node then sees only the values

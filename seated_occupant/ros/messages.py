@@ -43,7 +43,7 @@ def stamp_ns(stamp: Time) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def message_class(ros_type: str) -> Any:
+def message_class(ros_type: str) -> Any:  # Any: rclpy and ROS message objects are untyped
     """The rclpy message class of ``"pkg/msg/Name"``."""
     package, _, name = ros_type.split("/")
     return getattr(importlib.import_module(f"{package}.msg"), name)
@@ -114,7 +114,7 @@ class Converter:
         self._joint: dict[str, JointState] = {}
         self._accel: dict[str, AccelStamped] = {}
 
-    def __call__(self, emission: Emission) -> Any:
+    def __call__(self, emission: Emission) -> Any:  # Any: rclpy and ROS message objects are untyped
         """The message of ``emission`` (a reused object for the per-sample topics)."""
         data = emission.payload
         name = emission.topic.name
@@ -140,7 +140,7 @@ class Converter:
         return to_message(emission)
 
 
-def to_message(emission: Emission) -> Any:
+def to_message(emission: Emission) -> Any:  # Any: rclpy and ROS message objects are untyped
     """The rclpy message of an emission (its type is ``emission.topic.ros_type``)."""
     data = emission.payload
     if isinstance(data, JointStateData):

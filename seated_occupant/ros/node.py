@@ -97,7 +97,7 @@ def parameter_descriptor(spec: ParameterSpec) -> ParameterDescriptor:
     return descriptor
 
 
-def _as_declared(spec: ParameterSpec, value: Any) -> Any:
+def _as_declared(spec: ParameterSpec, value: Any) -> Any:  # Any: parameter values of mixed types
     """``value`` as the parameter's declared type where a user's typing differs harmlessly: an integer for a
     double (``-p sth_window_s:=30``, ``ros2 param set ... 30``)."""
     if spec.type is ParameterType.DOUBLE and isinstance(value, int) and not isinstance(value, bool):
@@ -108,6 +108,7 @@ def _as_declared(spec: ParameterSpec, value: Any) -> Any:
 class OccupantNode(Node):
     """Seat-floor acceleration in; occupant motion, comfort metrics, STH, markers and diagnostics out."""
 
+    # Any: rclpy Node keyword arguments of mixed types
     def __init__(self, node_name: str = "occupant_node", **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         overrides = parameter_overrides(self)
@@ -180,6 +181,7 @@ class OccupantNode(Node):
             text = " ".join(str(error).split()).split(", at /")[0]
             raise ParameterError(f"parameter {', '.join(named)}: {text}") from None
 
+    # Any: rclpy publisher keyword options of mixed types
     def _publisher(self, topic: TopicSpec, overrides: dict[str, Parameter], **options: Any) -> Publisher:
         """The publisher of one output topic, its QoS overridable (``qos_overrides./<topic>.publisher.*``)."""
         return self._overridable(topic.name, "publisher", overrides, lambda: self.create_publisher(

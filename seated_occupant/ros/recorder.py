@@ -38,7 +38,7 @@ _DRAIN_MAX = 256  # messages of one topic taken per callback, so the other topic
 HEADERLESS_QUIET_S = 0.5
 
 
-def _spec_of(profile: Any) -> QosSpec:
+def _spec_of(profile: Any) -> QosSpec:  # Any: rclpy and ROS message objects are untyped
     """QosSpec of an rclpy QoSProfile (offered by a discovered publisher)."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy
 
@@ -59,6 +59,7 @@ def _profile(spec: QosSpec) -> QosProfile:
 class OutputRecorder:
     """Records ``topics`` (absolute or relative to the recorder node's namespace) into an MCAP bag."""
 
+    # Any: rclpy and ROS message objects are untyped
     def __init__(self, node: Any, topics: Sequence[str], output: Path, *, metadata: dict[str, str],
                  force: bool = False, note: Callable[[str], None] | None = None) -> None:
         self._node, self.output = node, output

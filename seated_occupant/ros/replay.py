@@ -98,7 +98,7 @@ def leads_with_header(cls: type) -> bool:
     return next(iter(fields.items()), None) == ("header", "std_msgs/Header")
 
 
-def to_qos_profile(spec: QosSpec) -> Any:
+def to_qos_profile(spec: QosSpec) -> Any:  # Any: rclpy and ROS message objects are untyped
     """The rclpy QoSProfile of a QosSpec."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -202,6 +202,7 @@ class Player:
     (a threading.Event) ends playback between two messages; SIGINT/SIGTERM handlers set it.
     """
 
+    # Any: rclpy and ROS message objects are untyped
     def __init__(self, node: Any, bag: BagInfo, options: ReplayOptions, *, stop: threading.Event,
                  note: Callable[[str], None], plan: list[PlannedTopic] | None = None) -> None:
         self._node, self._bag, self._options, self._stop, self._note = node, bag, options, stop, note

@@ -51,7 +51,7 @@ class InputDecoder:
     """Stamp (int ns) and linear acceleration (x, y, z) of a serialized Imu or AccelStamped message, or None
     for bytes that are not one (``error`` then says why)."""
 
-    def __init__(self, msg_type: Any) -> None:
+    def __init__(self, msg_type: Any) -> None:  # Any: rclpy and ROS message objects are untyped
         if msg_type is Imu:
             self._skip, self._tail = _IMU_TO_LINEAR, _IMU_AFTER_LINEAR
         elif msg_type is AccelStamped:
