@@ -9,7 +9,6 @@ import json
 import re
 import subprocess
 import sys
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -62,14 +61,6 @@ def _manifest(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return {"tool": "seated_occupant fleet", "package_version": "0.1.0", "run_digest": "ab" * 32,
             "options": {"topic": None, "param": []}, "inputs": ["/data"], "recordings": len(keys), "counts": counts,
             "state": "complete", "started_utc": "2026-12-20T00:00:00.123456+00:00"}
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    """This module's own Chromium, closed at its end (not the session's): while a browser runs, Playwright
-    holds the main thread's event loop, and the fleet tests after this module run Dask's client there."""
-    with sys.modules["browser_harness"].launched() as chromium:
-        yield chromium
 
 
 @pytest.fixture(scope="module")

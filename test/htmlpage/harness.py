@@ -234,9 +234,12 @@ class Browser:
         return opened, context
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser() -> Iterator[Browser]:
-    """Headless Debian Chromium through Playwright, one per session; skips with the reason when unusable."""
+    """Headless Debian Chromium through Playwright, one per test module, closed at its end; skips with the
+    reason when unusable. Not one per session: while it runs, Playwright holds the main thread's event loop,
+    and later modules run asyncio there (a Dask client in the fleet tests fails with "asyncio.run() cannot
+    be called from a running event loop")."""
     with launched() as chromium:
         yield chromium
 
@@ -244,8 +247,7 @@ def browser() -> Iterator[Browser]:
 @contextlib.contextmanager
 def launched() -> Iterator[Browser]:
     """Chromium under Playwright until the block ends (skips with the reason when unusable). While it runs,
-    Playwright holds the thread's event loop: a module whose other tests run asyncio (a Dask client) in the
-    main thread overrides ``browser`` with a module-scoped fixture of this."""
+    Playwright holds the thread's event loop (hence ``browser`` per module)."""
     reason = browser_unavailable()
     if reason:
         pytest.skip(reason)
