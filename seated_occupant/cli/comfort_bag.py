@@ -58,7 +58,7 @@ def _table(report: ProcessReport, axes: str) -> str:
            f"({report.msgtype}), {report.samples} samples, "
            f"{report.duration_s:.6g} s, grid {report.grid_rate_hz:.6g} Hz",
            f"  input handled as the occupant node does (same pipeline): used {counts['used']}, dropped "
-           f"{dropped.total}" + (f" ({', '.join(f'{k} {v}' for k, v in reasons.items())})" if reasons else "")
+           f"{dropped.total}" + (f" ({', '.join(f'{k.value} {v}' for k, v in reasons.items())})" if reasons else "")
            + f", gaps bridged {counts['gaps_bridged']}, gap restarts {counts['gap_restarts']}"]
     out += [f"  damage: {line}" for line in report.damage]
     note = claims_note(report)

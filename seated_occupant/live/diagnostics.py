@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from seated_occupant.live.input_stage import Dropped
+from seated_occupant.live.drops import Dropped
 from seated_occupant.live.status import LOW_RATE_WARN_HZ, STATUS_COUNTS, PipelineStatus
 
 __all__ = ["DiagnosticData", "DiagnosticsReporter", "OK", "WARN", "ERROR", "STALE_AFTER_S"]

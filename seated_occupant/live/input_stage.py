@@ -28,82 +28,18 @@ One implementation for one sample (:meth:`InputStage.take`) and for the clean ru
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
-from enum import Enum
 from typing import NamedTuple
 
 import numpy as np
 
 from seated_occupant.errors import InputSignalError
 from seated_occupant.limits import MAX_ACCELERATION_MPS2
+from seated_occupant.live.drops import Dropped, DropReason
 from seated_occupant.live.outputs import EventKind, EventLevel, PipelineEvent
 from seated_occupant.live.parameters import LiveSettings
 
-__all__ = ["Admitted", "DropReason", "Dropped", "InputCounts", "InputStage"]
-
-
-class DropReason(str, Enum):
-    """Why the input stage dropped a sample; ``InputCounts.dropped_<value>`` counts it."""
-
-    NON_FINITE = "non_finite"
-    OUT_OF_RANGE = "out_of_range"
-    BACKWARDS = "backwards"
-    AHEAD = "ahead"
-    DUPLICATE = "duplicate"
-    NO_STAMP = "no_stamp"  # zero stamp without a receive time, or a negative stamp
-    UNDECODABLE = "undecodable"  # messages that could not be read (counted by the node's decoder)
-
-    @property
-    def count_name(self) -> str:
-        """The :class:`InputCounts` field that counts this reason, e.g. ``dropped_non_finite``."""
-        return f"dropped_{self.value}"
-
-    @property
-    def words(self) -> str:
-        """The reason in words, e.g. ``non finite``."""
-        return self.value.replace("_", " ")
-
-
-class Dropped(NamedTuple):
-    """Samples the input rules dropped, by reason (:class:`DropReason`, in its order): the one accounting of
-    drops that diagnostics, reports and tables use (:meth:`InputCounts.drops`)."""
-
-    non_finite: int = 0
-    out_of_range: int = 0
-    backwards: int = 0
-    ahead: int = 0
-    duplicate: int = 0
-    no_stamp: int = 0
-    undecodable: int = 0
-
-    @classmethod
-    def from_counts(cls, counts: Mapping[str, int]) -> Dropped:
-        """The drops in a ``{count name: n}`` mapping (``InputCounts``' names, e.g. report.json's ``input``)."""
-        return cls(*(int(counts.get(reason.count_name, 0)) for reason in DropReason))
-
-    @property
-    def total(self) -> int:
-        """Samples dropped for any reason."""
-        return sum(self)
-
-    @property
-    def invalid(self) -> int:
-        """Dropped for their value (non-finite, out of range)."""
-        return self.non_finite + self.out_of_range
-
-    @property
-    def by_stamp(self) -> int:
-        """Dropped for their stamp (backwards, ahead, duplicate, none)."""
-        return self.backwards + self.ahead + self.duplicate + self.no_stamp
-
-    def by_reason(self) -> dict[DropReason, int]:
-        """``{reason: n}`` of every reason, in :class:`DropReason` order."""
-        return dict(zip(DropReason, self, strict=True))
-
-    def describe(self) -> str:
-        """The non-zero counts in words, e.g. ``2 non finite, 1 backwards`` (empty when none)."""
-        return ", ".join(f"{n} {reason.words}" for reason, n in self.by_reason().items() if n)
+__all__ = ["Admitted", "InputCounts", "InputStage"]
 
 
 @dataclass

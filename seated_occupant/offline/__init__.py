@@ -2,7 +2,7 @@
 
 Modules, each knowing only those above it:
     files: what ``process`` writes, by name (light: the command checks its folders first).
-    accounting: the dropped samples by reason and the accounting totals (one rule for every count).
+    accounting: the accounting totals of a report (from the one count of drops, ``live.drops.Dropped``).
     bag_process: the live pipeline over a bag (:func:`process_bag`): output bag, :class:`ProcessResult`.
     location_report, report: :class:`ProcessReport`, the typed report of one recording (report.json):
         built from a ProcessResult, written, read back; its STH-peak rule and dropped counts.
@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 from seated_occupant._lazy import lazy_exports
 
 if TYPE_CHECKING:
-    from seated_occupant.offline.accounting import Accounting, DroppedSamples
+    from seated_occupant.offline.accounting import Accounting
     from seated_occupant.offline.bag_process import (
         ProcessOptions,
         ProcessResult,
@@ -44,7 +44,7 @@ if TYPE_CHECKING:
     from seated_occupant.offline.report import ProcessReport, SthPeak, SthPeakSource
 
 _HOMES = {
-    "accounting": ("Accounting", "DroppedSamples"),
+    "accounting": ("Accounting",),
     "bag_process": ("ProcessOptions", "ProcessResult", "choose_topic", "live_settings", "occupant_provenance",
                     "process_bag"),
     "compare": ("TopicComparison", "compare_output_bags"),
@@ -59,7 +59,6 @@ __all__ = [
     "REPORT_FILE",
     "Accounting",
     "AxisValues",
-    "DroppedSamples",
     "HealthValues",
     "LocationReport",
     "ProcessOptions",

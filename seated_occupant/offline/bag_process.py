@@ -42,11 +42,11 @@ from seated_occupant.io.bag_writer import BagWriter, TopicSpec
 from seated_occupant.io.digest import file_sha256
 from seated_occupant.io.emission_cdr import EmissionEncoder
 from seated_occupant.live import topics as T
+from seated_occupant.live.drops import Dropped
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
-from seated_occupant.offline.accounting import DroppedSamples
 
 __all__ = ["ProcessOptions", "ProcessResult", "choose_topic", "live_settings", "occupant_provenance", "process_bag"]
 
@@ -247,7 +247,7 @@ def _require_usable(bag: Path, topic: str, samples: int, status: Any, metrics: d
         return
     if samples == 0:
         raise InputSignalError(f"{bag}: topic {topic} holds no messages; nothing to assess")
-    dropped = DroppedSamples.of(status.counts()).describe()
+    dropped = Dropped.from_counts(status.counts()).describe()
     raise InputSignalError(f"{bag}: topic {topic}: {samples} messages read, {status.used} usable"
                            + (f" (dropped: {dropped})" if dropped else "")
                            + f"; the metrics need at least 1 s of usable samples, and {RATE_ESTIMATE_INTERVALS + 1} "

@@ -30,8 +30,9 @@ from typing import TYPE_CHECKING
 
 from seated_occupant import __version__
 from seated_occupant.errors import ReportFormatError
+from seated_occupant.live.drops import Dropped
 from seated_occupant.offline._json import JsonObject, JsonValue, Reader
-from seated_occupant.offline.accounting import Accounting, DroppedSamples
+from seated_occupant.offline.accounting import Accounting
 from seated_occupant.offline.location_report import LocationReport
 
 if TYPE_CHECKING:
@@ -202,9 +203,9 @@ class ProcessReport:
             return SthPeak(self.live_sth_peak.frequency_hz, self.live_sth_peak.gain, SthPeakSource.LIVE_WINDOW)
         return None
 
-    def dropped(self) -> DroppedSamples:
-        """The samples dropped, by reason (every ``dropped_*`` count of ``input``)."""
-        return DroppedSamples.of(self.input)
+    def dropped(self) -> Dropped:
+        """The samples dropped, by reason (the ``dropped_*`` counts of ``input``)."""
+        return Dropped.from_counts(self.input)
 
     def sensor_location(self) -> LocationReport | None:
         """The location of the sensor (``floor`` or ``seat``), where it was assessed."""

@@ -22,7 +22,8 @@ from typing import Any
 import pytest
 
 from seated_occupant.errors import ReportFormatError
-from seated_occupant.offline.accounting import Accounting, DroppedSamples
+from seated_occupant.live.drops import Dropped
+from seated_occupant.offline.accounting import Accounting
 from seated_occupant.offline.report import ProcessReport, SthPeakSource
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
@@ -143,7 +144,7 @@ def test_dropped_samples_are_every_dropped_count_and_the_accounting_splits_them(
               "dropped_backwards": 4, "dropped_ahead": 1, "dropped_duplicate": 6, "dropped_no_stamp": 0,
               "dropped_undecodable": 4, "zero_stamps": 9, "gaps_bridged": 2, "gap_restarts": 1,
               "backward_restarts": 1, "divergence_restarts": 0, "resets": 1}
-    dropped = DroppedSamples.of(counts)
+    dropped = Dropped.from_counts(counts)
     assert dropped.total == 20 == counts["received"] - counts["used"] and dropped.invalid == 5
     assert dropped.describe() == "3 non finite, 2 out of range, 4 backwards, 1 ahead, 6 duplicate, 4 undecodable"
     accounting = Accounting.of(counts)
