@@ -25,6 +25,7 @@ API::
     pipeline.reset()                 # occupant to equilibrium, metrics and doses to zero
     pipeline.update_settings(metrics_period_s=0.5)   # run-time changeable settings only
     pipeline.topics                  # the TopicSpec of every topic it may emit
+    pipeline.layout_samples()        # a zero emission of each fixed-layout kind (the node's wire layouts)
 
 The rules are the stages': the input rules (values, zero stamps, the timeline, rotation and gravity) in
 :mod:`.input_stage`; a gap up to ``max_gap_s`` is bridged by the first-order hold of the model and of the
@@ -164,6 +165,11 @@ class LivePipeline:
         """The last snapshot of ``kind`` a scheduled stage gave (e.g. ``SthSnapshot``), or None before one."""
         found = self._latest.get(kind)
         return found if isinstance(found, kind) else None
+
+    def layout_samples(self) -> list[Emission]:
+        """One emission of every fixed-layout kind this pipeline emits, numbers zero, from its own emission
+        step (the node builds its wire layouts from them before the first sample)."""
+        return self._emitter.layout_samples(self.model)
 
     def metrics(self) -> dict[str, LocationMetrics] | None:
         """Metrics of every location (``floor``/``seat``, ``head``, ``trunk``) over the covered time so far,

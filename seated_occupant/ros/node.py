@@ -44,7 +44,6 @@ from std_srvs.srv import Trigger
 
 from seated_occupant.errors import ParameterError
 from seated_occupant.live.diagnostics import DiagnosticsReporter
-from seated_occupant.live.emission import Emitter
 from seated_occupant.live.log_throttle import LogThrottle
 from seated_occupant.live.outputs import ColumnarOutput, Emission, EventKind, EventLevel, PipelineEvent, PipelineOutput
 from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSettings, ParameterSpec, ParameterType
@@ -140,7 +139,7 @@ class OccupantNode(Node):
         self._diagnostics_pub = self._publisher(DIAGNOSTICS, overrides)
         self._convert = Converter()
         self._encode = WireEncoder()
-        self._encode.prepare(Emitter(settings).layout_samples(model))
+        self._encode.prepare(self._pipeline.layout_samples())
         self._reset_srv = self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_pre_set_parameters_callback(self._coerce_parameters)
         self.add_on_set_parameters_callback(self._check_parameters)
