@@ -45,7 +45,7 @@ from seated_occupant.live import topics as T
 from seated_occupant.live.drops import Dropped
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
-from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthSnapshot
+from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
 
 __all__ = ["ProcessOptions", "ProcessResult", "choose_topic", "live_settings", "occupant_provenance", "process_bag"]
@@ -111,8 +111,8 @@ class ProcessResult:
     envelopes: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
     running_rms: dict[str, tuple[np.ndarray, np.ndarray]]
     sth_whole_record: TransmissibilityEstimate | None  # floor z to head vertical; None below min_averages
-    sth_peak: dict[str, float] | None
-    linear_sth: np.ndarray | None
+    sth_peak: SthPeak | None  # the live STH's last peak (occupant/sth/peak); None without one
+    linear_sth: np.ndarray | None  # the pipeline's LinearSth curve (3, F): frequency_hz, gain, phase_rad
     claimed: dict[str, Any] = field(default_factory=dict)  # what the bag's metadata says: source, duration, count
 
 
@@ -167,7 +167,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     envelopes = {k: _Envelope(info.start_ns, info.end_ns) for k in ("floor", "head", "trunk")}
     series: dict[str, tuple[list[int], list[float]]] = {}
     whole_record: RecordTransmissibility | None = None
-    sth_peak: dict[str, float] | None = None
+    sth_peak: SthPeak | None = None
     linear_sth: np.ndarray | None = None
     samples = 0
     first_ns: int | None = None  # log times of the samples read: the duration is what was read
@@ -217,7 +217,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                     values.append(at_location.running_rms[2])
             for sth in out.of(SthSnapshot):
                 if sth.peak is not None:  # the live peak published last
-                    sth_peak = sth.peak._asdict()
+                    sth_peak = sth.peak
             for linear in out.of(LinearSth):
                 linear_sth = linear.curve
             if progress is not None:
