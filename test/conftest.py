@@ -7,7 +7,9 @@ import os
 import shlex
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -89,3 +91,39 @@ def read_only(tmp_path_factory: pytest.TempPathFactory) -> type[ReadOnly]:
         if done.returncode != 0:
             pytest.skip(f"cannot make a read-only folder as root (unshare --mount, mount --bind): {done.stderr}")
     return ReadOnly
+
+
+def _write_process_report(path: Path, *, sensor: str, rms: dict[str, float], vdv: dict[str, float],
+                          measured_s: float, spinal_dose: float | None = None, recording: str = "/data/drive") -> Path:
+    """A whole report.json made by ``ProcessReport`` (as ``process`` writes one) whose sensor location holds the
+    given a_w and VDV per axis (``{"z": 0.5}``), measured time and, where given, ISO 2631-5 dose D_z."""
+    from seated_occupant.live.status import STATUS_COUNTS
+    from seated_occupant.offline.accounting import Accounting
+    from seated_occupant.offline.location_report import LocationReport
+    from seated_occupant.offline.report import ProcessReport
+
+    rate_hz = 1000.0
+    samples = int(measured_s * rate_hz)
+    entry: dict[str, Any] = {"measured_s": measured_s, "location": f"seat {sensor}", "axes": {
+        a: {"weighting": "Wk" if a == "z" else "Wd", "metrics": {"rms": {"value": rms[a], "unit": "m/s^2"},
+                                                              "vdv": {"value": vdv[a], "unit": "m/s^1.75"}}}
+        for a in rms}}
+    if spinal_dose is not None:
+        entry["spinal_dose"] = {"D_z": {"value": spinal_dose, "unit": "m/s^2"}}
+    counts = {**dict.fromkeys(STATUS_COUNTS, 0), "received": samples, "used": samples}
+    report = ProcessReport(
+        file=recording, topic="/imu", msgtype="sensor_msgs/msg/Imu", output_bag=None, samples=samples,
+        duration_s=measured_s, grid_rate_hz=rate_hz, claims=None, processing_s=None, input=counts,
+        accounting=Accounting.of(counts), damage=(), sensor=sensor,
+        locations={sensor: LocationReport.of(sensor, entry)},
+        live_sth_peak=None, messages_written={}, provenance=None)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(report.to_json(), encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="session")
+def write_process_report() -> Callable[..., Path]:
+    """``write_process_report(path, sensor=, rms=, vdv=, measured_s=, spinal_dose=None, recording=)``: a whole
+    report.json made by ``ProcessReport`` at ``path``, with the given values at the sensor location."""
+    return _write_process_report

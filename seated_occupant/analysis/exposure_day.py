@@ -13,8 +13,8 @@ Each operation's recording is measured where it is:
   (:func:`~seated_occupant.comfort.assessment.assess_record`: Wd x, y, Wk z) and, at 160 Hz or more, the
   ISO 2631-5 dose D_z of z by Formula 2 (the FFT path, :func:`~seated_occupant.comfort.spinal_dose.record_spinal_dose`);
 - a CSV record: the same on the record as :func:`~seated_occupant.io.records.read_acceleration_csv` reads it;
-- a ``process`` report.json: its sensor location's a_w, VDV and measured time
-  (:mod:`~seated_occupant.analysis.report_measurement`).
+- a ``process`` report.json: its sensor location's a_w, VDV, measured time and D_z where it has one, read
+  by :meth:`~seated_occupant.offline.report.ProcessReport.read` (:mod:`~seated_occupant.analysis.report_measurement`).
 
 The day is :func:`~seated_occupant.comfort.daily_exposure.daily_exposure` of the operations. Every error
 names the operation (:class:`OperationError`, a :class:`~seated_occupant.errors.InputSignalError`); a

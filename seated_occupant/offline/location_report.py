@@ -6,7 +6,8 @@ location, notes, per-axis weighting and metrics with units, the total value or t
 with the reason it is not one, MSDV, comfort reactions and, at the sensor location, the health assessment).
 :class:`LocationReport` carries that entry as the comfort layer wrote it (the one writer of the layout, so
 report.json and ``comfort --json`` cannot drift apart) and reads from it, checked and typed, the values that
-the summary, the fleet table and the commands use. Light: no numpy.
+the summary, the fleet table and the commands use, and the ISO 2631-5 dose ``spinal_dose.D_z`` where an
+entry has one (the daily exposure adds it up). Light: no numpy.
 """
 
 from __future__ import annotations
@@ -82,6 +83,7 @@ class LocationReport:
     msdv: float | None  # motion sickness dose value, m/s^1.5 (vertical, Wf)
     comfort_reactions: tuple[str, ...]
     health: HealthValues | None
+    spinal_dose: float | None = None  # ISO 2631-5 D_z (m/s^2) where the entry has one (``exposure`` uses it)
 
     @classmethod
     def read(cls, name: str, entry: Reader) -> LocationReport:
@@ -103,7 +105,7 @@ class LocationReport:
                    weighted_rss=None if rss is None else rss.number("value"),
                    msdv=None if msdv is None else msdv.number("value"),
                    comfort_reactions=() if comfort is None else comfort.texts("reactions"),
-                   health=_health(entry.child("health")))
+                   health=_health(entry.child("health")), spinal_dose=_spinal_dose(entry))
 
     @classmethod
     def of(cls, name: str, entry: JsonObject) -> LocationReport:
@@ -113,6 +115,16 @@ class LocationReport:
     def to_dict(self) -> dict[str, object]:
         """The report entry, as written."""
         return dict(self.entry)
+
+
+def _spinal_dose(entry: Reader) -> float | None:
+    """``spinal_dose.D_z``: a number, or an object with its ``value``; None where there is no ``spinal_dose``."""
+    dose = entry.child("spinal_dose")
+    if dose is None:
+        return None
+    if isinstance(dose.value.get("D_z"), Mapping):
+        return dose.require("D_z").required_number("value")
+    return dose.required_number("D_z")
 
 
 def _health(health: Reader | None) -> HealthValues | None:

@@ -1,7 +1,7 @@
 """The report of one processed recording: :class:`ProcessReport`, the one type that ``process`` writes as
 report.json, ``comfort BAG`` prints (as text, or the same JSON with ``--json``) and the fleet's rows copy;
-:meth:`ProcessReport.read` reads report.json back (``exposure`` still reads its few keys itself, in
-:mod:`seated_occupant.analysis.report_measurement`, and accepts partial reports that this reader refuses).
+:meth:`ProcessReport.read` reads report.json back, the one reader of it (``exposure`` takes its sensor
+location's values through it, :mod:`seated_occupant.analysis.report_measurement`).
 
 report.json holds, in this order: ``file``, ``topic``, ``type``, ``output_bag``; ``samples``, ``duration_s``
 and ``grid_rate_hz`` (what was read); ``bag_claims`` (what the bag's own description lists for them);

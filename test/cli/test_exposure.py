@@ -31,20 +31,12 @@ def _run(*args: object) -> subprocess.CompletedProcess[str]:
     return subprocess.run([str(BIN / "exposure"), *map(str, args)], capture_output=True, text=True, timeout=300)
 
 
-def _report(folder: Path, *, sensor: str, rms: dict[str, float], vdv: dict[str, float], measured_s: float,
-            spinal_dose: float | None = None) -> Path:
-    """A report.json as ``process`` writes it (only the keys the day reads, and a few beside them)."""
+def _report(write: Callable[..., Path], folder: Path, **values: Any) -> Path:
+    """``folder``/report.json, a whole report made by ``ProcessReport`` as ``process`` writes one
+    (``write_process_report``, test/conftest.py) with the given sensor, a_w, VDV, measured time and D_z."""
     folder.mkdir(parents=True)
-    location: dict[str, Any] = {"measured_s": measured_s, "location": "seat floor", "axes": {
-        a: {"weighting": "Wk" if a == "z" else "Wd", "metrics": {"rms": {"value": rms[a], "unit": "m/s^2"},
-                                                              "vdv": {"value": vdv[a], "unit": "m/s^1.75"}}}
-        for a in rms}}
-    if spinal_dose is not None:
-        location["spinal_dose"] = {"D_z": {"value": spinal_dose, "unit": "m/s^2"}}
-    path = folder / "report.json"
-    path.write_text(json.dumps({"file": f"/data/{folder.name}", "sensor": sensor, "duration_s": measured_s,
-                                "locations": {sensor: location}}), encoding="utf-8")
-    return path
+    written: Path = write(folder / "report.json", recording=f"/data/{folder.name}", **values)
+    return written
 
 
 # The day of docs/exposure.md section 4 (a_w without k; VDV over T_meas), with small values on the other axes.
@@ -57,13 +49,14 @@ DAY: dict[str, dict[str, Any]] = {
 
 
 @pytest.fixture(scope="module")
-def day(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
+def day(tmp_path_factory: pytest.TempPathFactory,
+        write_process_report: Callable[..., Path]) -> tuple[Path, dict[str, Any]]:
     """exposure day.csv --out OUT --operator ... on the three operations; (OUT, exposure.json)."""
     root = tmp_path_factory.mktemp("day")
     rows = []
     for name, op in DAY.items():
-        _report(root / "p" / name, sensor="floor", rms=op["rms"], vdv=op["vdv"], measured_s=op["measured_s"],
-                spinal_dose=op.get("spinal_dose"))
+        _report(write_process_report, root / "p" / name, sensor="floor", rms=op["rms"], vdv=op["vdv"],
+                measured_s=op["measured_s"], spinal_dose=op.get("spinal_dose"))
         rows.append(f"p/{name}/report.json,{op['time_h'] * 60:g}min")
     (root / "day.csv").write_text("# the worked day\nrecording,duration,days_per_year\n" + f"{rows[0]},220\n"
                                   + "\n".join(rows[1:]) + "\n", encoding="utf-8")
@@ -176,13 +169,17 @@ def _in_process(capsys: pytest.CaptureFixture[str], *args: object) -> subprocess
     return subprocess.CompletedProcess(["exposure", *map(str, args)], code, captured.out, captured.err)
 
 
-def test_bad_input_exits_2_in_one_line_naming_the_operation(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    a = _report(tmp_path / "p" / "drive_a", sensor="floor", rms={"z": 0.5}, vdv={"z": 4.0}, measured_s=600.0)
-    s = _report(tmp_path / "p" / "drive_s", sensor="seat", rms={"z": 0.5}, vdv={"z": 4.0}, measured_s=600.0)
-    broken = tmp_path / "p" / "drive_b" / "report.json"
-    broken.parent.mkdir()
-    broken.write_text(json.dumps({"sensor": "floor", "locations": {"floor": {"measured_s": 60.0, "axes": {
-        "z": {"metrics": {"rms": {"value": 0.3}}}}}}}), encoding="utf-8")
+def test_bad_input_exits_2_in_one_line_naming_the_operation(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                            write_process_report: Callable[..., Path]) -> None:
+    a, s, broken = (_report(write_process_report, tmp_path / "p" / name, sensor=sensor, rms={"z": 0.5},
+                            vdv={"z": 4.0}, measured_s=600.0)
+                    for name, sensor in (("drive_a", "floor"), ("drive_s", "seat"), ("drive_b", "floor")))
+    document = json.loads(broken.read_text(encoding="utf-8"))
+    del document["locations"]["floor"]["axes"]["z"]["metrics"]["vdv"]
+    broken.write_text(json.dumps(document), encoding="utf-8")
+    partial = tmp_path / "p" / "drive_p" / "report.json"  # not one process writes: no samples, no accounting
+    partial.parent.mkdir()
+    partial.write_text(json.dumps({"sensor": "floor", "locations": document["locations"]}), encoding="utf-8")
     out = tmp_path / "out"
     _one_line(_run(f"{a}:30h", "--out", out), 2, "operation drive_a", "'30h' is 30 h, expected at most 24 h")
     _one_line(_in_process(capsys, f"{a}:0min", "--out", out), 2, "operation drive_a", "is zero")
@@ -190,14 +187,17 @@ def test_bad_input_exits_2_in_one_line_naming_the_operation(tmp_path: Path, caps
               "one sensor location")
     _one_line(_in_process(capsys, f"{a}:2h", f"{broken}:1h", "--out", out), 2, "operation drive_b", str(broken),
               "no locations.floor.axes.z.metrics.vdv")
+    _one_line(_in_process(capsys, f"{a}:2h", f"{partial}:1h", "--out", out), 2, "operation drive_p", str(partial),
+              "accounting is missing")
     _one_line(_in_process(capsys, f"{a}:2h", f"{tmp_path / 'missing'}:1h", "--out", out), 2, "operation missing",
               "does not exist")
     assert not out.exists()
 
 
-def test_a_folder_of_the_users_is_kept_and_force_adds_beside(tmp_path: Path,
-                                                            capsys: pytest.CaptureFixture[str]) -> None:
-    a = _report(tmp_path / "p" / "drive_a", sensor="seat", rms={"z": 0.5}, vdv={"z": 4.0}, measured_s=600.0)
+def test_a_folder_of_the_users_is_kept_and_force_adds_beside(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                            write_process_report: Callable[..., Path]) -> None:
+    a = _report(write_process_report, tmp_path / "p" / "drive_a", sensor="seat", rms={"z": 0.5}, vdv={"z": 4.0},
+                measured_s=600.0)
     out = tmp_path / "out"
     out.mkdir()
     (out / "notes.txt").write_text("mine\n")
