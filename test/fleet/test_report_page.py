@@ -23,7 +23,6 @@ from seated_occupant.htmlpage import Page, Paragraph
 from seated_occupant.offline.files import output_name
 
 if TYPE_CHECKING:
-    from collections.abc import Iterator
 
     from conftest import Fleet
 
@@ -65,14 +64,6 @@ def _manifest(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return {"tool": "seated_occupant fleet", "package_version": "0.1.0", "run_digest": "ab" * 32,
             "options": {"topic": None, "param": []}, "inputs": ["/data"], "recordings": len(keys), "counts": counts,
             "state": "complete", "started_utc": "2026-12-20T00:00:00.123456+00:00"}
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    """This module's own Chromium, closed at its end (not the session's): while a browser runs, Playwright
-    holds the main thread's event loop, and the fleet tests after this module run Dask's client there."""
-    with sys.modules["browser_harness"].launched() as chromium:
-        yield chromium
 
 
 @pytest.fixture(scope="module")
