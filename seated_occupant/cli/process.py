@@ -69,7 +69,7 @@ def _parser() -> argparse.ArgumentParser:
                         "deleted or replaced: a name clash is refused)")
     parser.add_argument("--jobs", type=int, default=1, metavar="N", help="bags processed at once (default 1, at most "
                         f"{_JOBS_PER_CORE} per core)")
-    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots and report.html")
     parser.add_argument("--compare", type=path_argument, metavar="LIVE_BAG",
                         help="afterwards, compare a live node's recorded outputs (replay --record) of the same bag "
                              "with the offline ones: same stamps, max difference / r.m.s. per topic (exit 1 if "

@@ -56,12 +56,12 @@ from seated_occupant.htmlpage import (
     join_key,
     relative_href,
 )
-from seated_occupant.offline.files import REPORT_FILE, output_name
+from seated_occupant.offline.files import REPORT_FILE, REPORT_PAGE_FILE, output_name
 
 __all__ = ["RECORDING_PAGES", "REPORT_PAGE_NAME", "fleet_page", "recording_links", "write_report_page"]
 
 #: What a recording's row links to, the first that exists in its process output folder.
-RECORDING_PAGES = ("report.html", REPORT_FILE)
+RECORDING_PAGES = (REPORT_PAGE_FILE, REPORT_FILE)
 RESULTS_KEY, FLEET_KEY = "results", "fleet"
 TableRow = Mapping[str, Any]
 

@@ -6,7 +6,8 @@ Modules, each knowing only those above it:
     bag_process: the live pipeline over a bag (:func:`process_bag`): output bag, :class:`ProcessResult`.
     location_report, report: :class:`ProcessReport`, the typed report of one recording (report.json):
         built from a ProcessResult, written, read back; its STH-peak rule and dropped counts.
-    plots: the PNG plots of a recording.
+    plots: the PNG plots of a recording (and the curves they draw).
+    report_page: report.html, the recording's report to open in a browser.
     recording: ``process`` on one recording (:func:`process_recording`): the output folder.
     summary: summary.txt and summary.json over several recordings.
     compare: a live node's recorded outputs against the offline ones (``process --compare``).
@@ -38,7 +39,14 @@ if TYPE_CHECKING:
         process_bag,
     )
     from seated_occupant.offline.compare import TopicComparison, compare_output_bags
-    from seated_occupant.offline.files import OWNED_NAMES, PLOT_FILES, REPORT_FILE, output_name, owned_names
+    from seated_occupant.offline.files import (
+        OWNED_NAMES,
+        PLOT_FILES,
+        REPORT_FILE,
+        REPORT_PAGE_FILE,
+        output_name,
+        owned_names,
+    )
     from seated_occupant.offline.location_report import AxisValues, HealthValues, LocationReport
     from seated_occupant.offline.recording import process_recording
     from seated_occupant.offline.report import ProcessReport, SthPeak, SthPeakSource
@@ -48,7 +56,7 @@ _HOMES = {
     "bag_process": ("ProcessOptions", "ProcessResult", "choose_topic", "live_settings", "occupant_provenance",
                     "process_bag"),
     "compare": ("TopicComparison", "compare_output_bags"),
-    "files": ("OWNED_NAMES", "PLOT_FILES", "REPORT_FILE", "output_name", "owned_names"),
+    "files": ("OWNED_NAMES", "PLOT_FILES", "REPORT_FILE", "REPORT_PAGE_FILE", "output_name", "owned_names"),
     "location_report": ("AxisValues", "HealthValues", "LocationReport"),
     "recording": ("process_recording",),
     "report": ("ProcessReport", "SthPeak", "SthPeakSource"),
@@ -57,6 +65,7 @@ __all__ = [
     "OWNED_NAMES",
     "PLOT_FILES",
     "REPORT_FILE",
+    "REPORT_PAGE_FILE",
     "Accounting",
     "AxisValues",
     "DroppedSamples",

@@ -2,8 +2,8 @@
 
 :func:`process_recording` runs :func:`~seated_occupant.offline.bag_process.process_bag` into a staging
 folder, builds the :class:`~seated_occupant.offline.report.ProcessReport`, draws the plots
-(:mod:`.plots`) and writes report.json, and the folder is swapped in whole
-(:class:`~seated_occupant.io.outdir.OutputFolder`). It returns the report.
+(:mod:`.plots`), writes report.json and, with the plots, report.html (:mod:`.report_page`), and the folder
+is swapped in whole (:class:`~seated_occupant.io.outdir.OutputFolder`). It returns the report.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from pathlib import Path
 
 from seated_occupant.io.bag_reader import open_bag
 from seated_occupant.offline.bag_process import ProcessOptions, live_settings, process_bag
-from seated_occupant.offline.files import REPORT_FILE, owned_names
+from seated_occupant.offline.files import REPORT_FILE, REPORT_PAGE_FILE, owned_names
 from seated_occupant.offline.report import ProcessReport
 
 __all__ = ["process_recording"]
@@ -38,6 +38,7 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
     from seated_occupant import __version__
     from seated_occupant.io.outdir import OutputFolder
     from seated_occupant.offline.plots import write_plots
+    from seated_occupant.offline.report_page import write_report_page
 
     settings = live_settings(params, occupant_file=occupant_file)
     options = {"topic": topic, "namespace": namespace, "param": list(params),
@@ -61,4 +62,6 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
         drawn = tuple(str(out_dir / p.name) for p in write_plots(result, staging)) if plots else None
         report = ProcessReport.from_result(result, options=options, tool=tool, output_dir=out_dir, plots=drawn)
         (staging / REPORT_FILE).write_text(report.to_json())
+        if plots:  # the page goes with the plots: --no-plots writes report.json alone
+            write_report_page(report, result, staging / REPORT_PAGE_FILE)
     return report

@@ -54,7 +54,7 @@ def test_process_checks_the_out_folder_itself(bag: Path, tmp_path: Path) -> None
     assert _snapshot(u7) == before
 
 
-@pytest.mark.parametrize("name", ["report.json", "time_history.png", "outputs"])
+@pytest.mark.parametrize("name", ["report.json", "time_history.png", "report.html", "outputs"])
 def test_forced_process_never_replaces_a_users_file_in_the_bags_folder(bag: Path, tmp_path: Path, name: str) -> None:
     (tmp_path / "u3" / "sine").mkdir(parents=True)
     (tmp_path / "u3" / "sine" / name).write_text("the user's")
@@ -140,7 +140,8 @@ def _analyze(subcommand: str) -> Callable[[Path, Path, bool, bool], int]:
 # (command, the folder it is given relative to the target, the names it writes there and in subfolders)
 _COMMANDS: dict[str, tuple[Callable[[Path, Path, bool, bool], int], dict[str, tuple[str, ...]]]] = {
     "process": (_process, {".": ("summary.json", "summary.txt", "sine"),
-                           "sine": ("report.json", "outputs", "time_history.png", "running_rms.png")}),
+                           "sine": ("report.json", "outputs", "time_history.png", "running_rms.png",
+                                    "report.html")}),
     "model_report": (_model_report, {".": ("report.txt", "report.json", "sth.png", "modes.png")}),
     **{f"analyze {name}": (_analyze(name), {".": names}) for name, (_, names) in _ANALYZE.items()},
 }
