@@ -78,7 +78,7 @@ _METRICS = {"rms": "a_w (weighted r.m.s.)", "mtvv": "MTVV", "vdv": "VDV", "peak"
             "crest_factor": "crest factor", "mtvv_ratio": "MTVV / a_w", "vdv_ratio": "VDV / (a_w T^1/4)",
             "unweighted_mean": "mean, unweighted", "unweighted_rms": "r.m.s., unweighted",
             "unweighted_rms_about_mean": "r.m.s. about the mean, unweighted", "unweighted_peak": "peak, unweighted"}
-_SIGNALS = {"floor": "floor z as read (an IMU's specific force: gravity included)",
+_SIGNALS = {"floor": "z as read (an IMU's specific force: gravity included)",
             "head": "head vertical acceleration (model)", "trunk": "trunk vertical acceleration (model)"}
 _ACCELERATION = Axis("acceleration", "m/s^2")
 _TIME = "time from the bag start"
