@@ -57,12 +57,15 @@ if TYPE_CHECKING:
     from seated_occupant.offline.bag_process import ProcessResult
     from seated_occupant.offline.report import ProcessReport
 
-__all__ = ["ENVELOPE_BINS", "RUNNING_RMS_MAX_POINTS", "recording_page", "verdict_tone", "write_report_page"]
+__all__ = ["ENVELOPE_BINS", "PSD_DECADES", "RUNNING_RMS_MAX_POINTS", "SPECTRUM_HIGH_HZ", "recording_page",
+           "verdict_tone", "write_report_page"]
 
 #: Bins of a running r.m.s. drawn as min/max bands; below RUNNING_RMS_MAX_POINTS values (1.1 h at the
 #: default metrics period of 0.1 s) every value is drawn as a line.
 ENVELOPE_BINS = 2000
 RUNNING_RMS_MAX_POINTS = 40_000
+SPECTRUM_HIGH_HZ = 100.0  # the upper band limit of ISO 2631-1's frequency weightings
+PSD_DECADES = 8  # the weighted spectra's y axis: this many decades below their highest value
 
 _TONES = {
     **{z.value: t for z, t in ((ExposureZone.BELOW_ACTION, Tone.GOOD), (ExposureZone.ABOVE_ACTION, Tone.CAUTION),
@@ -244,9 +247,15 @@ def _transmissibility(document: Document, result: ProcessResult) -> list[Block]:
         facts += [(f"live, last window: {label}", _value(document, "sth_peak", key, unit=unit))
                   for key, label, unit in (("frequency_hz", "peak frequency", "Hz"), ("gain", "peak gain", ""),
                                            ("mean_coherence", "mean coherence in the band", ""))]
-    spectrum = Plot("frequency-weighted acceleration spectra (Wk)", spectra.frequencies_hz,
-                    [Line("floor z", spectra.floor), Line("head vertical", spectra.head)],
-                    Axis("frequency", "Hz", Scale.LOG), Axis("weighted PSD", "(m/s^2)^2/Hz", Scale.LOG))
+    # Up to Wk's band limit, and PSD_DECADES below the highest value: near Nyquist an anti-aliasing filter
+    # leaves values 30 decades down, and a log axis over 30 decades takes uPlot some 30 s to draw.
+    shown = spectra.frequencies_hz <= SPECTRUM_HIGH_HZ
+    highest = float(max(np.max(spectra.floor[shown]), np.max(spectra.head[shown])))
+    limits = (highest * 10.0**-PSD_DECADES, highest * 2.0) if np.isfinite(highest) and highest > 0 else None
+    spectrum = Plot("frequency-weighted acceleration spectra (Wk)", spectra.frequencies_hz[shown],
+                    [Line("floor z", spectra.floor[shown]), Line("head vertical", spectra.head[shown])],
+                    Axis("frequency", "Hz", Scale.LOG), Axis("weighted PSD", "(m/s^2)^2/Hz", Scale.LOG, limits=limits),
+                    caption="up to Wk's band limit of 100 Hz")
     return [plot, Facts(facts), spectrum]
 
 

@@ -48,7 +48,8 @@ def test_road_report_draws_every_curve_and_shows_report_json(open_page: Any, out
     assert opened.wait_for_plots() == 6
     settings = document["provenance"]["settings"]
     band = round(settings["sth_band_high_hz"] / settings["sth_resolution_hz"])  # bins in (0, band high]
-    spectrum = round(document["grid_rate_hz"] / 2 / settings["sth_resolution_hz"])  # bins in (0, Nyquist]
+    # bins in (0, min(Nyquist, 100 Hz)]: the weighted spectra end at Wk's band limit
+    spectrum = round(min(document["grid_rate_hz"] / 2, 100.0) / settings["sth_resolution_hz"])
     running = document["messages_written"]["/car1/comfort/floor/running_rms"]
     bins = 2000  # 14 000 samples in 2000 envelope bins: every bin holds some
     assert list(opened.plot_points().values()) == [[bins, bins]] * 3 + [[running] * 3, [band] * 3, [spectrum] * 2]
