@@ -1,13 +1,19 @@
 """Size, write time and open+draw time of the HTML pages (seated_occupant.htmlpage), against issue 21's targets.
 
 Run from the repository root: PYTHONPATH=. .venv/bin/python benchmarks/bench_html.py [--runs 5] [--keep DIR]
+[--synthetic]
 
-Pages (the demo pages of test/htmlpage/demo_pages.py, synthetic data at the real reports' sizes):
-  report 1 h   a recording of 1 h at 1 kHz: metrics tables, three min/max envelopes of 2000 bins, running
-               r.m.s. every 0.1 s (36 000 values x 3), STH with coherence and model, two spectra (2048 bins),
-               accounting, provenance
-  report 10 h  the same for 10 h (at 100 Hz: a page's size does not depend on the rate); the running r.m.s.
-               becomes min/max bands
+Pages:
+  report 1 h   process's report.html (seated_occupant.offline.report_page) of 1 h of 1 kHz road (make_bag
+               --signal road, class C, 20 m/s), processed once beforehand (process_bag, no output bag; about
+               a minute): verdicts, every metric of three locations, three min/max envelopes of 2000 bins,
+               running r.m.s. every 0.1 s (36 000 values x 3), STH with coherence and model, weighted spectra
+               (2000 bins), accounting, provenance
+  report 10 h  the same page with the result's time series stretched to 10 h (envelope times x 10, the
+               running r.m.s. repeated ten times: 360 000 values, drawn as min/max bands); a page's size does
+               not depend on the rate
+  --synthetic  both from the demo pages of test/htmlpage/demo_pages.py instead (synthetic data at the real
+               reports' sizes; no processing)
   fleet 1000   the fleet's report.html (seated_occupant.fleet.report_page, the page `fleet` writes) of a
                synthetic results table of 1000 recordings (floor, trunk and head rows; every 37th failed;
                road class and speed): the sortable, filterable table, A(8) and daily VDV distributions
@@ -27,6 +33,7 @@ upper bounds; the CPU times and ratios move less.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib.util
 import os
 import statistics
@@ -118,21 +125,58 @@ def fleet_results(recordings: int, seed: int = 21) -> list[dict[str, Any]]:
     return rows
 
 
-def bench_writes(folder: Path, runs: int) -> dict[str, Path]:
-    demo = _test_module("demo_pages")
+def processed_recording(folder: Path) -> tuple[Any, Any]:
+    """(ProcessReport, ProcessResult) of 1 h of 1 kHz road through process's pipeline (no output bag)."""
+    from seated_occupant.cli import make_bag
+    from seated_occupant.offline.bag_process import ProcessOptions, process_bag
+    from seated_occupant.offline.report import ProcessReport
+
+    bag = folder / "road_1h"
+    start = time.perf_counter()
+    if make_bag.main([str(bag), "--signal", "road", "--class", "C", "--speed", "20", "--duration", "3600", "--rate",
+                      "1000", "--seed", "21", "--quiet"]) != 0:
+        raise SystemExit("bench_html: make_bag failed")
+    made = time.perf_counter()
+    result = process_bag(bag, None, ProcessOptions(), provenance={})
+    print(f"  1 h of 1 kHz road: make_bag {made - start:.0f} s, process_bag {time.perf_counter() - made:.0f} s "
+          f"(once, not timed below)  {_load()}")
+    return ProcessReport.from_result(result, options={}, tool="bench_html"), result
+
+
+def stretched(result: Any, factor: int) -> Any:
+    """``result`` with its time series ``factor`` times as long (what a longer recording's page draws)."""
+    import numpy as np
+
+    envelopes = {k: (t * factor, low, high) for k, (t, low, high) in result.envelopes.items()}
+    running = {}
+    for k, (t, values) in result.running_rms.items():
+        step = float(np.median(np.diff(t)))
+        running[k] = (t[0] + step * np.arange(t.size * factor), np.tile(values, factor))
+    return dataclasses.replace(result, envelopes=envelopes, running_rms=running)
+
+
+def bench_writes(folder: Path, runs: int, synthetic: bool) -> dict[str, Path]:
     print(f"write (median of {runs}; data made beforehand, as process and fleet have it)")
-    signals_1h = demo.recording_signals(duration_s=3600.0, rate_hz=1000.0)
-    signals_10h = demo.recording_signals(duration_s=36000.0, rate_hz=100.0)
+    recording: dict[str, Callable[[], Page]]
+    if synthetic:
+        demo = _test_module("demo_pages")
+        signals_1h = demo.recording_signals(duration_s=3600.0, rate_hz=1000.0)
+        signals_10h = demo.recording_signals(duration_s=36000.0, rate_hz=100.0)
+        recording = {"report 1 h": lambda: demo.recording_page(signals_1h),
+                     "report 10 h": lambda: demo.recording_page(signals_10h)}
+    else:
+        from seated_occupant.offline.report_page import recording_page
+
+        report, result = processed_recording(folder)
+        result_10h = stretched(result, 10)
+        recording = {"report 1 h": lambda: recording_page(report, result),
+                     "report 10 h": lambda: recording_page(report, result_10h)}
     fleet = fleet_results(1000)
     manifest = {"tool": "seated_occupant fleet", "recordings": 1000, "state": "complete",
                 "counts": {"ok": sum(r["location"] == "floor" for r in fleet), "failed": 1000 // 37}}
     links = {r["task_key"]: f"reports/{Path(r['recording']).name}-{r['task_key'][:8]}/report.html" for r in fleet
              if r["location"] == "floor"}  # as --reports gives them (the benchmark opens the fleet page only)
-    builders: dict[str, Callable[[], Page]] = {
-        "report 1 h": lambda: demo.recording_page(signals_1h),
-        "report 10 h": lambda: demo.recording_page(signals_10h),
-        "fleet 1000": lambda: fleet_page(fleet, manifest, links),
-    }
+    builders: dict[str, Callable[[], Page]] = {**recording, "fleet 1000": lambda: fleet_page(fleet, manifest, links)}
     written = {}
     for name, build in builders.items():
         path = folder / f"{name.replace(' ', '_')}.html"
@@ -194,12 +238,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5, help="timed runs per figure (median)")
     parser.add_argument("--keep", type=Path, help="write the pages into this folder and keep them")
+    parser.add_argument("--synthetic", action="store_true", help="the recording pages from the demo pages' synthetic "
+                        "data instead of process's page of a processed 1 h recording")
     args = parser.parse_args()
     print(f"bench_html: {os.cpu_count()} cores, {_load()}")
     with tempfile.TemporaryDirectory(prefix="bench-html-") as scratch:
         folder = args.keep or Path(scratch)
         folder.mkdir(parents=True, exist_ok=True)
-        pages = bench_writes(folder, args.runs)
+        pages = bench_writes(folder, args.runs, args.synthetic)
         bench_open(pages, folder, args.runs)
     print(f"bench_html: done, {_load()}")
 
