@@ -1,7 +1,7 @@
 """The report of one processed recording: :class:`ProcessReport`, the one type that ``process`` writes as
 report.json, ``comfort BAG`` prints (as text, or the same JSON with ``--json``) and the fleet's rows copy;
-:meth:`ProcessReport.read` reads report.json back (``exposure`` still reads its few keys itself, in
-:mod:`seated_occupant.analysis.report_measurement`, and accepts partial reports that this reader refuses).
+:meth:`ProcessReport.read` reads report.json back, the one reader of it (``exposure`` takes its sensor
+location's values through it, :mod:`seated_occupant.analysis.report_measurement`).
 
 report.json holds, in this order: ``file``, ``topic``, ``type``, ``output_bag``; ``samples``, ``duration_s``
 and ``grid_rate_hz`` (what was read); ``bag_claims`` (what the bag's own description lists for them);
@@ -30,8 +30,9 @@ from typing import TYPE_CHECKING
 
 from seated_occupant import __version__
 from seated_occupant.errors import ReportFormatError
+from seated_occupant.live.drops import Dropped
 from seated_occupant.offline._json import JsonObject, JsonValue, Reader
-from seated_occupant.offline.accounting import Accounting, DroppedSamples
+from seated_occupant.offline.accounting import Accounting
 from seated_occupant.offline.location_report import LocationReport
 
 if TYPE_CHECKING:
@@ -202,9 +203,9 @@ class ProcessReport:
             return SthPeak(self.live_sth_peak.frequency_hz, self.live_sth_peak.gain, SthPeakSource.LIVE_WINDOW)
         return None
 
-    def dropped(self) -> DroppedSamples:
-        """The samples dropped, by reason (every ``dropped_*`` count of ``input``)."""
-        return DroppedSamples.of(self.input)
+    def dropped(self) -> Dropped:
+        """The samples dropped, by reason (the ``dropped_*`` counts of ``input``)."""
+        return Dropped.from_counts(self.input)
 
     def sensor_location(self) -> LocationReport | None:
         """The location of the sensor (``floor`` or ``seat``), where it was assessed."""
@@ -335,8 +336,7 @@ class ProcessReport:
             processing_s=result.elapsed_s, input=counts, accounting=Accounting.of(counts),
             damage=tuple(result.problems), sensor="floor" if result.settings.model_driven else "seat",
             locations=locations,
-            live_sth_peak=None if live is None else LiveSthPeak(live["frequency_hz"], live["gain"],
-                                                                live["mean_coherence"]),
+            live_sth_peak=None if live is None else LiveSthPeak(live.frequency_hz, live.gain, live.mean_coherence),
             messages_written=dict(result.messages_written),
             provenance=Provenance(version=__version__, occupant=OccupantProvenance(**result.occupant),
                                   settings=dataclasses.asdict(result.settings), options=options,
