@@ -177,6 +177,10 @@ def _metrics(document: Document, name: str) -> list[Block]:
                   ("not an ISO total value", _value(document, *where, "weighted_rss", "reason"))]
     if "motion_sickness" in entry:
         facts.append(("MSDV z (Wf)", _value(document, *where, "motion_sickness", "msdv", "value", unit="m/s^1.5")))
+    dose = entry.get("spinal_dose")
+    if isinstance(dose, Mapping) and "D_z" in dose:  # ISO 2631-5, where an entry carries it
+        path = ("spinal_dose", "D_z", "value") if isinstance(dose["D_z"], Mapping) else ("spinal_dose", "D_z")
+        facts.append(("ISO 2631-5 dose D_z", _value(document, *where, *path, unit="m/s^2")))
     return [Table(["metric", *axes], rows, caption=f"{name} ({entry['location']}): metrics per axis"),
             Facts(facts), Notes(entry["notes"])]
 
