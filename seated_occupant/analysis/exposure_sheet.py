@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from seated_occupant.comfort.assessment import CautionZone, ExposureZone
 from seated_occupant.htmlpage import (
     Cell,
     Column,
@@ -27,24 +26,15 @@ from seated_occupant.htmlpage import (
     Verdict,
     join_key,
 )
+from seated_occupant.offline.verdicts import verdict_tone
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
 
-__all__ = ["AXES", "TITLE", "sheet_page", "zone_tone"]
+__all__ = ["AXES", "TITLE", "sheet_page"]
 
 TITLE = "Whole-body vibration: daily exposure"
 AXES = ("x", "y", "z")
-_TONES = {ExposureZone.BELOW_ACTION.value: Tone.GOOD, ExposureZone.ABOVE_ACTION.value: Tone.CAUTION,
-          ExposureZone.ABOVE_LIMIT.value: Tone.BAD, CautionZone.BELOW.value: Tone.GOOD,
-          CautionZone.WITHIN.value: Tone.CAUTION, CautionZone.ABOVE.value: Tone.BAD}
-
-
-def zone_tone(zone: str) -> Tone:
-    """The tone of an EU or Annex B zone's words (neutral for anything else)."""
-    return _TONES.get(zone, Tone.NEUTRAL)
-
-
 def _details(document: Mapping[str, Any]) -> Facts:  # Any: JSON/YAML-ready values of mixed types
     labels = {"operator": "operator", "machine": "machine", "date": "date",
               "measurement_location": "measurement location", "instrument": "instrument"}
@@ -86,16 +76,16 @@ def _day(document: Mapping[str, Any]) -> list[Any]:  # Any: JSON/YAML-ready valu
     facts = Facts([
         ("A(8), EU basis", Value(day["daily_a8"], "day.daily_a8", unit="m/s^2")),
         ("governing axis (A(8))", Value(day["governing_axis"], "day.governing_axis")),
-        ("A(8) against 0.5 / 1.15", Verdict(zone_tone(day["a8_zone"]), day["a8_zone"], "day.a8_zone")),
+        ("A(8) against 0.5 / 1.15", Verdict(verdict_tone(day["a8_zone"]), day["a8_zone"], "day.a8_zone")),
         ("exposure points", Value(day["daily_points"], "day.daily_points")),
         ("daily VDV", Value(day["daily_vdv"], "day.daily_vdv", unit="m/s^1.75")),
         ("governing axis (VDV)", Value(day["governing_vdv_axis"], "day.governing_vdv_axis")),
-        ("VDV against 9.1 / 21", Verdict(zone_tone(day["vdv_zone"]), day["vdv_zone"], "day.vdv_zone")),
+        ("VDV against 9.1 / 21", Verdict(verdict_tone(day["vdv_zone"]), day["vdv_zone"], "day.vdv_zone")),
         ("time to the action value (A(8), this mix)", Value(day["time_to_action_h"], "day.time_to_action_h", unit="h")),
         ("time to the limit value (A(8), this mix)", Value(day["time_to_limit_h"], "day.time_to_limit_h", unit="h")),
-        ("ISO 2631-1 Annex B (r.m.s.)", Verdict(zone_tone(day["rms_caution_zone"]), day["rms_caution_zone"],
+        ("ISO 2631-1 Annex B (r.m.s.)", Verdict(verdict_tone(day["rms_caution_zone"]), day["rms_caution_zone"],
                                                 "day.rms_caution_zone")),
-        ("ISO 2631-1 Annex B (VDV)", Verdict(zone_tone(day["vdv_caution_zone"]), day["vdv_caution_zone"],
+        ("ISO 2631-1 Annex B (VDV)", Verdict(verdict_tone(day["vdv_caution_zone"]), day["vdv_caution_zone"],
                                              "day.vdv_caution_zone")),
     ])
     return [table, facts]

@@ -29,7 +29,6 @@ from seated_occupant.comfort.assessment import (
     EU_A8_LIMIT,
     EU_VDV_ACTION,
     EU_VDV_LIMIT,
-    ExposureZone,
 )
 from seated_occupant.fleet.outfolder import REPORT_PAGE_NAME, REPORTS_NAME
 from seated_occupant.fleet.schema import COLUMNS, Status
@@ -57,6 +56,7 @@ from seated_occupant.htmlpage import (
     relative_href,
 )
 from seated_occupant.offline.files import REPORT_FILE, REPORT_PAGE_FILE, output_name
+from seated_occupant.offline.verdicts import verdict_tone
 
 __all__ = ["RECORDING_PAGES", "REPORT_PAGE_NAME", "fleet_page", "recording_links", "write_report_page"]
 
@@ -66,8 +66,6 @@ RESULTS_KEY, FLEET_KEY = "results", "fleet"
 TableRow = Mapping[str, Any]
 
 _UNITS = {c.name: "" if c.unit == "1" else c.unit for c in COLUMNS}  # "1": a ratio
-_TONES = {ExposureZone.BELOW_ACTION.value: Tone.GOOD, ExposureZone.ABOVE_ACTION.value: Tone.CAUTION,
-          ExposureZone.ABOVE_LIMIT.value: Tone.BAD}
 # Value columns after the metadata: (results table column, heading, from the head's row). Kept to what a
 # fleet is sorted by: the page's open time grows with its cells (benchmarks/bench_html.py); the rest of a
 # recording's values are in results.csv and in its own report.
@@ -117,7 +115,7 @@ def _cell(rows: Sequence[TableRow], index: int | None, column: str) -> Cell:
         return None
     value = rows[index][column]
     if column.endswith("_eu_zone"):
-        return Verdict(_TONES.get(value, Tone.NEUTRAL), value, _key(index, column)) if value else None
+        return Verdict(verdict_tone(value), value, _key(index, column)) if value else None
     return Value(value, _key(index, column))
 
 

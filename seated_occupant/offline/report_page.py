@@ -24,7 +24,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from seated_occupant.comfort.assessment import CautionZone, ComfortReaction, ExposureZone
 from seated_occupant.htmlpage import (
     Axis,
     Band,
@@ -52,13 +51,14 @@ from seated_occupant.htmlpage import (
     time_history,
 )
 from seated_occupant.offline.plots import sth_curves, weighted_spectra
+from seated_occupant.offline.verdicts import verdict_tone
 
 if TYPE_CHECKING:
     from seated_occupant.offline.bag_process import ProcessResult
     from seated_occupant.offline.report import ProcessReport
 
 __all__ = ["ENVELOPE_BINS", "PSD_DECADES", "RUNNING_RMS_MAX_POINTS", "SPECTRUM_HIGH_HZ", "recording_page",
-           "verdict_tone", "write_report_page"]
+           "write_report_page"]
 
 #: Bins of a running r.m.s. drawn as min/max bands; below RUNNING_RMS_MAX_POINTS values (1.1 h at the
 #: default metrics period of 0.1 s) every value is drawn as a line.
@@ -67,16 +67,6 @@ RUNNING_RMS_MAX_POINTS = 40_000
 SPECTRUM_HIGH_HZ = 100.0  # the upper band limit of ISO 2631-1's frequency weightings
 PSD_DECADES = 8  # the weighted spectra's y axis: this many decades below their highest value
 
-_TONES = {
-    **{z.value: t for z, t in ((ExposureZone.BELOW_ACTION, Tone.GOOD), (ExposureZone.ABOVE_ACTION, Tone.CAUTION),
-                               (ExposureZone.ABOVE_LIMIT, Tone.BAD))},
-    **{z.value: t for z, t in ((CautionZone.BELOW, Tone.GOOD), (CautionZone.WITHIN, Tone.CAUTION),
-                               (CautionZone.ABOVE, Tone.BAD))},
-    # ISO 2631-1 C.2.3 likely reactions: the two mildest good, the middle two caution, the two worst bad.
-    **{r.label: Tone.GOOD for r in (ComfortReaction.NOT_UNCOMFORTABLE, ComfortReaction.A_LITTLE_UNCOMFORTABLE)},
-    **{r.label: Tone.CAUTION for r in (ComfortReaction.FAIRLY_UNCOMFORTABLE, ComfortReaction.UNCOMFORTABLE)},
-    **{r.label: Tone.BAD for r in (ComfortReaction.VERY_UNCOMFORTABLE, ComfortReaction.EXTREMELY_UNCOMFORTABLE)},
-}
 _METRICS = {"rms": "a_w (weighted r.m.s.)", "mtvv": "MTVV", "vdv": "VDV", "peak": "weighted peak",
             "crest_factor": "crest factor", "mtvv_ratio": "MTVV / a_w", "vdv_ratio": "VDV / (a_w T^1/4)",
             "unweighted_mean": "mean, unweighted", "unweighted_rms": "r.m.s., unweighted",
@@ -86,11 +76,6 @@ _SIGNALS = {"floor": "z as read (an IMU's specific force: gravity included)",
 _ACCELERATION = Axis("acceleration", "m/s^2")
 _TIME = "time from the bag start"
 Document = Mapping[str, Any]
-
-
-def verdict_tone(words: str) -> Tone:
-    """The tone of an EU 2002/44/EC zone, an ISO 2631-1 Annex B caution zone or a C.2.3 comfort reaction."""
-    return _TONES.get(words, Tone.NEUTRAL)
 
 
 def _value(document: Document, *path: str | int, unit: str = "", digits: int | None = 3) -> Value:
