@@ -16,12 +16,16 @@ Pages:
                reports' sizes; no processing)
   fleet 1000   the fleet's report.html (seated_occupant.fleet.report_page, the page `fleet` writes) of a
                synthetic results table of 1000 recordings (floor, trunk and head rows; every 37th failed;
-               road class and speed): the sortable, filterable table, A(8) and daily VDV distributions
+               road class and speed): the sortable, filterable, paged table (50 rows in the DOM, the rest
+               as data), A(8) and daily VDV distributions
+  fleet all    the same page with every row of its table in the DOM at once (rows per page "all"), as the
+               table was before it was paged: the baseline of the paging
 
   write        median of N runs of building the page from its data and writing it (wall, and CPU of this
                process); baseline: writing the same bytes to a file in one call (ratio page / baseline)
-  open+draw    median of N runs (one warm-up discarded) in headless Chromium, one browser, a fresh context
-               per run (test/htmlpage/harness.py: Debian's /usr/bin/chromium, network blocked): from goto
+  open+draw    median of N runs (one warm-up discarded) in headless Chromium, the pages in turn (run 1 of
+               every page, then run 2, ...: a change of the machine's load hits them alike), one browser, a
+               fresh context per run (test/htmlpage/harness.py: Debian's /usr/bin/chromium, network blocked): from goto
                until every plot drew plus two frames (the context's creation before it not counted); CPU
                is user+sys of Chromium's processes over the run.
                Baseline: a blank page opened the same way (ratio page / blank).
@@ -52,7 +56,8 @@ if TYPE_CHECKING:
 
 REPO = Path(__file__).resolve().parents[1]
 MB = 1e6
-TARGETS = {"report 1 h": (5 * MB, 2.0), "report 10 h": (5 * MB, 2.0), "fleet 1000": (10 * MB, None)}
+TARGETS = {"report 1 h": (5 * MB, 2.0), "report 10 h": (5 * MB, 2.0), "fleet 1000": (10 * MB, None),
+           "fleet all": (10 * MB, None)}
 OPEN_TARGET_S = 2.0
 
 
@@ -158,6 +163,20 @@ def stretched(result: Any, factor: int) -> Any:
     return dataclasses.replace(result, envelopes=envelopes, running_rms=running)
 
 
+def every_row_shown(page: Page) -> Page:
+    """``page`` with every interactive table showing all its rows at once (rows per page "all")."""
+    from seated_occupant.htmlpage import Section, Table
+
+    def shown(block: Any) -> Any:
+        if isinstance(block, Section):
+            return dataclasses.replace(block, blocks=[shown(b) for b in block.blocks])
+        if isinstance(block, Table) and block.interactive:
+            return dataclasses.replace(block, page_rows=0)
+        return block
+
+    return dataclasses.replace(page, blocks=[shown(b) for b in page.blocks])
+
+
 def bench_writes(folder: Path, runs: int, synthetic: bool) -> dict[str, Path]:
     print(f"write (median of {runs}; data made beforehand, as process and fleet have it)")
     recording: dict[str, Callable[[], Page]]
@@ -179,7 +198,8 @@ def bench_writes(folder: Path, runs: int, synthetic: bool) -> dict[str, Path]:
                 "counts": {"ok": sum(r["location"] == "floor" for r in fleet), "failed": 1000 // 37}}
     links = {r["task_key"]: f"reports/{Path(r['recording']).name}-{r['task_key'][:8]}/report.html" for r in fleet
              if r["location"] == "floor"}  # as --reports gives them (the benchmark opens the fleet page only)
-    builders: dict[str, Callable[[], Page]] = {**recording, "fleet 1000": lambda: fleet_page(fleet, manifest, links)}
+    builders: dict[str, Callable[[], Page]] = {**recording, "fleet 1000": lambda: fleet_page(fleet, manifest, links),
+                                               "fleet all": lambda: every_row_shown(fleet_page(fleet, manifest, links))}
     written = {}
     for name, build in builders.items():
         path = folder / f"{name.replace(' ', '_')}.html"
@@ -214,26 +234,28 @@ def bench_open(pages: dict[str, Path], folder: Path, runs: int) -> None:
                                           headless=True, timeout=harness.TIMEOUT_MS)
         print(f"  launch {time.perf_counter() - start:.2f} s  {_load()}")
         browser = harness.Browser(chromium)
-        baseline = None
-        for name, path in {"blank page": blank, **pages}.items():
-            walls, cpus = [], []
-            for run in range(runs + 1):
+        named = {"blank page": blank, **pages}
+        walls: dict[str, list[float]] = {name: [] for name in named}
+        cpus: dict[str, list[float]] = {name: [] for name in named}
+        for run in range(runs + 1):  # the pages in turn; run 0 is the warm-up (page cache, first context)
+            for name, path in named.items():
                 opened, context = browser.new_page()
                 cpu = _descendants_cpu()
                 wall = time.perf_counter()
                 opened.goto(path)
-                walls.append(time.perf_counter() - wall)
-                cpus.append(_descendants_cpu() - cpu)
+                took, used = time.perf_counter() - wall, _descendants_cpu() - cpu
                 problems = opened.problems()
                 context.close()
                 if problems:
                     raise SystemExit(f"bench_html: {name}: {problems}")
-                if run == 0:
-                    walls, cpus = [], []  # the warm-up: the file into the page cache, the first context
-            wall, cpu = statistics.median(walls), statistics.median(cpus)
-            baseline = baseline or wall
+                if run:
+                    walls[name].append(took)
+                    cpus[name].append(used)
+        baseline = statistics.median(walls["blank page"])
+        for name in named:
+            wall, cpu = statistics.median(walls[name]), statistics.median(cpus[name])
             print(f"  {name:12s} open+draw {wall * 1e3:6.0f} ms (Chromium CPU {cpu * 1e3:5.0f} ms; runs "
-                  f"{[round(w * 1e3) for w in walls]}), x {wall / baseline:.1f} the blank page  {_load()}")
+                  f"{[round(w * 1e3) for w in walls[name]]}), x {wall / baseline:.1f} the blank page  {_load()}")
         chromium.close()
 
 

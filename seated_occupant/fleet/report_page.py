@@ -6,7 +6,7 @@ One self-contained page (:mod:`seated_occupant.htmlpage`) in the top of the flee
 * the run's counts by status (from ``fleet.json``) and, for recordings that failed, a notice;
 * one row per recording (its sensor location's row of the results table: floor, or seat for a seat-surface
   sensor; the single row of a failed recording, with its error), sortable by any column and filterable by
-  status and by every metadata column the recordings carry (road class, speed);
+  status and by every metadata column the recordings carry (road class, speed), 50 to a page;
 * histograms and cumulative shares of A(8) and daily VDV against the EU 2002/44/EC action and limit values;
 * the run's provenance (``fleet.json``, complete).
 
@@ -58,7 +58,8 @@ from seated_occupant.htmlpage import (
 from seated_occupant.offline.files import REPORT_FILE, REPORT_PAGE_FILE, output_name
 from seated_occupant.offline.verdicts import verdict_tone
 
-__all__ = ["RECORDING_PAGES", "REPORT_PAGE_NAME", "fleet_page", "recording_links", "write_report_page"]
+__all__ = ["FLEET_PAGE_ROWS", "RECORDING_PAGES", "REPORT_PAGE_NAME", "fleet_page", "recording_links",
+           "write_report_page"]
 
 #: What a recording's row links to, the first that exists in its process output folder.
 RECORDING_PAGES = (REPORT_PAGE_FILE, REPORT_FILE)
@@ -73,6 +74,9 @@ _NUMBERS = (("duration_s", "duration", False), ("a8", "A(8)", False), ("a8_eu_zo
             ("daily_vdv", "daily VDV", False), ("daily_vdv_eu_zone", "VDV EU 2002/44/EC", False),
             ("a_w_z", "head a_w z", True), ("sth_peak_frequency_hz", "STH peak", False))
 _METADATA = (("road_class", "road class"), ("speed_mps", "speed"))
+# Recordings on one page of the table (the rest are data until the reader pages, sorts or filters): a page's
+# open time grows with the table cells in its DOM (benchmarks/bench_html.py).
+FLEET_PAGE_ROWS = 50
 
 
 def _recordings(rows: Sequence[TableRow]) -> list[tuple[int, TableRow, int | None]]:
@@ -137,7 +141,7 @@ def _table(rows: Sequence[TableRow], links: Mapping[str, str]) -> Table:
             cells.append(_cell(rows, index, "error") if row["status"] != Status.OK.value else None)
         table_rows.append(Row(cells, status=row["status"]))
     return Table(columns, table_rows, caption="recordings: values at the sensor location (floor or seat); head a_w "
-                 "z: the model's head", interactive=True)
+                 "z: the model's head", interactive=True, page_rows=FLEET_PAGE_ROWS)
 
 
 def _distributions(rows: Sequence[TableRow]) -> list[Block]:

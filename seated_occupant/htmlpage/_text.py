@@ -15,6 +15,7 @@ __all__ = ["attributes", "escape", "inline_script", "inline_style", "json_script
 
 _SCRIPT_END = re.compile(r"</(script)", re.IGNORECASE)
 _STYLE_END = re.compile(r"</(style)", re.IGNORECASE)
+_TAG_OPEN = re.compile(r"<(?=[/!])")
 
 
 def escape(text: object) -> str:
@@ -53,8 +54,10 @@ def inline_style(source: str) -> str:
 def json_script(element_id: str, data: Any) -> str:  # Any: any JSON-ready value
     """``data`` as JSON in a ``<script type="application/json">`` element, read back with ``JSON.parse``.
 
-    ``<`` is written ``\\u003c`` (the same string to JSON.parse), so no text in the data can close the
-    element; NaN and infinities are refused (JSON has none: encode such arrays as binary, see plots.py).
+    ``<`` before ``/`` or ``!`` is written ``\\u003c`` (the same string to JSON.parse): only ``</`` (an end
+    tag) and ``<!`` (``<!--``) change how HTML parses a script element, so no text in the data can close the
+    element, and the rows of a table's HTML stay short; NaN and infinities are refused (JSON has none:
+    encode such arrays as binary, see plots.py).
     """
-    text = json.dumps(data, separators=(",", ":"), allow_nan=False, ensure_ascii=False).replace("<", "\\u003c")
+    text = _TAG_OPEN.sub(r"\\u003c", json.dumps(data, separators=(",", ":"), allow_nan=False, ensure_ascii=False))
     return f'<script type="application/json"{attributes(id=element_id)}>{text}</script>'

@@ -160,6 +160,43 @@ def test_links_lead_to_each_recordings_own_report(page: Any, open_page: Any, syn
     assert open_page(target).problems() == []
 
 
+def test_a_fleet_of_more_than_a_page_shows_every_row_page_by_page(open_page: Any, tmp_path: Path) -> None:
+    rows = []
+    for i in range(250):  # 5 pages of 50 recordings: floor and head rows, every 37th failed
+        common = {"recording": f"/data/drive_{i:03d}", "task_key": f"{i:032x}", "road_class": ROAD[i % 3],
+                  "speed_mps": 10.0 + i / 10}
+        if i % 37 == 36:
+            rows.append(_row(**common, status=Status.FAILED.value, error=f"/data/drive_{i:03d}: no message"))
+            continue
+        a8 = 0.2 + i / 250
+        common.update(status=Status.OK.value, duration_s=600.0 + i, sth_peak_frequency_hz=4.5)
+        rows += [_row(**common, location="floor", a8=a8, a_w_z=a8, daily_vdv=8.0 + i / 100,
+                      a8_eu_zone=ExposureZone.of(a8, EU_A8_ACTION, EU_A8_LIMIT).value,
+                      daily_vdv_eu_zone=ExposureZone.BELOW_ACTION.value),
+                 _row(**common, location="head", a_w_z=a8 * 0.7)]
+    out = tmp_path / "out"
+    for row in rows:  # every recording has its own report
+        folder = out / "reports" / report_folder_name(row["recording"], row["task_key"]) / output_name(row["recording"])
+        folder.mkdir(parents=True, exist_ok=True)
+        Page(row["recording"], [Paragraph("one recording")]).write(folder / "report.html", force=True)
+    write_report_page(rows, out / REPORT_PAGE_NAME, manifest=_manifest(rows), out_dir=out)
+    opened = open_page(out / REPORT_PAGE_NAME)
+    assert opened.problems() == [] and opened.table_state() == {"first": 0, "shown": 50, "matching": 250,
+                                                                "rows": 250}
+    wrong, keys = opened.paged_key_mismatches({"results": rows, "fleet": _manifest(rows)})
+    assert wrong == []
+    first_rows = {r["task_key"]: i for i, r in reversed(list(enumerate(rows)))}
+    shown = {f"results.{i}.{'error' if rows[i]['a8'] is None else 'a8'}" for i in first_rows.values()}
+    assert len(shown) == 250 and shown <= keys  # every recording's row was on a page
+    links, problems = [], []
+    for _ in opened.pages():
+        links += opened.links()
+        problems += opened.link_problems()
+    assert problems == [] and len(links) == len(set(links)) == 250
+    assert opened.every_row("r => r.dataset.status").count(Status.FAILED.value) == 250 // 37
+    assert open_page(links[-1]).problems() == []
+
+
 def test_a_page_without_values_or_metadata_says_so() -> None:
     failed = [r for r in _synthetic_table() if r["status"] == Status.FAILED.value]
     html = fleet_page(failed, _manifest(failed), {}).render()

@@ -181,6 +181,45 @@ class OpenedPage:
         return [self.path.parent / urllib.parse.unquote(urllib.parse.urlsplit(h).path) for h in hrefs
                 if urllib.parse.urlsplit(h).path]
 
+    def table_state(self, index: int = 0) -> dict[str, int]:
+        """What the ``index``-th interactive table shows: ``first`` row (0-based), rows ``shown`` on this page,
+        rows ``matching`` the filters, ``rows`` in all (table.js keeps them on the table element)."""
+        state: dict[str, str] = self.page.locator("table[data-interactive]").nth(index).evaluate(
+            "t => ({first: t.dataset.first, shown: t.dataset.shown, matching: t.dataset.matching,"
+            " rows: t.dataset.rows})")
+        return {k: int(v) for k, v in state.items()}
+
+    def pages(self, index: int = 0) -> Iterator[Any]:
+        """Show every page of the ``index``-th interactive table in turn, first to last, moving on by a click
+        on the pager's next button as a reader does; yields the table's locator on each page. The table is
+        left on its first page."""
+        table = self.page.locator("table[data-interactive]").nth(index)
+        pager = self.page.locator(f".pager[data-table='{table.get_attribute('id')}']")
+        first, following = pager.locator("button[data-page=first]"), pager.locator("button[data-page=next]")
+        if not first.is_disabled():
+            first.click()
+        yield table
+        while not following.is_disabled():
+            following.click()
+            yield table
+        if not first.is_disabled():
+            first.click()
+
+    def every_row(self, read: str, index: int = 0) -> list[Any]:
+        """``read`` (JavaScript: a function of a ``<tr>``) of every row of the ``index``-th interactive table
+        that the filters keep, in the order shown, page by page."""
+        rows = f"t => [...t.tBodies[0].rows].map({read})"
+        return [row for table in self.pages(index) for row in table.evaluate(rows)]
+
+    def paged_key_mismatches(self, document: Mapping[str, Any], index: int = 0) -> tuple[list[str], set[str]]:
+        """(:meth:`key_mismatches` on every page of the ``index``-th interactive table, every data-key seen)."""
+        wrong: set[str] = set()
+        keys: set[str] = set()
+        for _ in self.pages(index):
+            wrong.update(self.key_mismatches(document))
+            keys.update(k for k, _ in self.keyed_values())
+        return sorted(wrong), keys
+
     def pdf_pages(self) -> int:
         """Pages of the page printed to A4 (print stylesheet, backgrounds on)."""
         return _pdf_pages(self.page.pdf(format="A4", print_background=True, prefer_css_page_size=True))

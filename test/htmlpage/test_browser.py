@@ -116,21 +116,39 @@ def test_zoom_on_one_time_history_zooms_them_all_and_a_double_click_resets(repor
     assert report.page.evaluate(ranges)[0] == pytest.approx(before[0])
 
 
-def _visible(fleet: Any) -> int:
-    return int(fleet.page.evaluate("() => [...document.querySelectorAll('table.data tbody tr')]"
-                                   ".filter(r => !r.hidden).length"))
+def _matching(fleet: Any) -> int:
+    """Rows the filters keep (on every page), counted by paging through them."""
+    rows = len(fleet.every_row("r => r.dataset.status"))
+    assert rows == fleet.table_state()["matching"]
+    return rows
+
+
+def test_fleet_table_shows_one_page_and_its_data_holds_every_row(fleet: Any, pages: dict[str, Any]) -> None:
+    recordings = pages["fleet"]["recordings"]
+    assert fleet.table_state() == {"first": 0, "shown": 100, "matching": 1000, "rows": 1000}
+    assert fleet.page.locator("table.data tbody tr").count() == 100  # the DOM holds one page
+    assert fleet.page.locator(".pager output").inner_text() == "rows 1\u2013100 of 1000"
+    wrong, keys = fleet.paged_key_mismatches(pages["fleet"])
+    assert wrong == []
+    present = {f"recordings.{i}.{c}" for i, r in enumerate(recordings) for c in ("speed_kmh", "a8", "vdv")}
+    assert present <= keys  # every number of all 1000 rows was on a page, equal to its document value
+    assert fleet.unkeyed_numbers() == []
+    fleet.page.locator(".pager select").select_option("0")  # all: the whole table in the DOM (to print it)
+    assert fleet.page.locator("table.data tbody tr").count() == 1000
+    assert fleet.key_mismatches(pages["fleet"]) == []
+    fleet.page.locator(".pager select").select_option("100")
+    assert fleet.table_state()["shown"] == 100
 
 
 def test_fleet_table_sorts_by_exact_values_with_empty_cells_last(fleet: Any, pages: dict[str, Any]) -> None:
     assert fleet.problems() == []
     a8 = [r["a8"] for r in pages["fleet"]["recordings"]]
     heading = fleet.page.locator("table.data th", has_text="A(8)").locator("button")
-    column = ("() => [...document.querySelectorAll('table.data tbody tr')].map(r => JSON.parse("
-              "r.cells[3].querySelector('[data-v]').dataset.v))")
+    column = "r => JSON.parse(r.cells[3].querySelector('[data-v]').dataset.v)"
     heading.click()
-    ascending = fleet.page.evaluate(column)
+    ascending = fleet.every_row(column)
     heading.click()
-    descending = fleet.page.evaluate(column)
+    descending = fleet.every_row(column)
     present = sorted(v for v in a8 if v is not None)
     assert ascending == present + [None] * a8.count(None)
     assert descending == present[::-1] + [None] * a8.count(None)
@@ -143,23 +161,45 @@ def test_fleet_table_filters_by_status_words_and_range(fleet: Any, pages: dict[s
     status, road = panel.locator("select[data-filter=status]"), panel.get_by_label("road class")
     low = panel.locator("input[data-filter=min][data-col='3']")
     status.select_option("failed")
-    assert _visible(fleet) == sum(r["status"] == "failed" for r in recordings) > 0
+    assert _matching(fleet) == sum(r["status"] == "failed" for r in recordings) > 0
     status.select_option("ok")
+    assert _matching(fleet) == sum(r["status"] == "ok" for r in recordings) > 100  # more than one page
     road.select_option("C")
     low.fill("0.5")
     want = sum(r["status"] == "ok" and r["road_class"] == "C" and r["a8"] >= 0.5 for r in recordings)
-    assert _visible(fleet) == want > 0
-    assert panel.locator("output").inner_text() == f"{want} of {len(recordings)} rows"
+    assert _matching(fleet) == want > 0
+    assert fleet.page.locator(".pager output").inner_text() == (f"rows 1\u2013{min(want, 100)} of {want}, "
+                                                                f"{len(recordings) - want} filtered out")
+    low.fill("1e9")
+    assert _matching(fleet) == 0
+    assert fleet.page.locator(".pager output").inner_text() == "no row of 1000 matches the filters"
     fleet.page.evaluate("() => { const all = [...document.querySelectorAll('.filters [data-filter]')];"
                         " all.forEach(c => { c.value = ''; }); all[0].dispatchEvent(new Event('input')); }")
-    assert _visible(fleet) == len(recordings)
+    assert _matching(fleet) == len(recordings)
+
+
+def test_fleet_pager_moves_through_the_rows(fleet: Any) -> None:
+    pager = fleet.page.locator(".pager")
+    pager.locator("button[data-page=last]").click()
+    assert fleet.table_state() == {"first": 900, "shown": 100, "matching": 1000, "rows": 1000}
+    assert pager.locator("button[data-page=next]").is_disabled()
+    pager.locator("button[data-page=previous]").click()
+    assert fleet.table_state()["first"] == 800
+    pager.locator("select").select_option("500")
+    assert fleet.table_state()["first"] == 0 and fleet.table_state()["shown"] == 500
+    assert pager.locator("output").inner_text() == "rows 1\u2013500 of 1000"
+    pager.locator("select").select_option("100")
+    assert fleet.problems() == []
 
 
 def test_fleet_links_lead_to_existing_reports(fleet: Any, pages: dict[str, Any]) -> None:
     recordings = pages["fleet"]["recordings"]
-    assert fleet.key_mismatches(pages["fleet"]) == [] and fleet.unkeyed_numbers() == []
-    assert fleet.link_problems() == []
-    assert len(fleet.links()) == sum(r["report"] is not None for r in recordings)
+    problems, links = [], []
+    for _ in fleet.pages():
+        problems += fleet.link_problems()
+        links += fleet.links()
+    assert problems == []
+    assert sorted(links) == sorted(pages["folder"] / r["report"] for r in recordings if r["report"] is not None)
     missing = pages["folder"] / recordings[5]["report"]
     missing.rename(missing.with_suffix(".moved"))
     try:

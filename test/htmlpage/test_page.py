@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import re
+from html import escape
 from html.parser import HTMLParser
 from typing import TYPE_CHECKING, Any
 
@@ -41,6 +42,7 @@ class _Tags(HTMLParser):
         super().__init__()
         self.tags: list[tuple[str, dict[str, str | None]]] = []
         self.scripts: list[str] = []
+        self.text = ""  # the text outside scripts
         self._in_script = False
 
     def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
@@ -55,6 +57,8 @@ class _Tags(HTMLParser):
     def handle_data(self, data: str) -> None:
         if self._in_script:
             self.scripts[-1] += data
+        else:
+            self.text += data
 
 
 def _parse(html: str) -> _Tags:
@@ -101,9 +105,11 @@ def test_hostile_text_stays_text() -> None:
                           time_history(hostile, [0.0, 1.0], [Line(hostile, [1.0, 2.0])], Axis(hostile))])
     parsed = _parse(page.render())
     scripts = [a for t, a in parsed.tags if t == "script"]
-    assert len(scripts) == 4  # plot data, uPlot, plots.js, table.js: nothing of the text became a script
+    assert len(scripts) == 5  # table rows, plot data, uPlot, plots.js, table.js: none of the text became a script
     data = json.loads(next(s for s in parsed.scripts if s.startswith("[{")))
     assert data[0]["title"] == hostile and data[0]["series"][0]["label"] == hostile
+    rows = json.loads(next(s for s in parsed.scripts if s.startswith("[[")))
+    assert rows[0][1:] == [hostile, hostile] and escape(hostile) in rows[0][0]
 
 
 def test_a_table_needs_one_cell_per_column() -> None:
@@ -126,6 +132,22 @@ def test_filters_follow_the_columns() -> None:
                      ("equals", "3"), ("contains", "4")]  # status column: the status filter serves it
     heads = [a for t, a in _parse(Page("t", [table]).render()).tags if t == "th"]
     assert [h["data-type"] for h in heads] == ["text", "text", "number", "text", "text", "text"]
+
+
+def test_an_interactive_table_has_one_page_in_the_html_and_every_row_as_data() -> None:
+    rows = [Row([f"drive {i}", Value(i * 0.25 if i % 7 else None, f"r.{i}.a8", unit="m/s^2")],
+                status="ok" if i % 7 else "failed") for i in range(250)]
+    parsed = _parse(Page("t", [Table(["recording", Column("A(8)", "m/s^2")], rows, interactive=True)]).render())
+    assert sum(t == "tr" for t, _ in parsed.tags) == 1 + 100  # the heading and the first page
+    data = json.loads(next(s for s in parsed.scripts if s.startswith("[[")))
+    assert len(data) == 250
+    assert data[3][1:] == ["ok", "drive 3", 0.75] and data[7][1:] == ["failed", "drive 7", None]
+    assert 'data-key="r.3.a8" data-v="0.75"' in data[3][0]  # a row's HTML as a static table has it
+    pager = [a for t, a in parsed.tags if t == "option" and "selected" in a]
+    assert pager == [{"value": "100", "selected": None}]
+    assert "rows 1\u2013100 of 250" in parsed.text
+    with pytest.raises(ParameterError, match="rows per page 30, expected one of"):
+        Page("t", [Table(["a"], [["x"]], interactive=True, page_rows=30)]).render()
 
 
 def test_a_static_table_has_no_controls() -> None:
