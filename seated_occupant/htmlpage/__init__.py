@@ -8,7 +8,8 @@ without network access. The reports above it map their typed results onto these 
   words), :class:`Link` (relative only);
 - :class:`Table` (a metrics table, or ``interactive=True``: sortable, filterable by status and by column);
 - :class:`Plot` and its helpers :func:`time_history` (min/max envelopes, zoomable), :func:`distribution_plot`;
-  :func:`min_max_envelope` decimates a long series for them;
+  :func:`min_max_envelope` decimates a long series for them; :class:`Spans` marks intervals of x (a
+  recording's gaps and restarts on its time axis);
 - :class:`Section`, :class:`Paragraph`, :class:`Notice`, :class:`Notes`, :class:`Facts`, :class:`Provenance`;
 - :class:`Page` renders and writes them (:class:`PrintLayout` for A4 printing).
 
@@ -29,6 +30,7 @@ from seated_occupant.htmlpage.plots import (
     Plot,
     PlotKind,
     Scale,
+    Spans,
     distribution_plot,
     min_max_envelope,
     time_history,
@@ -47,5 +49,5 @@ from seated_occupant.htmlpage.values import (
 
 __all__ = ["PALETTE", "Axis", "Band", "Block", "Cell", "Column", "Facts", "Line", "Link", "Mark", "Notes", "Notice",
            "Page", "Paragraph", "Plot", "PlotKind", "PrintLayout", "Provenance", "Render", "Row", "Scale", "Section",
-           "Table", "Tone", "Value", "Verdict", "distribution_plot", "format_number", "is_package_page", "join_key",
-           "min_max_envelope", "relative_href", "time_history"]
+           "Spans", "Table", "Tone", "Value", "Verdict", "distribution_plot", "format_number", "is_package_page",
+           "join_key", "min_max_envelope", "relative_href", "time_history"]

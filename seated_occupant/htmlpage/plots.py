@@ -33,7 +33,7 @@ if TYPE_CHECKING:
 
     from seated_occupant.htmlpage._render import Render
 
-__all__ = ["PALETTE", "Axis", "Band", "Line", "Mark", "Plot", "PlotKind", "Scale", "distribution_plot",
+__all__ = ["PALETTE", "Axis", "Band", "Line", "Mark", "Plot", "PlotKind", "Scale", "Spans", "distribution_plot",
            "min_max_envelope", "time_history"]
 
 #: Series colours in order (Tableau 10), used where a series names none.
@@ -111,6 +111,33 @@ class Mark:
 
 
 @dataclass(frozen=True, eq=False)
+class Spans:
+    """Intervals of x marked on a plot (e.g. the gaps and restarts of a recording's input): each from
+    ``starts[i]`` to ``ends[i]`` shaded, a solid line at its end (an interval of no length is the line only),
+    and ``texts[i]`` shown when the cursor is on it; ``label`` is their one legend entry."""
+
+    label: str
+    starts: Sequence[float]
+    ends: Sequence[float]
+    texts: Sequence[str]
+    colour: str = "#7f7f7f"
+
+    def spec(self, where: str) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
+        """The intervals as plots.js reads them (checked: as many of each, finite, none ending before it starts)."""
+        what = f"{where}: spans {self.label!r}"
+        starts, ends = _column(f"{what}: starts", self.starts), _column(f"{what}: ends", self.ends)
+        if not (starts.size == ends.size == len(self.texts)):
+            raise ParameterError(f"{what}: {starts.size} starts, {ends.size} ends and {len(self.texts)} texts, "
+                                 "expected as many of each")
+        if not (np.all(np.isfinite(starts)) and np.all(np.isfinite(ends)) and np.all(ends >= starts)):
+            raise ParameterError(f"{what}: expected finite intervals, none ending before it starts")
+        if not _COLOUR.fullmatch(self.colour):
+            raise ParameterError(f"{what}: colour {self.colour!r}, expected '#rrggbb'")
+        return {"label": self.label, "colour": self.colour.lower(), "from": starts.tolist(), "to": ends.tolist(),
+                "texts": [str(t) for t in self.texts]}
+
+
+@dataclass(frozen=True, eq=False)
 class Plot:
     """One interactive plot: ``x`` (ascending) and its series, described by its axes.
 
@@ -129,15 +156,22 @@ class Plot:
     kind: PlotKind = PlotKind.LINES
     caption: str = ""
     height_px: int = 260
+    spans: Sequence[Spans] = ()
 
     def write(self, out: Render) -> None:
-        """The plot's figure (plots.js draws into it) and its data."""
+        """The plot's figure (plots.js draws into it), its legend of spans and its data."""
         plot_id = out.new_id("plot")
         out.add_plot(self.spec(plot_id))
         caption = f"<figcaption>{escape(self.caption)}</figcaption>" if self.caption else ""
         box = attributes(class_="plot", id=plot_id, data_plot=plot_id, role="img", aria_label=self.title,
                          style=f"min-height:{self.height_px}px")
-        out.add(f'<figure class="plot-figure"><div{box}></div>{caption}</figure>')
+        legend = ""
+        if self.spans:
+            entries = "".join(f'<span class="span-key"><span class="swatch"{attributes(style=f"background:{s.colour}")}'
+                              f"></span> {escape(s.label)} ({len(s.texts)})</span>" for s in self.spans)
+            legend = (f'<div class="span-legend" data-words>{entries} <output class="span-hover" '
+                      f'aria-live="polite"></output></div>')
+        out.add(f'<figure class="plot-figure"><div{box}></div>{legend}{caption}</figure>')
 
     def spec(self, plot_id: str) -> dict[str, Any]:  # Any: JSON/YAML-ready values of mixed types
         """Checked, encoded data and description, as plots.js reads them (``plot_id``: the element's id)."""
@@ -187,6 +221,7 @@ class Plot:
                 "marks": [{"value": _checks.number(f"{where}: mark {m.label!r}", m.value), "label": m.label,
                            "scale": "x" if m.on_x else "y2" if m.right_axis else "y", "colour": m.colour}
                           for m in self.marks],
+                "spans": [group.spec(where) for group in self.spans],
                 "data": [_base64_f32(c) for c in columns]}
 
 
@@ -224,9 +259,10 @@ def min_max_envelope(t: ArrayLike, values: ArrayLike, bins: int,
 
 
 def time_history(title: str, t: ArrayLike, series: Sequence[Line | Band], y_axis: Axis, *, group: str = "time",
-                 caption: str = "", time_label: str = "time") -> Plot:
-    """A plot against time in seconds, zoomed together with the other plots of ``group``."""
-    return Plot(title, t, series, Axis(time_label, "s"), y_axis, group=group, caption=caption)
+                 caption: str = "", time_label: str = "time", spans: Sequence[Spans] = ()) -> Plot:
+    """A plot against time in seconds, zoomed together with the other plots of ``group``; ``spans`` marks
+    intervals of time on it."""
+    return Plot(title, t, series, Axis(time_label, "s"), y_axis, group=group, caption=caption, spans=spans)
 
 
 def distribution_plot(title: str, values: ArrayLike, axis: Axis, *, marks: Sequence[Mark] = (), bins: int = 30,

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from seated_occupant.errors import DivergenceError
+from seated_occupant.live.interruptions import InterruptionKind
 from seated_occupant.live.outputs import EventKind, EventLevel, PipelineEvent
 from seated_occupant.live.posture import posture_points
 from seated_occupant.live.snapshots import LinearSth, PostureSnapshot
@@ -54,6 +55,7 @@ class OccupantStage:
             row: list[float] = self._stepper.push(t_s, z).tolist()
         except DivergenceError as error:
             self._status.divergence_restarts += 1
+            self._status.interruptions.add(InterruptionKind.DIVERGENCE_RESTART, stamp_ns, None)
             events.append(PipelineEvent(EventLevel.WARN, f"{error}; occupant restarted from equilibrium", stamp_ns,
                                         EventKind.DIVERGENCE))
             self._stepper.reset()

@@ -52,6 +52,7 @@ from seated_occupant.live.comfort_stage import ComfortStage, LocationMetrics
 from seated_occupant.live.emission import JOINT_NAMES, ColumnSink, Emitter
 from seated_occupant.live.grid import BRIDGED_GAP_FACTOR, RATE_ESTIMATE_INTERVALS, PendingRows, UniformGrid
 from seated_occupant.live.input_stage import Admitted, InputStage
+from seated_occupant.live.interruptions import InterruptionKind
 from seated_occupant.live.occupant_stage import GRID_SOURCE_COLUMNS, OccupantStage
 from seated_occupant.live.outputs import (
     ColumnarOutput,
@@ -225,6 +226,7 @@ class LivePipeline:
             self._restart_record(stamp, interval, events)
         elif interval is not None and self._bridged_ns is not None and interval > self._bridged_ns:
             st.gaps_bridged += 1
+            st.interruptions.add(InterruptionKind.GAP_BRIDGED, stamp, interval)
         if self._origin_ns is None:
             self._origin_ns = stamp
             self._schedules.start(stamp, self.settings)
@@ -310,6 +312,7 @@ class LivePipeline:
         restarted = "occupant, running r.m.s. and STH window restarted; doses carry on"
         if jump_ns > 0:
             st.gap_restarts += 1
+            st.interruptions.add(InterruptionKind.GAP_RESTART, stamp_ns, jump_ns)
             events.append(PipelineEvent(EventLevel.WARN, f"input gap of {jump_ns / 1e9:.6g} s (> max_gap_s "
                                         f"{s.max_gap_s:g} s) before stamp {stamp_ns}: {restarted}", stamp_ns,
                                         EventKind.GAP_RESTART))
@@ -317,6 +320,7 @@ class LivePipeline:
                 self._origin_ns = stamp_ns
         else:
             st.backward_restarts += 1
+            st.interruptions.add(InterruptionKind.BACKWARD_RESTART, stamp_ns, jump_ns)
             events.append(PipelineEvent(EventLevel.WARN, f"input stamps went back by {-jump_ns / 1e9:.6g} s to stamp "
                                         f"{stamp_ns} ({s.stream_restart_samples} samples continue each other from "
                                         f"there: a replay looped or started again, or the clock stepped back): "
@@ -365,7 +369,11 @@ class LivePipeline:
             values[:, 3:] = table[:, list(GRID_SOURCE_COLUMNS)]
         st, grid = self.status, self._grid
         if self._bridged_ns is not None:
-            st.gaps_bridged += int(np.count_nonzero(np.diff(stamps, prepend=last) > self._bridged_ns))
+            steps = np.diff(stamps, prepend=last)
+            bridged = np.flatnonzero(steps > self._bridged_ns)
+            st.gaps_bridged += int(bridged.size)
+            for k in bridged[:0 if st.interruptions.full else None].tolist():
+                st.interruptions.add(InterruptionKind.GAP_BRIDGED, int(stamps[k]), int(steps[k]))
         if grid is not None:  # interpolated once; each piece counts up to its last sample
             grid.push_many(t, values, hold=True)
         start = 0

@@ -9,6 +9,7 @@ import numpy as np
 
 from seated_occupant.live.grid import RATE_ESTIMATE_INTERVALS
 from seated_occupant.live.input_stage import InputCounts
+from seated_occupant.live.interruptions import InterruptionLog
 
 __all__ = ["LOW_RATE_WARN_HZ", "STATUS_COUNTS", "PipelineStatus"]
 
@@ -32,6 +33,7 @@ class PipelineStatus(InputCounts):
     model: str = "running"
     metrics: str = f"waiting for the first {RATE_ESTIMATE_INTERVALS + 1} samples (the grid rate comes from them)"
     recent_stamps_ns: deque[int] = field(default_factory=lambda: deque(maxlen=257))
+    interruptions: InterruptionLog = field(default_factory=InterruptionLog)  # where the gaps and restarts were
 
     @property
     def dropped(self) -> int:

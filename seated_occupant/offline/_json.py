@@ -127,6 +127,15 @@ class Reader:
             raise self._error(self.source, self._path(key), value, "a list of strings")
         return tuple(value)
 
+    def objects(self, key: str) -> list[Reader]:
+        """The objects of the list under ``key`` (empty where absent or null)."""
+        value = self.value.get(key)
+        if value is None:
+            return []
+        if not isinstance(value, (list, tuple)):
+            raise self._error(self.source, self._path(key), value, "a list of objects")
+        return [Reader(item, source=self.source, where=f"{self._path(key)}.{i}") for i, item in enumerate(value)]
+
     def counts(self, key: str) -> dict[str, int]:
         """An object of integers by name (empty where absent or null)."""
         child = self.child(key)

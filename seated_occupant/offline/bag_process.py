@@ -116,6 +116,7 @@ class ProcessResult:
     sth_peak: SthPeak | None  # the live STH's last peak (occupant/sth/peak); None without one
     linear_sth: np.ndarray | None  # the pipeline's LinearSth curve (3, F): frequency_hz, gain, phase_rad
     claimed: dict[str, Any] = field(default_factory=dict)  # what the bag's metadata says: source, duration, count
+    start_ns: int = 0  # the bag start: the time histories' (and the running r.m.s.') time origin
 
 
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tuple[str, str]:
@@ -239,7 +240,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         running_rms={k: ((np.asarray(s, np.int64) - info.start_ns) * 1e-9, np.asarray(v)) for k, (s, v) in
                      series.items()},
         sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
-        linear_sth=linear_sth, claimed=claimed)
+        linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns)
 
 
 # Any: the pipeline's status record; JSON-ready metrics

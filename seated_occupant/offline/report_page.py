@@ -29,6 +29,7 @@ from seated_occupant.htmlpage import (
     Band,
     Block,
     Cell,
+    Column,
     Facts,
     Line,
     Link,
@@ -42,10 +43,12 @@ from seated_occupant.htmlpage import (
     Row,
     Scale,
     Section,
+    Spans,
     Table,
     Tone,
     Value,
     Verdict,
+    format_number,
     join_key,
     min_max_envelope,
     time_history,
@@ -75,6 +78,10 @@ _SIGNALS = {"floor": "z as read (an IMU's specific force: gravity included)",
             "head": "head vertical acceleration (model)", "trunk": "trunk vertical acceleration (model)"}
 _ACCELERATION = Axis("acceleration", "m/s^2")
 _TIME = "time from the bag start"
+# The input's gaps and restarts (accounting.interruptions.listed[].kind): words and the colour they are marked in.
+_INTERRUPTIONS = {"gap_bridged": ("gap bridged", "#8c564b"), "gap_restart": ("restart after a gap", "#d62728"),
+                  "backward_restart": ("restart: stamps went back", "#9467bd"),
+                  "divergence_restart": ("restart: the model diverged", "#e377c2")}
 Document = Mapping[str, Any]
 
 
@@ -170,7 +177,7 @@ def _metrics(document: Document, name: str) -> list[Block]:
             Facts(facts), Notes(entry["notes"])]
 
 
-def _running_rms(result: ProcessResult) -> list[Block]:
+def _running_rms(result: ProcessResult, spans: list[Spans]) -> list[Block]:
     """The running r.m.s. of every location: each value as a line up to RUNNING_RMS_MAX_POINTS, else min/max
     bands of ENVELOPE_BINS bins (a 10 h record's page is no larger than a 1 h one's)."""
     series = sorted(result.running_rms.items())
@@ -184,16 +191,41 @@ def _running_rms(result: ProcessResult) -> list[Block]:
         title = "running r.m.s. (Wk), " + ", ".join(n for n, _ in located)
         if times.size <= RUNNING_RMS_MAX_POINTS:
             blocks.append(time_history(title, times, [Line(f"{n} z", v) for n, v in located], _ACCELERATION,
-                                       time_label=_TIME))
+                                       time_label=_TIME, spans=spans))
             continue
         bands = [(n, min_max_envelope(times, v, ENVELOPE_BINS)) for n, v in located]
         blocks.append(time_history(title, bands[0][1][0], [Band(f"{n} z", b[1], b[2]) for n, b in bands],
                                    _ACCELERATION, caption=f"min/max of {times.size} values in {ENVELOPE_BINS} bins",
-                                   time_label=_TIME))
+                                   time_label=_TIME, spans=spans))
     return blocks
 
 
-def _time_histories(result: ProcessResult) -> list[Block]:
+def _interruption_text(item: Mapping[str, Any]) -> str:
+    """What the hover text says of one listed gap or restart."""
+    at, length = format_number(item["t_s"], 6), item["length_s"]
+    if length is None:
+        return f"{_INTERRUPTIONS[item['kind']][0]} at {at} s"
+    if length < 0:
+        return f"{_INTERRUPTIONS[item['kind']][0]} at {at} s (back by {format_number(-length)} s)"
+    return f"{_INTERRUPTIONS[item['kind']][0]} of {format_number(length)} s, ending at {at} s"
+
+
+def _interruption_spans(document: Document) -> list[Spans]:
+    """The listed gaps and restarts of report.json as spans on the time axis, one legend entry per kind: a gap
+    from its start to the sample after it, a restart back in time or after a divergence as a line."""
+    listed = document["accounting"]["interruptions"]["listed"]
+    spans = []
+    for kind, (label, colour) in _INTERRUPTIONS.items():
+        items = [i for i in listed if i["kind"] == kind]
+        if items:
+            ends = [i["t_s"] for i in items]
+            starts = [i["t_s"] - max(0.0, i["length_s"] or 0.0) for i in items]
+            spans.append(Spans(label, starts, ends, [_interruption_text(i) for i in items], colour=colour))
+    return spans
+
+
+def _time_histories(result: ProcessResult, document: Document) -> list[Block]:
+    spans = _interruption_spans(document)
     blocks: list[Block] = []
     for name, (t, low, high) in result.envelopes.items():
         if t.size == 0:
@@ -201,8 +233,8 @@ def _time_histories(result: ProcessResult) -> list[Block]:
             continue
         blocks.append(time_history(f"{name}: {_SIGNALS.get(name, name)}", t, [Band(f"{name} z", low, high)],
                                    _ACCELERATION, caption=f"min/max envelope in {t.size} time bins",
-                                   time_label=_TIME))
-    return [*blocks, *_running_rms(result)]
+                                   time_label=_TIME, spans=spans))
+    return [*blocks, *_running_rms(result, spans)]
 
 
 def _transmissibility(document: Document, result: ProcessResult) -> list[Block]:
@@ -248,12 +280,35 @@ def _transmissibility(document: Document, result: ProcessResult) -> list[Block]:
     return [plot, Facts(facts), spectrum]
 
 
+def _interruptions(document: Document) -> list[Block]:
+    """The listed gaps and restarts as a table (sortable, paged), and how many there were in all."""
+    block = document["accounting"]["interruptions"]
+    where = ("accounting", "interruptions")
+    listed = len(block["listed"])
+    facts: list[tuple[str, Cell]] = [("gaps and restarts", _value(document, *where, "total")),
+                                     ("listed at most", _value(document, *where, "listed_max"))]
+    if not listed:
+        return [Facts(facts, title="Gaps and restarts")]
+    tone = {"gap_bridged": Tone.NEUTRAL}  # the model ran on; a restart is a caution
+    rows = [Row([Verdict(tone.get(item["kind"], Tone.CAUTION), _INTERRUPTIONS[item["kind"]][0]),
+                 _value(document, *where, "listed", i, "t_s", digits=6),
+                 _value(document, *where, "listed", i, "length_s"),
+                 _value(document, *where, "listed", i, "stamp_ns", digits=None)])
+            for i, item in enumerate(block["listed"])]
+    return [Facts(facts, title="Gaps and restarts"),
+            Table(["what", Column("time from the bag start", "s"), Column("length (back: negative)", "s"),
+                   Column("stamp of the sample after it", "ns")], rows,
+                  caption="the gaps and restarts, marked on the time histories", interactive=True)]
+
+
 def _input(document: Document) -> list[Block]:
     blocks: list[Block] = []
-    if any(document["accounting"].values()):
+    counts = {k: v for k, v in document["accounting"].items() if k != "interruptions"}
+    if any(counts.values()):
         blocks.append(Notice(Tone.CAUTION, "Not every sample went through as recorded: see the counts below."))
-    blocks.append(Facts([(k.replace("_", " "), _value(document, "accounting", k)) for k in document["accounting"]],
+    blocks.append(Facts([(k.replace("_", " "), _value(document, "accounting", k)) for k in counts],
                         title="Accounting"))
+    blocks += _interruptions(document)
     blocks.append(Table(["count", "samples or events"], [[k.replace("_", " "), _value(document, "input", k)]
                                                           for k in document["input"]], caption="every input count"))
     if document["damage"]:
@@ -293,7 +348,7 @@ def recording_page(report: ProcessReport, result: ProcessResult) -> Page:
         Section("Verdicts", verdicts or [Paragraph("No location of this recording has an ISO 2631-1 verdict.")],
                 anchor="verdicts"),
         Section("Metrics per location", [b for n in locations for b in _metrics(document, n)], anchor="metrics"),
-        Section("Time histories", _time_histories(result), anchor="time"),
+        Section("Time histories", _time_histories(result, document), anchor="time"),
         Section("Transmissibility and spectra", _transmissibility(document, result), anchor="sth"),
         Section("Input accounting", _input(document), anchor="input"),
         Section("Recording and provenance", _recording(document), anchor="provenance"),

@@ -87,7 +87,8 @@ def test_report_agrees_with_iso_weighting_and_the_linear_model(processed: Path) 
     assert head_z == pytest.approx(expected_floor * sth, rel=0.03)  # after the start transient, the linear gain
     assert report["input"]["used"] == 20000 and report["input"]["dropped_backwards"] == 0
     assert report["accounting"] == {"dropped_samples": 0, "invalid_samples": 0, "gaps_bridged": 0,
-                                    "model_restarts": 0, "resets": 0}
+                                    "model_restarts": 0, "resets": 0,
+                                    "interruptions": {"total": 0, "listed_max": 1000, "listed": []}}
     # the comfort command's health assessment at the floor (ISO 2631-1 k = 1.4, 1.4, 1; 8 h; EU 2002/44/EC)
     floor = report["locations"]["floor"]
     rms = {a: floor["axes"][a]["metrics"]["rms"]["value"] for a in "xyz"}
@@ -214,6 +215,9 @@ def test_bad_samples_are_counted_as_the_node_counts_them(tmp_path: Path) -> None
     assert "fewer than 8 Welch segments of 4 s" in report["sth_whole_record_missing"]
     assert counts["dropped_backwards"] == 1 and counts["dropped_duplicate"] == 1
     assert counts["dropped_non_finite"] == 1 and counts["gap_restarts"] == 1
+    restart = report["accounting"]["interruptions"]["listed"][-1]  # where: the first sample after the 2 s gap
+    assert restart["kind"] == "gap_restart" and restart["stamp_ns"] == int(stamps[8000])
+    assert restart["length_s"] == pytest.approx(2.001) and restart["t_s"] == pytest.approx(8.0 + 2.0, abs=1e-6)
     assert counts["used"] == n - 3
 
 

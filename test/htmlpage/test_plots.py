@@ -16,6 +16,7 @@ from seated_occupant.htmlpage import (
     Plot,
     PlotKind,
     Scale,
+    Spans,
     distribution_plot,
     min_max_envelope,
     time_history,
@@ -113,3 +114,16 @@ def test_distribution_counts_and_shares() -> None:
     assert _decode(cumulative["data"][1]).tolist() == [0.25, 0.5, 0.75, 1.0]
     with pytest.raises(ParameterError, match="no finite value among 2"):
         distribution_plot("A(8)", [np.nan, np.nan], Axis("A(8)"))
+
+
+def test_spans_go_into_the_spec_exactly_and_bad_ones_are_refused() -> None:
+    gaps = Spans("gap", [1.25, 7.0], [1.5, 7.0], ["gap of 0.25 s", "restart"], colour="#D62728")
+    plot = time_history("floor", [0.0, 10.0], [Line("z", [0.0, 1.0])], Axis("a"), spans=[gaps])
+    spec = plot.spec("plot-1")["spans"]
+    assert spec == [{"label": "gap", "colour": "#d62728", "from": [1.25, 7.0], "to": [1.5, 7.0],
+                     "texts": ["gap of 0.25 s", "restart"]}]
+    for bad, message in ((Spans("gap", [2.0], [1.0], ["x"]), "none ending before it starts"),
+                         (Spans("gap", [1.0], [2.0], []), "1 starts, 1 ends and 0 texts"),
+                         (Spans("gap", [1.0], [2.0], ["x"], colour="red"), "colour 'red'")):
+        with pytest.raises(ParameterError, match=message):
+            time_history("floor", [0.0, 10.0], [Line("z", [0.0, 1.0])], Axis("a"), spans=[bad]).spec("plot-1")

@@ -111,6 +111,13 @@ def test_chunked_and_single_sample_input_give_identical_emissions() -> None:
     assert (st.dropped_non_finite, st.dropped_out_of_range, st.dropped_backwards, st.dropped_duplicate) == (2, 1, 1, 1)
     # Bridged: the 30 ms gap, and the hole the three dropped samples 100-102 leave.
     assert st.zero_stamps == 2 and st.gap_restarts == 1 and st.gaps_bridged == 2
+    # Where they were: the same list either way, each with the interval before the sample after it.
+    assert st.interruptions == single.status.interruptions
+    listed = st.interruptions.listed
+    assert sorted(i.kind.value for i in listed) == ["gap_bridged", "gap_bridged", "gap_restart"]
+    restart = next(i for i in listed if i.kind.value == "gap_restart")
+    assert restart.stamp_ns == int(stamps[stamps.size // 2])
+    assert restart.length_s == pytest.approx(1.0 + 1 / 500.0, abs=0.3 / 500.0)
     assert st.used == stamps.size - 5
     for e in a:  # never a non-finite number
         for field in e.payload:

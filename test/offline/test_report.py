@@ -152,6 +152,31 @@ def test_dropped_samples_are_every_dropped_count_and_the_accounting_splits_them(
     assert (accounting.gaps_bridged, accounting.model_restarts, accounting.resets) == (2, 2, 1)
 
 
+def test_the_accounting_lists_the_first_gaps_and_restarts_and_counts_them_all() -> None:
+    from seated_occupant.live.interruptions import MAX_LISTED, InterruptionKind, InterruptionLog
+    from seated_occupant.offline._json import Reader
+
+    log = InterruptionLog()
+    start = 1_700_000_000_000_000_000
+    for k in range(MAX_LISTED + 500):  # a bad recording: a bridged gap every second
+        log.add(InterruptionKind.GAP_BRIDGED, start + (k + 1) * 1_000_000_000, 50_000_000)
+    log.add(InterruptionKind.DIVERGENCE_RESTART, start + 2_000 * 1_000_000_000, None)
+    assert len(log.listed) == MAX_LISTED and log.full
+    counts = {"dropped_non_finite": 0, "dropped_out_of_range": 0, "dropped_backwards": 0, "dropped_ahead": 0,
+              "dropped_duplicate": 0, "dropped_no_stamp": 0, "dropped_undecodable": 0,
+              "gaps_bridged": MAX_LISTED + 500, "gap_restarts": 0, "backward_restarts": 0, "divergence_restarts": 1,
+              "resets": 0}
+    accounting = Accounting.of(counts, log.listed, start_ns=start)
+    block = accounting.to_dict()["interruptions"]
+    assert block["total"] == MAX_LISTED + 501 and block["listed_max"] == MAX_LISTED
+    assert len(block["listed"]) == MAX_LISTED
+    assert block["listed"][0] == {"kind": "gap_bridged", "stamp_ns": start + 1_000_000_000, "t_s": 1.0,
+                                  "length_s": 0.05}
+    assert Accounting.read(Reader(json.loads(json.dumps(accounting.to_dict())), source="r")) == accounting
+    older = {k: v for k, v in accounting.to_dict().items() if k != "interruptions"}  # before they were listed
+    assert Accounting.read(Reader(older, source="r")).interruptions == ()
+
+
 @pytest.mark.parametrize(("change", "message"), [
     (lambda d: d["locations"]["floor"]["axes"]["z"]["metrics"]["rms"].update(value="big"),
      "report.json: locations.floor.axes.z.metrics.rms.value: 'big' (a str), expected a number"),

@@ -102,3 +102,79 @@ def test_no_plots_writes_report_json_without_the_page(processed: dict[str, Any],
     assert process.main([str(processed["sine_short"].bag), "--out", str(tmp_path), "--no-plots"]) == 0
     assert sorted(p.name for p in (tmp_path / "sine_short").iterdir()) == [".seated_occupant_output", "outputs",
                                                                            "report.json"]
+
+
+T0 = 1_767_225_600_000_000_000  # ns
+RATE_HZ = 200
+STEP_NS = 1_000_000_000 // RATE_HZ
+
+
+def _interrupted_bag(folder: Path) -> tuple[Path, list[dict[str, Any]]]:
+    """30 s of a 3 Hz sine at 200 Hz with a gap of 50 ms (bridged), a gap of 2 s (a restart) and another gap of
+    80 ms (bridged); the gaps and restarts the input accounting must list, timed from the bag start. (No jump
+    back in time: the output bag of ``process`` refuses stamps that go back.)"""
+    import numpy as np
+
+    from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+
+    n = 30 * RATE_HZ
+    stamps = T0 + np.arange(n, dtype=np.int64) * STEP_NS
+    keep = np.ones(n, dtype=bool)
+    keep[1600:1609] = False  # 9 samples missing: 50 ms between two samples, within max_gap_s (0.1 s)
+    keep[4400:4415] = False  # 15 missing: 80 ms
+    stamps[3000:] += 2_000_000_000  # 2 s more: beyond max_gap_s, the stream restarts there
+    z = 9.80665 + np.sin(2 * np.pi * 3.0 * np.arange(n) / RATE_HZ)
+    stamps, z = stamps[keep], z[keep]
+    log_times = T0 + np.arange(stamps.size, dtype=np.int64) * STEP_NS  # the bag's own (receive) order
+    bag = folder / "interrupted"
+    with BagWriter(bag) as writer:
+        writer.add_topic(TopicSpec("/imu", "sensor_msgs/msg/Imu"))
+        writer.write_columns("/imu", log_times, {"header.stamp": stamps, "linear_acceleration.z": z,
+                                                 "orientation.w": 1.0}, strings={"header.frame_id": "imu"})
+    after = [1600, 3000 - 9, 4400 - 9]  # the sample after each, in the kept arrays
+    kinds = ["gap_bridged", "gap_restart", "gap_bridged"]
+    want = [{"kind": kind, "stamp_ns": int(stamps[k]), "t_s": (int(stamps[k]) - T0) * 1e-9,
+             "length_s": (int(stamps[k]) - int(stamps[k - 1])) * 1e-9} for kind, k in zip(kinds, after, strict=True)]
+    return bag, want
+
+
+def test_gaps_and_restarts_are_marked_on_the_time_axis_and_listed(open_page: Any, tmp_path: Path) -> None:
+    from seated_occupant.cli import process
+
+    bag, want = _interrupted_bag(tmp_path)
+    assert process.main([str(bag), "--out", str(tmp_path / "out")]) == 0
+    opened, document = _opened(open_page, tmp_path / "out" / "interrupted")
+    block = document["accounting"]["interruptions"]
+    assert (block["total"], block["listed_max"]) == (3, 1000)
+    assert [i["kind"] for i in block["listed"]] == [w["kind"] for w in want]
+    for got, expected in zip(block["listed"], want, strict=True):
+        assert got["stamp_ns"] == expected["stamp_ns"]
+        assert got["t_s"] == pytest.approx(expected["t_s"], abs=1e-9)
+        assert got["length_s"] == pytest.approx(expected["length_s"], abs=1e-9)
+    assert [w["length_s"] for w in want] == pytest.approx([0.05, 2.005, 0.08])
+    assert opened.problems() == []
+    # The listed ones are in the accounting's table, with their keys, like every number of report.json.
+    assert opened.key_mismatches(document) == [] and opened.unkeyed_numbers() == []
+    assert sorted(_numeric_leaves(document) - {key for key, _ in opened.keyed_values()}) == []
+    # Every time history marks them, each from its start to the sample after it, one legend entry per kind.
+    times = [s for s in opened.plot_specs() if s["group"] == "time"]
+    assert len(times) == 4
+    bridged, restart = [want[0], want[2]], [want[1]]
+    for spec in times:
+        spans = {s["label"]: s for s in spec["spans"]}
+        assert list(spans) == ["gap bridged", "restart after a gap"]
+        for span, expected in zip(spans.values(), (bridged, restart), strict=True):
+            assert span["to"] == pytest.approx([e["t_s"] for e in expected], abs=1e-9)
+            assert span["from"] == pytest.approx([e["t_s"] - e["length_s"] for e in expected], abs=1e-9)
+    legend = opened.page.locator(".span-legend").first.inner_text()
+    assert "gap bridged (2)" in legend and "restart after a gap (1)" in legend
+    first = times[0]["id"]
+    drawn, _ = opened.series_pixels(first, "#d62728", tolerance=30)  # the restart's line, in its colour
+    assert drawn > 100
+    # Hovering over the 2 s gap names it.
+    middle = want[1]["t_s"] - 1.0
+    x = opened.page.evaluate(f"() => reportPlots['{first}'].valToPos({middle}, 'x')")
+    box = opened.page.locator(f"#{first} .u-over").bounding_box()
+    opened.page.mouse.move(box["x"] + x, box["y"] + box["height"] / 2)
+    hover = opened.page.locator(f"#{first}").locator("xpath=..").locator(".span-hover")
+    assert hover.inner_text() == f"restart after a gap of 2.01 s, ending at {want[1]['t_s']:.4f} s"  # 6 digits

@@ -64,6 +64,44 @@
     ctx.restore();
   }
 
+  // Intervals of x (spans): shaded from start to end, a solid line at the end (a restart is the line only).
+  function drawSpans(u, groups) {
+    if (!groups.length) return;
+    const ctx = u.ctx, box = u.bbox, px = devicePixelRatio || 1, right = box.left + box.width;
+    ctx.save();
+    ctx.lineWidth = 1.5 * px;
+    for (const g of groups) {
+      ctx.fillStyle = rgba(g.colour, 0.22);
+      ctx.strokeStyle = g.colour;
+      ctx.beginPath();
+      for (let i = 0; i < g.from.length; i++) {
+        const a = u.valToPos(g.from[i], "x", true), b = u.valToPos(g.to[i], "x", true);
+        if (b < box.left || a > right) continue;
+        const left = Math.max(a, box.left), width = Math.min(b, right) - left;
+        if (width > 0) ctx.fillRect(left, box.top, width, box.height);
+        if (b <= right) { ctx.moveTo(b, box.top); ctx.lineTo(b, box.top + box.height); }
+      }
+      ctx.stroke();
+    }
+    ctx.restore();
+  }
+
+  // The hover text of the span under the cursor (within 3 px of it) in the plot's legend of spans.
+  function hoverSpans(u, groups, out) {
+    if (!out) return;
+    const left = u.cursor.left, texts = [];
+    if (left !== undefined && left >= 0) {
+      for (const g of groups) {
+        for (let i = 0; i < g.from.length; i++) {
+          const a = u.valToPos(g.from[i], "x"), b = u.valToPos(g.to[i], "x");
+          if (left >= a - 3 && left <= b + 3) texts.push(g.texts[i]);
+        }
+      }
+    }
+    const text = texts.slice(0, 3).join("; ") + (texts.length > 3 ? `; and ${texts.length - 3} more` : "");
+    if (out.value !== text) out.value = text;
+  }
+
   function syncZoom(u, key) {  // a user's zoom (or its reset) on one plot of a group applies to the others
     if (key !== "x" || syncing || u.status !== 1 || !u.group) return;
     syncing = true;
@@ -75,6 +113,7 @@
 
   function make(spec) {
     const el = document.getElementById(spec.id);
+    const spans = spec.spans || [], hover = el.parentElement.querySelector(".span-hover");
     const bars = spec.kind === "bars";
     const opts = {
       title: spec.title,
@@ -86,8 +125,9 @@
       bands: spec.bands.map(([high, low]) => ({series: [high, low], fill: rgba(spec.series[high - 1].colour, 0.25)})),
       cursor: {sync: {key: spec.group || spec.id}, drag: {x: true, y: false}},
       hooks: {
-        draw: [u => { drawMarks(u, spec.marks); el.dataset.drawn = "1"; }],
+        draw: [u => { drawSpans(u, spans); drawMarks(u, spec.marks); el.dataset.drawn = "1"; }],
         setScale: [syncZoom],
+        setCursor: [u => hoverSpans(u, spans, hover)],
       },
     };
     if (spec.y2) {
