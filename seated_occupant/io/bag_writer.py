@@ -272,10 +272,14 @@ class BagWriter:
             if len(payloads) != n:
                 raise ParameterError(f"{self.path}: topic {t.spec.qualified_name}: {len(payloads)} payloads for "
                                      f"{n} stamps")
+            sequence = (t.count + np.arange(n)).astype("<u4")
             if n > 1 and not bool(np.all(times[1:] >= times[:-1])):
-                raise ParameterError(f"{self.path}: topic {t.spec.qualified_name}: log times within one batch "
-                                     "must not decrease")
-            items.append((t, times, payloads, (t.count + np.arange(n)).astype("<u4")))
+                # Stamps that went back (a clock reset the pipeline restarts on) stamp the outputs too: the
+                # file holds each topic's records in log-time order, each keeping its publish sequence.
+                order = np.argsort(times, kind="stable")
+                times, sequence = times[order], sequence[order]
+                payloads = payloads[order] if isinstance(payloads, np.ndarray) else [payloads[i] for i in order]
+            items.append((t, times, payloads, sequence))
             t.count += n
         write_items(self._mcap, items)
 

@@ -221,6 +221,40 @@ def test_bad_samples_are_counted_as_the_node_counts_them(tmp_path: Path) -> None
     assert counts["used"] == n - 3
 
 
+def test_stamps_that_go_back_restart_and_the_output_bag_is_written(tmp_path: Path) -> None:
+    """A clock reset (stamps 5 s back) restarts the pipeline; the outputs stamped before and after it are
+    written, each topic in log-time order, none lost."""
+    from mcap.reader import make_reader
+
+    from seated_occupant.io.bag_writer import BagWriter, TopicSpec
+
+    n = 12000
+    log_times = T0 + np.arange(n, dtype=np.int64) * 1_000_000
+    stamps = log_times.copy()
+    stamps[6000:] -= 5_000_000_000
+    z = 9.80665 + np.sin(2 * np.pi * 3.0 * np.arange(n) / 1000.0)
+    bag = tmp_path / "reset"
+    with BagWriter(bag) as writer:
+        writer.add_topic(TopicSpec("/imu", "sensor_msgs/msg/Imu"))
+        writer.write_columns("/imu", log_times, {"header.stamp": stamps, "linear_acceleration.z": z,
+                                                 "orientation.w": 1.0}, strings={"header.frame_id": "imu"})
+    done = _run(BIN / "process", bag, "--out", tmp_path / "out", "--no-plots")
+    assert done.returncode == 0, done.stderr
+    report = json.loads((tmp_path / "out" / "reset" / "report.json").read_text())
+    assert report["input"]["backward_restarts"] == 1 and report["input"]["used"] == n
+    restart = report["accounting"]["interruptions"]["listed"][0]
+    assert restart["kind"] == "backward_restart" and restart["stamp_ns"] == int(stamps[6000])
+    by_topic: dict[str, list[int]] = {}
+    (mcap_file,) = (tmp_path / "out" / "reset" / "outputs").glob("*.mcap")
+    with mcap_file.open("rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            by_topic.setdefault(channel.topic, []).append(message.log_time)
+    assert len(by_topic["/imu"]) == n
+    assert report["messages_written"] == {k: len(v) for k, v in by_topic.items()}
+    joint = np.asarray(by_topic["/occupant/joint_states"])
+    assert joint.min() < int(stamps[6000]) < int(stamps[5999]) <= joint.max()  # both sides of the reset
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupt_leaves_no_partial_output_and_exits_130(sig: signal.Signals, tmp_path: Path) -> None:
     bag = _make(tmp_path / "long", "--signal", "random", "--duration", "900")  # processing takes ~10 s
