@@ -30,10 +30,10 @@ from typing import Any
 
 import numpy as np
 
-from seated_occupant.io import roads, signals
 from seated_occupant.io.bag_metadata import SENSOR_DATA_QOS
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
-from seated_occupant.io.synthetic_bag import DEFAULT_START_NS, ImuModel, write_signal_bag
+from seated_occupant.synthetic import roads, signals
+from seated_occupant.synthetic.bag import DEFAULT_START_NS, ImuModel, write_signal_bag
 
 
 def _rosbags_writer(out: Path, *, compress: bool) -> Any:

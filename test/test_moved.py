@@ -37,3 +37,21 @@ def test_the_analysis_package_stays_light_until_the_old_path_is_imported() -> No
             "assert old.__name__ == 'seated_occupant.analysis._bag_process_compat', old.__name__\n")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
+
+
+def test_the_synthetic_data_and_bag_sth_old_paths_give_the_modules_at_their_new_homes() -> None:
+    import importlib
+
+    moves = {"seated_occupant.io.signals": "seated_occupant.synthetic.signals",
+             "seated_occupant.io.roads": "seated_occupant.synthetic.roads",
+             "seated_occupant.io.synthetic_sensors": "seated_occupant.synthetic.sensors",
+             "seated_occupant.io.synthetic_bag": "seated_occupant.synthetic.bag",
+             "seated_occupant.io.bag_sth": "seated_occupant.analysis.bag_sth"}
+    for old, new in moves.items():
+        assert importlib.import_module(old) is importlib.import_module(new), old
+    from seated_occupant.io import roads, signals
+    from seated_occupant.io.synthetic_bag import DEFAULT_START_NS, ImuModel, write_signal_bag
+    from seated_occupant.synthetic import bag, imu
+
+    assert signals.FloorSignal.__module__ == "seated_occupant.synthetic.signals" and roads.MAX_GD0_M3 > 0
+    assert (ImuModel, write_signal_bag, DEFAULT_START_NS) == (imu.ImuModel, bag.write_signal_bag, bag.DEFAULT_START_NS)

@@ -88,7 +88,7 @@ def _g(value: float) -> str:
 
 def parse_segments(items: Sequence[str], help_text: str) -> list[Segment]:
     """The ``--segment`` values, each checked (length, class or Gd(n0), speed)."""
-    from seated_occupant.io import roads, signals
+    from seated_occupant.synthetic import roads, signals
 
     if len(items) > MAX_SEGMENTS:
         raise ParameterError(f"--segment: {len(items)} segments, more than the {MAX_SEGMENTS} a drive may have")
@@ -127,7 +127,7 @@ def parse_segments(items: Sequence[str], help_text: str) -> list[Segment]:
 
 def parse_bumps(items: Sequence[str], help_text: str) -> list[Bump]:
     """The ``--bump`` values, each checked on its own (where it lies is checked against the drive later)."""
-    from seated_occupant.io import roads
+    from seated_occupant.synthetic import roads
 
     if len(items) > MAX_BUMPS:
         raise ParameterError(f"--bump: {len(items)} bumps, more than the {MAX_BUMPS} a bag may have")
@@ -151,7 +151,7 @@ def parse_bumps(items: Sequence[str], help_text: str) -> list[Bump]:
 
 
 def _samples_check(n: float, what: str) -> None:
-    from seated_occupant.io.signals import MAX_SAMPLES
+    from seated_occupant.synthetic.signals import MAX_SAMPLES
 
     if n > MAX_SAMPLES:
         raise ParameterError(f"{what}: {n:.4g} samples (about {n * BYTES_PER_SAMPLE / 1e9:.3g} GB), more than the "
@@ -175,7 +175,7 @@ def _one_amplitude(args: argparse.Namespace) -> None:
 
 
 def _stepped(args: argparse.Namespace) -> int:
-    from seated_occupant.io.signals import stepped_sine_steps
+    from seated_occupant.synthetic.signals import stepped_sine_steps
 
     start, stop = args.start_hz or 0.1, args.stop_hz or 5.0
     _below_nyquist(args, "start_hz", "stop_hz")
@@ -208,7 +208,7 @@ def _random_band(args: argparse.Namespace, n: int) -> None:
 
 
 def _road(args: argparse.Namespace) -> None:
-    from seated_occupant.io import roads
+    from seated_occupant.synthetic import roads
 
     if args.road_class is not None and args.gd0 is not None:
         raise ParameterError("--class and --gd0: give one of them")
@@ -220,7 +220,7 @@ def _road(args: argparse.Namespace) -> None:
 
 
 def _shape(args: argparse.Namespace) -> None:
-    from seated_occupant.io import roads
+    from seated_occupant.synthetic import roads
 
     low, high = args.band
     if not 0 < low < high <= roads.MAX_SPATIAL_FREQUENCY:
@@ -229,7 +229,7 @@ def _shape(args: argparse.Namespace) -> None:
 
 
 def _drive(args: argparse.Namespace, segments: Sequence[Segment], given: frozenset[str]) -> int:
-    from seated_occupant.io import roads, signals
+    from seated_occupant.synthetic import roads, signals
 
     if not segments:
         raise ParameterError("--signal drive: needs at least one --segment")
@@ -281,7 +281,7 @@ def _imu(args: argparse.Namespace) -> None:
 
 
 def _stamps(args: argparse.Namespace, n: int) -> None:
-    from seated_occupant.io.synthetic_bag import DEFAULT_START_NS
+    from seated_occupant.synthetic.bag import DEFAULT_START_NS
 
     start = DEFAULT_START_NS if args.start_ns is None else args.start_ns
     span = round((n - 1) * 1e9 / args.rate)

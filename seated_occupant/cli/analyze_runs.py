@@ -346,7 +346,7 @@ def run_identify(args: argparse.Namespace) -> Run:
     if args.bag is not None:
         if not args.floor_topic or not args.head_topic:
             raise ParameterError("--bag needs --floor-topic and --head-topic (the seat-floor and head accelerations)")
-        from seated_occupant.io.bag_sth import bag_transmissibility
+        from seated_occupant.analysis.bag_sth import bag_transmissibility
 
         curve = bag_transmissibility(args.bag, floor_topic=args.floor_topic, head_topic=args.head_topic,
                                      resolution_hz=args.resolution or budget.IDENTIFY_RESOLUTION_HZ,

@@ -3,7 +3,7 @@
 Signals: ``sine``, ``stepped-sine`` (the paper's 0.1-5 Hz up and down), ``chirp``, ``log-sweep``,
 ``random`` (band-limited, for STH estimation), ``road`` (ISO 8608 class or Gd(n0), at a speed, through a
 quarter car), ``bumps`` (a smooth road with bumps and potholes) and ``drive`` (segments of classes and
-speeds). The bag holds the IMU topic and the ground truth (see :mod:`seated_occupant.io.synthetic_bag`);
+speeds). The bag holds the IMU topic and the ground truth (see :mod:`seated_occupant.synthetic.bag`);
 the signal, its options, the seed and the package version are in metadata.yaml's custom_data and in an
 MCAP metadata record named ``seated_occupant``.
 
@@ -88,7 +88,7 @@ def _numbers(option: str, names: str, unit: str, limit: float) -> Callable[[str]
 
 
 def _gd0_limit() -> float:
-    from seated_occupant.io.roads import MAX_GD0_M3
+    from seated_occupant.synthetic.roads import MAX_GD0_M3
 
     return MAX_GD0_M3
 
@@ -166,7 +166,7 @@ def build_signal(args: argparse.Namespace, rng: Any, segments: Sequence[Any], bu
                  ) -> tuple[Any, dict[str, str]]:  # Any: types from lazily imported modules (keep --help light)
     """The floor signal the options ask for (checked by _make_bag_options.check_options, which read
     ``segments`` and ``bumps``), and the metadata entries describing it."""
-    from seated_occupant.io import roads, signals
+    from seated_occupant.synthetic import roads, signals
 
     fs, kind = args.rate, args.signal
     disp = None if args.amplitude_mm is None else args.amplitude_mm / 1000.0
@@ -245,7 +245,7 @@ def _run(args: argparse.Namespace, given: frozenset[str]) -> int:
     from seated_occupant.cli._common import EXIT_OUTPUT, EXIT_USAGE, with_options
     from seated_occupant.cli._make_bag_options import LIBRARY_OPTIONS, check_options, check_out, check_peak
     from seated_occupant.errors import SeatedOccupantError
-    from seated_occupant.io.synthetic_bag import DEFAULT_START_NS, ImuModel, write_signal_bag
+    from seated_occupant.synthetic.bag import DEFAULT_START_NS, ImuModel, write_signal_bag
 
     try:
         segments, bumps = check_options(args, given, (DRIVE_HELP, BUMP_HELP))

@@ -7,13 +7,26 @@ Modules:
     staging: hidden staging folders beside an output, and the one atomic swap that puts it in place.
     yaml12: flat YAML 1.2 files with line numbers.
     outdir: output folders this package made (marker file), replaced atomically, others refused.
-    targets, occupant_file, bag_sth: target curves, occupant YAML writer, STH from a bag (analyze identify).
+    targets, occupant_file: target curves (analyze identify), occupant YAML files read and written.
     cdr, mcap_format, mcap_index, bag_metadata: vectorised CDR, MCAP records, rosbag2 metadata.yaml.
     bag_writer: rosbag2 MCAP writing (atomic).
     bag_reader, bag_messages, accel_reader: opening bags (MCAP, sqlite3, bare .mcap) and what they hold, their
         raw messages streamed (file or log-time order), acceleration topics decoded into numpy chunks.
-    signals, roads, synthetic_bag: test signals, ISO 8608 roads through a quarter car, the IMU model.
 
 Readers refuse values beyond :mod:`seated_occupant.limits` and name the file, line and column of a bad
 cell; their messages name the data, never a command-line option (the commands add those).
+
+Test signals, roads, synthetic sensors and bags moved to :mod:`seated_occupant.synthetic`, the STH from
+a bag to :mod:`seated_occupant.analysis.bag_sth`; the old module names still import (CHANGELOG.md,
+"moved import paths").
 """
+
+from seated_occupant._moved import register_moved
+
+register_moved({
+    f"{__name__}.signals": "seated_occupant.synthetic.signals",
+    f"{__name__}.roads": "seated_occupant.synthetic.roads",
+    f"{__name__}.synthetic_sensors": "seated_occupant.synthetic.sensors",
+    f"{__name__}.synthetic_bag": "seated_occupant.synthetic.bag",
+    f"{__name__}.bag_sth": "seated_occupant.analysis.bag_sth",
+})

@@ -17,8 +17,8 @@ from seated_occupant.comfort.rotation import (
 )
 from seated_occupant.comfort.weighting import Weighting, apply_weighting
 from seated_occupant.errors import InputSignalError
-from seated_occupant.io import signals
-from seated_occupant.io.synthetic_sensors import SensorSpec, SyntheticSensor, synthetic_sensors
+from seated_occupant.synthetic import signals
+from seated_occupant.synthetic.sensors import SensorSpec, SyntheticSensor, synthetic_sensors
 
 
 @pytest.mark.parametrize(("fs", "f_hz"), [(1000.0, 4.0), (1000.0, 80.0), (200.0, 30.0)])

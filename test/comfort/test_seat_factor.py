@@ -17,8 +17,8 @@ from seated_occupant.comfort.seat_factor import (
 )
 from seated_occupant.comfort.weighting import Weighting, analog_response
 from seated_occupant.errors import InputSignalError, ParameterError
-from seated_occupant.io import signals
-from seated_occupant.io.synthetic_sensors import SdofTransfer, SensorSpec, SyntheticSensor, synthetic_sensors
+from seated_occupant.synthetic import signals
+from seated_occupant.synthetic.sensors import SdofTransfer, SensorSpec, SyntheticSensor, synthetic_sensors
 
 FS = 1000.0
 MEMS = 100e-6 * 9.80665  # m/s^2/sqrt(Hz)

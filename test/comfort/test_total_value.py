@@ -21,7 +21,7 @@ from seated_occupant.comfort.total_value import (
 )
 from seated_occupant.comfort.weighting import Weighting
 from seated_occupant.errors import ParameterError
-from seated_occupant.io import signals
+from seated_occupant.synthetic import signals
 
 X, Y, Z = Axis.X, Axis.Y, Axis.Z
 RX, RY, RZ = RotationAxis.RX, RotationAxis.RY, RotationAxis.RZ

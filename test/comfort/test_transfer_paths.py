@@ -16,8 +16,8 @@ from seated_occupant.comfort.transmissibility import (
     TransmissibilitySettings,
 )
 from seated_occupant.errors import InputSignalError, ParameterError
-from seated_occupant.io import signals
-from seated_occupant.io.synthetic_sensors import CUSHION, SdofTransfer, SensorSpec, SyntheticSensor, synthetic_sensors
+from seated_occupant.synthetic import signals
+from seated_occupant.synthetic.sensors import CUSHION, SdofTransfer, SensorSpec, SyntheticSensor, synthetic_sensors
 
 MEMS = 100e-6 * 9.80665
 SETTINGS = TransmissibilitySettings(resolution_hz=0.125, band_hz=(0.5, 20.0))

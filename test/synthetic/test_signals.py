@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from seated_occupant.errors import ParameterError
-from seated_occupant.io import signals
+from seated_occupant.synthetic import signals
 
 FS = 1000.0
 

@@ -26,7 +26,7 @@ resonance near 4 Hz, effective above about 6 Hz (peak |H| 2.28 at 3.79 Hz); the 
 backrest and feet transfers are design choices (no sourced values were found), stated here and in
 docs/comfort.md.
 
-How: each transfer multiplies the floor record's FFT (as :func:`~seated_occupant.io.signals.band_random`
+How: each transfer multiplies the floor record's FFT (as :func:`~seated_occupant.synthetic.signals.band_random`
 builds its spectrum), and resampling evaluates the same Fourier series at the sensor's instants (an ideal
 band limit at the sensor's Nyquist frequency). For a periodic floor (``periodic=True``, the default: a
 band-random floor or whole cycles of a sine) both are exact, and :func:`expected_seat_factor`,
@@ -52,8 +52,8 @@ from seated_occupant import _checks
 from seated_occupant.comfort.locations import MeasurementLocation
 from seated_occupant.comfort.weighting import Weighting, analog_response
 from seated_occupant.errors import InputSignalError, ParameterError
-from seated_occupant.io.signals import FloorSignal
 from seated_occupant.limits import STANDARD_GRAVITY_MPS2
+from seated_occupant.synthetic.signals import FloorSignal
 
 if TYPE_CHECKING:
     from collections.abc import Mapping

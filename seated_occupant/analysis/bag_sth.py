@@ -1,18 +1,21 @@
 """Seat-to-head transmissibility of a test subject from a rosbag2 recording (or a bare .mcap / .db3 file).
 
 The bag holds two vertical accelerations: the seat floor (the rail or platform under the cushion, the
-model's input) and the head. Messages may be ``sensor_msgs/msg/Imu`` (``linear_acceleration.z``),
-``geometry_msgs/msg/AccelStamped`` / ``AccelWithCovarianceStamped`` (``accel.linear.z``) or
-``geometry_msgs/msg/Vector3Stamped`` (``vector.z``); times come from the header stamps. Both signals are
-put on one uniform grid at the floor signal's median rate and H1 = G_xy / G_xx is estimated by Welch
-averaging (:mod:`seated_occupant.comfort.transmissibility`); only coherent bins are kept. A constant
-(gravity in an IMU's specific force) is removed per segment, so IMU data needs no preparation.
+model's input) and the head. Messages may be any type the package reads as acceleration
+(:class:`~seated_occupant.io.accel_reader.AccelerationReader`: ``sensor_msgs/msg/Imu``,
+``geometry_msgs/msg/AccelStamped`` / ``AccelWithCovarianceStamped``) or ``geometry_msgs/msg/Vector3Stamped``
+(``vector.z``, which a rig logger may use for an acceleration, but which is no acceleration type of the
+package: its other uses, a displacement or a velocity, are read as what they are); times come from the
+header stamps. Both signals are put on one uniform grid at the floor signal's median rate and
+H1 = G_xy / G_xx is estimated by Welch averaging (:mod:`seated_occupant.comfort.transmissibility`); only
+coherent bins are kept. A constant (gravity in an IMU's specific force) is removed per segment, so IMU
+data needs no preparation.
 
 A seat-pad accelerometer (on the cushion surface, under the buttocks) is refused: it measures the motion
 above the cushion, whose compliance the model's seat springs k1, k2 represent, so an STH from it
 would be fitted with the cushion counted twice. Such a topic or frame is recognised by its name.
 
-The bag is read with the package's bag reader (:mod:`.bag_messages`), messages decoded with rosbags.
+Samples are taken in log-time order (a stable sort of each topic's log times), as the bag was recorded.
 """
 
 from __future__ import annotations
@@ -22,46 +25,84 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from seated_occupant.errors import InputSignalError, RecordFormatError
+from seated_occupant.errors import BagError, InputSignalError, RecordFormatError
 from seated_occupant.io.targets import MIN_POINTS, TargetCurve
 
 if TYPE_CHECKING:
     from pathlib import Path
 
+    from seated_occupant.io.bag_reader import BagInfo, TopicInfo
+
 __all__ = ["SEAT_PAD_PATTERN", "bag_transmissibility", "read_bag_acceleration"]
 
 #: Topic or frame names of accelerometers on the cushion surface rather than the seat floor.
 SEAT_PAD_PATTERN = re.compile(r"seat[_\-/]?pad|cushion|seat[_\-/]?surface|sit[_\-]?pad|buttock", re.IGNORECASE)
-_FIELDS = {
-    "sensor_msgs/msg/Imu": ("linear_acceleration",),
-    "geometry_msgs/msg/AccelStamped": ("accel", "linear"),
-    "geometry_msgs/msg/AccelWithCovarianceStamped": ("accel", "accel", "linear"),
-    "geometry_msgs/msg/Vector3Stamped": ("vector",),
-}
+VECTOR_TYPE = "geometry_msgs/msg/Vector3Stamped"
+"""The one type read here beyond the acceleration types of :mod:`seated_occupant.io.accel_reader`."""
+
+Vertical = tuple[np.ndarray, np.ndarray, str]
+"""One topic's vertical acceleration: header stamps (s), values (m/s^2) and the frame_id."""
 
 
-# Any: rosbags/mcap objects and decoded messages are untyped
-def _vertical(message: Any, path: tuple[str, ...]) -> float:
-    value = message
-    for name in path:
-        value = getattr(value, name)
-    return float(value.z)
+def _seconds(stamps_ns: np.ndarray) -> np.ndarray:
+    """Header stamps in s as ``sec + 1e-9 * nanosec`` (the rounding of a stamp read field by field)."""
+    sec, nanosec = np.divmod(stamps_ns.astype(np.int64), 1_000_000_000)
+    return sec.astype(float) + 1e-9 * nanosec.astype(float)
 
 
-def read_bag_acceleration(bag: str | Path, topics: tuple[str, ...]) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
+def _accelerations(bag: str | Path, topic: TopicInfo) -> Vertical:
+    """``topic`` read through :class:`AccelerationReader` (vectorised, one MCAP chunk at a time)."""
+    from seated_occupant.io.accel_reader import AccelerationReader
+    from seated_occupant.io.cdr import typestore
+
+    reader = AccelerationReader(bag, topic.name)
+    chunks = list(reader)
+    if not chunks:
+        return np.empty(0), np.empty(0), ""
+    stamps_ns = np.concatenate([c.stamps_ns for c in chunks])
+    vertical = np.concatenate([c.values[:, 2] for c in chunks])
+    order = np.argsort(np.concatenate([c.log_times_ns for c in chunks]), kind="stable")
+    first = next(iter(AccelerationReader(bag, topic.name, chunk_size=1, payloads=True)))
+    assert first.payloads is not None  # asked for
+    payload = first.payloads[0]
+    message: Any = typestore().deserialize_cdr(payload if isinstance(payload, bytes) else payload.tobytes(),
+                                               topic.msgtype)  # Any: rosbags' decoded messages are untyped
+    return _seconds(stamps_ns[order]), vertical[order], str(message.header.frame_id)
+
+
+def _vectors(bag: str | Path, info: BagInfo, topic: TopicInfo) -> Vertical:
+    """A Vector3Stamped ``topic``: messages decoded one by one with the reference deserializer."""
+    from seated_occupant.io.bag_messages import iter_messages_in_log_order
+    from seated_occupant.io.cdr import typestore
+
+    store = typestore()
+    stamps: list[float] = []
+    values: list[float] = []
+    frame = ""
+    for raw in iter_messages_in_log_order(info.path, [topic.name], info=info):
+        try:
+            message: Any = store.deserialize_cdr(raw.data, raw.msgtype)  # Any: decoded messages are untyped
+        except Exception as exc:  # noqa: BLE001 - rosbags raises several types for malformed bytes
+            raise RecordFormatError(f"bag {str(bag)!r}: topic {raw.topic!r}: message at log time "
+                                    f"{raw.log_time_ns} ns is not a valid {raw.msgtype} ({type(exc).__name__}: "
+                                    f"{exc})") from None
+        stamps.append(message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec)
+        values.append(float(message.vector.z))
+        frame = frame or str(message.header.frame_id)
+    return np.asarray(stamps, float), np.asarray(values, float), frame
+
+
+def read_bag_acceleration(bag: str | Path, topics: tuple[str, ...]) -> dict[str, Vertical]:
     """Vertical acceleration of each topic: (stamps s, values m/s^2, frame_id), from header stamps.
 
-    Read with the package's bag reader (:mod:`.bag_messages`: any rosbag2 bag or bare .mcap / .db3), in
-    log-time order; the result is keyed by the names as given.
+    Any rosbag2 bag or bare .mcap / .db3 file, in log-time order; the result is keyed by the names as given.
 
     Raises:
         RecordFormatError: the bag cannot be opened or is damaged (the file is named), a topic is missing
             (the topics present are listed), or a topic has a message type without a vertical acceleration.
     """
-    from seated_occupant.errors import BagError
-    from seated_occupant.io.bag_messages import iter_messages_in_log_order
+    from seated_occupant.io.accel_reader import ACCELERATION_FIELDS
     from seated_occupant.io.bag_reader import open_bag
-    from seated_occupant.io.cdr import typestore
 
     where = f"bag {str(bag)!r}"
     try:
@@ -69,28 +110,16 @@ def read_bag_acceleration(bag: str | Path, topics: tuple[str, ...]) -> dict[str,
         chosen = dict(zip(topics, info.require(topics), strict=True))
     except BagError as exc:
         raise RecordFormatError(str(exc)) from None
+    readable = [*ACCELERATION_FIELDS, VECTOR_TYPE]
     for topic, found in chosen.items():
-        if found.msgtype not in _FIELDS:
+        if found.msgtype not in readable:
             raise RecordFormatError(f"{where}: topic {topic!r} is {found.msgtype}; expected one of "
-                                    f"{', '.join(sorted(_FIELDS))}")
-    given = {found.name: topic for topic, found in chosen.items()}
-    store = typestore()
-    data: dict[str, tuple[list[float], list[float], str]] = {t: ([], [], "") for t in topics}
+                                    f"{', '.join(sorted(readable))}")
     try:
-        for raw in iter_messages_in_log_order(info.path, list(given), info=info):
-            try:
-                message: Any = store.deserialize_cdr(raw.data, raw.msgtype)
-            except Exception as exc:  # noqa: BLE001 - rosbags raises several types for malformed bytes
-                raise RecordFormatError(f"{where}: topic {raw.topic!r}: message at log time {raw.log_time_ns} ns is "
-                                        f"not a valid {raw.msgtype} ({type(exc).__name__}: {exc})") from None
-            stamps, values, frame = data[given[raw.topic]]
-            stamps.append(message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec)
-            values.append(_vertical(message, _FIELDS[raw.msgtype]))
-            if not frame:
-                data[given[raw.topic]] = (stamps, values, str(message.header.frame_id))
+        return {topic: _vectors(bag, info, found) if found.msgtype == VECTOR_TYPE else _accelerations(bag, found)
+                for topic, found in chosen.items()}
     except BagError as exc:
         raise RecordFormatError(str(exc)) from None
-    return {t: (np.asarray(s, float), np.asarray(v, float), frame) for t, (s, v, frame) in data.items()}
 
 
 def bag_transmissibility(bag: str | Path, *, floor_topic: str, head_topic: str, resolution_hz: float = 0.25,

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from seated_occupant.errors import ParameterError
-from seated_occupant.io import roads
+from seated_occupant.synthetic import roads
 
 if TYPE_CHECKING:
     from collections.abc import Sequence

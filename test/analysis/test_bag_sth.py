@@ -11,8 +11,8 @@ pytest.importorskip("rosbags")
 
 from typing import TYPE_CHECKING
 
+from seated_occupant.analysis.bag_sth import bag_transmissibility
 from seated_occupant.errors import InputSignalError, RecordFormatError
-from seated_occupant.io.bag_sth import bag_transmissibility
 
 if TYPE_CHECKING:
     from pathlib import Path

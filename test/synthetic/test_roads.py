@@ -9,7 +9,7 @@ import scipy.signal
 
 from seated_occupant.comfort.weighting import Weighting, apply_weighting
 from seated_occupant.errors import ParameterError
-from seated_occupant.io import roads, signals
+from seated_occupant.synthetic import roads, signals
 
 
 def _band_means(h: np.ndarray, dx: float, edges: list[float], nperseg: int) -> tuple[np.ndarray, np.ndarray]:

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from seated_occupant.errors import InputSignalError, ParameterError
-from seated_occupant.io import signals
-from seated_occupant.io.synthetic_sensors import (
+from seated_occupant.synthetic import signals
+from seated_occupant.synthetic.sensors import (
     BACKREST_FORE_AFT_GAIN,
     BACKREST_VERTICAL,
     CUSHION,
