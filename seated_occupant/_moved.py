@@ -4,6 +4,10 @@ A package that moved a module away registers ``{old name: new name}`` here from 
 the old name then gives the module at the new one, so scripts and configuration (a fleet processor named
 ``module:function``) written against the old path keep running. The old files themselves are gone, so
 that history and concurrent edits follow the move. CHANGELOG.md lists every move ("moved import paths").
+
+``io/__init__.py`` registers the test-data modules that went to :mod:`seated_occupant.synthetic`
+(``io.signals``, ``io.roads``, ``io.synthetic_sensors``, ``io.synthetic_bag``) and ``io.bag_sth`` (now
+``analysis.bag_sth``); test/test_moved.py imports each old name.
 """
 
 from __future__ import annotations

@@ -24,6 +24,8 @@ LIGHT_MODULES = [
     "seated_occupant.io",
     "seated_occupant.io.records",
     "seated_occupant.io.yaml12",
+    "seated_occupant.io.occupant_file",
+    "seated_occupant.synthetic",
     "seated_occupant.cli.comfort",
     "seated_occupant.cli.model_report",
 ]
@@ -37,7 +39,8 @@ def _run(code: str) -> subprocess.CompletedProcess[str]:
 def test_light_modules_do_not_import_numba() -> None:
     code = "import importlib, sys\n"
     code += "".join(f"importlib.import_module({name!r})\n" for name in LIGHT_MODULES)
-    code += "from seated_occupant.occupant.parameters import load_occupant, default_occupant_file\n"
+    code += "from seated_occupant.io.occupant_file import load_occupant\n"
+    code += "from seated_occupant.occupant.parameters import default_occupant_file\n"
     code += "load_occupant(default_occupant_file())\n"
     code += "heavy = sorted(m for m in ('numba', 'scipy', 'matplotlib') if m in sys.modules)\n"
     code += "assert 'numba' not in heavy, heavy\nprint(heavy)\n"

@@ -13,7 +13,8 @@ from datetime import datetime, timezone
 from typing import TYPE_CHECKING, Any
 
 from seated_occupant.io.digest import file_sha256
-from seated_occupant.occupant.parameters import Backrest, OccupantParameters, load_occupant
+from seated_occupant.io.occupant_file import load_occupant
+from seated_occupant.occupant.parameters import Backrest, OccupantParameters
 from seated_occupant.occupant.shipped import resolve_occupant_file
 
 if TYPE_CHECKING:

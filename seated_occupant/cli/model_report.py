@@ -80,8 +80,8 @@ def _main(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     try:
         from seated_occupant.analysis.report import make_report
+        from seated_occupant.io.occupant_file import load_occupant
         from seated_occupant.occupant.model import build_model
-        from seated_occupant.occupant.parameters import load_occupant
 
         params = load_occupant(args.occupant or "")
         if args.backrest is not None:

@@ -203,7 +203,7 @@ def _signal_handlers_kept() -> Iterator[None]:
 # Any: JSON/YAML-ready values of mixed types
 def _check_processing(options: Mapping[str, Any], occupant_file: Path) -> None:
     """Refuse bad --param and --occupant values before any cluster starts (process's own checks)."""
-    from seated_occupant.occupant.parameters import load_occupant
+    from seated_occupant.io.occupant_file import load_occupant
 
     if options["param"]:
         from seated_occupant.offline.bag_process import live_settings

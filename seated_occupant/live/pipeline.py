@@ -45,7 +45,7 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from seated_occupant.errors import DivergenceError, SeatedOccupantError
+from seated_occupant.errors import DivergenceError, ParameterError, SeatedOccupantError
 from seated_occupant.limits import STANDARD_GRAVITY_MPS2
 from seated_occupant.live.bands import BAND_HYSTERESIS
 from seated_occupant.live.comfort_stage import ComfortStage, LocationMetrics
@@ -65,7 +65,7 @@ from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.snapshots import ComfortSnapshot, OccupantSample, Snapshot
 from seated_occupant.live.stages import ScheduledStage, Scheduler, StageContext, StageSet
 from seated_occupant.live.status import LOW_RATE_WARN_HZ, STATUS_COUNTS, PipelineStatus
-from seated_occupant.occupant.model import OccupantModel, load_model
+from seated_occupant.occupant.model import OccupantModel, build_model
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -93,7 +93,10 @@ class LivePipeline:
         self._emitter = Emitter(s)  # the only place topics are chosen
         self.model: OccupantModel | None = None
         if s.model_driven:
-            self.model = model if model is not None else load_model(s.occupant_file or None)
+            if model is None and s.occupant_file:  # the pipeline reads no files (io.occupant_file does)
+                raise ParameterError(f"occupant_file {s.occupant_file!r}: the live pipeline reads no files; pass "
+                                     "model=seated_occupant.io.occupant_file.load_model(occupant_file)")
+            self.model = model if model is not None else build_model()  # the shipped default's values
         self.topics = self._emitter.topics
         self.status = PipelineStatus(model="running" if s.model_driven else
                                      "not run: the sensor is on the seat surface (seat metrics only)")

@@ -1,7 +1,7 @@
 """The 5-DOF seated-occupant model of Bae & Kang (2018): pure numpy/scipy/numba, no ROS.
 
 Modules:
-    parameters: the typed parameter set and its YAML file (one table of units and ranges).
+    parameters: the typed parameter set (one table of units and ranges), built from a mapping.
     equations: A(q) q'' = b from the Lagrangian; kernels: the compiled hot path of the same.
     equilibrium: free lengths and the static equilibrium; model: an occupant ready to simulate.
     linear: M, C, K, Cb, Kb, modes and frequency responses (the STH).
@@ -13,6 +13,9 @@ Typical use::
     from seated_occupant.occupant import build_model, OccupantStepper, linearize, natural_modes
     model = build_model()                       # the shipped occupant, at its static equilibrium
     print(natural_modes(linearize(model)).frequencies_hz)
+
+The model core reads no files: an occupant YAML file is read by ``seated_occupant.io.occupant_file``
+(``load_occupant``, ``load_model``; they were ``occupant.load_occupant`` and ``occupant.load_model``).
 
 The names below are imported on first use (module ``__getattr__``): importing
 ``seated_occupant.occupant.parameters`` alone does not load numba.
@@ -26,14 +29,8 @@ from seated_occupant._lazy import lazy_exports
 
 if TYPE_CHECKING:
     from seated_occupant.occupant.linear import Output, frequency_response, linearize, natural_modes, response_peak
-    from seated_occupant.occupant.model import OccupantModel, build_model, load_model
-    from seated_occupant.occupant.parameters import (
-        Backrest,
-        ContactModel,
-        OccupantParameters,
-        SeatPreload,
-        load_occupant,
-    )
+    from seated_occupant.occupant.model import OccupantModel, build_model
+    from seated_occupant.occupant.parameters import Backrest, ContactModel, OccupantParameters, SeatPreload
     from seated_occupant.occupant.stepper import (
         InputKind,
         OccupantStepper,
@@ -45,8 +42,8 @@ if TYPE_CHECKING:
 
 _HOMES = {
     "linear": ("Output", "frequency_response", "linearize", "natural_modes", "response_peak"),
-    "model": ("OccupantModel", "build_model", "load_model"),
-    "parameters": ("Backrest", "ContactModel", "OccupantParameters", "SeatPreload", "load_occupant"),
+    "model": ("OccupantModel", "build_model"),
+    "parameters": ("Backrest", "ContactModel", "OccupantParameters", "SeatPreload"),
     "stepper": ("InputKind", "OccupantStepper", "Response", "StepperSettings", "simulate_base_acceleration",
                 "simulate_base_displacement"),
 }
@@ -64,8 +61,6 @@ __all__ = [
     "build_model",
     "frequency_response",
     "linearize",
-    "load_model",
-    "load_occupant",
     "natural_modes",
     "response_peak",
     "simulate_base_acceleration",

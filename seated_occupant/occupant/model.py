@@ -1,4 +1,8 @@
-"""An occupant ready to simulate: parameters, packed kernel vector and static equilibrium."""
+"""An occupant ready to simulate: parameters, packed kernel vector and static equilibrium.
+
+Built from parameters; an occupant file is read into a model by
+:func:`seated_occupant.io.occupant_file.load_model` (the model core reads no files).
+"""
 
 from __future__ import annotations
 
@@ -8,14 +12,12 @@ from typing import TYPE_CHECKING
 from seated_occupant.errors import SeatedOccupantError
 from seated_occupant.occupant.equations import pack_parameters
 from seated_occupant.occupant.equilibrium import StaticEquilibrium, free_lengths, solve_equilibrium
-from seated_occupant.occupant.parameters import OccupantParameters, default_occupant_file, load_occupant
+from seated_occupant.occupant.parameters import OccupantParameters
 
 if TYPE_CHECKING:
-    from pathlib import Path
-
     import numpy as np
 
-__all__ = ["OccupantModel", "build_model", "load_model"]
+__all__ = ["OccupantModel", "build_model"]
 
 
 @dataclass(frozen=True)
@@ -43,7 +45,3 @@ def build_model(params: OccupantParameters | None = None) -> OccupantModel:
         raise type(error)(f"{params.source.where(error.parameters)}: {error}", parameters=error.parameters) from None
     return OccupantModel(params=params, packed=pack_parameters(params, offsets), equilibrium=equilibrium)
 
-
-def load_model(path: str | Path | None = None) -> OccupantModel:
-    """Load an occupant YAML file (default: the shipped one) and build its model."""
-    return build_model(load_occupant(default_occupant_file() if path is None else path))

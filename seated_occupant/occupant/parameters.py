@@ -3,6 +3,8 @@
 One table, :data:`PARAMETER_TABLE`, lists every numeric parameter with its unit, the symbol and unit the
 paper uses, and its allowed range. It drives loading, validation and the documentation of the YAML file
 (``config/occupant_bae_kang_2018.yaml``), so adding a parameter is one row here plus one field below.
+Parameters are built from a mapping (:func:`occupant_from_mapping`); reading a file into one is
+:func:`seated_occupant.io.occupant_file.load_occupant` (the model core reads no files).
 
 Angles are in radians inside and in the file (the paper's degrees are noted in the file's comments).
 """
@@ -35,7 +37,6 @@ __all__ = [
     "ParameterSpec",
     "SeatPreload",
     "default_occupant_file",
-    "load_occupant",
     "occupant_from_mapping",
 ]
 
@@ -361,24 +362,6 @@ def _describe(key: str) -> str:
             return f"{spec.description}, in {spec.unit}"
     enum_type = _ENUM_KEYS[key]
     return "one of " + ", ".join(repr(m.value) for m in enum_type)
-
-
-def load_occupant(occupant: str | Path) -> OccupantParameters:
-    """Load and validate one occupant: a YAML file (a flat mapping, SI units, read by YAML 1.2 rules) or the
-    name of a shipped occupant (``bae_kang_2018``, ``iso5982_mean``; see :mod:`.shipped`).
-
-    Raises:
-        ConfigFileError: not a shipped name and no such file (the message lists the shipped names), or the
-            file cannot be read or is not a flat YAML mapping (message names file and line).
-        ParameterError: a key or value is wrong (message names the file, line, key, value and allowed range).
-    """
-    from seated_occupant.io.yaml12 import read_flat_mapping
-    from seated_occupant.occupant.shipped import resolve_occupant_file
-
-    path = resolve_occupant_file(occupant)
-    mapping = read_flat_mapping(path, what="occupant file")
-    source = ParameterSource(file=str(path), lines=mapping.lines, first_line=mapping.first_line)
-    return occupant_from_mapping(mapping.values, source=source)
 
 
 def default_occupant_file() -> Path:

@@ -2,7 +2,7 @@
 
 Two occupant files are installed in ``share/seated_occupant/config/`` (and sit in the source tree's
 ``config/``): :data:`SHIPPED_OCCUPANTS` names them. Everything that takes an occupant (the node's
-``occupant_file`` parameter, ``--occupant`` of every command, :func:`load_occupant`) accepts either a
+``occupant_file`` parameter, ``--occupant`` of every command, ``io.occupant_file.load_occupant``) accepts either a
 path to a YAML file or one of these names, through :func:`resolve_occupant_file`, so every caller gets
 the same rule and the same error. Imports no numpy.
 """

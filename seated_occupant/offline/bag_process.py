@@ -40,6 +40,7 @@ from seated_occupant.io.bag_reader import open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
 from seated_occupant.io.digest import file_sha256
 from seated_occupant.io.emission_cdr import EmissionEncoder
+from seated_occupant.io.occupant_file import load_model, load_occupant
 from seated_occupant.live import topics as T
 from seated_occupant.live.drops import Dropped
 from seated_occupant.live.parameters import LiveSettings
@@ -140,8 +141,6 @@ def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tupl
 
 def occupant_provenance(settings: LiveSettings) -> dict[str, str]:
     """The occupant file used, its SHA-256 and the occupant's name (the shipped file when the setting is empty)."""
-    from seated_occupant.occupant.parameters import load_occupant
-
     path = resolve_occupant_file(settings.occupant_file)
     try:
         digest = file_sha256(path)
@@ -163,7 +162,8 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     reader = AccelerationReader(bag, topic, chunk_size=options.chunk_size, salvage=options.salvage,
                                 payloads=output_bag is not None)
     info = reader.info
-    pipeline = LivePipeline(settings)
+    pipeline = LivePipeline(settings, model=load_model(settings.occupant_file or None) if settings.model_driven
+                            else None)
     prefix = "/" + "/".join(p for p in options.namespace.strip("/").split("/") if p) + "/"
     encoder = EmissionEncoder(prefix.replace("//", "/"))
     envelopes = {k: _Envelope(info.start_ns, info.end_ns) for k in ("floor", "head", "trunk")}

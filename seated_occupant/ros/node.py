@@ -42,6 +42,7 @@ from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
 from seated_occupant.errors import ParameterError
+from seated_occupant.io.occupant_file import load_model
 from seated_occupant.live.diagnostics import DiagnosticsReporter
 from seated_occupant.live.log_throttle import LogThrottle
 from seated_occupant.live.outputs import ColumnarOutput, Emission, EventKind, EventLevel, PipelineEvent, PipelineOutput
@@ -123,7 +124,8 @@ class OccupantNode(Node):
             self.declare_parameter(spec.name, getattr(settings, spec.name), parameter_descriptor(spec),
                                    ignore_override=True)
         started = time.perf_counter()
-        self._pipeline = LivePipeline(settings)
+        self._pipeline = LivePipeline(settings, model=load_model(settings.occupant_file or None)
+                                      if settings.model_driven else None)
         model = self._pipeline.model
         if model is not None:
             self.get_logger().info(

@@ -72,7 +72,7 @@ def _curve_of(params: OccupantParameters, scale: float = 1.0) -> TargetCurve:
 
 
 def test_an_occupant_without_a_backrest_is_identified_and_its_fit_reported_per_band() -> None:
-    from seated_occupant.occupant.parameters import load_occupant
+    from seated_occupant.io.occupant_file import load_occupant
 
     start = load_occupant("iso5982_mean")
     true = start.replace(seat_damper_1=2.2e3, seat_damper_2=2.2e3)

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from seated_occupant.analysis.iso5982 import band_errors, builtin_target, iso5982_sth
+from seated_occupant.io.occupant_file import load_occupant
 from seated_occupant.io.targets import TargetCurve
 from seated_occupant.occupant.linear import Output, frequency_response, linearize
 from seated_occupant.occupant.model import build_model
-from seated_occupant.occupant.parameters import load_occupant
 
 REPO = Path(__file__).resolve().parents[2]
 

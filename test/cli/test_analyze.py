@@ -16,7 +16,8 @@ import pytest
 
 from seated_occupant import __version__
 from seated_occupant.cli.analyze import main
-from seated_occupant.occupant.parameters import default_occupant_file, load_occupant
+from seated_occupant.io.occupant_file import load_occupant
+from seated_occupant.occupant.parameters import default_occupant_file
 
 if TYPE_CHECKING:
     from pathlib import Path

@@ -74,8 +74,8 @@ def test_output_bag_has_the_nodes_topics_types_and_stamps(sine_bag: Path, proces
 
 def test_report_agrees_with_iso_weighting_and_the_linear_model(processed: Path) -> None:
     from seated_occupant.comfort.weighting import Weighting, analog_response
+    from seated_occupant.io.occupant_file import load_model
     from seated_occupant.occupant.linear import frequency_response, linearize
-    from seated_occupant.occupant.model import load_model
     from seated_occupant.occupant.parameters import default_occupant_file
 
     report = json.loads((processed / "sine" / "report.json").read_text())
@@ -119,8 +119,8 @@ def test_whole_record_sth_is_the_comfort_estimate_of_the_recorded_signals(proces
     floor z and published head vertical acceleration, and near the linear model's gain at the sine's 4 Hz (a
     sine's leakage bins share its H1)."""
     from seated_occupant.comfort.transmissibility import TransmissibilitySettings, estimate_transmissibility
+    from seated_occupant.io.occupant_file import load_model
     from seated_occupant.occupant.linear import frequency_response, linearize
-    from seated_occupant.occupant.model import load_model
 
     report = json.loads((processed / "sine" / "report.json").read_text())
     outputs = _read(processed / "sine" / "outputs")

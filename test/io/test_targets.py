@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from seated_occupant.errors import RecordFormatError
-from seated_occupant.io.occupant_file import write_occupant_yaml
+from seated_occupant.io.occupant_file import load_occupant, write_occupant_yaml
 from seated_occupant.io.targets import curve_peaks, read_target_csv
-from seated_occupant.occupant.parameters import Backrest, OccupantParameters, load_occupant
+from seated_occupant.occupant.parameters import Backrest, OccupantParameters
 
 if TYPE_CHECKING:
     from pathlib import Path

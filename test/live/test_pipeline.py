@@ -13,9 +13,9 @@ import pytest
 
 from seated_occupant.comfort.metrics import axis_metrics
 from seated_occupant.comfort.weighting import Weighting
+from seated_occupant.io.occupant_file import load_model
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import LivePipeline
-from seated_occupant.occupant.model import load_model
 from seated_occupant.occupant.stepper import simulate_base_acceleration
 
 if TYPE_CHECKING:

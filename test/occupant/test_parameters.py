@@ -8,12 +8,12 @@ from pathlib import Path
 import pytest
 
 from seated_occupant.errors import ConfigFileError, ParameterError
+from seated_occupant.io.occupant_file import load_occupant
 from seated_occupant.occupant.parameters import (
     PARAMETER_TABLE,
     Backrest,
     OccupantParameters,
     default_occupant_file,
-    load_occupant,
 )
 
 SHIPPED = Path(__file__).resolve().parents[2] / "config" / "occupant_bae_kang_2018.yaml"

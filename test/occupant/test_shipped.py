@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from seated_occupant.errors import ConfigFileError
-from seated_occupant.occupant.parameters import load_occupant
+from seated_occupant.errors import ConfigFileError, ParameterError
+from seated_occupant.io.occupant_file import load_occupant
 from seated_occupant.occupant.shipped import SHIPPED_OCCUPANTS, resolve_occupant_file, shipped_occupant_file
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
@@ -52,14 +52,19 @@ def test_a_local_file_named_like_a_shipped_occupant_is_reached_as_a_path(tmp_pat
 
 
 def test_every_caller_takes_a_name() -> None:
-    # The live pipeline (the node's occupant_file parameter), process's and comfort's settings, and the
-    # provenance they write all go through the one loader.
+    # The node's occupant_file parameter (loaded for the live pipeline, which reads no files), process's and
+    # comfort's settings, and the provenance they write all go through the one loader.
     from seated_occupant.analysis.bag_process import live_settings, occupant_provenance
     from seated_occupant.analysis.provenance import load_analysis_occupant
+    from seated_occupant.io.occupant_file import load_model
     from seated_occupant.live.parameters import LiveSettings
     from seated_occupant.live.pipeline import LivePipeline
 
-    assert LivePipeline(LiveSettings(occupant_file="iso5982_mean")).model.params.name == "iso5982_mean"  # type: ignore[union-attr]
+    model = load_model(LiveSettings(occupant_file="iso5982_mean").occupant_file)
+    assert LivePipeline(LiveSettings(occupant_file="iso5982_mean"), model=model).model is model
+    assert model.params.name == "iso5982_mean"
+    with pytest.raises(ParameterError, match="'iso5982_mean': the live pipeline reads no files"):
+        LivePipeline(LiveSettings(occupant_file="iso5982_mean"))
     settings = live_settings(occupant_file="iso5982_mean")
     assert Path(settings.occupant_file) == shipped_occupant_file("iso5982_mean").resolve()
     provenance = occupant_provenance(LiveSettings(occupant_file="iso5982_mean"))

@@ -27,9 +27,9 @@ from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
 from seated_occupant.errors import ParameterError  # noqa: E402
+from seated_occupant.io.occupant_file import load_model  # noqa: E402
 from seated_occupant.live.parameters import PARAMETER_TABLE, LiveSettings, ParameterType  # noqa: E402
 from seated_occupant.live.pipeline import LivePipeline  # noqa: E402
-from seated_occupant.occupant.model import load_model  # noqa: E402
 from seated_occupant.occupant.stepper import simulate_base_acceleration  # noqa: E402
 from seated_occupant.ros.messages import stamp_ns, time_msg  # noqa: E402
 from seated_occupant.ros.node import OccupantNode  # noqa: E402
