@@ -51,7 +51,8 @@ def _seconds(stamps_ns: np.ndarray) -> np.ndarray:
 
 
 def _accelerations(bag: str | Path, topic: TopicInfo) -> Vertical:
-    """``topic`` read through :class:`AccelerationReader` (vectorised, one MCAP chunk at a time)."""
+    """``topic`` read through :class:`AccelerationReader` (vectorised, one MCAP chunk at a time); the frame is
+    the first message's (decoded once, from the recorded bytes the reader gives)."""
     from seated_occupant.io.accel_reader import AccelerationReader
     from seated_occupant.io.cdr import typestore
 
