@@ -9,6 +9,7 @@ and offline give the same messages by construction. It is a short chain:
 API::
 
     pipeline = LivePipeline(LiveSettings.from_mapping({...}))      # or LivePipeline() for the defaults
+    pipeline = LivePipeline(settings, model=model)  # an occupant file: io.occupant_file.load_model(FILE)
     out = pipeline.push(stamp_ns, ax, ay, az, receive_ns=now_ns)   # one sample (sensor frame, m/s^2)
     out = pipeline.push(..., on_sample=publish)                    # live: the sample's own messages first
     out = pipeline.push_many(stamps_ns, accel, receive_ns=now_ns)  # (n,) int ns and (n, 3): same result
