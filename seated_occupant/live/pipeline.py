@@ -9,6 +9,7 @@ and offline give the same messages by construction. It is a short chain:
 API::
 
     pipeline = LivePipeline(LiveSettings.from_mapping({...}))      # or LivePipeline() for the defaults
+    pipeline = LivePipeline(settings, model=model)  # an occupant file: io.occupant_file.load_model(FILE)
     out = pipeline.push(stamp_ns, ax, ay, az, receive_ns=now_ns)   # one sample (sensor frame, m/s^2)
     out = pipeline.push(..., on_sample=publish)                    # live: the sample's own messages first
     out = pipeline.push_many(stamps_ns, accel, receive_ns=now_ns)  # (n,) int ns and (n, 3): same result
@@ -45,7 +46,7 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from seated_occupant.errors import DivergenceError, SeatedOccupantError
+from seated_occupant.errors import DivergenceError, ParameterError, SeatedOccupantError
 from seated_occupant.limits import STANDARD_GRAVITY_MPS2
 from seated_occupant.live.bands import BAND_HYSTERESIS
 from seated_occupant.live.comfort_stage import ComfortStage, LocationMetrics
@@ -66,7 +67,7 @@ from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.snapshots import ComfortSnapshot, OccupantSample, Snapshot
 from seated_occupant.live.stages import ScheduledStage, Scheduler, StageContext, StageSet
 from seated_occupant.live.status import LOW_RATE_WARN_HZ, STATUS_COUNTS, PipelineStatus
-from seated_occupant.occupant.model import OccupantModel, load_model
+from seated_occupant.occupant.model import OccupantModel, build_model
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -94,7 +95,10 @@ class LivePipeline:
         self._emitter = Emitter(s)  # the only place topics are chosen
         self.model: OccupantModel | None = None
         if s.model_driven:
-            self.model = model if model is not None else load_model(s.occupant_file or None)
+            if model is None and s.occupant_file:  # the pipeline reads no files (io.occupant_file does)
+                raise ParameterError(f"occupant_file {s.occupant_file!r}: the live pipeline reads no files; pass "
+                                     "model=seated_occupant.io.occupant_file.load_model(occupant_file)")
+            self.model = model if model is not None else build_model()  # the shipped default's values
         self.topics = self._emitter.topics
         self.status = PipelineStatus(model="running" if s.model_driven else
                                      "not run: the sensor is on the seat surface (seat metrics only)")
