@@ -22,7 +22,7 @@ def test_the_module_list_covers_the_layers() -> None:
     names = _modules()
     for expected in ("seated_occupant.live.pipeline", "seated_occupant.io.bag_writer",
                      "seated_occupant.cli.process", "seated_occupant.cli.occupant_node", "seated_occupant.cli.replay",
-                     "seated_occupant.occupant.stepper"):
+                     "seated_occupant.occupant.stepper", "seated_occupant.codec.acceleration"):
         assert expected in names
 
 

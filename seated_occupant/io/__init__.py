@@ -8,7 +8,8 @@ Modules:
     yaml12: flat YAML 1.2 files with line numbers.
     outdir: output folders this package made (marker file), replaced atomically, others refused.
     targets, occupant_file, bag_sth: target curves, occupant YAML writer, STH from a bag (analyze identify).
-    cdr, mcap_format, mcap_index, bag_metadata: vectorised CDR, MCAP records, rosbag2 metadata.yaml.
+    mcap_format, mcap_index, bag_metadata: the MCAP file writer and reader, rosbag2 metadata.yaml (the bytes
+        of messages and records: :mod:`seated_occupant.codec`).
     bag_writer: rosbag2 MCAP writing (atomic).
     bag_reader, bag_messages, accel_reader: opening bags (MCAP, sqlite3, bare .mcap) and what they hold, their
         raw messages streamed (file or log-time order), acceleration topics decoded into numpy chunks.
@@ -17,3 +18,9 @@ Modules:
 Readers refuse values beyond :mod:`seated_occupant.limits` and name the file, line and column of a bad
 cell; their messages name the data, never a command-line option (the commands add those).
 """
+
+from seated_occupant._moved import register_moved
+
+# The codec moved below io/ (CHANGELOG.md, "moved import paths"); the old names import the new modules.
+register_moved({f"{__name__}.cdr": "seated_occupant.codec.cdr",
+                f"{__name__}.emission_cdr": "seated_occupant.offline.emission_cdr"})

@@ -12,11 +12,14 @@ gather's steps, so its chunks (and the file's bytes) are the gather's.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from seated_occupant.io.mcap_format import MESSAGE_HEADER, OP_MESSAGE, McapFileWriter, message_records
+from seated_occupant.codec.mcap_records import MESSAGE_HEADER, RECORD_HEAD, Opcode, message_records
+
+if TYPE_CHECKING:
+    from seated_occupant.io.mcap_format import McapFileWriter
 
 __all__ = ["Channel", "Item", "Payloads", "add_interleaved", "header_columns", "message_headers", "write_items"]
 
@@ -85,7 +88,7 @@ def write_items(mcap: McapFileWriter, items: list[Item]) -> None:
 def message_headers(times: np.ndarray) -> np.ndarray:
     """MCAP message record headers for ``times`` (publish time = log time); length, channel and sequence to fill."""
     headers = np.empty(times.shape[0], MESSAGE_HEADER)
-    headers["opcode"] = OP_MESSAGE
+    headers["opcode"] = Opcode.MESSAGE
     headers["log_time"] = times
     headers["publish_time"] = times  # publish time = log time
     return headers
@@ -93,7 +96,7 @@ def message_headers(times: np.ndarray) -> np.ndarray:
 
 def header_columns(headers: np.ndarray, topic: Channel, width: int, n: int) -> None:
     """Fill the headers of ``n`` records of ``topic``, ``width`` bytes each, and count them."""
-    headers["length"] = width - 9
+    headers["length"] = width - RECORD_HEAD.size
     headers["channel"] = topic.channel_id
     headers["sequence"] = (topic.count + np.arange(n)).astype("<u4")
     topic.count += n
@@ -128,7 +131,7 @@ def dense_rows(items: list[Item]) -> tuple[np.ndarray, np.ndarray]:
     col = 0
     for (t, _, payloads, seq), width in zip(items, widths.tolist(), strict=True):
         assert isinstance(payloads, np.ndarray)
-        headers["length"] = width - 9
+        headers["length"] = width - RECORD_HEAD.size
         headers["channel"] = t.channel_id
         headers["sequence"] = seq
         buf[:, col : col + MESSAGE_HEADER.itemsize] = raw_headers

@@ -15,7 +15,8 @@ API::
 
 - Acceleration topics (:data:`ACCELERATION_FIELDS`): ``sensor_msgs/msg/Imu`` (``linear_acceleration``),
   ``geometry_msgs/msg/AccelStamped`` and ``geometry_msgs/msg/AccelWithCovarianceStamped``
-  (``accel.linear``). Messages are decoded with the vectorised CDR layout of :mod:`.cdr` (any frame_id),
+  (``accel.linear``). Messages are decoded by the codec's input decoder (the node's too,
+  :class:`seated_occupant.codec.acceleration.AccelerationDecoder`: the vectorised CDR layout, any frame_id),
   one indexed MCAP chunk at a time (:func:`.bag_messages.mcap_chunks`), falling back to rosbags for
   anything else.
 - Errors (:class:`BagError`) name the bag or file: a missing topic lists the topics and types present;
@@ -29,27 +30,19 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from seated_occupant.codec import cdr
+from seated_occupant.codec.acceleration import ACCELERATION_FIELDS, MAX_FRAME_ID, AccelerationDecoder
 from seated_occupant.errors import BagError
-from seated_occupant.io import cdr
 from seated_occupant.io.bag_messages import RawMessage, UnindexedMcap, file_messages, mcap_chunks
 from seated_occupant.io.bag_reader import open_bag
 
 if TYPE_CHECKING:
     import os
-    from collections.abc import Iterator, Mapping
+    from collections.abc import Iterator
 
     from seated_occupant.io.mcap_index import ChunkMessages
 
-ACCELERATION_FIELDS: Mapping[str, str] = {
-    "sensor_msgs/msg/Imu": "linear_acceleration",
-    "geometry_msgs/msg/AccelStamped": "accel.linear",
-    "geometry_msgs/msg/AccelWithCovarianceStamped": "accel.accel.linear",
-}
-"""Message types read as 3-axis acceleration, and the Vector3 field holding it."""
-
-
-_FRAME_ID_AT = 16  # encapsulation (4), header.stamp (8), frame_id length (4): the frame_id's first byte
-_MAX_FRAME_ID = 65535  # longest frame_id given a fixed layout (longer ones are decoded one by one)
+__all__ = ["ACCELERATION_FIELDS", "AccelChunk", "AccelerationReader", "Payloads"]
 
 Payloads = np.ndarray | list[bytes]
 """Serialized messages: an (n, size) uint8 array when all have one size, else a list of bytes."""
@@ -132,8 +125,8 @@ class AccelerationReader:
         self.salvage = salvage
         self.payloads = payloads
         self.problems: list[str] = []
-        self._store = cdr.typestore()
-        self._layouts: dict[int, cdr.CdrLayout | None] = {}
+        self._decoder = AccelerationDecoder(self.topic.msgtype)
+        self._store = self._decoder.store
         self._undecodable, self._undecodable_line = 0, 0
 
     def __iter__(self) -> Iterator[AccelChunk]:
@@ -181,30 +174,21 @@ class AccelerationReader:
         n = chunk.channel.shape[0]
         stamps, values = np.empty(n, np.int64), np.empty((n, 3))
         bad: list[int] = []  # undecodable messages skipped under salvage
-        vector = ACCELERATION_FIELDS[self.topic.msgtype]
         records = chunk.records
-        # Little-endian CDR with a plain header: one layout per (size, frame_id length).
-        head = np.zeros((n, 16), np.uint8)
-        ok = chunk.size >= 16
-        head[ok] = records[chunk.start[ok][:, None] + np.arange(16)]
-        little = ok & (head[:, 0] == 0) & (head[:, 1] == 1)
-        frame = np.ascontiguousarray(head[:, 12:16]).view("<u4")[:, 0].astype(np.int64) - 1
-        # A frame_id length the message cannot hold (or any beyond _MAX_FRAME_ID) has no fixed layout.
-        fits = little & (frame >= 0) & (frame <= np.minimum(chunk.size - _FRAME_ID_AT - 1, _MAX_FRAME_ID))
-        keys = np.where(fits, chunk.size * (_MAX_FRAME_ID + 1) + frame, -1)
+        # One fixed layout per (size, frame_id length) of little-endian CDR with a plain header.
+        head = np.zeros((n, cdr.FRAME_ID_AT), np.uint8)
+        ok = chunk.size >= cdr.FRAME_ID_AT
+        head[ok] = records[chunk.start[ok][:, None] + np.arange(cdr.FRAME_ID_AT)]
+        keys = self._decoder.group_keys(head, chunk.size)
         for key in np.unique(keys).tolist():
             rows = np.flatnonzero(keys == key)
-            size, frame_length = divmod(int(key), _MAX_FRAME_ID + 1) if key >= 0 else (-1, -1)
-            layout = self._layout(frame_length) if key >= 0 else None
-            if layout is None or layout.size != size:
+            decoded = self._decoder.decode_rows(key, chunk.rows(rows, key // (MAX_FRAME_ID + 1))) if key >= 0 else None
+            if decoded is None:
                 for k in rows.tolist():
                     self._one(RawMessage(self.topic.name, self.topic.msgtype, int(chunk.log_time[k]), chunk.payload(k)),
                               k, stamps, values, bad)
                 continue
-            raw = chunk.rows(rows, size)
-            cols = cdr.decode(layout, raw, [f"{vector}.x", f"{vector}.y", f"{vector}.z"])
-            stamps[rows] = cdr.stamps_ns(layout, raw)
-            values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
+            stamps[rows], values[rows] = decoded
         payloads: Payloads | None = None
         if self.payloads:
             sizes = chunk.size
@@ -234,45 +218,32 @@ class AccelerationReader:
     def _slow(self, message: RawMessage) -> tuple[int, tuple[float, float, float]]:
         msg = self._deserialize(message)
         vec = msg
-        for part in ACCELERATION_FIELDS[self.topic.msgtype].split("."):
+        for part in self._decoder.vector.split("."):
             vec = getattr(vec, part)
         return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, (vec.x, vec.y, vec.z)
-
-    def _layout(self, frame_length: int) -> cdr.CdrLayout:
-        # frame_length is at most _MAX_FRAME_ID and what the message holds (the callers check it).
-        if frame_length not in self._layouts:
-            self._layouts[frame_length] = cdr.fixed_layout(self.topic.msgtype, {"header.frame_id": "x" * frame_length},
-                                                           store=self._store)
-        layout = self._layouts[frame_length]
-        assert layout is not None
-        return layout
 
     def _decode(self, batch: list[RawMessage]) -> AccelChunk:
         n = len(batch)
         stamps, values = np.empty(n, np.int64), np.empty((n, 3))
         bad: list[int] = []
         log_times = np.fromiter((m.log_time_ns for m in batch), np.int64, n)
-        vector = ACCELERATION_FIELDS[self.topic.msgtype]
-        groups: dict[tuple[int, int], list[int]] = {}
+        groups: dict[int, list[int]] = {}
         for k, m in enumerate(batch):
-            data = m.data
-            # Little-endian CDR with a plain header: group by (size, frame_id length) for one layout each;
-            # a frame_id length the message cannot hold has none (decoded one by one: the error names it).
-            frame = int.from_bytes(data[12:16], "little") - 1 if len(data) >= 16 else -1
-            if data[:2] == b"\x00\x01" and 0 <= frame <= min(len(data) - _FRAME_ID_AT - 1, _MAX_FRAME_ID):
-                groups.setdefault((len(data), frame), []).append(k)
-            else:
-                groups.setdefault((-1, k), []).append(k)
-        for (size, frame_length), rows in groups.items():
-            layout = self._layout(frame_length) if size >= 0 and frame_length >= 0 else None
-            if layout is None or layout.size != size:
+            # One fixed layout per (size, frame_id length) of little-endian CDR with a plain header; a
+            # message without one (key -1) is decoded by itself (the error names it).
+            key = self._decoder.group_key(m.data)
+            groups.setdefault(key if key >= 0 else -1 - k, []).append(k)
+        for key, rows in groups.items():
+            decoded = None
+            if key >= 0:
+                size = key // (MAX_FRAME_ID + 1)
+                raw = np.frombuffer(b"".join(batch[k].data for k in rows), np.uint8).reshape(len(rows), size)
+                decoded = self._decoder.decode_rows(key, raw)
+            if decoded is None:
                 for k in rows:
                     self._one(batch[k], k, stamps, values, bad)
                 continue
-            raw = np.frombuffer(b"".join(batch[k].data for k in rows), np.uint8).reshape(len(rows), size)
-            cols = cdr.decode(layout, raw, [f"{vector}.x", f"{vector}.y", f"{vector}.z"])
-            stamps[rows] = cdr.stamps_ns(layout, raw)
-            values[rows] = np.column_stack([cols[f"{vector}.{a}"] for a in "xyz"])
+            stamps[rows], values[rows] = decoded
         return _without(AccelChunk(stamps, log_times, values, _batch_payloads(batch) if self.payloads else None), bad)
 
     def _deserialize(self, message: RawMessage) -> Any:  # Any: rosbags/mcap objects and decoded messages are untyped

@@ -58,10 +58,10 @@ def read_bag_acceleration(bag: str | Path, topics: tuple[str, ...]) -> dict[str,
         RecordFormatError: the bag cannot be opened or is damaged (the file is named), a topic is missing
             (the topics present are listed), or a topic has a message type without a vertical acceleration.
     """
+    from seated_occupant.codec.cdr import typestore
     from seated_occupant.errors import BagError
     from seated_occupant.io.bag_messages import iter_messages_in_log_order
     from seated_occupant.io.bag_reader import open_bag
-    from seated_occupant.io.cdr import typestore
 
     where = f"bag {str(bag)!r}"
     try:

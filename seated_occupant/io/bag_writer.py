@@ -47,8 +47,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from seated_occupant import __version__
+from seated_occupant.codec import cdr
+from seated_occupant.codec.mcap_records import MESSAGE_HEADER
 from seated_occupant.errors import BagError, OutputFolderError, ParameterError
-from seated_occupant.io import cdr
 from seated_occupant.io._time_order import Item, Payloads, add_interleaved, header_columns, message_headers, write_items
 from seated_occupant.io.bag_metadata import (
     RELIABLE_QOS,
@@ -59,7 +60,7 @@ from seated_occupant.io.bag_metadata import (
     to_yaml,
 )
 from seated_occupant.io.bag_output import check_output
-from seated_occupant.io.mcap_format import MESSAGE_HEADER, McapFileWriter
+from seated_occupant.io.mcap_format import McapFileWriter
 from seated_occupant.io.staging import remove_stale, staging_folder, swap_in
 from seated_occupant.names import plain_topic
 
@@ -176,7 +177,7 @@ class BagWriter:
         """One serialized CDR message; buffered, written in time order with the next chunk."""
         t = self._topic(topic)
         self._single.append((int(log_time_ns), t.spec.qualified_name, bytes(data)))
-        self._single_bytes += len(data) + 31
+        self._single_bytes += len(data) + MESSAGE_HEADER.itemsize
         if self._single_bytes >= self._chunk_size:
             self._flush_single()
 

@@ -8,7 +8,9 @@ is the one the MCAP libraries write: magic, header, schemas and channels in the 
 section with schemas, channels, statistics, metadata and chunk indexes, summary offsets, footer, magic.
 Readers that only stream (no summary) and readers that seek (chunk indexes) both work.
 
-This module knows nothing of ROS; :mod:`seated_occupant.io.bag_writer` puts a rosbag2 bag around it.
+The records' opcodes and layouts come from :mod:`seated_occupant.codec.mcap_records` (message records are
+built there, :func:`~seated_occupant.codec.mcap_records.message_records`). This module knows nothing of
+ROS; :mod:`seated_occupant.io.bag_writer` puts a rosbag2 bag around it.
 """
 
 from __future__ import annotations
@@ -23,53 +25,10 @@ from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
 
+from seated_occupant.codec.mcap_records import DATA_END, FOOTER, MAGIC, RECORD_HEAD, Opcode, record, string, string_map
+
 if TYPE_CHECKING:
     from collections.abc import Mapping
-
-MAGIC = b"\x89MCAP0\r\n"
-OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06
-OP_MESSAGE_INDEX, OP_CHUNK_INDEX, OP_STATISTICS, OP_METADATA = 0x07, 0x08, 0x0B, 0x0C
-OP_METADATA_INDEX, OP_SUMMARY_OFFSET, OP_DATA_END = 0x0D, 0x0E, 0x0F
-
-# Message record: opcode u8, record length u64, channel u16, sequence u32, log_time u64, publish_time u64.
-MESSAGE_HEADER = np.dtype([("opcode", "u1"), ("length", "<u8"), ("channel", "<u2"), ("sequence", "<u4"),
-                           ("log_time", "<u8"), ("publish_time", "<u8")])
-assert MESSAGE_HEADER.itemsize == 31
-
-
-def _string(text: str) -> bytes:
-    data = text.encode()
-    return struct.pack("<I", len(data)) + data
-
-
-def _string_map(entries: Mapping[str, str]) -> bytes:
-    body = b"".join(_string(k) + _string(v) for k, v in sorted(entries.items()))
-    return struct.pack("<I", len(body)) + body
-
-
-def message_records(channel: int, sequence: np.ndarray, log_time: np.ndarray, payloads: np.ndarray) -> np.ndarray:
-    """``(n, 31 + size)`` uint8 rows: MCAP message records of one channel with fixed-size ``payloads``.
-
-    ``payloads`` is ``(n, size)`` uint8; publish time is the log time (int64 ns).
-    """
-    n, size = payloads.shape
-    headers = np.empty(n, MESSAGE_HEADER)
-    headers["opcode"] = OP_MESSAGE
-    headers["length"] = size + MESSAGE_HEADER.itemsize - 9
-    headers["channel"] = channel
-    headers["sequence"] = sequence
-    headers["log_time"] = log_time
-    headers["publish_time"] = log_time
-    rows = np.empty((n, MESSAGE_HEADER.itemsize + size), np.uint8)
-    rows[:, : MESSAGE_HEADER.itemsize] = headers.view(np.uint8).reshape(n, MESSAGE_HEADER.itemsize)
-    rows[:, MESSAGE_HEADER.itemsize :] = payloads
-    return rows
-
-
-def record(opcode: int, content: bytes) -> bytes:
-    """One MCAP record: opcode, u64 content length, content."""
-    return struct.pack("<BQ", opcode, len(content)) + content
-
 
 @dataclass
 class _ChunkInfo:
@@ -125,7 +84,7 @@ class McapFileWriter:
         self._max_inflight = 4
         self._start_ns: int | None = None
         self._end_ns: int | None = None
-        self._write(MAGIC + record(OP_HEADER, _string(profile) + _string(library)))
+        self._write(MAGIC + record(Opcode.HEADER, string(profile) + string(library)))
 
     def close(self) -> None:
         """Stop the compression threads without finishing the file (after an error)."""
@@ -137,7 +96,7 @@ class McapFileWriter:
 
     def add_schema(self, schema_id: int, name: str, encoding: str, data: bytes) -> None:
         """Schema record (written at once, repeated in the summary)."""
-        rec = record(OP_SCHEMA, struct.pack("<H", schema_id) + _string(name) + _string(encoding)
+        rec = record(Opcode.SCHEMA, struct.pack("<H", schema_id) + string(name) + string(encoding)
                      + struct.pack("<I", len(data)) + data)
         self._schemas[schema_id] = rec
         self._write(rec)
@@ -145,8 +104,8 @@ class McapFileWriter:
     def add_channel(self, channel_id: int, schema_id: int, topic: str, message_encoding: str,
                     metadata: Mapping[str, str]) -> None:
         """Channel record (written at once, repeated in the summary)."""
-        rec = record(OP_CHANNEL, struct.pack("<HH", channel_id, schema_id) + _string(topic)
-                     + _string(message_encoding) + _string_map(metadata))
+        rec = record(Opcode.CHANNEL, struct.pack("<HH", channel_id, schema_id) + string(topic)
+                     + string(message_encoding) + string_map(metadata))
         self._channels[channel_id] = rec
         self._counts.setdefault(channel_id, 0)
         self._write(rec)
@@ -241,10 +200,10 @@ class McapFileWriter:
     def _emit_chunk(self, times: np.ndarray, channels: np.ndarray, offsets: np.ndarray, size: int, crc: int,
                     payload: bytes | memoryview) -> None:
         start_ns, end_ns = int(times.min()), int(times.max())
-        head = struct.pack("<QQQI", start_ns, end_ns, size, crc) + _string(self._compression)
+        head = struct.pack("<QQQI", start_ns, end_ns, size, crc) + string(self._compression)
         content_len = len(head) + 8 + len(payload)
         chunk_offset = self._pos
-        self._write(struct.pack("<BQ", OP_CHUNK, content_len) + head + struct.pack("<Q", len(payload)))
+        self._write(RECORD_HEAD.pack(Opcode.CHUNK, content_len) + head + struct.pack("<Q", len(payload)))
         self._write(payload)
         chunk_length = self._pos - chunk_offset
         index_offsets, index_start = {}, self._pos
@@ -257,7 +216,7 @@ class McapFileWriter:
         for k, ch in enumerate(ids.tolist()):
             run = pairs[bounds[k] : bounds[k + 1]]
             index_offsets[ch] = self._pos
-            self._write(record(OP_MESSAGE_INDEX, struct.pack("<HI", ch, run.nbytes) + run.tobytes()))
+            self._write(record(Opcode.MESSAGE_INDEX, struct.pack("<HI", ch, run.nbytes) + run.tobytes()))
         self._chunks.append(_ChunkInfo(start_ns, end_ns, chunk_offset, chunk_length, index_offsets,
                                        self._pos - index_start, self._compression, len(payload), size))
 
@@ -265,7 +224,7 @@ class McapFileWriter:
         """Metadata record (name and a string map), indexed in the summary."""
         self._flush(final=True)
         self._drain(0)
-        rec = record(OP_METADATA, _string(name) + _string_map(entries))
+        rec = record(Opcode.METADATA, string(name) + string_map(entries))
         self._metadata.append((self._pos, len(rec), name))
         self._write(rec)
 
@@ -284,37 +243,39 @@ class McapFileWriter:
         self._flush(final=True)
         self._drain(0)
         self._pool.shutdown()
-        self._write(record(OP_DATA_END, struct.pack("<I", 0)))  # 0: data section CRC not computed
+        # 0: the data section CRC is not computed
+        self._write(DATA_END.pack(Opcode.DATA_END, DATA_END.size - RECORD_HEAD.size, 0))
         summary_start = self._pos
         summary = bytearray()
-        groups: list[tuple[int, int, int]] = []
+        groups: list[tuple[Opcode, int, int]] = []
 
-        def group(opcode: int, recs: list[bytes]) -> None:
+        def group(opcode: Opcode, recs: list[bytes]) -> None:
             if recs:
                 groups.append((opcode, summary_start + len(summary), sum(len(r) for r in recs)))
                 for r in recs:
                     summary.extend(r)
 
-        group(OP_SCHEMA, [self._schemas[k] for k in sorted(self._schemas)])
-        group(OP_CHANNEL, [self._channels[k] for k in sorted(self._channels)])
+        group(Opcode.SCHEMA, [self._schemas[k] for k in sorted(self._schemas)])
+        group(Opcode.CHANNEL, [self._channels[k] for k in sorted(self._channels)])
         counts = b"".join(struct.pack("<HQ", ch, n) for ch, n in sorted(self._counts.items()))
         start, end = self.time_range_ns or (0, 0)
         stats = struct.pack("<QHIIIIQQ", sum(self._counts.values()), len(self._schemas), len(self._channels), 0,
                             len(self._metadata), len(self._chunks), start, end)
-        group(OP_STATISTICS, [record(OP_STATISTICS, stats + struct.pack("<I", len(counts)) + counts)])
-        group(OP_METADATA_INDEX, [record(OP_METADATA_INDEX, struct.pack("<QQ", off, length) + _string(name))
+        group(Opcode.STATISTICS, [record(Opcode.STATISTICS, stats + struct.pack("<I", len(counts)) + counts)])
+        group(Opcode.METADATA_INDEX, [record(Opcode.METADATA_INDEX, struct.pack("<QQ", off, length) + string(name))
                                   for off, length, name in self._metadata])
         chunk_indexes = []
         for c in self._chunks:
             offsets = b"".join(struct.pack("<HQ", ch, off) for ch, off in sorted(c.index_offsets.items()))
-            chunk_indexes.append(record(OP_CHUNK_INDEX, struct.pack("<QQQQ", c.start_ns, c.end_ns, c.offset, c.length)
+            chunk_indexes.append(record(Opcode.CHUNK_INDEX,
+                                        struct.pack("<QQQQ", c.start_ns, c.end_ns, c.offset, c.length)
                                         + struct.pack("<I", len(offsets)) + offsets
-                                        + struct.pack("<Q", c.index_length) + _string(c.compression)
+                                        + struct.pack("<Q", c.index_length) + string(c.compression)
                                         + struct.pack("<QQ", c.compressed_size, c.uncompressed_size)))
-        group(OP_CHUNK_INDEX, chunk_indexes)
+        group(Opcode.CHUNK_INDEX, chunk_indexes)
         offsets_start = summary_start + len(summary)
         for opcode, gstart, glen in groups:
-            summary.extend(record(OP_SUMMARY_OFFSET, struct.pack("<BQQ", opcode, gstart, glen)))
-        footer_head = struct.pack("<BQQQ", OP_FOOTER, 8 + 8 + 4, summary_start, offsets_start)
+            summary.extend(record(Opcode.SUMMARY_OFFSET, struct.pack("<BQQ", opcode, gstart, glen)))
+        footer_head = FOOTER.pack(Opcode.FOOTER, FOOTER.size - RECORD_HEAD.size, summary_start, offsets_start, 0)[:-4]
         crc = zlib.crc32(footer_head, zlib.crc32(bytes(summary)))
         self._write(bytes(summary) + footer_head + struct.pack("<I", crc) + MAGIC)

@@ -26,13 +26,26 @@ from typing import TYPE_CHECKING, Any, BinaryIO, cast
 
 import numpy as np
 
+from seated_occupant.codec.mcap_records import (
+    CHUNK_HEAD,
+    DATA_END,
+    FOOTER,
+    MAGIC,
+    MESSAGE_CHANNEL_AT,
+    MESSAGE_CONTENT_MIN,
+    MESSAGE_INDEX_HEAD,
+    MESSAGE_LENGTH_AT,
+    MESSAGE_LOG_TIME_AT,
+    MESSAGE_PAYLOAD_AT,
+    RECORD_HEAD,
+    Opcode,
+)
 from seated_occupant.errors import BagError
 
 if TYPE_CHECKING:
     from collections.abc import Iterator
     from pathlib import Path
 
-OP_MESSAGE, OP_CHUNK, OP_MESSAGE_INDEX = 0x05, 0x06, 0x07
 
 
 @dataclass(frozen=True)
@@ -93,7 +106,8 @@ def read_summary(file: Path) -> Any:  # Any: rosbags/mcap objects and decoded me
                        "salvage (--salvage) streams it from the start")
     size = file.stat().st_size
     for ci in summary.chunk_indexes:
-        ends = [ci.chunk_start_offset + ci.chunk_length, *(o + 15 for o in ci.message_index_offsets.values())]
+        ends = [ci.chunk_start_offset + ci.chunk_length,
+                *(o + MESSAGE_INDEX_HEAD.size for o in ci.message_index_offsets.values())]
         if ci.message_index_offsets:
             ends.append(min(ci.message_index_offsets.values()) + ci.message_index_length)
         if max(ends) > size:
@@ -103,21 +117,18 @@ def read_summary(file: Path) -> Any:  # Any: rosbags/mcap objects and decoded me
     return summary
 
 
-_FOOTER = struct.Struct("<BQQQI")  # opcode, record length, summary start, summary offset start, summary CRC
-
-
 def _check_summary_crc(stream: BinaryIO, file: Path) -> None:
     """The footer's CRC-32 of the summary section (and the footer up to the CRC), when it is not 0."""
     import zlib
 
     end = stream.seek(0, 2)
-    stream.seek(end - _FOOTER.size - 8)
-    footer = stream.read(_FOOTER.size)
-    _, _, summary_start, _, crc = _FOOTER.unpack(footer)
+    stream.seek(end - FOOTER.size - len(MAGIC))
+    footer = stream.read(FOOTER.size)
+    _, _, summary_start, _, crc = FOOTER.unpack(footer)
     if crc == 0 or summary_start == 0:
         return
     stream.seek(summary_start)
-    computed = zlib.crc32(footer[:-4], zlib.crc32(stream.read(end - _FOOTER.size - 8 - summary_start)))
+    computed = zlib.crc32(footer[:-4], zlib.crc32(stream.read(end - FOOTER.size - len(MAGIC) - summary_start)))
     if computed != crc:
         raise BagError(f"{file}: corrupt MCAP summary (CRC {computed:#010x}, the footer says {crc:#010x}); "
                        "salvage (--salvage) streams the file from the start")
@@ -228,21 +239,18 @@ def iter_chunks(stream: BinaryIO, summary: Any, channel_ids: set[int] | None, fi
             yield chunk
 
 
-_CHUNK_HEAD = struct.Struct("<BQQQQII")  # opcode, length, start, end, uncompressed size, CRC, compression length
-
-
 # Any: rosbags/mcap objects and decoded messages are untyped
 def _chunk_records_at(raw: bytes, ci: Any, file: Path) -> tuple[int, int]:
     """(start, CRC) of the records in the chunk record that ``raw`` begins (its header at least; the record
     is ``ci.chunk_length`` bytes), after checking the header against the chunk index ``ci``."""
     where = ci.chunk_start_offset
-    if len(raw) < _CHUNK_HEAD.size + 8 or raw[0] != OP_CHUNK:
+    if len(raw) < CHUNK_HEAD.size + 8 or raw[0] != Opcode.CHUNK:
         raise _corrupt(file, "no chunk record there: the chunk index is corrupt", chunk=where)
-    _, length, start_ns, end_ns, size, crc, name_len = _CHUNK_HEAD.unpack_from(raw)
-    pos = _CHUNK_HEAD.size + name_len + 8
-    if length != ci.chunk_length - 9 or pos > len(raw):
+    _, length, start_ns, end_ns, size, crc, name_len = CHUNK_HEAD.unpack_from(raw)
+    pos = CHUNK_HEAD.size + name_len + 8
+    if length != ci.chunk_length - RECORD_HEAD.size or pos > len(raw):
         raise _corrupt(file, "its length does not match its chunk index", chunk=where)
-    compression = raw[_CHUNK_HEAD.size : pos - 8].decode(errors="replace")
+    compression = raw[CHUNK_HEAD.size : pos - 8].decode(errors="replace")
     records_len = struct.unpack_from("<Q", raw, pos - 8)[0]
     if (records_len != ci.chunk_length - pos or size != ci.uncompressed_size or compression != ci.compression
             or records_len != ci.compressed_size or (start_ns, end_ns) != (ci.message_start_time, ci.message_end_time)):
@@ -279,12 +287,13 @@ def message_index(block: bytes, at: int, channel: int, file: Path, chunk: int) -
     """The (n, 2) uint64 (log time, offset) pairs of the message index record of ``channel`` at ``at`` in
     ``block`` (the indexes of the chunk at byte ``chunk``); BagError when it is not one (wrong opcode,
     channel or length)."""
-    if at < 0 or at + 15 > len(block) or block[at] != OP_MESSAGE_INDEX:
+    head = MESSAGE_INDEX_HEAD.size
+    if at < 0 or at + head > len(block) or block[at] != Opcode.MESSAGE_INDEX:
         raise _corrupt(file, f"no message index record for channel {channel}", chunk=chunk)
-    length, found, nbytes = struct.unpack_from("<QHI", block, at + 1)
-    if found != channel or nbytes % 16 or length != 6 + nbytes or at + 15 + nbytes > len(block):
+    _, length, found, nbytes = MESSAGE_INDEX_HEAD.unpack_from(block, at)
+    if found != channel or nbytes % 16 or length != head - RECORD_HEAD.size + nbytes or at + head + nbytes > len(block):
         raise _corrupt(file, f"the message index record of channel {channel} is damaged", chunk=chunk)
-    return np.frombuffer(block, "<u8", nbytes // 8, at + 15).reshape(-1, 2)
+    return np.frombuffer(block, "<u8", nbytes // 8, at + head).reshape(-1, 2)
 
 
 # Any: rosbags/mcap objects and decoded messages are untyped
@@ -300,33 +309,37 @@ def _indexed(stream: BinaryIO, ci: Any, wanted: list[int], records: np.ndarray, 
     log_time, offset, channel = both[order, 0], both[order, 1], channel[order]
     size = records.shape[0]
     # Every entry must point at a whole message record of its channel, with its log time.
-    if offset.size and (size < 31 or int(offset[-1]) > size - 31):
+    if offset.size and (size < MESSAGE_PAYLOAD_AT or int(offset[-1]) > size - MESSAGE_PAYLOAD_AT):
         raise _corrupt(file, "its message index points past its records", chunk=ci.chunk_start_offset)
     at = offset.astype(np.int64)
-    length = _u64(records, at + 1)
-    heads = np.ascontiguousarray(records[at[:, None] + np.arange(9, 11)]).view("<u2").reshape(-1)
-    if np.any((records[at] != OP_MESSAGE) | (length < 22) | (length > size - 9 - offset) | (heads != channel)
-              | (_u64(records, at + 15) != log_time)):
+    length = _u64(records, at + MESSAGE_LENGTH_AT)
+    channel_at = at[:, None] + np.arange(MESSAGE_CHANNEL_AT, MESSAGE_CHANNEL_AT + 2)
+    heads = np.ascontiguousarray(records[channel_at]).view("<u2").reshape(-1)
+    if np.any((records[at] != Opcode.MESSAGE) | (length < MESSAGE_CONTENT_MIN)
+              | (length > size - RECORD_HEAD.size - offset) | (heads != channel)
+              | (_u64(records, at + MESSAGE_LOG_TIME_AT) != log_time)):
         raise _corrupt(file, "its message index does not match its records", chunk=ci.chunk_start_offset)
-    return ChunkMessages(records, channel, log_time.astype(np.int64), at + 31, (length - 22).astype(np.int64))
+    return ChunkMessages(records, channel, log_time.astype(np.int64), at + MESSAGE_PAYLOAD_AT,
+                         (length - MESSAGE_CONTENT_MIN).astype(np.int64))
 
 
 def _walk(records: np.ndarray, channel_ids: set[int] | None, file: Path, chunk: int) -> ChunkMessages:
     data = records.tobytes()
     channels, times, starts, sizes = [], [], [], []
     pos = 0
-    while pos + 9 <= len(data):
-        opcode, length = struct.unpack_from("<BQ", data, pos)
-        if pos + 9 + length > len(data) or (opcode == OP_MESSAGE and length < 22):
+    prefix = RECORD_HEAD.size
+    while pos + prefix <= len(data):
+        opcode, length = RECORD_HEAD.unpack_from(data, pos)
+        if pos + prefix + length > len(data) or (opcode == Opcode.MESSAGE and length < MESSAGE_CONTENT_MIN):
             raise _corrupt(file, "a record inside it runs past its end", chunk=chunk)
-        if opcode == OP_MESSAGE:
-            ch, _, log_time = struct.unpack_from("<HIQ", data, pos + 9)
+        if opcode == Opcode.MESSAGE:
+            ch, _, log_time = struct.unpack_from("<HIQ", data, pos + MESSAGE_CHANNEL_AT)
             if channel_ids is None or ch in channel_ids:
                 channels.append(ch)
                 times.append(log_time)
-                starts.append(pos + 31)
-                sizes.append(length - 22)
-        pos += 9 + length
+                starts.append(pos + MESSAGE_PAYLOAD_AT)
+                sizes.append(length - MESSAGE_CONTENT_MIN)
+        pos += prefix + length
     return ChunkMessages(records, np.array(channels, np.uint16), np.array(times, np.int64), np.array(starts, np.int64),
                          np.array(sizes, np.int64))
 
@@ -348,7 +361,7 @@ def check_file(file: Path, *, deep: bool = False) -> None:
     with open(file, "rb") as stream:
         for ci in summary.chunk_indexes:
             at = ci.chunk_start_offset
-            head = min(ci.chunk_length, _CHUNK_HEAD.size + 8 + len(ci.compression.encode()))
+            head = min(ci.chunk_length, CHUNK_HEAD.size + 8 + len(ci.compression.encode()))
             _chunk_records_at(_read(stream, at, head, file, at), ci, file)
             if not ci.message_index_offsets:
                 counts = None
@@ -357,7 +370,7 @@ def check_file(file: Path, *, deep: bool = False) -> None:
             block = _read(stream, first, ci.message_index_length, file, at)
             for ch, offset in ci.message_index_offsets.items():
                 pairs = message_index(block, offset - first, ch, file, at)
-                if pairs.size and (int(pairs[:, 1].max()) > ci.uncompressed_size - 31
+                if pairs.size and (int(pairs[:, 1].max()) > ci.uncompressed_size - MESSAGE_PAYLOAD_AT
                                    or int(pairs[:, 0].min()) < ci.message_start_time
                                    or int(pairs[:, 0].max()) > ci.message_end_time):
                     raise _corrupt(file, f"the message index of channel {ch} points outside the chunk", chunk=at)
@@ -378,16 +391,16 @@ def check_file(file: Path, *, deep: bool = False) -> None:
             except Exception as exc:  # noqa: BLE001 - the mcap library raises several unrelated types for damage
                 raise _corrupt(file, f"{type(exc).__name__}: {exc}") from None
         end = stream.seek(0, 2)
-        stream.seek(end - _FOOTER.size - 8)
-        summary_start = _FOOTER.unpack(stream.read(_FOOTER.size))[2] or end - _FOOTER.size - 8
-        stream.seek(summary_start - 13)
-        data_end = stream.read(13)
-        if data_end[0] != 0x0F:
+        stream.seek(end - FOOTER.size - len(MAGIC))
+        summary_start = FOOTER.unpack(stream.read(FOOTER.size))[2] or end - FOOTER.size - len(MAGIC)
+        stream.seek(summary_start - DATA_END.size)
+        data_end = stream.read(DATA_END.size)
+        if data_end[0] != Opcode.DATA_END:
             raise _corrupt(file, "no data end record before the summary")
-        expected = struct.unpack_from("<I", data_end, 9)[0]
+        expected = DATA_END.unpack_from(data_end)[2]
         if expected:
             stream.seek(0)
-            computed, left = 0, summary_start - 13
+            computed, left = 0, summary_start - DATA_END.size
             while left > 0:
                 block = stream.read(min(left, 1 << 22))
                 computed, left = zlib.crc32(block, computed), left - len(block)

@@ -29,23 +29,24 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from seated_occupant.codec.acceleration import ACCELERATION_FIELDS
 from seated_occupant.comfort.transmissibility import (
     RecordTransmissibility,
     TransmissibilityEstimate,
 )
 from seated_occupant.errors import BagError, InputSignalError, ParameterError
-from seated_occupant.io.accel_reader import ACCELERATION_FIELDS, AccelerationReader
+from seated_occupant.io.accel_reader import AccelerationReader
 from seated_occupant.io.bag_metadata import QosProfile
 from seated_occupant.io.bag_reader import open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
 from seated_occupant.io.digest import file_sha256
-from seated_occupant.io.emission_cdr import EmissionEncoder
 from seated_occupant.live import topics as T
 from seated_occupant.live.drops import Dropped
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
+from seated_occupant.offline.emission_cdr import EmissionEncoder
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence

@@ -53,7 +53,7 @@ def _stamp(message: Any, index: int) -> int:  # Any: decoded rosbags messages ar
 
 
 def _decoded(bag: Path, topic: str) -> Iterator[tuple[int, np.ndarray]]:
-    from seated_occupant.io import cdr
+    from seated_occupant.codec import cdr
 
     store = cdr.typestore()
     for k, message in enumerate(iter_messages(bag, [topic])):

@@ -158,7 +158,7 @@ class OccupantNode(Node):
                                                     clock=Clock(clock_type=ClockType.STEADY_TIME))
         imu = settings.input_type == "imu"
         self._decode = InputDecoder(Imu if imu else AccelStamped)
-        self._input_kind = "sensor_msgs/msg/Imu" if imu else "geometry_msgs/msg/AccelStamped"
+        self._input_kind = self._decode.msgtype
         self._subscription = self._overridable("imu", "subscription", overrides, lambda: self.create_subscription(
             Imu if imu else AccelStamped, "imu", self._on_input, INPUT_QOS, raw=True,
             qos_overriding_options=QoSOverridingOptions.with_default_policies()))

@@ -18,11 +18,11 @@ import time
 from collections import deque
 from typing import TYPE_CHECKING, Any
 
+from seated_occupant.codec.cdr import header_stamp_ns
 from seated_occupant.errors import ParameterError
 from seated_occupant.io.bag_metadata import QosProfile
 from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability
 from seated_occupant.io.bag_writer import TopicSpec
-from seated_occupant.io.cdr import header_stamp_ns
 from seated_occupant.ros._rclpy_private import QueueTake
 from seated_occupant.ros.replay import leads_with_header, message_class, to_qos_profile
 

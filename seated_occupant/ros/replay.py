@@ -24,10 +24,10 @@ from array import array
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, NamedTuple
 
+from seated_occupant.codec.cdr import header_stamp_ns
 from seated_occupant.errors import BagError, ParameterError
 from seated_occupant.io.bag_messages import RawMessage, iter_messages_in_log_order
 from seated_occupant.io.bag_qos import Durability, History, QosSpec, Reliability, combine_offered, qos_from_profile
-from seated_occupant.io.cdr import header_stamp_ns
 from seated_occupant.names import plain_topic, plain_topic_problem
 
 if TYPE_CHECKING:

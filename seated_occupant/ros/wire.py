@@ -5,10 +5,11 @@ Python message field by field from each one received; at 2 kHz with every output
 the node's time. Messages whose layout is fixed once the frame_id (and joint names) are known
 (sensor_msgs/JointState of five joints, geometry_msgs/AccelStamped, geometry_msgs/Vector3Stamped) are
 published as serialized bytes instead (``Publisher.publish(bytes)``), packed from the layouts of the
-offline processor's encoder (:mod:`seated_occupant.io.emission_cdr`: a template of the message with zero
+offline processor's encoder (:mod:`seated_occupant.offline.emission_cdr`: a template of the message with zero
 numbers and the offsets of the stamp and the numbers), so live and offline give the same bytes by
 construction. The input (sensor_msgs/Imu or geometry_msgs/AccelStamped) is taken raw and only its stamp
-and linear acceleration are read. Both follow the encoding rclpy's own serializer uses (XCDR1, little
+and linear acceleration are read, by the codec's decoder that also reads bags
+(:mod:`seated_occupant.codec.acceleration`). Both follow the encoding rclpy's own serializer uses (XCDR1, little
 endian, primitives aligned to their size after the 4-byte encapsulation header); ``test/ros/test_wire.py``
 checks that rclpy and rosbags read back the messages rclpy would have sent. An input in another encoding
 (big endian, XCDR2) is deserialised by rclpy instead, so any conforming publisher is read right. Anyone on
@@ -21,12 +22,13 @@ it and carries on.
 from __future__ import annotations
 
 import re
-import struct
 from typing import TYPE_CHECKING, Any
 
 from geometry_msgs.msg import AccelStamped
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu
+
+from seated_occupant.codec.acceleration import AccelerationDecoder, Sample
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -35,57 +37,25 @@ if TYPE_CHECKING:
 
 __all__ = ["InputDecoder", "WireEncoder"]
 
-_CDR_LE = b"\x00\x01"  # encapsulation kind CDR_LE (the options bytes that follow carry padding only)
-_STAMP = struct.Struct("<iI")
-_LENGTH = struct.Struct("<I")
-_XYZ = struct.Struct("<3d")
-#: Bytes of sensor_msgs/Imu between the 8-aligned start of orientation and linear_acceleration:
-#: orientation (4 doubles), its covariance (9), angular_velocity (3), its covariance (9); and after it:
-#: linear_acceleration_covariance (9). geometry_msgs/AccelStamped: accel.linear first, accel.angular (3) after.
-_IMU_TO_LINEAR, _IMU_AFTER_LINEAR = 8 * (4 + 9 + 3 + 9), 8 * 9
-_ACCEL_AFTER_LINEAR = 8 * 3
 _SOURCE_LOCATION = re.compile(r",? at /\S+:\d+")  # rcutils' ", at /path/file.c:123" error suffixes
+_INPUT_TYPES = {Imu: "sensor_msgs/msg/Imu", AccelStamped: "geometry_msgs/msg/AccelStamped"}
 
 
-class InputDecoder:
+class InputDecoder(AccelerationDecoder):
     """Stamp (int ns) and linear acceleration (x, y, z) of a serialized Imu or AccelStamped message, or None
-    for bytes that are not one (``error`` then says why)."""
+    for bytes that are not one (``error`` then says why): the codec's decoder
+    (:class:`~seated_occupant.codec.acceleration.AccelerationDecoder`, the one the bag reader uses), with
+    rclpy's deserializer for other encodings."""
 
     def __init__(self, msg_type: Any) -> None:  # Any: rclpy and ROS message objects are untyped
-        if msg_type is Imu:
-            self._skip, self._tail = _IMU_TO_LINEAR, _IMU_AFTER_LINEAR
-        elif msg_type is AccelStamped:
-            self._skip, self._tail = 0, _ACCEL_AFTER_LINEAR
-        else:
+        msgtype = _INPUT_TYPES.get(msg_type)
+        if msgtype is None:
             raise TypeError(f"input decoder: no layout for {msg_type!r} (sensor_msgs/Imu or "
                             "geometry_msgs/AccelStamped)")
+        super().__init__(msgtype)
         self._type = msg_type
-        self.error = ""  # why the last undecodable message was
 
-    def __call__(self, raw: bytes) -> tuple[int, float, float, float] | None:
-        """The sample in ``raw`` (the bytes a raw subscription takes), or None if it holds none."""
-        if raw[:2] != _CDR_LE:
-            return self._slow(raw)
-        if len(raw) < 16:
-            self.error = f"{len(raw)} bytes hold no header"
-            return None
-        sec, nanosec = _STAMP.unpack_from(raw, 4)
-        (length,) = _LENGTH.unpack_from(raw, 12)
-        # Payload offsets count from after the 4-byte encapsulation; doubles sit on multiples of 8. The
-        # frame_id's length counts its terminating NUL. (rclpy would read a length of 0, or one that does
-        # not end on the NUL, and return the doubles from the wrong offset.)
-        start = ((12 + length + 7) & ~7) + self._skip
-        if 4 + start + 24 + self._tail > len(raw):
-            self.error = (f"header.frame_id length {length} leaves less than the message's fixed fields in its "
-                          f"{len(raw)} bytes")
-            return None
-        if length == 0 or raw[15 + length] != 0:
-            self.error = f"header.frame_id length {length} does not end on the string's NUL"
-            return None
-        x, y, z = _XYZ.unpack_from(raw, 4 + start)
-        return sec * 1_000_000_000 + nanosec, x, y, z
-
-    def _slow(self, raw: bytes) -> tuple[int, float, float, float] | None:
+    def other_encoding(self, raw: bytes) -> Sample | None:
         """Another encoding than little-endian XCDR1 (or none): rclpy's deserializer reads it or says why not."""
         try:
             msg = deserialize_message(raw, self._type)
@@ -100,11 +70,11 @@ class InputDecoder:
 class WireEncoder:
     """Serialized bytes of the fixed-layout emissions (JointState, AccelStamped, Vector3Stamped, and the
     MarkerArray of the posture, whose structure stays fixed): the offline encoder's layouts and packer
-    (:meth:`~seated_occupant.io.emission_cdr.EmissionEncoder.pack_one`), so that the node publishes the
+    (:meth:`~seated_occupant.offline.emission_cdr.EmissionEncoder.pack_one`), so that the node publishes the
     bytes ``process`` writes to its bag."""
 
     def __init__(self) -> None:
-        from seated_occupant.io.emission_cdr import EmissionEncoder
+        from seated_occupant.offline.emission_cdr import EmissionEncoder
 
         encoder = EmissionEncoder()
         # Bound methods, not wrappers: the node calls these per message.

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
+from rosbags.interfaces import Nodetype
 
 from seated_occupant.errors import ParameterError
 
@@ -29,7 +30,19 @@ if TYPE_CHECKING:
 
     from numpy.typing import ArrayLike
 
+#: The 4-byte encapsulation header of little-endian XCDR1 (kind CDR_LE ``00 01``, options ``00 00``).
 ENCAPSULATION_CDR_LE = b"\x00\x01\x00\x00"
+#: The kind bytes of that encapsulation (the options bytes that follow carry padding only).
+CDR_LE_KIND = ENCAPSULATION_CDR_LE[:2]
+#: Payload offsets count from here: alignment is relative to the first byte after the encapsulation.
+PAYLOAD_AT = len(ENCAPSULATION_CDR_LE)
+#: A message whose first field is a std_msgs/Header begins, after the encapsulation, with the stamp's
+#: int32 sec and uint32 nanosec and the uint32 length of ``header.frame_id`` (its NUL counted).
+HEADER_START = struct.Struct("<iII")
+#: Byte offsets in such a message: ``header.stamp`` (sec, then nanosec), the frame_id's length, its first byte.
+STAMP_AT = PAYLOAD_AT
+FRAME_ID_LENGTH_AT = STAMP_AT + 8
+FRAME_ID_AT = PAYLOAD_AT + HEADER_START.size
 _TIME = struct.Struct("<iI")  # builtin_interfaces/Time: int32 sec, uint32 nanosec
 
 _PRIMITIVES: dict[str, str] = {
@@ -101,7 +114,7 @@ def fixed_layout(msgtype: str, strings: Mapping[str, str] | None = None, *, stor
         _, fields = store.fielddefs[typename]
         for name, (node, detail) in fields:
             path = f"{prefix}{name}"
-            if node == 1:  # BASE
+            if node == Nodetype.BASE:
                 primitive = detail[0]
                 if primitive == "string":
                     text = strings.get(path, "").encode()
@@ -110,11 +123,11 @@ def fixed_layout(msgtype: str, strings: Mapping[str, str] | None = None, *, stor
                     body.extend(np.uint32(len(text) + 1).tobytes() + text + b"\x00")
                 else:
                     add_primitive(primitive, path)
-            elif node == 2:  # NAME: a nested message
+            elif node == Nodetype.NAME:  # a nested message
                 walk(detail, f"{path}.")
-            elif node == 3:  # ARRAY of fixed length
+            elif node == Nodetype.ARRAY:  # of fixed length
                 (inner_node, inner), length = detail
-                if inner_node != 1 or inner[0] == "string":
+                if inner_node != Nodetype.BASE or inner[0] == "string":
                     raise ParameterError(f"{msgtype}: field {path} is an array of {inner!r}; only arrays of "
                                          "numbers have a fixed layout here")
                 for k in range(length):
@@ -127,7 +140,7 @@ def fixed_layout(msgtype: str, strings: Mapping[str, str] | None = None, *, stor
         dtype = _PRIMITIVES[primitive]
         size = np.dtype(dtype).itemsize
         align(size)
-        slots[path] = FieldSlot(offset=len(ENCAPSULATION_CDR_LE) + len(body), dtype=dtype)
+        slots[path] = FieldSlot(offset=PAYLOAD_AT + len(body), dtype=dtype)
         body.extend(b"\x00" * size)
 
     walk(msgtype, "")
@@ -248,8 +261,8 @@ def header_stamp_ns(data: bytes | memoryview) -> int:
     """The ``header.stamp`` of one CDR message whose first field is a std_msgs/Header, ns since the epoch.
 
     The 4-byte encapsulation header comes first (its second byte 1 for little endian), then the stamp's
-    int32 sec and uint32 nanosec.
+    int32 sec and uint32 nanosec (:data:`STAMP_AT`).
     """
     order: Literal["little", "big"] = "little" if data[1] == 1 else "big"
-    sec = int.from_bytes(data[4:8], order, signed=True)
-    return sec * 1_000_000_000 + int.from_bytes(data[8:12], order)
+    sec = int.from_bytes(data[STAMP_AT : STAMP_AT + 4], order, signed=True)
+    return sec * 1_000_000_000 + int.from_bytes(data[STAMP_AT + 4 : FRAME_ID_LENGTH_AT], order)

@@ -3,10 +3,12 @@
 The node converts an :class:`~seated_occupant.live.outputs.Emission` to an rclpy message and DDS
 serializes it; offline, the same fields become the same CDR bytes here. The per-sample topics
 (Vector3Stamped, AccelStamped, JointState with its five joints) have a fixed layout for a given
-frame_id and joint names, so a chunk of them is encoded column by column with numpy (:mod:`.cdr`); the
+frame_id and joint names, so a chunk of them is encoded column by column with numpy
+(:mod:`seated_occupant.codec.cdr`); the
 rare variable-size ones (Float64MultiArray curves, MarkerArray) go through rosbags' serializer. The live
 node packs its messages one at a time from the same layouts (:meth:`EmissionEncoder.pack_one`), so the
-bytes it publishes are the bytes this module writes to a bag.
+bytes it publishes are the bytes this module writes to a bag. It sits above both the codec and the
+live pipeline, whose output types it encodes (``offline/``, which the node's wire encoder imports too).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
-from seated_occupant.io import cdr
+from seated_occupant.codec import cdr
 from seated_occupant.live.outputs import (
     AccelData,
     ArrayData,
@@ -46,8 +48,8 @@ def _probe_layout(store: Any, msgtype: str, message: Any, leaves: Sequence[tuple
     probe = float(np.frombuffer(b"\x11" * 8, dtype="<f8")[0])
     template = bytes(store.serialize_cdr(message, msgtype))
     base = np.frombuffer(template, dtype=np.uint8)
-    slots: dict[str, cdr.FieldSlot] = {"header.stamp.sec": cdr.FieldSlot(4, "<i4"),
-                                       "header.stamp.nanosec": cdr.FieldSlot(8, "<u4")}
+    slots: dict[str, cdr.FieldSlot] = {"header.stamp.sec": cdr.FieldSlot(cdr.STAMP_AT, "<i4"),
+                                       "header.stamp.nanosec": cdr.FieldSlot(cdr.STAMP_AT + 4, "<u4")}
     for path, owner, index in leaves:
         owner[index] = probe
         changed = np.frombuffer(bytes(store.serialize_cdr(message, msgtype)), dtype=np.uint8)
