@@ -75,9 +75,9 @@ class AccelerationDecoder:
         self._layouts: dict[int, cdr.CdrLayout] = {}
         self._axes = [f"{self.vector}.{axis}" for axis in "xyz"]
         # One message at a time: the fields after the header start on the next multiple of 8 past the
-        # frame_id (a float64 comes first in each of these types); the vector lies `_skip` bytes further,
-        # and `_tail` bytes of fixed fields follow it. Both come from the type's layout, checked at two
-        # frame_id lengths that end on different multiples of 8.
+        # frame_id (a float64 comes first in each of these types), the vector a fixed number of bytes
+        # further, and the message ends a fixed number of bytes after the vector's start. Both numbers come
+        # from the type's layout, checked at two frame_id lengths that end on different multiples of 8.
         short, longer = self.layout(0), self.layout(8)
         x = short.field(self._axes[0]).offset
         if (longer.field(self._axes[0]).offset != x + 8 or longer.size != short.size + 8

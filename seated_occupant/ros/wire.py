@@ -66,6 +66,8 @@ class InputDecoder(AccelerationDecoder):
         stamp = msg.header.stamp
         return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec), a.x, a.y, a.z
 
+    _slow = other_encoding  # its name before the codec layer (rclpy's reading of any message, for comparisons)
+
 
 class WireEncoder:
     """Serialized bytes of the fixed-layout emissions (JointState, AccelStamped, Vector3Stamped, and the
