@@ -174,7 +174,7 @@ def main() -> None:
 
 
 def _serialize_all(stamps: np.ndarray, accel: np.ndarray) -> list[memoryview]:
-    from seated_occupant.io import cdr
+    from seated_occupant.codec import cdr
 
     layout = cdr.fixed_layout("sensor_msgs/msg/Imu", {"header.frame_id": "imu_link"})
     rows = cdr.encode(layout, stamps.shape[0], {"header.stamp": stamps, "linear_acceleration.x": accel[:, 0],

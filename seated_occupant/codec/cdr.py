@@ -11,7 +11,9 @@ layout with :mod:`struct` (a few microseconds, where numpy's per-call overhead w
 live node publishes, so that its bytes and the offline processor's come from one layout.
 
 Alignment follows the CDR rules ROS 2 uses: each primitive is aligned to its own size (at most 8)
-relative to the start of the payload after the 4-byte encapsulation header ``00 01 00 00``.
+relative to the start of the payload after the 4-byte encapsulation header ``00 01 00 00``. The offsets
+of that header and of a leading std_msgs/Header (:data:`PAYLOAD_AT`, :data:`STAMP_AT`,
+:data:`FRAME_ID_LENGTH_AT`, :data:`FRAME_ID_AT`) are written here once, for every reader of raw messages.
 """
 
 from __future__ import annotations

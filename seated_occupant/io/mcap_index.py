@@ -13,7 +13,7 @@ The mcap library's reader yields one Python object per message, and in file orde
 (``log_time_order=False``) it decompresses every chunk before yielding the first message. Here each chunk
 is read and decompressed once, the wanted channels' records are found from the chunk's message index
 records, and their log times, payload offsets and sizes come back as numpy arrays over the decompressed
-bytes, so that fixed-layout messages decode with a few array operations (:mod:`seated_occupant.io.cdr`).
+bytes, so that fixed-layout messages decode with a few array operations (:mod:`seated_occupant.codec.cdr`).
 A chunk without message indexes is walked record by record. Files without a summary (or damaged ones)
 are streamed with :func:`stream_messages` (the salvage path of :mod:`seated_occupant.io.bag_messages`).
 """
