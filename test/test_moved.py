@@ -37,3 +37,15 @@ def test_the_analysis_package_stays_light_until_the_old_path_is_imported() -> No
             "assert old.__name__ == 'seated_occupant.analysis._bag_process_compat', old.__name__\n")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
+
+
+def test_the_codec_modules_import_by_their_old_io_paths() -> None:
+    import seated_occupant.io.cdr as old_cdr
+    import seated_occupant.io.emission_cdr as old_emission
+    from seated_occupant.codec import acceleration, cdr
+    from seated_occupant.io import accel_reader
+    from seated_occupant.offline import emission_cdr
+
+    assert old_cdr is cdr and old_emission is emission_cdr
+    assert old_cdr.fixed_layout is cdr.fixed_layout and old_emission.EmissionEncoder is emission_cdr.EmissionEncoder
+    assert accel_reader.ACCELERATION_FIELDS is acceleration.ACCELERATION_FIELDS
