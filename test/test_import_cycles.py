@@ -16,14 +16,15 @@ LAYERS: dict[str, set[str]] = {
     "comfort": set(),
     "occupant": set(),  # the model core reads no files: io/occupant_file.py reads occupant files
     "htmlpage": set(),
-    "live": {"comfort", "occupant"},
-    "io": {"comfort", "occupant", "live"},  # live: io/emission_cdr.py encodes the pipeline's emissions
+    "codec": set(),
+    "live": {"codec", "comfort", "occupant"},  # codec: live/emission_cdr.py encodes the pipeline's emissions
+    "io": {"codec", "comfort", "occupant"},
     "synthetic": {"comfort", "io"},  # io: the bag writer, for synthetic/bag.py only
-    "offline": {"comfort", "htmlpage", "io", "live", "occupant"},
-    "analysis": {"comfort", "htmlpage", "io", "occupant", "offline"},
+    "offline": {"codec", "comfort", "htmlpage", "io", "live", "occupant"},
+    "analysis": {"codec", "comfort", "htmlpage", "io", "occupant", "offline"},
     "fleet": {"comfort", "htmlpage", "io", "occupant", "offline"},
-    "ros": {"io", "live", "occupant"},
-    "cli": {"analysis", "comfort", "fleet", "io", "live", "occupant", "offline", "ros", "synthetic"},
+    "ros": {"codec", "io", "live", "occupant"},
+    "cli": {"analysis", "codec", "comfort", "fleet", "io", "live", "occupant", "offline", "ros", "synthetic"},
 }
 #: The packages that may import a ROS package (rclpy, message packages, rosbag2_py, ament_index_python).
 ROS_LAYERS = {"ros", "cli"}

@@ -55,3 +55,15 @@ def test_the_synthetic_data_and_bag_sth_old_paths_give_the_modules_at_their_new_
 
     assert signals.FloorSignal.__module__ == "seated_occupant.synthetic.signals" and roads.MAX_GD0_M3 > 0
     assert (ImuModel, write_signal_bag, DEFAULT_START_NS) == (imu.ImuModel, bag.write_signal_bag, bag.DEFAULT_START_NS)
+
+
+def test_the_codec_modules_import_by_their_old_io_paths() -> None:
+    import seated_occupant.io.cdr as old_cdr
+    import seated_occupant.io.emission_cdr as old_emission
+    from seated_occupant.codec import acceleration, cdr
+    from seated_occupant.io import accel_reader
+    from seated_occupant.live import emission_cdr
+
+    assert old_cdr is cdr and old_emission is emission_cdr
+    assert old_cdr.fixed_layout is cdr.fixed_layout and old_emission.EmissionEncoder is emission_cdr.EmissionEncoder
+    assert accel_reader.ACCELERATION_FIELDS is acceleration.ACCELERATION_FIELDS

@@ -8,7 +8,8 @@ Modules:
     yaml12: flat YAML 1.2 files with line numbers.
     outdir: output folders this package made (marker file), replaced atomically, others refused.
     targets, occupant_file: target curves (analyze identify), occupant YAML files read and written.
-    cdr, mcap_format, mcap_index, bag_metadata: vectorised CDR, MCAP records, rosbag2 metadata.yaml.
+    mcap_format, mcap_index, bag_metadata: the MCAP file writer and reader, rosbag2 metadata.yaml (the bytes
+        of messages and records: :mod:`seated_occupant.codec`).
     bag_writer: rosbag2 MCAP writing (atomic).
     bag_reader, bag_messages, accel_reader: opening bags (MCAP, sqlite3, bare .mcap) and what they hold, their
         raw messages streamed (file or log-time order), acceleration topics decoded into numpy chunks.
@@ -23,10 +24,13 @@ a bag to :mod:`seated_occupant.analysis.bag_sth`; the old module names still imp
 
 from seated_occupant._moved import register_moved
 
+# Modules that moved (CHANGELOG.md, "moved import paths"); the old names import the new modules.
 register_moved({
     f"{__name__}.signals": "seated_occupant.synthetic.signals",
     f"{__name__}.roads": "seated_occupant.synthetic.roads",
     f"{__name__}.synthetic_sensors": "seated_occupant.synthetic.sensors",
     f"{__name__}.synthetic_bag": "seated_occupant.synthetic.bag",
     f"{__name__}.bag_sth": "seated_occupant.analysis.bag_sth",
+    f"{__name__}.cdr": "seated_occupant.codec.cdr",
+    f"{__name__}.emission_cdr": "seated_occupant.live.emission_cdr",
 })

@@ -73,7 +73,7 @@ def test_a_damaged_message_index_is_corrupt_naming_the_file_and_salvage_reads_ar
 def test_the_crcs_are_checked_where_the_writer_computed_them(tmp_path: Path) -> None:
     from mcap.writer import CompressionType, Writer
 
-    from seated_occupant.io import cdr
+    from seated_occupant.codec import cdr
 
     stamps, columns = _imu(300)
     rows = cdr.encode(cdr.fixed_layout("sensor_msgs/msg/Imu", {"header.frame_id": "imu"}), 300,
@@ -144,7 +144,7 @@ def test_a_length_beyond_the_file_allocates_nothing(tmp_path: Path) -> None:
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
-    from seated_occupant.io import cdr
+    from seated_occupant.codec import cdr
 
     stamps, columns = _imu(600)
     rows = cdr.encode(cdr.fixed_layout("sensor_msgs/msg/Imu", {"header.frame_id": "imu"}), 600,

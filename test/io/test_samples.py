@@ -58,7 +58,7 @@ def _fields(message: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:
 
 def _columns(bag: Path) -> tuple[list[tuple[str, str, int]], dict[str, list[Any]], dict[str, list[np.ndarray]]]:
     """A bag's (topic, type, log time) per message, its non-float fields and its float fields per topic.field."""
-    from seated_occupant.io.cdr import typestore
+    from seated_occupant.codec.cdr import typestore
 
     store = typestore()
     heads: list[tuple[str, str, int]] = []

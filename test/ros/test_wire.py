@@ -23,8 +23,8 @@ from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 
-from seated_occupant.io.cdr import typestore  # noqa: E402
-from seated_occupant.io.emission_cdr import EmissionEncoder  # noqa: E402
+from seated_occupant.codec.cdr import typestore  # noqa: E402
+from seated_occupant.live.emission_cdr import EmissionEncoder  # noqa: E402
 from seated_occupant.live.parameters import LiveSettings  # noqa: E402
 from seated_occupant.live.pipeline import LivePipeline  # noqa: E402
 from seated_occupant.ros.messages import message_class, to_message  # noqa: E402

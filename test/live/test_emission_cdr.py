@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from seated_occupant.io.emission_cdr import EmissionEncoder
+from seated_occupant.live.emission_cdr import EmissionEncoder
 from seated_occupant.live.pipeline import LivePipeline
 
 pytest.importorskip("rosbags")
