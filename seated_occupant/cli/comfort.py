@@ -11,6 +11,9 @@ value: a seat location (seat-surface, or seat-floor labelled as floor values) wi
 Wd (x, y) and Wk (z). Otherwise (head, trunk, or another weighting chosen) the root-sum-square of the
 weighted r.m.s. is printed labelled "not an ISO total value" with the reason (``weighted_rss`` in
 ``--json``, which then has no ``total_value`` and no ``comfort``).
+
+SEAT: with ``--seat-x/--seat-y/--seat-z`` the CSV's seat-surface columns are read beside the floor's and
+the field SEAT of ISO 10326-1 is printed per axis (``cli/comfort_seat.py``).
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import sys
 from typing import TYPE_CHECKING, Any
 
 from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, file_argument, run, to_json, with_options
+from seated_occupant.cli.comfort_seat import SEAT_DESTS, add_seat_options, check_seat_options, seat_section, seat_table
 from seated_occupant.errors import ParameterError
 from seated_occupant.limits import MAX_SAMPLE_RATE_HZ, MAX_STAMP_TOLERANCE
 from seated_occupant.live.parameters import PARAMETERS
@@ -37,7 +41,7 @@ _OPTIONS = {"time_column": "--time-column", "sample_rate_hz": "--rate", "axis_co
             "unit": "--unit", "settle_s": "--settle"}
 # Which options apply to which input (a test keeps every option in exactly one of the three).
 _CSV_ONLY = ("rate", "time_column", "x", "y", "z", "unit", "stamp_tolerance", "remove_gravity", "subtract",
-             "weighting_x", "weighting_y", "weighting_z", "location", "settle")
+             "weighting_x", "weighting_y", "weighting_z", "location", "settle", *SEAT_DESTS)
 _BAG_ONLY = ("topic", "axes", "salvage", "occupant")  # the occupant model runs on a bag only
 _BOTH = ("file", "exposure_hours", "running", "json")
 _EXPOSURE = PARAMETERS["daily_exposure_h"]  # the one range of the daily exposure (the node's parameter)
@@ -124,6 +128,7 @@ def _parser() -> argparse.ArgumentParser:
                                  "must leave at least 1 s")
     evaluation.add_argument("--running", default="linear", choices=("linear", "exponential"),
                             help="running r.m.s. for MTVV: ISO 2631-1 Eq. 2 (linear, default) or Eq. 3")
+    add_seat_options(parser, _number(unit="m/s^2", what="SEAT floor threshold", minimum=0.0, inclusive=False))
     parser.add_argument("--json", action="store_true", help="machine-readable output")
     from seated_occupant.cli.comfort_bag import add_bag_options
 
@@ -256,46 +261,54 @@ def _main(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         return EXIT_USAGE
     if bag:
         return main_bag(args)
+    from seated_occupant.cli.comfort_seat import read_csv
     from seated_occupant.comfort.assessment import Axis, MeasurementLocation, assess_record
     from seated_occupant.comfort.metrics import RunningRmsMethod
     from seated_occupant.comfort.weighting import parse_weighting
     from seated_occupant.errors import SeatedOccupantError
-    from seated_occupant.io.records import (
-        AccelerationUnit,
-        parse_acceleration_csv,
-        read_acceleration_csv,
-        remove_offsets,
-    )
+    from seated_occupant.io.records import AccelerationUnit, remove_offsets
 
     try:
+        check_seat_options(args)
         unit = AccelerationUnit.parse(args.unit) if args.unit is not None else None
-        offsets = _offsets(args.subtract)
+        given_offsets = _offsets(args.subtract)
         mapping = {Axis(a): getattr(args, a) for a in "xyz" if getattr(args, a) is not None}
         options = {"sample_rate_hz": args.rate, "time_column": args.time_column, "axis_columns": mapping or None,
                    "unit": unit, "stamp_tolerance": args.stamp_tolerance}
-        if args.file == "-":
-            record = parse_acceleration_csv(sys.stdin.buffer.read(), source="<stdin>", **options)
-        else:
-            record = read_acceleration_csv(args.file, **options)
-        offsets = {a: v * record.units.get(Axis(a), AccelerationUnit.MPS2).to_mps2 for a, v in offsets.items()}
-        if args.remove_gravity or offsets:
-            record = remove_offsets(record, mean=args.remove_gravity,
-                                    constants={Axis(a): v for a, v in offsets.items()})
-        gravity: Any = "record mean" if args.remove_gravity else "none"
-        if offsets:
-            gravity = {**{a: f"{v:g} m/s^2" for a, v in offsets.items()},
-                       **({"then": "record mean"} if args.remove_gravity else {})}
+        stdin = sys.stdin.buffer.read() if args.file == "-" else None
+        record = read_csv(args.file, stdin, options)
+
+        def constants(read: Any, every: bool) -> dict[Any, float]:  # --subtract, each in its column's unit
+            return {Axis(a): v * read.units.get(Axis(a), AccelerationUnit.MPS2).to_mps2
+                    for a, v in given_offsets.items() if every or Axis(a) in read.axes}
+
+        def shift(read: Any, *, every: bool = True) -> Any:  # the constants, then the mean
+            if args.remove_gravity or given_offsets:
+                return remove_offsets(read, mean=args.remove_gravity, constants=constants(read, every))
+            return read
+
+        record = shift(record)
         weightings = {Axis(a): parse_weighting(getattr(args, f"weighting_{a}")) for a in "xyz"
                       if getattr(args, f"weighting_{a}")}
-        try:
-            result = assess_record(record.axes, record.sample_rate_hz,
-                                   location=MeasurementLocation[_LOCATIONS[args.location]], weightings=weightings,
-                                   exposure_s=args.exposure_hours * 3600.0,
-                                   running_method=RunningRmsMethod(args.running), settle_s=args.settle)
-        except SeatedOccupantError as error:
-            raise type(error)(f"{record.source}: {error}", parameters=error.parameters) from None
-        report = _report(record, result, gravity)
-        text = to_json(report) if args.json else _table(report)
+
+        def assess(read: Any, location: Any, *, every: bool = True) -> dict[str, Any]:
+            offsets = constants(read, every)
+            gravity: Any = "record mean" if args.remove_gravity else "none"
+            if offsets:
+                gravity = {**{a.value: f"{v:g} m/s^2" for a, v in offsets.items()},
+                           **({"then": "record mean"} if args.remove_gravity else {})}
+            try:
+                result = assess_record(read.axes, read.sample_rate_hz, location=location, weightings=weightings,
+                                       exposure_s=args.exposure_hours * 3600.0,
+                                       running_method=RunningRmsMethod(args.running), settle_s=args.settle)
+            except SeatedOccupantError as error:
+                raise type(error)(f"{read.source}: {error}", parameters=error.parameters) from None
+            return _report(read, result, gravity)
+
+        report = assess(record, MeasurementLocation[_LOCATIONS[args.location]])
+        report.update(seat_section(args, record, stdin, options, lambda read, at: assess(read, at, every=False),
+                                   lambda read: shift(read, every=False)))
+        text = to_json(report) if args.json else _table(report) + seat_table(report, _table)
     except SeatedOccupantError as error:
         print(f"comfort: error: {with_options(str(error), error.parameters, _OPTIONS)}", file=sys.stderr)
         return EXIT_USAGE
