@@ -112,17 +112,23 @@ def test_seat_through_a_linear_cushion_matches_the_transfer_and_the_floor_psd(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     duration = 120.0
-    floor = _floor(7, duration)
-    t = np.arange(floor.size) / FS
-    _, seat, _ = signal.lsim(signal.lti(*_cushion()), floor, t)  # a causal, time-domain cushion
-    path = _write(tmp_path / "cushion.csv", {"floor_z [g]": floor / 9.80665, "pad_z": seat})
-    code, out, err = _run([str(path), "--z", "floor_z [g]", "--seat-z", "pad_z", "--json"], capsys)
+    floor_z, floor_x = _floor(7, duration), _floor(8, duration, rms=0.5)
+    t = np.arange(floor_z.size) / FS
+    cushion = signal.lti(*_cushion())
+    _, seat_z, _ = signal.lsim(cushion, floor_z, t)  # a causal, time-domain cushion
+    _, seat_x, _ = signal.lsim(cushion, floor_x, t)
+    path = _write(tmp_path / "cushion.csv", {"floor_z [g]": floor_z / 9.80665, "pad_z": seat_z,
+                                             "floor_x": floor_x, "pad_x": seat_x})
+    code, out, err = _run([str(path), "--z", "floor_z [g]", "--x", "floor_x", "--seat-z", "pad_z", "--seat-x", "pad_x",
+                           "--json"], capsys)
     assert code == 0, err
-    z = json.loads(out)["seat_factor"]["axes"]["z"]
-    expected = _analog_seat(Weighting.WK)
-    assert expected == pytest.approx(0.8822, abs=1e-3)  # the research's worked value for this cushion
-    assert z["seat_factor"] == pytest.approx(expected, rel=0.02)
-    assert z["vdv_ratio"] == pytest.approx(expected, rel=0.05)  # Gaussian-like input: about the r.m.s. SEAT
+    axes = json.loads(out)["seat_factor"]["axes"]
+    expected = {"z": _analog_seat(Weighting.WK), "x": _analog_seat(Weighting.WD)}
+    assert expected["z"] == pytest.approx(0.8822, abs=1e-3)  # the research's worked value for this cushion
+    for axis, value in expected.items():
+        assert axes[axis]["weighting"] == ("Wk" if axis == "z" else "Wd")
+        assert axes[axis]["seat_factor"] == pytest.approx(value, rel=0.02), axis
+        assert axes[axis]["vdv_ratio"] == pytest.approx(value, rel=0.05), axis  # Gaussian-like: about the SEAT
 
 
 def test_a_floor_below_the_threshold_gives_no_seat_with_the_reason(tmp_path: Path,
