@@ -53,8 +53,8 @@ def _seconds(stamps_ns: np.ndarray) -> np.ndarray:
 def _accelerations(bag: str | Path, topic: TopicInfo) -> Vertical:
     """``topic`` read through :class:`AccelerationReader` (vectorised, one MCAP chunk at a time); the frame is
     the first message's (decoded once, from the recorded bytes the reader gives)."""
-    from seated_occupant.io.accel_reader import AccelerationReader
     from seated_occupant.codec.cdr import typestore
+    from seated_occupant.io.accel_reader import AccelerationReader
 
     reader = AccelerationReader(bag, topic.name)
     chunks = list(reader)
@@ -73,8 +73,8 @@ def _accelerations(bag: str | Path, topic: TopicInfo) -> Vertical:
 
 def _vectors(bag: str | Path, info: BagInfo, topic: TopicInfo) -> Vertical:
     """A Vector3Stamped ``topic``: messages decoded one by one with the reference deserializer."""
-    from seated_occupant.io.bag_messages import iter_messages_in_log_order
     from seated_occupant.codec.cdr import typestore
+    from seated_occupant.io.bag_messages import iter_messages_in_log_order
 
     store = typestore()
     stamps: list[float] = []

@@ -43,11 +43,11 @@ from seated_occupant.io.digest import file_sha256
 from seated_occupant.io.occupant_file import load_model, load_occupant
 from seated_occupant.live import topics as T
 from seated_occupant.live.drops import Dropped
+from seated_occupant.live.emission_cdr import EmissionEncoder
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
-from seated_occupant.live.emission_cdr import EmissionEncoder
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence

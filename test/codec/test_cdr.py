@@ -7,8 +7,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from seated_occupant.errors import ParameterError
 from seated_occupant.codec import cdr
+from seated_occupant.errors import ParameterError
 
 TYPES = ["sensor_msgs/msg/Imu", "geometry_msgs/msg/Vector3Stamped", "geometry_msgs/msg/AccelStamped",
          "geometry_msgs/msg/TwistStamped", "geometry_msgs/msg/PointStamped",
