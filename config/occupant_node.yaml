@@ -48,5 +48,13 @@
     sth_update_s: 5.0
     # posture markers every this much input-stamp time [s]; [0.01, 60]; run-time
     marker_period_s: 0.05
-    # daily exposure time the A(8) projection assumes [h]; [0.01, 24]; run-time
+    # daily exposure time the A(8) and ISO 2631-5 D_zd projections assume [h]; [0.01, 24]; run-time
     daily_exposure_h: 8.0
+    # ISO 2631-5 Annex C occupant for S_d, R and P: sex (its m_z, S_age and Weibull constants); the defaults of the four spinal_* settings are the standard's Annex C worked example (docs/exposure.md section 3); male, female; run-time
+    spinal_sex: "male"
+    # Annex C b: age at the start of exposure [years]; [0, 150]; run-time
+    spinal_start_age_years: 20
+    # Annex C n: years of exposure (R sums the ages b ... b + n - 1; the last must keep the ultimate strength above the static stress) [years]; [1, 150]; run-time
+    spinal_exposure_years: 20
+    # Annex C N: exposure days per year [days]; [1, 366]; run-time
+    spinal_days_per_year: 120

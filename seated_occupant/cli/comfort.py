@@ -20,6 +20,7 @@ import math
 import sys
 from typing import TYPE_CHECKING, Any
 
+from seated_occupant.cli._comfort_spinal import SPINAL_OPTIONS, add_spinal_options, record_spinal_block, spinal_lines
 from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, file_argument, run, to_json, with_options
 from seated_occupant.errors import ParameterError
 from seated_occupant.limits import MAX_SAMPLE_RATE_HZ, MAX_STAMP_TOLERANCE
@@ -39,7 +40,7 @@ _OPTIONS = {"time_column": "--time-column", "sample_rate_hz": "--rate", "axis_co
 _CSV_ONLY = ("rate", "time_column", "x", "y", "z", "unit", "stamp_tolerance", "remove_gravity", "subtract",
              "weighting_x", "weighting_y", "weighting_z", "location", "settle")
 _BAG_ONLY = ("topic", "axes", "salvage", "occupant")  # the occupant model runs on a bag only
-_BOTH = ("file", "exposure_hours", "running", "json")
+_BOTH = ("file", "exposure_hours", "running", "json", *SPINAL_OPTIONS)
 _EXPOSURE = PARAMETERS["daily_exposure_h"]  # the one range of the daily exposure (the node's parameter)
 
 
@@ -127,6 +128,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--json", action="store_true", help="machine-readable output")
     from seated_occupant.cli.comfort_bag import add_bag_options
 
+    add_spinal_options(parser)  # ISO 2631-5 Annex C occupant (cli/_comfort_spinal.py)
     add_bag_options(parser)  # FILE may be a bag: run through the node's live pipeline (cli/comfort_bag.py)
     return parser
 
@@ -226,6 +228,12 @@ def _table(report: dict[str, Any]) -> str:  # Any: JSON/YAML-ready values of mix
         out.append(f"  ISO 2631-1 Annex B: r.m.s. {zone(h['iso_caution_zone_rms']['zone'])} ({low:.3g}-{high:.3g} "
                    f"m/s^2 at {h['exposure_h']:g} h); VDV {zone(h['iso_caution_zone_vdv']['zone'])} "
                    f"({vdv_low:g}-{vdv_high:g} m/s^1.75)")
+    from seated_occupant.offline._json import Reader
+    from seated_occupant.offline.spinal_report import SpinalDoseValues
+
+    block = report.get("spinal_dose")
+    values = None if block is None else SpinalDoseValues.read(Reader(block, source="comfort", where="spinal_dose"))
+    out += spinal_lines(values, report.get("spinal_dose_missing"))
     return "\n".join(out)
 
 
@@ -295,6 +303,7 @@ def _main(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         except SeatedOccupantError as error:
             raise type(error)(f"{record.source}: {error}", parameters=error.parameters) from None
         report = _report(record, result, gravity)
+        report.update(record_spinal_block(record, args.location, args))
         text = to_json(report) if args.json else _table(report)
     except SeatedOccupantError as error:
         print(f"comfort: error: {with_options(str(error), error.parameters, _OPTIONS)}", file=sys.stderr)

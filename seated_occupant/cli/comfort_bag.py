@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from seated_occupant.cli._comfort_spinal import settings_changes, spinal_lines
 from seated_occupant.cli._common import EXIT_USAGE, emit, occupant_argument, to_json
 
 if TYPE_CHECKING:
@@ -82,6 +83,9 @@ def _table(report: ProcessReport, axes: str) -> str:
         h = sensor.health
         out.append(f"health ({h.exposure_h or 0.0:g} h): A(8) {fmt(h.a8)} m/s^2, {h.a8_zone}; daily VDV "
                    f"{fmt(h.daily_vdv)} m/s^1.75, {h.vdv_zone}; ISO 2631-1 Annex B: {h.caution_zone}")
+    if sensor is not None:
+        missing = sensor.entry.get("spinal_dose_missing")
+        out += spinal_lines(sensor.spinal, missing if isinstance(missing, str) else None)
     peak = report.sth_peak()
     if peak is not None:
         out.append(f"STH peak (model head / floor): {peak.gain:.3g} at {peak.frequency_hz:.3g} Hz")
@@ -101,9 +105,10 @@ def main_bag(args: argparse.Namespace) -> int:
         if not axes or set(str(args.axes).lower()) - set("xyz"):
             raise SeatedOccupantError(f"--axes {args.axes!r}: give one or more of x, y, z")
         settings = live_settings(occupant_file=args.occupant).replace(daily_exposure_h=args.exposure_hours,
-                                                                     running_rms_method=args.running)
+                                                                     running_rms_method=args.running,
+                                                                     **settings_changes(args))
         options = {"topic": args.topic, "axes": axes, "salvage": args.salvage,
-                   "exposure_hours": args.exposure_hours, "running": args.running}
+                   "exposure_hours": args.exposure_hours, "running": args.running, **settings_changes(args)}
         result = process_bag(args.file, None, ProcessOptions(topic=args.topic, settings=settings,
                                                              salvage=args.salvage),
                              provenance={"seated_occupant.version": __version__})

@@ -27,6 +27,8 @@ for a 20 ms half-sine shock D_z is 1.7 % low at 200 Hz and 0.1 % at 1 kHz (docs/
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass
 from enum import Enum
 from typing import TYPE_CHECKING, cast
@@ -44,6 +46,7 @@ from seated_occupant.comfort.spinal_response import (
     fft_spinal_response,
 )
 from seated_occupant.comfort.spinal_risk import (
+    DOSE_FACTOR,
     SpinalOccupant,
     SpinalRisk,
     daily_dose,
@@ -55,10 +58,12 @@ from seated_occupant.errors import InputSignalError, ParameterError
 from seated_occupant.limits import MAX_ACCELERATION_MPS2
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["SpinalDose", "SpinalDoseStream", "SpinalMethod", "record_spinal_dose", "response_peaks",
-           "spinal_response"]
+__all__ = ["SpinalDose", "SpinalDoseStream", "SpinalMethod", "combine_segments", "record_spinal_dose",
+           "response_peaks", "spinal_response"]
 
 
 class SpinalMethod(Enum):
@@ -88,6 +93,34 @@ class SpinalDose:
     def compressive_stress_mpa(self) -> float:
         """S_d = m_z D_zd (MPa)."""
         return self.risk.compressive_stress_mpa
+
+    def projected(self, daily_exposure_s: float, occupant: SpinalOccupant) -> SpinalDose:
+        """The same dose projected to another daily exposure t_d (s) and assessed for another occupant."""
+        if daily_exposure_s == self.daily_exposure_s and occupant == self.risk.occupant:
+            return self
+        daily = daily_dose(self.dose, self.measured_s, daily_exposure_s)
+        return dataclasses.replace(self, daily_exposure_s=daily_exposure_s, daily_dose=daily,
+                                   risk=spinal_risk(daily, occupant))
+
+
+def combine_segments(doses: Sequence[SpinalDose]) -> SpinalDose:
+    """The dose of a record made of the segments ``doses`` (one method, one rate, one t_d and occupant):
+    the sums of the sixth powers, the peak counts and the measured times add, the largest peak is the
+    largest (what :meth:`SpinalDoseStream.restart` carries over a long gap)."""
+    if not doses:
+        raise InputSignalError("spinal dose: no segment to combine")
+    first = doses[0]
+    if len(doses) == 1:
+        return first
+    sixth = math.fsum((d.dose / DOSE_FACTOR) ** 6 for d in doses)
+    dose = dose_from_sixth_power_sum(sixth)
+    measured = math.fsum(d.measured_s for d in doses)
+    daily = daily_dose(dose, measured, first.daily_exposure_s)
+    return dataclasses.replace(
+        first, measured_s=measured, segments=sum(d.segments for d in doses),
+        peak_count=sum(d.peak_count for d in doses), open_peak=doses[-1].open_peak,
+        largest_peak=max(d.largest_peak for d in doses), dose=dose, daily_dose=daily,
+        risk=spinal_risk(daily, first.risk.occupant))
 
 
 def _dose(state: NDArray[np.float64], *, method: SpinalMethod, sample_rate_hz: float, segments: int,

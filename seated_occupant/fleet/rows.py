@@ -74,6 +74,13 @@ def _location_fields(entry: LocationReport) -> Row:
     fields["a8_eu_zone"] = None if health is None else health.a8_zone
     fields["daily_vdv"] = None if health is None else health.daily_vdv
     fields["daily_vdv_eu_zone"] = None if health is None else health.vdv_zone
+    spinal = entry.spinal
+    fields["spinal_dose_z"] = None if spinal is None else spinal.dose
+    fields["spinal_daily_dose_z"] = None if spinal is None else spinal.daily_dose
+    fields["spinal_stress_mpa"] = None if spinal is None else spinal.compressive_stress_mpa
+    fields["spinal_risk_factor"] = None if spinal is None else spinal.risk_factor
+    fields["spinal_injury_probability"] = None if spinal is None else spinal.injury_probability
+    fields["spinal_peak_count"] = None if spinal is None else spinal.peak_count
     return fields
 
 

@@ -69,6 +69,14 @@ COLUMNS: tuple[Column, ...] = (
     Column("a8_eu_zone", "string", "", "A(8) against the EU 2002/44/EC action and limit values"),
     Column("daily_vdv", "float64", "m/s^1.75", "daily VDV at the sensor location; null at head and trunk"),
     Column("daily_vdv_eu_zone", "string", "", "daily VDV against the EU 2002/44/EC action and limit values"),
+    Column("spinal_dose_z", "float64", "m/s^2", "ISO 2631-5 acceleration dose D_z of the sensor location's vertical "
+           "axis (Formula 2 over the recording; floor values are outside the standard's seat surface); null "
+           "elsewhere or below a 160 Hz rate"),
+    Column("spinal_daily_dose_z", "float64", "m/s^2", "ISO 2631-5 daily dose D_zd (the daily_exposure_h setting)"),
+    Column("spinal_stress_mpa", "float64", "MPa", "ISO 2631-5 Annex C compressive stress S_d (the spinal_* occupant)"),
+    Column("spinal_risk_factor", "float64", "1", "ISO 2631-5 Annex C risk factor R"),
+    Column("spinal_injury_probability", "float64", "1", "ISO 2631-5 Annex C injury probability P"),
+    Column("spinal_peak_count", "int64", "", "positive peaks of the spinal response above 0.1 m/s^2"),
     Column("sth_peak_frequency_hz", "float64", "Hz", "seat-to-head transmissibility peak frequency over the whole "
            "recording (process's whole-record H1, else its last live window), on each of the recording's rows"),
     Column("sth_peak_gain", "float64", "1", "STH peak magnitude, as the frequency"),

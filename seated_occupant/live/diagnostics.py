@@ -90,6 +90,8 @@ class DiagnosticsReporter:
             warn.append(f"{delta['divergence_restarts']} restart(s) after the integration diverged")
         if delta["zero_stamps"]:
             warn.append(f"{delta['zero_stamps']} zero stamps replaced by the receive time")
+        if status.spinal_dose_refused:
+            warn.append(status.spinal_dose_refused)
         rate = status.input_rate_hz
         if rate and rate < LOW_RATE_WARN_HZ:
             warn.append(f"input rate {rate:.4g} Hz below {LOW_RATE_WARN_HZ:g} Hz (weightings hold to 0.3 x the rate)")
@@ -105,5 +107,6 @@ class DiagnosticsReporter:
                    ("last_stamp_s", "none" if status.last_stamp_ns is None else f"{status.last_stamp_ns / 1e9:.9f}"),
                    ("seconds_since_input", "none" if seconds_since_input is None or not math.isfinite(
                        seconds_since_input) else f"{seconds_since_input:.3f}"),
-                   ("comfort", status.comfort or "not yet measured"), ("health", status.health or "not yet measured")]
+                   ("comfort", status.comfort or "not yet measured"), ("health", status.health or "not yet measured"),
+                   ("spinal_dose", status.spinal_dose)]
         return DiagnosticData(level, self.name, message, self.hardware_id, tuple(values))

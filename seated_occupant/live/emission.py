@@ -37,6 +37,7 @@ from seated_occupant.live.snapshots import (
     OccupantSample,
     PostureSnapshot,
     Snapshot,
+    SpinalSnapshot,
     SthSnapshot,
 )
 from seated_occupant.occupant.integration import COLUMN, OUTPUT_COLUMNS
@@ -73,6 +74,7 @@ class Emitter:
         self._metric_topics = {location: tuple(T.comfort_topic(location, *m) for m in T.COMFORT_METRICS)
                                for location in (self.sensor, "head", "trunk")}
         self._exposure_topic = T.comfort_topic(self.sensor, *T.EXPOSURE_METRIC)
+        self._spinal_topic = T.comfort_topic(self.sensor, *T.SPINAL_METRIC)
         self._ratio_topics = {location: T.comfort_topic(location, *T.RATIO_METRIC) for location in ("head", "trunk")}
         self._head, self._trunk = _SEGMENTS[T.HEAD_ACCEL], _SEGMENTS[T.TRUNK_ACCEL]
 
@@ -121,6 +123,10 @@ class Emitter:
                 comfort, health = self.band_texts(snapshot)
                 events.append(PipelineEvent(EventLevel.INFO, f"comfort {comfort}; health {health}",
                                             snapshot.stamp_ns, EventKind.BANDS))
+        elif isinstance(snapshot, SpinalSnapshot):
+            d = snapshot.dose
+            _vector(emissions, self._spinal_topic, snapshot.stamp_ns, frame,
+                    (d.dose, d.daily_dose, d.compressive_stress_mpa))
         elif isinstance(snapshot, SthSnapshot):
             if snapshot.peak is not None:
                 _vector(emissions, T.STH_PEAK, snapshot.stamp_ns, frame, snapshot.peak)

@@ -26,6 +26,7 @@ from seated_occupant.errors import ParameterError
 if TYPE_CHECKING:
     from collections.abc import Mapping
 
+    from seated_occupant.comfort.spinal_risk import SpinalOccupant
     from seated_occupant.comfort.transmissibility import TransmissibilitySettings
 
 __all__ = [
@@ -159,8 +160,16 @@ PARAMETER_TABLE: tuple[ParameterSpec, ...] = (
        runtime=True),
     _p("marker_period_s", _D, 0.05, "s", "posture markers every this much input-stamp time", low=0.01, high=60.0,
        runtime=True),
-    _p("daily_exposure_h", _D, 8.0, "h", "daily exposure time the A(8) projection assumes", low=0.01, high=24.0,
+    _p("daily_exposure_h", _D, 8.0, "h", "daily exposure time the A(8) and ISO 2631-5 D_zd projections assume",
+       low=0.01, high=24.0, runtime=True),
+    _p("spinal_sex", _S, "male", "", "ISO 2631-5 Annex C occupant for S_d, R and P: sex (its m_z, S_age and Weibull "
+       "constants); the defaults of the four spinal_* settings are the standard's Annex C worked example "
+       "(docs/exposure.md section 3)", choices=("male", "female"), runtime=True),
+    _p("spinal_start_age_years", _I, 20, "years", "Annex C b: age at the start of exposure", low=0, high=150,
        runtime=True),
+    _p("spinal_exposure_years", _I, 20, "years", "Annex C n: years of exposure (R sums the ages b ... b + n - 1; "
+       "the last must keep the ultimate strength above the static stress)", low=1, high=150, runtime=True),
+    _p("spinal_days_per_year", _I, 120, "days", "Annex C N: exposure days per year", low=1, high=366, runtime=True),
 )
 
 PARAMETERS: Mapping[str, ParameterSpec] = {spec.name: spec for spec in PARAMETER_TABLE}
@@ -193,6 +202,10 @@ class LiveSettings:
     sth_update_s: float = 5.0
     marker_period_s: float = 0.05
     daily_exposure_h: float = 8.0
+    spinal_sex: str = "male"
+    spinal_start_age_years: int = 20
+    spinal_exposure_years: int = 20
+    spinal_days_per_year: int = 120
 
     def __post_init__(self) -> None:
         for spec in PARAMETER_TABLE:
@@ -205,6 +218,13 @@ class LiveSettings:
     def model_driven(self) -> bool:
         """Whether the sensor is on the seat floor, so the occupant model runs."""
         return self.sensor_location == "seat_floor"
+
+    def spinal_occupant(self) -> SpinalOccupant:
+        """The ISO 2631-5 Annex C occupant of the ``spinal_*`` settings."""
+        from seated_occupant.comfort.spinal_risk import Sex, SpinalOccupant
+
+        return SpinalOccupant(sex=Sex(self.spinal_sex), start_age_years=self.spinal_start_age_years,
+                              exposure_years=self.spinal_exposure_years, days_per_year=self.spinal_days_per_year)
 
     def sth_settings(self) -> TransmissibilitySettings:
         """The STH estimator's settings from these parameters (resolution, peak band, coherence threshold);
@@ -249,6 +269,10 @@ def _check_combinations(s: LiveSettings) -> None:
     if s.sth_coherence_threshold >= 1.0:
         raise ParameterError(f"parameter 'sth_coherence_threshold': value {s.sth_coherence_threshold!r} can never "
                              "be exceeded (coherence is at most 1), so no STH peak would ever be published")
+    try:
+        s.spinal_occupant()
+    except ParameterError as error:  # the ages: the last must keep the ultimate strength above the static stress
+        raise ParameterError(f"parameters 'spinal_start_age_years' and 'spinal_exposure_years': {error}") from None
     rate = s.metrics_rate_hz
     if rate > 0.0:
         from seated_occupant.comfort.weighting import Weighting

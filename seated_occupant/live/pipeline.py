@@ -21,6 +21,7 @@ API::
     out.snapshots, out.of(ComfortSnapshot)   # what the stages produced (live.snapshots), in order
     pipeline.latest(SthSnapshot)     # the last snapshot of a kind taken so far (None before the first)
     pipeline.metrics()               # {location: LocationMetrics} so far (e.g. an end-of-bag summary)
+    pipeline.spinal_dose()           # SpinalResult: the ISO 2631-5 dose so far (Formula 2 too with keep_records)
     pipeline.status                  # PipelineStatus: counts, rates, comfort/health text (for diagnostics)
     pipeline.reset()                 # occupant to equilibrium, metrics and doses to zero
     pipeline.update_settings(metrics_period_s=0.5)   # run-time changeable settings only
@@ -62,7 +63,8 @@ from seated_occupant.live.outputs import (
     PipelineOutput,
 )
 from seated_occupant.live.parameters import LiveSettings
-from seated_occupant.live.snapshots import ComfortSnapshot, OccupantSample, Snapshot
+from seated_occupant.live.snapshots import ComfortSnapshot, OccupantSample, Snapshot, SpinalSnapshot
+from seated_occupant.live.spinal_stage import SpinalResult, SpinalStage, spinal_status_text
 from seated_occupant.live.stages import ScheduledStage, Scheduler, StageContext, StageSet
 from seated_occupant.live.status import LOW_RATE_WARN_HZ, STATUS_COUNTS, PipelineStatus
 from seated_occupant.occupant.model import OccupantModel, load_model
@@ -88,8 +90,10 @@ _S = TypeVar("_S", bound=Snapshot)
 class LivePipeline:
     """Stamped floor samples in, snapshots and emissions out; see the module docstring for the API and rules."""
 
-    def __init__(self, settings: LiveSettings | None = None, *, model: OccupantModel | None = None) -> None:
+    def __init__(self, settings: LiveSettings | None = None, *, model: OccupantModel | None = None,
+                 keep_records: bool = False) -> None:
         self.settings = s = LiveSettings() if settings is None else settings
+        self._keep_records = keep_records  # offline: the stages keep what whole-record results need
         self._emitter = Emitter(s)  # the only place topics are chosen
         self.model: OccupantModel | None = None
         if s.model_driven:
@@ -118,8 +122,12 @@ class LivePipeline:
 
     def _build(self) -> None:
         """Build the table's stages whose requirements are met now (StageSet.build: all or none)."""
-        self._stages.build(StageContext(self.settings, self._emitter.sensor, self._occupant, self._grid))
+        self._stages.build(StageContext(self.settings, self._emitter.sensor, self._occupant, self._grid,
+                                        self._keep_records))
         self._comfort = self._stages.find(ComfortStage)
+        spinal = self._stages.find(SpinalStage)
+        if spinal is not None and spinal.refusal is not None:
+            self.status.spinal_dose = self.status.spinal_dose_refused = spinal.refusal
 
     # ---- public API -------------------------------------------------------------------------------------
 
@@ -185,6 +193,12 @@ class LivePipeline:
         """Metrics of every location (``floor``/``seat``, ``head``, ``trunk``) over the covered time so far,
         or None before the first second of measurable data (e.g. the end-of-record summary offline)."""
         return self._comfort.metrics() if self._comfort is not None else None
+
+    def spinal_dose(self) -> SpinalResult | None:
+        """The ISO 2631-5 dose of the record so far at the sensor location (the stream's; with ``keep_records``
+        also Formula 2's over the kept record), or None before the grid rate is known."""
+        stage = self._stages.find(SpinalStage)
+        return None if stage is None else stage.result(self.settings)
 
     def reset(self) -> PipelineOutput:
         """Occupant back to equilibrium, metrics, doses and STH to zero; the next sample starts a new record."""
@@ -268,6 +282,8 @@ class LivePipeline:
             self._emitter.emit(snapshot, emissions, events)
             if isinstance(snapshot, ComfortSnapshot):
                 self.status.comfort, self.status.health = self._emitter.band_texts(snapshot)
+            elif isinstance(snapshot, SpinalSnapshot):
+                self.status.spinal_dose = spinal_status_text(snapshot.dose, snapshot.location)
 
     def _to_grid(self, stamp: int, t: float, values: tuple[float, ...], events: list[PipelineEvent]) -> None:
         """The row onto the grid, or held until the grid rate is known (which starts the grid stages)."""

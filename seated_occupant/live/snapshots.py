@@ -20,10 +20,11 @@ if TYPE_CHECKING:
 
     from seated_occupant.comfort.assessment import CautionZone, ComfortReaction, ExposureZone
     from seated_occupant.comfort.metrics import AxisMetrics
+    from seated_occupant.comfort.spinal_dose import SpinalDose
     from seated_occupant.comfort.transmissibility import WindowedEstimate
 
 __all__ = ["Bands", "ComfortSnapshot", "Exposure", "LinearSth", "LocationMetrics", "OccupantRows", "OccupantSample",
-           "PostureSnapshot", "Snapshot", "SthPeak", "SthSnapshot"]
+           "PostureSnapshot", "Snapshot", "SpinalSnapshot", "SthPeak", "SthSnapshot"]
 
 
 class OccupantSample(NamedTuple):
@@ -107,6 +108,16 @@ class ComfortSnapshot(NamedTuple):
     bands_changed: bool
 
 
+class SpinalSnapshot(NamedTuple):
+    """The spinal-dose stage every ``metrics_period_s``: the ISO 2631-5 dose of the sensor location's
+    vertical axis so far (``location`` ``seat`` or ``floor``; the recursive path, D_zd and the Annex C risk
+    projected with the settings of the moment)."""
+
+    stamp_ns: int
+    location: str
+    dose: SpinalDose
+
+
 class SthPeak(NamedTuple):
     """The live STH peak: frequency (Hz) and gain of the largest |H1| over the coherent, excited bins of the
     band, and the mean coherence over the band (what ``occupant/sth/peak`` carries)."""
@@ -138,4 +149,5 @@ class PostureSnapshot(NamedTuple):
     springs: np.ndarray
 
 
-Snapshot = Union[OccupantSample, OccupantRows, LinearSth, ComfortSnapshot, SthSnapshot, PostureSnapshot]  # noqa: UP007
+Snapshot = Union[OccupantSample, OccupantRows, LinearSth, ComfortSnapshot, SpinalSnapshot, SthSnapshot,  # noqa: UP007
+                 PostureSnapshot]

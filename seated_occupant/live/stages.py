@@ -26,8 +26,10 @@ from seated_occupant.live.snapshots import (
     OccupantSample,
     PostureSnapshot,
     Snapshot,
+    SpinalSnapshot,
     SthSnapshot,
 )
+from seated_occupant.live.spinal_stage import SpinalStage
 from seated_occupant.live.sth_stage import SthStage
 
 if TYPE_CHECKING:
@@ -66,12 +68,14 @@ class Requires(str, Enum):
 
 
 class StageContext(NamedTuple):
-    """What the stage builders get: the settings, the sensor's location label, the stages built so far."""
+    """What the stage builders get: the settings, the sensor's location label, the stages built so far, and
+    whether the stages keep what a whole-record result needs (the offline processor)."""
 
     settings: LiveSettings
     sensor: str
     occupant: OccupantStage | None
     grid: UniformGrid | None
+    keep_records: bool = False
 
 
 class ScheduledStage(Protocol):
@@ -102,6 +106,11 @@ def _comfort(c: StageContext) -> ComfortStage:
     return ComfortStage(c.settings, c.grid.rate_hz, c.sensor, grid=c.grid)
 
 
+def _spinal(c: StageContext) -> SpinalStage:
+    assert c.grid is not None
+    return SpinalStage(c.settings, c.grid, c.sensor, keep_record=c.keep_records)
+
+
 def _sth(c: StageContext) -> SthStage:
     assert c.grid is not None
     return SthStage(c.settings, c.grid)
@@ -119,6 +128,8 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec("linear_sth", "occupant model", (LinearSth,), Schedule.ONCE, (_M,), _linear),
     StageSpec("comfort", "grid: floor_x, floor_y, floor_z, head_x, head_z, trunk_x, trunk_z", (ComfortSnapshot,),
               Schedule.METRICS, (_G,), _comfort),
+    StageSpec("spinal_dose", "grid: floor_z (the sensor's vertical axis; at least 160 Hz, else none and a WARN)",
+              (SpinalSnapshot,), Schedule.METRICS, (_G,), _spinal),
     StageSpec("sth", "grid: base_accel, head_z", (SthSnapshot,), Schedule.STH, (_M, _G), _sth),
     StageSpec("posture", "occupant (last row)", (PostureSnapshot,), Schedule.MARKERS, (_M,), _posture),
 )

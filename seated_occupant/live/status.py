@@ -31,6 +31,8 @@ class PipelineStatus(InputCounts):
     health: str = ""
     model: str = "running"
     metrics: str = f"waiting for the first {RATE_ESTIMATE_INTERVALS + 1} samples (the grid rate comes from them)"
+    spinal_dose: str = "not yet measured"  # the ISO 2631-5 dose so far, or why there is none
+    spinal_dose_refused: str = ""  # why the grid rate gives no dose (a diagnostics WARN), else empty
     recent_stamps_ns: deque[int] = field(default_factory=lambda: deque(maxlen=257))
 
     @property

@@ -21,6 +21,7 @@ __all__ = [
     "JOINT_STATES",
     "MARKERS",
     "QOS",
+    "SPINAL_METRIC",
     "STH_CURVE",
     "STH_LINEAR",
     "STH_PEAK",
@@ -127,6 +128,11 @@ RATIO_METRIC = ("floor_ratio", "1", "a_w of the axis over the floor's vertical a
                 "vertical-to-x/z vibration transmission")
 EXPOSURE_METRIC = ("exposure", "m/s^2", "x total value a_v, y A(8) so far (exposure = covered time), "
                    "z A(8) projected to daily_exposure_h")
+#: The ISO 2631-5 dose of the sensor location's vertical axis (the spinal-dose stage, live.spinal_stage).
+SPINAL_METRIC = ("spinal_dose", "m/s^2, m/s^2, MPa", "ISO 2631-5 spinal dose of the vertical axis (recursive "
+                 "Formula 1, peaks as the signal streams): x D_z so far, y D_zd projected to daily_exposure_h, "
+                 "z S_d (Annex C, the spinal_* occupant); at the seat surface as the standard defines it, or "
+                 "labelled floor (outside its definition); not published below a 160 Hz grid rate")
 
 
 def comfort_topic(location: str, metric: str, units: str, content: str) -> TopicSpec:
@@ -137,7 +143,7 @@ def comfort_topic(location: str, metric: str, units: str, content: str) -> Topic
         weights = "x Wd, y Wd, z Wk"
     if metric == "msdv":
         weights = "Wf on every axis"
-    if metric in ("exposure", "floor_ratio"):
+    if metric in ("exposure", "floor_ratio", "spinal_dose"):
         weights = ""
     text = f"{content}" + (f"; {weights}" if weights else "")
     return TopicSpec(f"comfort/{location}/{metric}", "geometry_msgs/msg/Vector3Stamped", QosKind.RELIABLE, units,
@@ -158,6 +164,7 @@ def output_topics(sensor_location: str = "seat_floor") -> tuple[TopicSpec, ...]:
         topics += [JOINT_STATES, HEAD_ACCEL, TRUNK_ACCEL, STH_LINEAR]
     topics += [comfort_topic(sensor, *m) for m in COMFORT_METRICS]
     topics.append(comfort_topic(sensor, *EXPOSURE_METRIC))
+    topics.append(comfort_topic(sensor, *SPINAL_METRIC))
     if model:
         for location in ("head", "trunk"):
             topics += [comfort_topic(location, *m) for m in COMFORT_METRICS]

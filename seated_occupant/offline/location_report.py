@@ -12,12 +12,16 @@ entry has one (the daily exposure adds it up). Light: no numpy.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.errors import ReportFormatError
 from seated_occupant.offline._json import JsonObject, Reader
+from seated_occupant.offline.spinal_report import SpinalDoseValues
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
 
 __all__ = ["AxisValues", "HealthValues", "LocationReport"]
 
@@ -84,6 +88,7 @@ class LocationReport:
     comfort_reactions: tuple[str, ...]
     health: HealthValues | None
     spinal_dose: float | None = None  # ISO 2631-5 D_z (m/s^2) where the entry has one (``exposure`` uses it)
+    spinal: SpinalDoseValues | None = None  # the whole ``spinal_dose`` block, read (offline.spinal_report)
 
     @classmethod
     def read(cls, name: str, entry: Reader) -> LocationReport:
@@ -100,12 +105,15 @@ class LocationReport:
         sickness = entry.child("motion_sickness")
         msdv = sickness.child("msdv") if sickness is not None else None
         comfort = entry.child("comfort")
+        block = entry.child("spinal_dose")
+        spinal = None if block is None else SpinalDoseValues.read(block)
         return cls(name=name, entry=entry.as_document(), measured_s=entry.number("measured_s"), axes=axes,
                    total_value=None if total is None else total.number("value"),
                    weighted_rss=None if rss is None else rss.number("value"),
                    msdv=None if msdv is None else msdv.number("value"),
                    comfort_reactions=() if comfort is None else comfort.texts("reactions"),
-                   health=_health(entry.child("health")), spinal_dose=_spinal_dose(entry))
+                   health=_health(entry.child("health")), spinal_dose=None if spinal is None else spinal.dose,
+                   spinal=spinal)
 
     @classmethod
     def of(cls, name: str, entry: JsonObject) -> LocationReport:
@@ -115,16 +123,6 @@ class LocationReport:
     def to_dict(self) -> dict[str, object]:
         """The report entry, as written."""
         return dict(self.entry)
-
-
-def _spinal_dose(entry: Reader) -> float | None:
-    """``spinal_dose.D_z``: a number, or an object with its ``value``; None where there is no ``spinal_dose``."""
-    dose = entry.child("spinal_dose")
-    if dose is None:
-        return None
-    if isinstance(dose.value.get("D_z"), Mapping):
-        return dose.require("D_z").required_number("value")
-    return dose.required_number("D_z")
 
 
 def _health(health: Reader | None) -> HealthValues | None:

@@ -7,7 +7,8 @@ report.json holds, in this order: ``file``, ``topic``, ``type``, ``output_bag``;
 and ``grid_rate_hz`` (what was read); ``bag_claims`` (what the bag's own description lists for them);
 ``processing_s``; ``input`` (every count of the pipeline) and ``accounting`` (its totals,
 :mod:`.accounting`); ``input_handling``; ``damage`` (what a salvaged bag lost); ``sensor`` (``floor`` or
-``seat``); ``locations`` (per location the comfort command's assessment, :mod:`.location_report`);
+``seat``); ``locations`` (per location the comfort command's assessment, :mod:`.location_report`, and at
+the sensor location the ISO 2631-5 ``spinal_dose``, :mod:`.spinal_report`);
 ``sth_peak`` (the live STH's last window); ``messages_written`` (per output topic); ``provenance`` (package
 version, occupant file, its SHA-256 and name, the pipeline settings, the command's options, the input
 file, the tool); then ``sth_peak_whole_record`` (H1 over the whole record) or ``sth_whole_record_missing``
@@ -33,6 +34,7 @@ from seated_occupant.live.drops import Dropped
 from seated_occupant.offline._json import JsonObject, JsonValue, Reader
 from seated_occupant.offline.accounting import Accounting
 from seated_occupant.offline.location_report import LocationReport
+from seated_occupant.offline.spinal_report import spinal_entry
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
@@ -309,7 +311,10 @@ class ProcessReport:
         """
         counts = result.status.counts()
         daily_exposure_s = result.settings.daily_exposure_h * 3600.0
-        locations = {name: LocationReport.of(name, entry) for name, metrics in (result.metrics or {}).items()
+        sensor = "floor" if result.settings.model_driven else "seat"
+        locations = {name: LocationReport.of(name, {**entry, **(spinal_entry(*result.spinal) if name == sensor
+                                                                  and result.spinal is not None else {})})
+                     for name, metrics in (result.metrics or {}).items()
                      if (entry := _location_entry(name, metrics, daily_exposure_s)) is not None}
         sth = result.sth_whole_record
         peak = None if sth is None else sth.peak()

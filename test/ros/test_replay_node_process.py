@@ -20,8 +20,8 @@ BIN = Path(sys.executable).parent
 TOPICS = ["occupant/joint_states", "occupant/head/accel", "occupant/trunk/accel", "occupant/sth/linear",
           "occupant/sth/peak", "occupant/sth/curve", "occupant/markers", "comfort/floor/rms",
           "comfort/floor/running_rms", "comfort/floor/mtvv", "comfort/floor/vdv", "comfort/floor/crest_factor",
-          "comfort/floor/msdv", "comfort/floor/exposure", "comfort/head/rms", "comfort/head/vdv",
-          "comfort/head/floor_ratio", "comfort/trunk/rms", "comfort/trunk/mtvv"]
+          "comfort/floor/msdv", "comfort/floor/exposure", "comfort/floor/spinal_dose", "comfort/head/rms",
+          "comfort/head/vdv", "comfort/head/floor_ratio", "comfort/trunk/rms", "comfort/trunk/mtvv"]
 PARAMS = {"sth_window_s": "10.0", "sth_resolution_hz": "0.5", "sth_update_s": "2.0"}
 
 

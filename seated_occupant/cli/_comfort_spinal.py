@@ -1,0 +1,93 @@
+"""The comfort command's ISO 2631-5 part: the Annex C occupant options, the dose of a CSV record, the text lines.
+
+A CSV record's vertical axis at the seat (``--location seat-surface``, or ``seat-floor`` labelled floor)
+gets the ``spinal_dose`` block of report.json (:func:`~seated_occupant.offline.spinal_report.spinal_entry`):
+Formula 2 over the whole record (``--settle`` does not apply: the dose's own conditioning starts from the
+first second's mean), the recursive path's value beside it. A bag gets it from the pipeline
+(``comfort_bag``); both print it with :func:`spinal_lines`.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from seated_occupant.live.parameters import PARAMETERS
+
+if TYPE_CHECKING:
+    import argparse
+
+    from seated_occupant.offline.spinal_report import SpinalDoseValues
+
+__all__ = ["SPINAL_OPTIONS", "add_spinal_options", "record_spinal_block", "settings_changes", "spinal_lines"]
+
+#: The options' destinations, which apply to a CSV record and to a bag alike.
+SPINAL_OPTIONS = ("sex", "start_age", "years", "days_per_year")
+_PARAMETER = {"sex": "spinal_sex", "start_age": "spinal_start_age_years", "years": "spinal_exposure_years",
+              "days_per_year": "spinal_days_per_year"}
+_LABELS = {"seat-surface": "seat", "seat-floor": "floor"}
+
+
+def add_spinal_options(parser: argparse.ArgumentParser) -> None:
+    """``--sex``, ``--start-age``, ``--years``, ``--days-per-year``: the node's ``spinal_*`` parameters."""
+    group = parser.add_argument_group("ISO 2631-5 Annex C occupant (defaults: the standard's worked example, "
+                                      "docs/exposure.md section 3)")
+    spec = PARAMETERS["spinal_sex"]
+    group.add_argument("--sex", choices=spec.choices, default=spec.default,
+                       help=f"selects the Annex C constants (default {spec.default})")
+    for dest, flag, meaning in (("start_age", "--start-age", "age at the start of exposure, b"),
+                                ("years", "--years", "years of exposure, n"),
+                                ("days_per_year", "--days-per-year", "exposure days per year, N")):
+        spec = PARAMETERS[_PARAMETER[dest]]
+        group.add_argument(flag, dest=dest, type=int, default=spec.default, metavar="N",
+                           help=f"{meaning} (default {spec.default})")
+
+
+def settings_changes(args: argparse.Namespace) -> dict[str, Any]:  # Any: parameter values of mixed types
+    """The options as the pipeline's ``spinal_*`` settings."""
+    return {_PARAMETER[dest]: getattr(args, dest) for dest in SPINAL_OPTIONS}
+
+
+# Any: the record type of the lazily imported io.records (keep --help light)
+def record_spinal_block(record: Any, location: str, args: argparse.Namespace) -> dict[str, Any]:
+    """The ``spinal_dose`` block (or ``spinal_dose_missing``) of a CSV record measured at ``location``."""
+    from seated_occupant.comfort.axes import Axis
+    from seated_occupant.comfort.spinal_dose import SpinalMethod, record_spinal_dose
+    from seated_occupant.comfort.spinal_response import MIN_SAMPLE_RATE_HZ
+    from seated_occupant.live.parameters import LiveSettings
+    from seated_occupant.offline.spinal_report import spinal_entry
+
+    label = _LABELS.get(location)
+    if label is None:
+        return spinal_entry("", None, None, f"ISO 2631-5 applies at the seat surface (or the floor, labelled), "
+                                            f"not at the {location}")
+    if Axis.Z not in record.axes:
+        return spinal_entry(label, None, None, "no vertical (z) axis in the record")
+    rate = float(record.sample_rate_hz)
+    if rate < MIN_SAMPLE_RATE_HZ:
+        return spinal_entry(label, None, None, f"no spinal dose at {rate:.6g} Hz: ISO 2631-5 needs at least "
+                                               f"{MIN_SAMPLE_RATE_HZ:g} Hz (its 80 Hz band limit)")
+    settings = LiveSettings(daily_exposure_h=args.exposure_hours, **settings_changes(args))
+    options = {"occupant": settings.spinal_occupant(), "daily_exposure_s": args.exposure_hours * 3600.0}
+    z = record.axes[Axis.Z]
+    fft = record_spinal_dose(z, rate, method=SpinalMethod.FFT, **options)
+    recursive = record_spinal_dose(z, rate, method=SpinalMethod.RECURSIVE, **options)
+    return spinal_entry(label, fft, recursive, None)
+
+
+def spinal_lines(values: SpinalDoseValues | None, missing: str | None) -> list[str]:
+    """The dose as the command's text: D_z, D_zd, S_d, R, P, the peaks and the method (or why none)."""
+    if values is None:
+        return [] if missing is None else [f"ISO 2631-5 spinal dose: none ({missing})"]
+
+    def fmt(value: float | None, digits: int = 4) -> str:
+        return "-" if value is None else f"{value:.{digits}g}"
+
+    where = "seat surface" if values.location == "seat" else "seat floor: outside the standard's seat surface"
+    lines = [f"ISO 2631-5 spinal dose ({where}; {values.method}): D_z {fmt(values.dose)} m/s^2, "
+             f"{values.peak_count} peaks; D_zd {fmt(values.daily_dose)} m/s^2; S_d "
+             f"{fmt(values.compressive_stress_mpa)} MPa; R {fmt(values.risk_factor, 3)}, "
+             f"P {fmt(values.injury_probability, 3)}"]
+    if values.recursive_dose is not None:
+        lines.append(f"  recursive path (the live node's): D_z {fmt(values.recursive_dose)} m/s^2, "
+                     f"{fmt(100 * (values.difference or 0.0), 2)} % from Formula 2")
+    return lines

@@ -1,0 +1,136 @@
+"""The spinal-dose stage: the ISO 2631-5 dose of the sensor's vertical axis on the uniform grid (docs/exposure.md).
+
+The stage reads the grid's ``floor_z`` column (the sensor's vertical acceleration, gravity removed: the
+seat surface when the sensor is there, else the seat floor, labelled by the sensor location ``seat`` or
+``floor``) into a :class:`~seated_occupant.comfort.spinal_dose.SpinalDoseStream`, the recursive realisation
+of Formula 1 with the clause 5.1 conditioning; peaks are found as the signal streams. Every
+``metrics_period_s`` it gives a :class:`~seated_occupant.live.snapshots.SpinalSnapshot`: D_z so far,
+D_zd projected to ``daily_exposure_h``, S_d, R and P for the ``spinal_*`` occupant settings (run-time
+changeable: the snapshot projects the dose with the settings of the moment).
+
+A long gap ends the stream's segment (the dose carries on, as the ISO 2631-1 doses do); the reset service
+forgets it. Below :data:`~seated_occupant.comfort.spinal_response.MIN_SAMPLE_RATE_HZ` the stage is built
+but measures nothing: :attr:`SpinalStage.refusal` names the rate (the pipeline's status, a diagnostics
+WARN) and no dose is published. With ``keep_record`` (the offline processor) it also keeps the vertical
+grid column of each segment, 8 bytes per grid sample, for Formula 2 over the whole record
+(:meth:`SpinalStage.result`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+from seated_occupant.comfort.spinal_dose import (
+    SpinalDose,
+    SpinalDoseStream,
+    SpinalMethod,
+    combine_segments,
+    record_spinal_dose,
+)
+from seated_occupant.comfort.spinal_response import MIN_SAMPLE_RATE_HZ
+from seated_occupant.live.grid import COLUMN
+from seated_occupant.live.snapshots import SpinalSnapshot
+
+if TYPE_CHECKING:
+    from seated_occupant.live.grid import UniformGrid
+    from seated_occupant.live.parameters import LiveSettings
+
+__all__ = ["SpinalResult", "SpinalStage", "spinal_status_text"]
+
+_Z = COLUMN["floor_z"]
+
+
+class SpinalResult(NamedTuple):
+    """The dose of a whole record at the sensor ``location``: the stream's (``recursive``), Formula 2's
+    (``fft``, offline only) and, where there is none, why (``refusal``)."""
+
+    location: str
+    recursive: SpinalDose | None
+    fft: SpinalDose | None
+    refusal: str | None
+
+
+class SpinalStage:
+    """The ISO 2631-5 dose stage on ``grid`` at the sensor location ``sensor`` (see the module docstring)."""
+
+    def __init__(self, settings: LiveSettings, grid: UniformGrid, sensor: str, *, keep_record: bool = False) -> None:
+        self.grid, self.sensor, self.rate_hz = grid, sensor, grid.rate_hz
+        self.keep_record = keep_record
+        self.refusal: str | None = None
+        self._stream: SpinalDoseStream | None = None
+        if self.rate_hz < MIN_SAMPLE_RATE_HZ:
+            self.refusal = (f"no spinal dose at a grid rate of {self.rate_hz:.6g} Hz: ISO 2631-5 needs at least "
+                            f"{MIN_SAMPLE_RATE_HZ:g} Hz (its 80 Hz band limit)")
+        else:
+            self._stream = self._new_stream(settings)
+        self._segments: list[list[np.ndarray]] = [[]]
+        grid.attach(self)
+
+    def _new_stream(self, settings: LiveSettings) -> SpinalDoseStream:
+        return SpinalDoseStream(self.rate_hz, occupant=settings.spinal_occupant(),
+                                daily_exposure_s=settings.daily_exposure_h * 3600.0)
+
+    # ---- the grid stage ---------------------------------------------------------------------------------
+
+    def take_block(self, rows: np.ndarray) -> None:
+        """The block's vertical column through the stream (and kept, offline)."""
+        if self._stream is None:
+            return
+        z = np.ascontiguousarray(rows[:, _Z])
+        self._stream.push(z)
+        if self.keep_record:
+            self._segments[-1].append(z)
+
+    def end_segment(self) -> None:
+        """A long gap: the filters start again, the dose carries on."""
+        if self._stream is not None:
+            self._stream.restart()
+        if self._segments[-1]:
+            self._segments.append([])
+
+    def forget(self) -> None:
+        """The reset service: the dose back to nothing."""
+        if self._stream is not None:
+            self._stream = SpinalDoseStream(self.rate_hz, occupant=self._stream.occupant,
+                                            daily_exposure_s=self._stream.daily_exposure_s)
+        self._segments = [[]]
+
+    # ---- readings ---------------------------------------------------------------------------------------
+
+    def current(self, settings: LiveSettings) -> SpinalDose | None:
+        """The recursive dose so far, projected with ``settings`` (None before a sample or below the rate)."""
+        self.grid.flush()
+        stream = self._stream
+        if stream is None or stream.n_samples == 0:
+            return None
+        return stream.current().projected(settings.daily_exposure_h * 3600.0, settings.spinal_occupant())
+
+    def snapshot(self, stamp_ns: int, settings: LiveSettings) -> SpinalSnapshot | None:
+        """The dose now, or None while there is none."""
+        dose = self.current(settings)
+        return None if dose is None else SpinalSnapshot(stamp_ns, self.sensor, dose)
+
+    def result(self, settings: LiveSettings) -> SpinalResult:
+        """The whole record's dose: the stream's and, with ``keep_record``, Formula 2's over each segment."""
+        recursive = self.current(settings)
+        fft = None
+        if recursive is not None and self.keep_record:
+            occupant, daily_s = settings.spinal_occupant(), settings.daily_exposure_h * 3600.0
+            fft = combine_segments([record_spinal_dose(np.concatenate(segment), self.rate_hz, method=SpinalMethod.FFT,
+                                                       occupant=occupant, daily_exposure_s=daily_s)
+                                    for segment in self._segments if segment])
+        refusal = self.refusal if self.refusal is not None or recursive is not None else "no sample measured"
+        return SpinalResult(self.sensor, recursive, fft, refusal)
+
+
+def spinal_status_text(dose: SpinalDose, location: str) -> str:
+    """The dose as diagnostics' ``spinal_dose`` text."""
+    risk = dose.risk
+    where = "seat surface" if location == "seat" else "seat floor, outside ISO 2631-5's seat surface"
+    return (f"D_z {dose.dose:.4g} m/s^2 over {dose.measured_s:.6g} s ({dose.peak_count} peaks), D_zd "
+            f"{dose.daily_dose:.4g} m/s^2 at {dose.daily_exposure_s / 3600.0:g} h, S_d "
+            f"{dose.compressive_stress_mpa:.4g} MPa, R {risk.risk_factor:.3g}, P {risk.injury_probability:.3g} "
+            f"({where}; {risk.occupant.sex.value}, from {risk.occupant.start_age_years} for "
+            f"{risk.occupant.exposure_years} years, {risk.occupant.days_per_year} days a year)")
