@@ -51,6 +51,7 @@ from seated_occupant.htmlpage import (
     time_history,
 )
 from seated_occupant.offline.plots import sth_curves, weighted_spectra
+from seated_occupant.offline.spinal_report import spinal_facts
 from seated_occupant.offline.verdicts import verdict_tone
 
 if TYPE_CHECKING:
@@ -164,8 +165,8 @@ def _metrics(document: Document, name: str) -> list[Block]:
         facts.append(("MSDV z (Wf)", _value(document, *where, "motion_sickness", "msdv", "value", unit="m/s^1.5")))
     dose = entry.get("spinal_dose")
     if isinstance(dose, Mapping) and "D_z" in dose:  # ISO 2631-5, where an entry carries it
-        path = ("spinal_dose", "D_z", "value") if isinstance(dose["D_z"], Mapping) else ("spinal_dose", "D_z")
-        facts.append(("ISO 2631-5 dose D_z", _value(document, *where, *path, unit="m/s^2")))
+        facts += [(label, _value(document, *where, "spinal_dose", *path, unit=unit))
+                  for label, path, unit in spinal_facts(dose)]
     return [Table(["metric", *axes], rows, caption=f"{name} ({entry['location']}): metrics per axis"),
             Facts(facts), Notes(entry["notes"])]
 

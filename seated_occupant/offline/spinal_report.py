@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from seated_occupant.comfort.spinal_dose import SpinalDose
     from seated_occupant.offline._json import JsonValue, Reader
 
-__all__ = ["OCCUPANT_SOURCE", "SpinalDoseValues", "spinal_entry"]
+__all__ = ["OCCUPANT_SOURCE", "SPINAL_FACTS", "SpinalDoseValues", "spinal_entry", "spinal_facts"]
 
 STANDARD = "ISO 2631-5:2018 clause 5 and Annex C, vertical axis"
 #: Where the occupant defaults come from (docs/exposure.md section 3).
@@ -32,6 +32,42 @@ OCCUPANT_SOURCE = "defaults: the ISO 2631-5:2018 Annex C worked example (male, f
 _FLOOR_NOTE = ("seat-floor input: ISO 2631-5 defines the dose at the seat surface; this is the floor's dose, "
                "not the operator's")
 _SEAT_NOTE = "seat-surface input, as ISO 2631-5 defines the dose"
+
+
+#: What a page shows of the block: (label, path in the block, unit), every number of it.
+SPINAL_FACTS: tuple[tuple[str, tuple[str, ...], str], ...] = (
+    ("ISO 2631-5 dose D_z", ("D_z", "value"), "m/s^2"),
+    ("ISO 2631-5 daily dose D_zd", ("D_zd", "value"), "m/s^2"),
+    ("D_zd daily exposure", ("D_zd", "daily_exposure_h"), "h"),
+    ("ISO 2631-5 stress S_d", ("S_d", "value"), "MPa"),
+    ("ISO 2631-5 risk factor R", ("R", "value"), ""),
+    ("ISO 2631-5 injury probability P", ("P", "value"), ""),
+    ("spinal response peaks", ("peak_count",), ""),
+    ("largest spinal response peak", ("largest_peak", "value"), "m/s^2"),
+    ("spinal dose sample rate", ("sample_rate_hz",), "Hz"),
+    ("spinal dose measured", ("measured_s",), "s"),
+    ("spinal dose segments", ("segments",), ""),
+    ("Annex C start age b", ("occupant", "start_age_years"), "years"),
+    ("Annex C years n", ("occupant", "exposure_years"), "years"),
+    ("Annex C days per year N", ("occupant", "days_per_year"), "days"),
+    ("recursive path D_z", ("recursive", "D_z", "value"), "m/s^2"),
+    ("recursive path D_zd", ("recursive", "D_zd", "value"), "m/s^2"),
+    ("recursive path peaks", ("recursive", "peak_count"), ""),
+    ("recursive path vs Formula 2", ("recursive", "D_z_difference", "value"), ""),
+)
+
+
+def spinal_facts(block: Mapping[str, object]) -> list[tuple[str, tuple[str, ...], str]]:
+    """The :data:`SPINAL_FACTS` that ``block`` (a ``spinal_dose`` block) holds."""
+    def held(path: tuple[str, ...]) -> bool:
+        node: object = block
+        for key in path:
+            if not isinstance(node, Mapping) or key not in node:
+                return False
+            node = node[key]
+        return True
+
+    return [fact for fact in SPINAL_FACTS if held(fact[1])]
 
 
 def _quantity(value: float, unit: str) -> dict[str, JsonValue]:
