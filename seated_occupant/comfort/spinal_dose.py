@@ -94,14 +94,6 @@ class SpinalDose:
         """S_d = m_z D_zd (MPa)."""
         return self.risk.compressive_stress_mpa
 
-    def projected(self, daily_exposure_s: float, occupant: SpinalOccupant) -> SpinalDose:
-        """The same dose projected to another daily exposure t_d (s) and assessed for another occupant."""
-        if daily_exposure_s == self.daily_exposure_s and occupant == self.risk.occupant:
-            return self
-        daily = daily_dose(self.dose, self.measured_s, daily_exposure_s)
-        return dataclasses.replace(self, daily_exposure_s=daily_exposure_s, daily_dose=daily,
-                                   risk=spinal_risk(daily, occupant))
-
 
 def combine_segments(doses: Sequence[SpinalDose]) -> SpinalDose:
     """The dose of a record made of the segments ``doses`` (one method, one rate, one t_d and occupant):

@@ -18,6 +18,7 @@ The standard sets no limit value on R or P; Table C.2 is for reading a result.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from enum import Enum
@@ -132,6 +133,18 @@ class SpinalOccupant:
         """The ages summed in R: b, b + 1, ..., b + n - 1 (years)."""
         return tuple(range(self.start_age_years, self.start_age_years + self.exposure_years))
 
+    @functools.cached_property
+    def ultimate_strengths_mpa(self) -> tuple[float, ...]:
+        """S_u,i at the ages b ... b + n - 1 (MPa; computed once per occupant)."""
+        return tuple(self.ultimate_strength_mpa(age) for age in self.ages)
+
+    @functools.cached_property
+    def risk_per_stress(self) -> float:
+        """R / (S_d N^(1/6)) = (sum_i (S_u,i - S_stat)^-6)^(1/6) (1/MPa; once per occupant: R is this times
+        ``S_d N^(1/6)``, which the live stage needs every metrics period)."""
+        static = self.static_stress_mpa
+        return cast("float", math.fsum((1 / (s - static)) ** 6 for s in self.ultimate_strengths_mpa) ** (1 / 6))
+
     def ultimate_strength_mpa(self, age_years: int) -> float:
         """S_u at ``age_years`` (Formula C.4, MPa)."""
         return ULTIMATE_STRENGTH_MPA - self.constants.strength_loss_per_year * age_years
@@ -210,13 +223,10 @@ def spinal_risk(daily_dose: float, occupant: SpinalOccupant | None = None) -> Sp
     """Annex C risk of a daily dose ``daily_dose`` (D_zd, m/s^2) for ``occupant`` (default: the worked example's)."""
     who = occupant if occupant is not None else SpinalOccupant()
     dose = _dose("daily dose D_zd", daily_dose)
-    c = who.constants
-    stress = c.stress_per_dose * dose
-    static = who.static_stress_mpa
-    strengths = tuple(who.ultimate_strength_mpa(age) for age in who.ages)
-    scaled = stress * who.days_per_year ** (1 / 6)
-    risk = math.fsum((scaled / (s - static)) ** 6 for s in strengths) ** (1 / 6)
-    return SpinalRisk(daily_dose=dose, occupant=who, compressive_stress_mpa=stress, static_stress_mpa=static,
-                      ultimate_strength_mpa=strengths, risk_factor=risk,
+    stress = who.constants.stress_per_dose * dose
+    risk = stress * who.days_per_year ** (1 / 6) * who.risk_per_stress
+    return SpinalRisk(daily_dose=dose, occupant=who, compressive_stress_mpa=stress,
+                      static_stress_mpa=who.static_stress_mpa, ultimate_strength_mpa=who.ultimate_strengths_mpa,
+                      risk_factor=risk,
                       injury_probability=injury_probability(risk, who.sex))
 

@@ -34,6 +34,7 @@ from seated_occupant.live.grid import COLUMN
 from seated_occupant.live.snapshots import SpinalSnapshot
 
 if TYPE_CHECKING:
+    from seated_occupant.comfort.spinal_risk import SpinalOccupant
     from seated_occupant.live.grid import UniformGrid
     from seated_occupant.live.parameters import LiveSettings
 
@@ -66,6 +67,7 @@ class SpinalStage:
         else:
             self._stream = self._new_stream(settings)
         self._segments: list[list[np.ndarray]] = [[]]
+        self._settings, self._who = settings, settings.spinal_occupant()
         grid.attach(self)
 
     def _new_stream(self, settings: LiveSettings) -> SpinalDoseStream:
@@ -99,13 +101,22 @@ class SpinalStage:
 
     # ---- readings ---------------------------------------------------------------------------------------
 
+    def _occupant(self, settings: LiveSettings) -> SpinalOccupant:
+        """The settings' occupant, built again only when they change (run-time parameters)."""
+        if settings is not self._settings:
+            self._settings, self._who = settings, settings.spinal_occupant()
+        return self._who
+
     def current(self, settings: LiveSettings) -> SpinalDose | None:
         """The recursive dose so far, projected with ``settings`` (None before a sample or below the rate)."""
         self.grid.flush()
         stream = self._stream
         if stream is None or stream.n_samples == 0:
             return None
-        return stream.current().projected(settings.daily_exposure_h * 3600.0, settings.spinal_occupant())
+        who = self._occupant(settings)
+        if stream.occupant != who or stream.daily_exposure_s != settings.daily_exposure_h * 3600.0:
+            stream.occupant, stream.daily_exposure_s = who, settings.daily_exposure_h * 3600.0
+        return stream.current()
 
     def snapshot(self, stamp_ns: int, settings: LiveSettings) -> SpinalSnapshot | None:
         """The dose now, or None while there is none."""
@@ -117,7 +128,7 @@ class SpinalStage:
         recursive = self.current(settings)
         fft = None
         if recursive is not None and self.keep_record:
-            occupant, daily_s = settings.spinal_occupant(), settings.daily_exposure_h * 3600.0
+            occupant, daily_s = self._occupant(settings), settings.daily_exposure_h * 3600.0
             fft = combine_segments([record_spinal_dose(np.concatenate(segment), self.rate_hz, method=SpinalMethod.FFT,
                                                        occupant=occupant, daily_exposure_s=daily_s)
                                     for segment in self._segments if segment])

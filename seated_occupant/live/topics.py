@@ -112,7 +112,7 @@ MARKERS = TopicSpec(
 DIAGNOSTICS = TopicSpec(
     "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", QosKind.DEFAULT, "", "", "1 Hz wall clock",
     "input rate, received / used / dropped and why, gaps, resets, integration status, processing time "
-    "per sample, comfort band and health zones; OK / WARN / ERROR with reasons")
+    "per sample, comfort band and health zones, the ISO 2631-5 dose (spinal_dose); OK / WARN / ERROR with reasons")
 
 #: (metric, units, content) of every ``comfort/<location>/<metric>`` Vector3Stamped (x, y, z per axis).
 COMFORT_METRICS: tuple[tuple[str, str, str], ...] = (
