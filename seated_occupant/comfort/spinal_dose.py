@@ -51,6 +51,7 @@ from seated_occupant.comfort.spinal_risk import (
     SpinalRisk,
     daily_dose,
     dose_from_sixth_power_sum,
+    risk_of_checked_dose,
     spinal_risk,
 )
 from seated_occupant.comfort.weighting import DEFAULT_START_WINDOW_S, start_window_samples
@@ -126,11 +127,11 @@ def _dose(state: NDArray[np.float64], *, method: SpinalMethod, sample_rate_hz: f
     kernel.close_run(state)
     dose = dose_from_sixth_power_sum(float(state[kernel.SUM6] + state[kernel.SUM6_C]))
     measured = samples / sample_rate_hz
-    daily = daily_dose(dose, measured, daily_exposure_s)
+    daily = dose * (daily_exposure_s / measured) ** (1 / 6)  # Formula 4 of the stream's own checked numbers
     return SpinalDose(method=method, sample_rate_hz=sample_rate_hz, measured_s=measured, segments=segments,
                       peak_count=int(state[kernel.PEAKS]), open_peak=open_peak,
                       largest_peak=float(state[kernel.LARGEST]), dose=dose, daily_exposure_s=daily_exposure_s,
-                      daily_dose=daily, risk=spinal_risk(daily, occupant))
+                      daily_dose=daily, risk=risk_of_checked_dose(daily, occupant))
 
 
 def _raise_bad_sample(what: str, x: NDArray[np.float64], i: int, offset: int) -> None:

@@ -49,6 +49,7 @@ __all__ = [
     "daily_dose_of_conditions",
     "dose_from_sixth_power_sum",
     "injury_probability",
+    "risk_of_checked_dose",
     "spinal_risk",
 ]
 
@@ -201,9 +202,11 @@ def daily_dose_of_conditions(conditions: Iterable[ShockCondition]) -> float:
 
 def injury_probability(risk_factor: float, sex: Sex) -> float:
     """P = 1 - exp(-(R / alpha)^beta) (Annex C, Weibull; dimensionless, 0 to 1)."""
-    r = _checks.within("risk factor R", risk_factor, low=0.0)
-    c = ANNEX_C[sex]
-    return -math.expm1(-((r / c.weibull_alpha) ** c.weibull_beta))
+    return _probability(_checks.within("risk factor R", risk_factor, low=0.0), ANNEX_C[sex])
+
+
+def _probability(risk_factor: float, c: AnnexCConstants) -> float:
+    return -math.expm1(-((risk_factor / c.weibull_alpha) ** c.weibull_beta))
 
 
 @dataclass(frozen=True)
@@ -222,11 +225,16 @@ class SpinalRisk:
 def spinal_risk(daily_dose: float, occupant: SpinalOccupant | None = None) -> SpinalRisk:
     """Annex C risk of a daily dose ``daily_dose`` (D_zd, m/s^2) for ``occupant`` (default: the worked example's)."""
     who = occupant if occupant is not None else SpinalOccupant()
-    dose = _dose("daily dose D_zd", daily_dose)
+    return risk_of_checked_dose(_dose("daily dose D_zd", daily_dose), who)
+
+
+def risk_of_checked_dose(daily_dose: float, occupant: SpinalOccupant) -> SpinalRisk:
+    """:func:`spinal_risk` of a daily dose already known to be a finite number >= 0 (m/s^2; the streaming
+    dose's, read every metrics period: no checks)."""
+    who, dose = occupant, daily_dose
     stress = who.constants.stress_per_dose * dose
     risk = stress * who.days_per_year ** (1 / 6) * who.risk_per_stress
     return SpinalRisk(daily_dose=dose, occupant=who, compressive_stress_mpa=stress,
                       static_stress_mpa=who.static_stress_mpa, ultimate_strength_mpa=who.ultimate_strengths_mpa,
-                      risk_factor=risk,
-                      injury_probability=injury_probability(risk, who.sex))
+                      risk_factor=risk, injury_probability=_probability(risk, who.constants))
 

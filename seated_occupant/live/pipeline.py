@@ -41,6 +41,7 @@ about 25 us per sample one at a time with every output on; about 3 us in chunks 
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import TYPE_CHECKING, TypeVar
 
@@ -127,7 +128,7 @@ class LivePipeline:
         self._comfort = self._stages.find(ComfortStage)
         spinal = self._stages.find(SpinalStage)
         if spinal is not None and spinal.refusal is not None:
-            self.status.spinal_dose = self.status.spinal_dose_refused = spinal.refusal
+            self.status.spinal_dose_refused = spinal.refusal
 
     # ---- public API -------------------------------------------------------------------------------------
 
@@ -283,7 +284,7 @@ class LivePipeline:
             if isinstance(snapshot, ComfortSnapshot):
                 self.status.comfort, self.status.health = self._emitter.band_texts(snapshot)
             elif isinstance(snapshot, SpinalSnapshot):
-                self.status.spinal_dose = spinal_status_text(snapshot.dose, snapshot.location)
+                self.status.spinal_reading = functools.partial(spinal_status_text, snapshot.dose, snapshot.location)
 
     def _to_grid(self, stamp: int, t: float, values: tuple[float, ...], events: list[PipelineEvent]) -> None:
         """The row onto the grid, or held until the grid rate is known (which starts the grid stages)."""

@@ -4,11 +4,15 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from seated_occupant.live.grid import RATE_ESTIMATE_INTERVALS
 from seated_occupant.live.input_stage import InputCounts
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 __all__ = ["LOW_RATE_WARN_HZ", "STATUS_COUNTS", "PipelineStatus"]
 
@@ -31,9 +35,16 @@ class PipelineStatus(InputCounts):
     health: str = ""
     model: str = "running"
     metrics: str = f"waiting for the first {RATE_ESTIMATE_INTERVALS + 1} samples (the grid rate comes from them)"
-    spinal_dose: str = "not yet measured"  # the ISO 2631-5 dose so far, or why there is none
-    spinal_dose_refused: str = ""  # why the grid rate gives no dose (a diagnostics WARN), else empty
+    spinal_dose_refused: str = ""  # why the grid rate gives no ISO 2631-5 dose (a diagnostics WARN), else empty
+    spinal_reading: Callable[[], str] | None = None  # the latest dose as text, formatted when read
     recent_stamps_ns: deque[int] = field(default_factory=lambda: deque(maxlen=257))
+
+    @property
+    def spinal_dose(self) -> str:
+        """The ISO 2631-5 dose so far as text (diagnostics' ``spinal_dose``), or why there is none."""
+        if self.spinal_dose_refused:
+            return self.spinal_dose_refused
+        return "not yet measured" if self.spinal_reading is None else self.spinal_reading()
 
     @property
     def dropped(self) -> int:

@@ -50,7 +50,7 @@ from seated_occupant.occupant.shipped import resolve_occupant_file
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
 
-    from seated_occupant.comfort.spinal_dose import SpinalDose
+    from seated_occupant.live.spinal_stage import SpinalResult
 
 __all__ = ["ProcessOptions", "ProcessResult", "choose_topic", "live_settings", "occupant_provenance", "process_bag"]
 
@@ -118,8 +118,7 @@ class ProcessResult:
     sth_peak: SthPeak | None  # the live STH's last peak (occupant/sth/peak); None without one
     linear_sth: np.ndarray | None  # the pipeline's LinearSth curve (3, F): frequency_hz, gain, phase_rad
     claimed: dict[str, Any] = field(default_factory=dict)  # what the bag's metadata says: source, duration, count
-    #: the ISO 2631-5 dose at the sensor location: (location, Formula 2's, the recursive one's, why none)
-    spinal: tuple[str, SpinalDose | None, SpinalDose | None, str | None] | None = None
+    spinal: SpinalResult | None = None  # the ISO 2631-5 dose at the sensor location (Formula 2's and the stream's)
 
 
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tuple[str, str]:
@@ -230,7 +229,6 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                 progress((int(chunk.stamps_ns[-1]) - info.start_ns) * 1e-9)
     metrics = pipeline.metrics()
     _require_usable(info.path, topic, samples, pipeline.status, metrics)
-    spinal = pipeline.spinal_dose()
     duration = (last_ns - first_ns) * 1e-9 if first_ns is not None and last_ns is not None else 0.0
     # What the bag's own description (metadata.yaml or the MCAP summary) claims, reported beside it.
     claimed = {"source": info.source, "messages": reader.topic.message_count,
@@ -244,8 +242,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         running_rms={k: ((np.asarray(s, np.int64) - info.start_ns) * 1e-9, np.asarray(v)) for k, (s, v) in
                      series.items()},
         sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
-        linear_sth=linear_sth, claimed=claimed,
-        spinal=None if spinal is None else (spinal.location, spinal.fft, spinal.recursive, spinal.refusal))
+        linear_sth=linear_sth, claimed=claimed, spinal=pipeline.spinal_dose())
 
 
 # Any: the pipeline's status record; JSON-ready metrics

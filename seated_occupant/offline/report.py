@@ -311,9 +311,11 @@ class ProcessReport:
         """
         counts = result.status.counts()
         daily_exposure_s = result.settings.daily_exposure_h * 3600.0
-        sensor = "floor" if result.settings.model_driven else "seat"
-        locations = {name: LocationReport.of(name, {**entry, **(spinal_entry(*result.spinal) if name == sensor
-                                                                  and result.spinal is not None else {})})
+        spinal = result.spinal
+        locations = {name: LocationReport.of(name, {**entry, **(spinal_entry(name, spinal.fft, spinal.recursive,
+                                                                             spinal.refusal)
+                                                                if spinal is not None and name == spinal.location
+                                                                else {})})
                      for name, metrics in (result.metrics or {}).items()
                      if (entry := _location_entry(name, metrics, daily_exposure_s)) is not None}
         sth = result.sth_whole_record

@@ -106,3 +106,18 @@ def test_comfort_on_a_csv_record_gives_formula_2s_dose(tmp_path: Path, capsys: p
     _hand_checks(block)
     assert comfort.main([str(path), "--location", "head"]) == 0
     assert "ISO 2631-5 spinal dose: none (ISO 2631-5 applies at the seat surface" in capsys.readouterr().out
+
+
+def test_exposure_takes_the_dose_of_a_report_json(processed: dict) -> None:
+    from seated_occupant.analysis.exposure_day import exposure_day
+    from seated_occupant.io.day_plan import plan_from_words
+
+    report = processed["road_floor"].folder / "report.json"
+    block = json.loads(report.read_text())["locations"]["floor"]["spinal_dose"]
+    day = exposure_day(plan_from_words([f"{report}:2h"]))
+    assert day.measured[0].operation.spinal_dose == block["D_z"]["value"]
+    spinal = day.exposure.spinal
+    assert spinal is not None and not spinal.missing
+    # Formula 5 with one condition: D_z (t_d / t_m)^(1/6), t_m the report's measured time
+    measured = json.loads(report.read_text())["locations"]["floor"]["measured_s"]
+    assert spinal.daily_dose == pytest.approx(block["D_z"]["value"] * (7200 / measured) ** (1 / 6), rel=1e-12)
