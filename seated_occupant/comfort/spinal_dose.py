@@ -63,7 +63,7 @@ if TYPE_CHECKING:
 
     from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["SpinalDose", "SpinalDoseStream", "SpinalMethod", "combine_segments", "record_spinal_dose",
+__all__ = ["SpinalDose", "SpinalDoseStream", "SpinalMethod", "combine_segments", "dose_of_state", "record_spinal_dose",
            "response_peaks", "spinal_response"]
 
 
@@ -96,29 +96,34 @@ class SpinalDose:
         return self.risk.compressive_stress_mpa
 
 
-def combine_segments(doses: Sequence[SpinalDose]) -> SpinalDose:
-    """The dose of a record made of the segments ``doses`` (one method, one rate, one t_d and occupant):
-    the sums of the sixth powers, the peak counts and the measured times add, the largest peak is the
-    largest (what :meth:`SpinalDoseStream.restart` carries over a long gap)."""
+def combine_segments(doses: Sequence[SpinalDose], *, occupant: SpinalOccupant | None = None,
+                     daily_exposure_s: float | None = None) -> SpinalDose:
+    """The dose of a record made of the segments ``doses`` (one method, one rate): the sums of the sixth
+    powers, the peak counts and the measured times add, the largest peak is the largest (what
+    :meth:`SpinalDoseStream.restart` carries over a long gap); projected to ``daily_exposure_s`` and
+    assessed for ``occupant`` (default: the first segment's)."""
     if not doses:
         raise InputSignalError("spinal dose: no segment to combine")
     first = doses[0]
-    if len(doses) == 1:
+    who = occupant if occupant is not None else first.risk.occupant
+    exposure = daily_exposure_s if daily_exposure_s is not None else first.daily_exposure_s
+    if len(doses) == 1 and who == first.risk.occupant and exposure == first.daily_exposure_s:
         return first
     sixth = math.fsum((d.dose / DOSE_FACTOR) ** 6 for d in doses)
     dose = dose_from_sixth_power_sum(sixth)
     measured = math.fsum(d.measured_s for d in doses)
-    daily = daily_dose(dose, measured, first.daily_exposure_s)
+    daily = daily_dose(dose, measured, exposure)
     return dataclasses.replace(
         first, measured_s=measured, segments=sum(d.segments for d in doses),
         peak_count=sum(d.peak_count for d in doses), open_peak=doses[-1].open_peak,
-        largest_peak=max(d.largest_peak for d in doses), dose=dose, daily_dose=daily,
-        risk=spinal_risk(daily, first.risk.occupant))
+        largest_peak=max(d.largest_peak for d in doses), dose=dose, daily_exposure_s=exposure, daily_dose=daily,
+        risk=spinal_risk(daily, who))
 
 
-def _dose(state: NDArray[np.float64], *, method: SpinalMethod, sample_rate_hz: float, segments: int,
+def dose_of_state(state: NDArray[np.float64], *, method: SpinalMethod, sample_rate_hz: float, segments: int,
           occupant: SpinalOccupant, daily_exposure_s: float) -> SpinalDose:
-    """The dose of a peak-tracking state (a copy is closed, the caller's is not changed)."""
+    """The dose of a peak-tracking state (``_spinal_kernel``'s layout; a copy is closed, the caller's is not
+    changed)."""
     samples = int(state[kernel.SAMPLES])
     if samples == 0:
         raise InputSignalError("spinal dose: no samples measured yet; the dose needs at least one")
@@ -255,7 +260,7 @@ class SpinalDoseStream:
             rows = np.ascontiguousarray(self._start.rows[:, 0])
             state[kernel.LEVEL] = self._start.level()[0]
             kernel.response_chunk(rows, self.design.coefficients, state, self._no_output)
-        return _dose(state, method=SpinalMethod.RECURSIVE, sample_rate_hz=self.sample_rate_hz,
+        return dose_of_state(state, method=SpinalMethod.RECURSIVE, sample_rate_hz=self.sample_rate_hz,
                      segments=self.segments, occupant=self.occupant, daily_exposure_s=self.daily_exposure_s)
 
 
@@ -302,5 +307,5 @@ def record_spinal_dose(acceleration: ArrayLike, sample_rate_hz: float, *, method
     y = fft_spinal_response(acceleration, fs, start_window_s=start_window_s)
     state = kernel.new_state(0)
     kernel.peaks_chunk(y, state, np.empty(0))
-    return _dose(state, method=method, sample_rate_hz=fs, segments=1, occupant=who,
+    return dose_of_state(state, method=method, sample_rate_hz=fs, segments=1, occupant=who,
                  daily_exposure_s=exposure)

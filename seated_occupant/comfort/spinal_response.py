@@ -48,7 +48,8 @@ if TYPE_CHECKING:
 __all__ = [
     "ACCURACY_BAND_HZ", "FORMULA_1_POLES", "FORMULA_1_ZERO", "HIGH_PASS_HZ", "LOW_PASS_HZ", "MIN_SAMPLE_RATE_HZ",
     "SpinalFilterDesign", "acceleration_record", "band_limit_response", "check_sample_rate", "condition_record",
-    "conditioned_response", "design_spinal_filter", "fft_spinal_response", "high_pass_response", "spinal_transfer",
+    "conditioned_response", "design_spinal_filter", "fft_pad_s", "fft_spinal_response", "high_pass_response",
+    "spinal_transfer",
 ]
 
 FORMULA_1_ZERO = (34.0, 0.35)  # (w rad/s, zeta)
@@ -211,7 +212,7 @@ def _design(fs: float) -> SpinalFilterDesign:
     return SpinalFilterDesign(sample_rate_hz=fs, coefficients=coefficients)
 
 
-def _fft_pad_s() -> float:
+def fft_pad_s() -> float:
     """Time for the slowest pole of ``H B_80`` to decay to :data:`_FFT_TAIL` (s)."""
     _, poles, _ = _upper_zpk()
     return math.log(1 / _FFT_TAIL) / float(np.min(-poles.real))
@@ -259,6 +260,6 @@ def fft_spinal_response(acceleration: ArrayLike, sample_rate_hz: float, *,
     design = design_spinal_filter(fs)
     conditioned = condition_record(x, design, start_window_s)
     n = x.size
-    length = fft.next_fast_len(n + math.ceil(_fft_pad_s() * fs), real=True)
+    length = fft.next_fast_len(n + math.ceil(fft_pad_s() * fs), real=True)
     spectrum = fft.rfft(conditioned, length) * conditioned_response(fft.rfftfreq(length, 1 / fs))
     return np.ascontiguousarray(fft.irfft(spectrum, length)[:n])

@@ -94,7 +94,7 @@ class LivePipeline:
     def __init__(self, settings: LiveSettings | None = None, *, model: OccupantModel | None = None,
                  keep_records: bool = False) -> None:
         self.settings = s = LiveSettings() if settings is None else settings
-        self._keep_records = keep_records  # offline: the stages keep what whole-record results need
+        self._keep_records = keep_records  # offline: the stages also give their whole-record results
         self._emitter = Emitter(s)  # the only place topics are chosen
         self.model: OccupantModel | None = None
         if s.model_driven:
@@ -197,7 +197,7 @@ class LivePipeline:
 
     def spinal_dose(self) -> SpinalResult | None:
         """The ISO 2631-5 dose of the record so far at the sensor location (the stream's; with ``keep_records``
-        also Formula 2's over the kept record), or None before the grid rate is known."""
+        also Formula 2's over the record), or None before the grid rate is known."""
         stage = self._stages.find(SpinalStage)
         return None if stage is None else stage.result(self.settings)
 

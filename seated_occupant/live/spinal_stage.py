@@ -11,9 +11,9 @@ changeable: the snapshot projects the dose with the settings of the moment).
 A long gap ends the stream's segment (the dose carries on, as the ISO 2631-1 doses do); the reset service
 forgets it. Below :data:`~seated_occupant.comfort.spinal_response.MIN_SAMPLE_RATE_HZ` the stage is built
 but measures nothing: :attr:`SpinalStage.refusal` names the rate (the pipeline's status, a diagnostics
-WARN) and no dose is published. With ``keep_record`` (the offline processor) it also keeps the vertical
-grid column of each segment, 8 bytes per grid sample, for Formula 2 over the whole record
-(:meth:`SpinalStage.result`).
+WARN) and no dose is published. With ``keep_record`` (the offline processor) it also runs Formula 2 over
+each segment in constant memory (:class:`~seated_occupant.comfort.spinal_blocks.BlockSpinalDose`), for
+:meth:`SpinalStage.result`.
 """
 
 from __future__ import annotations
@@ -22,18 +22,13 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from seated_occupant.comfort.spinal_dose import (
-    SpinalDose,
-    SpinalDoseStream,
-    SpinalMethod,
-    combine_segments,
-    record_spinal_dose,
-)
+from seated_occupant.comfort.spinal_dose import SpinalDose, SpinalDoseStream, combine_segments
 from seated_occupant.comfort.spinal_response import MIN_SAMPLE_RATE_HZ
 from seated_occupant.live.grid import COLUMN
 from seated_occupant.live.snapshots import SpinalSnapshot
 
 if TYPE_CHECKING:
+    from seated_occupant.comfort.spinal_blocks import BlockSpinalDose
     from seated_occupant.comfort.spinal_risk import SpinalOccupant
     from seated_occupant.live.grid import UniformGrid
     from seated_occupant.live.parameters import LiveSettings
@@ -66,7 +61,8 @@ class SpinalStage:
                             f"{MIN_SAMPLE_RATE_HZ:g} Hz (its 80 Hz band limit)")
         else:
             self._stream = self._new_stream(settings)
-        self._segments: list[list[np.ndarray]] = [[]]
+        self._finished: list[SpinalDose] = []  # Formula 2's dose of each segment ended (keep_record)
+        self._record: BlockSpinalDose | None = None  # Formula 2 of the segment now (keep_record)
         self._settings, self._who = settings, settings.spinal_occupant()
         grid.attach(self)
 
@@ -83,21 +79,26 @@ class SpinalStage:
         z = np.ascontiguousarray(rows[:, _Z])
         self._stream.push(z)
         if self.keep_record:
-            self._segments[-1].append(z)
+            if self._record is None:
+                from seated_occupant.comfort.spinal_blocks import BlockSpinalDose  # scipy: offline only
+
+                self._record = BlockSpinalDose(self.rate_hz)
+            self._record.push(z)
 
     def end_segment(self) -> None:
         """A long gap: the filters start again, the dose carries on."""
         if self._stream is not None:
             self._stream.restart()
-        if self._segments[-1]:
-            self._segments.append([])
+        if self._record is not None:
+            self._finished.append(self._record.current())
+            self._record = None
 
     def forget(self) -> None:
         """The reset service: the dose back to nothing."""
         if self._stream is not None:
             self._stream = SpinalDoseStream(self.rate_hz, occupant=self._stream.occupant,
                                             daily_exposure_s=self._stream.daily_exposure_s)
-        self._segments = [[]]
+        self._finished, self._record = [], None
 
     # ---- readings ---------------------------------------------------------------------------------------
 
@@ -127,11 +128,10 @@ class SpinalStage:
         """The whole record's dose: the stream's and, with ``keep_record``, Formula 2's over each segment."""
         recursive = self.current(settings)
         fft = None
-        if recursive is not None and self.keep_record:
-            occupant, daily_s = self._occupant(settings), settings.daily_exposure_h * 3600.0
-            fft = combine_segments([record_spinal_dose(np.concatenate(segment), self.rate_hz, method=SpinalMethod.FFT,
-                                                       occupant=occupant, daily_exposure_s=daily_s)
-                                    for segment in self._segments if segment])
+        segments = self._finished + ([self._record.current()] if self._record is not None else [])
+        if recursive is not None and segments:
+            fft = combine_segments(segments, occupant=self._occupant(settings),
+                                   daily_exposure_s=settings.daily_exposure_h * 3600.0)
         refusal = self.refusal if self.refusal is not None or recursive is not None else "no sample measured"
         return SpinalResult(self.sensor, recursive, fft, refusal)
 

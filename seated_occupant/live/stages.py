@@ -69,7 +69,7 @@ class Requires(str, Enum):
 
 class StageContext(NamedTuple):
     """What the stage builders get: the settings, the sensor's location label, the stages built so far, and
-    whether the stages keep what a whole-record result needs (the offline processor)."""
+    whether the stages also give whole-record results (the offline processor)."""
 
     settings: LiveSettings
     sensor: str

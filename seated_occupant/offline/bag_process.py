@@ -166,7 +166,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     reader = AccelerationReader(bag, topic, chunk_size=options.chunk_size, salvage=options.salvage,
                                 payloads=output_bag is not None)
     info = reader.info
-    pipeline = LivePipeline(settings, keep_records=True)  # the spinal dose's Formula 2 needs the vertical record
+    pipeline = LivePipeline(settings, keep_records=True)  # the spinal dose's Formula 2 beside the stream's
     prefix = "/" + "/".join(p for p in options.namespace.strip("/").split("/") if p) + "/"
     encoder = EmissionEncoder(prefix.replace("//", "/"))
     envelopes = {k: _Envelope(info.start_ns, info.end_ns) for k in ("floor", "head", "trunk")}
