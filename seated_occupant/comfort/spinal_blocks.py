@@ -84,7 +84,11 @@ class BlockSpinalDose:
 
     def push(self, chunk: ArrayLike) -> None:
         """Feed a chunk (n,) of vertical acceleration (m/s^2, on the uniform grid)."""
-        x = acceleration_record(chunk, "vertical acceleration chunk")
+        if type(chunk) is np.ndarray and chunk.dtype == np.float64 and chunk.ndim == 1 and chunk.flags.c_contiguous \
+                and chunk.size and kernel.first_bad(chunk) < 0:
+            x = chunk  # the stage's grid blocks: the compiled check alone
+        else:
+            x = acceleration_record(chunk, "vertical acceleration chunk")
         self._samples += x.size
         if self._start is not None:
             taken = self._start.take(x.reshape(-1, 1))
