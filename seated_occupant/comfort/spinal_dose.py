@@ -27,6 +27,8 @@ for a 20 ms half-sine shock D_z is 1.7 % low at 200 Hz and 0.1 % at 1 kHz (docs/
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass
 from enum import Enum
 from typing import TYPE_CHECKING, cast
@@ -44,10 +46,12 @@ from seated_occupant.comfort.spinal_response import (
     fft_spinal_response,
 )
 from seated_occupant.comfort.spinal_risk import (
+    DOSE_FACTOR,
     SpinalOccupant,
     SpinalRisk,
     daily_dose,
     dose_from_sixth_power_sum,
+    risk_of_checked_dose,
     spinal_risk,
 )
 from seated_occupant.comfort.weighting import DEFAULT_START_WINDOW_S, start_window_samples
@@ -55,10 +59,12 @@ from seated_occupant.errors import InputSignalError, ParameterError
 from seated_occupant.limits import MAX_ACCELERATION_MPS2
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["SpinalDose", "SpinalDoseStream", "SpinalMethod", "record_spinal_dose", "response_peaks",
-           "spinal_response"]
+__all__ = ["SpinalDose", "SpinalDoseStream", "SpinalMethod", "combine_segments", "dose_of_state", "record_spinal_dose",
+           "response_peaks", "spinal_response"]
 
 
 class SpinalMethod(Enum):
@@ -90,9 +96,34 @@ class SpinalDose:
         return self.risk.compressive_stress_mpa
 
 
-def _dose(state: NDArray[np.float64], *, method: SpinalMethod, sample_rate_hz: float, segments: int,
+def combine_segments(doses: Sequence[SpinalDose], *, occupant: SpinalOccupant | None = None,
+                     daily_exposure_s: float | None = None) -> SpinalDose:
+    """The dose of a record made of the segments ``doses`` (one method, one rate): the sums of the sixth
+    powers, the peak counts and the measured times add, the largest peak is the largest (what
+    :meth:`SpinalDoseStream.restart` carries over a long gap); projected to ``daily_exposure_s`` and
+    assessed for ``occupant`` (default: the first segment's)."""
+    if not doses:
+        raise InputSignalError("spinal dose: no segment to combine")
+    first = doses[0]
+    who = occupant if occupant is not None else first.risk.occupant
+    exposure = daily_exposure_s if daily_exposure_s is not None else first.daily_exposure_s
+    if len(doses) == 1 and who == first.risk.occupant and exposure == first.daily_exposure_s:
+        return first
+    sixth = math.fsum((d.dose / DOSE_FACTOR) ** 6 for d in doses)
+    dose = dose_from_sixth_power_sum(sixth)
+    measured = math.fsum(d.measured_s for d in doses)
+    daily = daily_dose(dose, measured, exposure)
+    return dataclasses.replace(
+        first, measured_s=measured, segments=sum(d.segments for d in doses),
+        peak_count=sum(d.peak_count for d in doses), open_peak=doses[-1].open_peak,
+        largest_peak=max(d.largest_peak for d in doses), dose=dose, daily_exposure_s=exposure, daily_dose=daily,
+        risk=spinal_risk(daily, who))
+
+
+def dose_of_state(state: NDArray[np.float64], *, method: SpinalMethod, sample_rate_hz: float, segments: int,
           occupant: SpinalOccupant, daily_exposure_s: float) -> SpinalDose:
-    """The dose of a peak-tracking state (a copy is closed, the caller's is not changed)."""
+    """The dose of a peak-tracking state (``_spinal_kernel``'s layout; a copy is closed, the caller's is not
+    changed)."""
     samples = int(state[kernel.SAMPLES])
     if samples == 0:
         raise InputSignalError("spinal dose: no samples measured yet; the dose needs at least one")
@@ -101,11 +132,11 @@ def _dose(state: NDArray[np.float64], *, method: SpinalMethod, sample_rate_hz: f
     kernel.close_run(state)
     dose = dose_from_sixth_power_sum(float(state[kernel.SUM6] + state[kernel.SUM6_C]))
     measured = samples / sample_rate_hz
-    daily = daily_dose(dose, measured, daily_exposure_s)
+    daily = dose * (daily_exposure_s / measured) ** (1 / 6)  # Formula 4 of the stream's own checked numbers
     return SpinalDose(method=method, sample_rate_hz=sample_rate_hz, measured_s=measured, segments=segments,
                       peak_count=int(state[kernel.PEAKS]), open_peak=open_peak,
                       largest_peak=float(state[kernel.LARGEST]), dose=dose, daily_exposure_s=daily_exposure_s,
-                      daily_dose=daily, risk=spinal_risk(daily, occupant))
+                      daily_dose=daily, risk=risk_of_checked_dose(daily, occupant))
 
 
 def _raise_bad_sample(what: str, x: NDArray[np.float64], i: int, offset: int) -> None:
@@ -229,7 +260,7 @@ class SpinalDoseStream:
             rows = np.ascontiguousarray(self._start.rows[:, 0])
             state[kernel.LEVEL] = self._start.level()[0]
             kernel.response_chunk(rows, self.design.coefficients, state, self._no_output)
-        return _dose(state, method=SpinalMethod.RECURSIVE, sample_rate_hz=self.sample_rate_hz,
+        return dose_of_state(state, method=SpinalMethod.RECURSIVE, sample_rate_hz=self.sample_rate_hz,
                      segments=self.segments, occupant=self.occupant, daily_exposure_s=self.daily_exposure_s)
 
 
@@ -276,5 +307,5 @@ def record_spinal_dose(acceleration: ArrayLike, sample_rate_hz: float, *, method
     y = fft_spinal_response(acceleration, fs, start_window_s=start_window_s)
     state = kernel.new_state(0)
     kernel.peaks_chunk(y, state, np.empty(0))
-    return _dose(state, method=method, sample_rate_hz=fs, segments=1, occupant=who,
+    return dose_of_state(state, method=method, sample_rate_hz=fs, segments=1, occupant=who,
                  daily_exposure_s=exposure)

@@ -18,6 +18,7 @@ The standard sets no limit value on R or P; Table C.2 is for reading a result.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from enum import Enum
@@ -48,6 +49,7 @@ __all__ = [
     "daily_dose_of_conditions",
     "dose_from_sixth_power_sum",
     "injury_probability",
+    "risk_of_checked_dose",
     "spinal_risk",
 ]
 
@@ -132,6 +134,18 @@ class SpinalOccupant:
         """The ages summed in R: b, b + 1, ..., b + n - 1 (years)."""
         return tuple(range(self.start_age_years, self.start_age_years + self.exposure_years))
 
+    @functools.cached_property
+    def ultimate_strengths_mpa(self) -> tuple[float, ...]:
+        """S_u,i at the ages b ... b + n - 1 (MPa; computed once per occupant)."""
+        return tuple(self.ultimate_strength_mpa(age) for age in self.ages)
+
+    @functools.cached_property
+    def risk_per_stress(self) -> float:
+        """R / (S_d N^(1/6)) = (sum_i (S_u,i - S_stat)^-6)^(1/6) (1/MPa; once per occupant: R is this times
+        ``S_d N^(1/6)``, which the live stage needs every metrics period)."""
+        static = self.static_stress_mpa
+        return cast("float", math.fsum((1 / (s - static)) ** 6 for s in self.ultimate_strengths_mpa) ** (1 / 6))
+
     def ultimate_strength_mpa(self, age_years: int) -> float:
         """S_u at ``age_years`` (Formula C.4, MPa)."""
         return ULTIMATE_STRENGTH_MPA - self.constants.strength_loss_per_year * age_years
@@ -188,9 +202,11 @@ def daily_dose_of_conditions(conditions: Iterable[ShockCondition]) -> float:
 
 def injury_probability(risk_factor: float, sex: Sex) -> float:
     """P = 1 - exp(-(R / alpha)^beta) (Annex C, Weibull; dimensionless, 0 to 1)."""
-    r = _checks.within("risk factor R", risk_factor, low=0.0)
-    c = ANNEX_C[sex]
-    return -math.expm1(-((r / c.weibull_alpha) ** c.weibull_beta))
+    return _probability(_checks.within("risk factor R", risk_factor, low=0.0), ANNEX_C[sex])
+
+
+def _probability(risk_factor: float, c: AnnexCConstants) -> float:
+    return -math.expm1(-((risk_factor / c.weibull_alpha) ** c.weibull_beta))
 
 
 @dataclass(frozen=True)
@@ -209,14 +225,16 @@ class SpinalRisk:
 def spinal_risk(daily_dose: float, occupant: SpinalOccupant | None = None) -> SpinalRisk:
     """Annex C risk of a daily dose ``daily_dose`` (D_zd, m/s^2) for ``occupant`` (default: the worked example's)."""
     who = occupant if occupant is not None else SpinalOccupant()
-    dose = _dose("daily dose D_zd", daily_dose)
-    c = who.constants
-    stress = c.stress_per_dose * dose
-    static = who.static_stress_mpa
-    strengths = tuple(who.ultimate_strength_mpa(age) for age in who.ages)
-    scaled = stress * who.days_per_year ** (1 / 6)
-    risk = math.fsum((scaled / (s - static)) ** 6 for s in strengths) ** (1 / 6)
-    return SpinalRisk(daily_dose=dose, occupant=who, compressive_stress_mpa=stress, static_stress_mpa=static,
-                      ultimate_strength_mpa=strengths, risk_factor=risk,
-                      injury_probability=injury_probability(risk, who.sex))
+    return risk_of_checked_dose(_dose("daily dose D_zd", daily_dose), who)
+
+
+def risk_of_checked_dose(daily_dose: float, occupant: SpinalOccupant) -> SpinalRisk:
+    """:func:`spinal_risk` of a daily dose already known to be a finite number >= 0 (m/s^2; the streaming
+    dose's, read every metrics period: no checks)."""
+    who, dose = occupant, daily_dose
+    stress = who.constants.stress_per_dose * dose
+    risk = stress * who.days_per_year ** (1 / 6) * who.risk_per_stress
+    return SpinalRisk(daily_dose=dose, occupant=who, compressive_stress_mpa=stress,
+                      static_stress_mpa=who.static_stress_mpa, ultimate_strength_mpa=who.ultimate_strengths_mpa,
+                      risk_factor=risk, injury_probability=_probability(risk, who.constants))
 

@@ -52,6 +52,8 @@ from seated_occupant.occupant.shipped import resolve_occupant_file
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
 
+    from seated_occupant.live.spinal_stage import SpinalResult
+
 __all__ = ["ProcessOptions", "ProcessResult", "choose_topic", "live_settings", "occupant_provenance", "process_bag"]
 
 _ENVELOPE_BINS = 2000
@@ -119,6 +121,7 @@ class ProcessResult:
     linear_sth: np.ndarray | None  # the pipeline's LinearSth curve (3, F): frequency_hz, gain, phase_rad
     claimed: dict[str, Any] = field(default_factory=dict)  # what the bag's metadata says: source, duration, count
     start_ns: int = 0  # the bag start: the time histories' (and the running r.m.s.') time origin
+    spinal: SpinalResult | None = None  # the ISO 2631-5 dose at the sensor location (Formula 2's and the stream's)
 
 
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tuple[str, str]:
@@ -165,7 +168,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                                 payloads=output_bag is not None)
     info = reader.info
     pipeline = LivePipeline(settings, model=load_model(settings.occupant_file or None) if settings.model_driven
-                            else None)
+                            else None, keep_records=True)  # the spinal dose's Formula 2 beside the stream's
     prefix = "/" + "/".join(p for p in options.namespace.strip("/").split("/") if p) + "/"
     encoder = EmissionEncoder(prefix.replace("//", "/"))
     envelopes = {k: _Envelope(info.start_ns, info.end_ns) for k in ("floor", "head", "trunk")}
@@ -241,7 +244,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         running_rms={k: ((np.asarray(s, np.int64) - info.start_ns) * 1e-9, np.asarray(v)) for k, (s, v) in
                      series.items()},
         sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
-        linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns)
+        linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns, spinal=pipeline.spinal_dose())
 
 
 # Any: the pipeline's status record; JSON-ready metrics
