@@ -190,9 +190,19 @@ def test_truncated_bag_is_named_and_salvaged_on_request(sine_bag: Path, tmp_path
         in summary[2]
 
 
-def test_bad_samples_are_counted_as_the_node_counts_them(tmp_path: Path) -> None:
+def _stamped_imu_bag(bag: Path, stamps: np.ndarray, z: np.ndarray) -> Path:
+    """An IMU topic logged every 1 ms from T0, with the header ``stamps`` given (as a bad clock would stamp)."""
     from seated_occupant.io.bag_writer import BagWriter, TopicSpec
 
+    log_times = T0 + np.arange(stamps.size, dtype=np.int64) * 1_000_000
+    with BagWriter(bag) as writer:
+        writer.add_topic(TopicSpec("/imu", "sensor_msgs/msg/Imu"))
+        writer.write_columns("/imu", log_times, {"header.stamp": stamps, "linear_acceleration.z": z,
+                                                 "orientation.w": 1.0}, strings={"header.frame_id": "imu"})
+    return bag
+
+
+def test_bad_samples_are_counted_as_the_node_counts_them(tmp_path: Path) -> None:
     n = 12000
     stamps = T0 + np.arange(n, dtype=np.int64) * 1_000_000
     stamps[5000] = stamps[4990]  # backwards
@@ -200,12 +210,7 @@ def test_bad_samples_are_counted_as_the_node_counts_them(tmp_path: Path) -> None
     stamps[8000:] += 2_000_000_000  # a 2 s gap: restart
     z = 9.80665 + np.sin(2 * np.pi * 3.0 * np.arange(n) / 1000.0)
     z[7000] = np.nan
-    log_times = T0 + np.arange(n, dtype=np.int64) * 1_000_000
-    bag = tmp_path / "bad"
-    with BagWriter(bag) as writer:
-        writer.add_topic(TopicSpec("/imu", "sensor_msgs/msg/Imu"))
-        writer.write_columns("/imu", log_times, {"header.stamp": stamps, "linear_acceleration.z": z,
-                                                 "orientation.w": 1.0}, strings={"header.frame_id": "imu"})
+    bag = _stamped_imu_bag(tmp_path / "bad", stamps, z)
     done = _run(BIN / "process", bag, "--out", tmp_path / "out", "--no-plots")
     assert done.returncode == 0, done.stderr
     report = json.loads((tmp_path / "out" / "bad" / "report.json").read_text())
@@ -226,18 +231,11 @@ def test_stamps_that_go_back_restart_and_the_output_bag_is_written(tmp_path: Pat
     written, each topic in log-time order, none lost."""
     from mcap.reader import make_reader
 
-    from seated_occupant.io.bag_writer import BagWriter, TopicSpec
-
     n = 12000
-    log_times = T0 + np.arange(n, dtype=np.int64) * 1_000_000
-    stamps = log_times.copy()
+    stamps = T0 + np.arange(n, dtype=np.int64) * 1_000_000
     stamps[6000:] -= 5_000_000_000
     z = 9.80665 + np.sin(2 * np.pi * 3.0 * np.arange(n) / 1000.0)
-    bag = tmp_path / "reset"
-    with BagWriter(bag) as writer:
-        writer.add_topic(TopicSpec("/imu", "sensor_msgs/msg/Imu"))
-        writer.write_columns("/imu", log_times, {"header.stamp": stamps, "linear_acceleration.z": z,
-                                                 "orientation.w": 1.0}, strings={"header.frame_id": "imu"})
+    bag = _stamped_imu_bag(tmp_path / "reset", stamps, z)
     done = _run(BIN / "process", bag, "--out", tmp_path / "out", "--no-plots")
     assert done.returncode == 0, done.stderr
     report = json.loads((tmp_path / "out" / "reset" / "report.json").read_text())
