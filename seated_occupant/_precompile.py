@@ -23,10 +23,11 @@ __all__ = ["main"]
 def kernel_cache_folders() -> list[str]:
     """The folders the node's kernels are saved in (after their modules were imported)."""
     from seated_occupant._jit_cache import cache_folders
-    from seated_occupant.comfort import streaming
+    from seated_occupant.comfort import _spinal_kernel, streaming
     from seated_occupant.occupant import equations, integration, kernels
 
-    return sorted(set().union(*(cache_folders(vars(m)) for m in (equations, kernels, integration, streaming))))
+    return sorted(set().union(*(cache_folders(vars(m)) for m in (equations, kernels, integration, streaming,
+                                                                 _spinal_kernel))))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -179,3 +179,18 @@ def test_a_numba_with_another_cache_api_runs_uncached_and_says_so(monkeypatch: p
         _jit_cache.cache_kernels(__file__, {"__name__": kernel.py_func.__module__, "kernel": kernel})
     assert isinstance(kernel._cache, NullCache)  # never numba's own cache, which could load stale kernels
     assert kernel() == 6.0
+
+
+def test_every_kernel_module_takes_the_package_cache() -> None:
+    """numba's own ``cache=True`` raises at import where the install is read-only (a colcon install run by a
+    user without a home): every module that defines kernels hands them to ``cache_kernels`` instead."""
+    import re
+
+    package = Path(__file__).resolve().parents[1] / "seated_occupant"
+    own_cache = re.compile(r"@(?:numba\.)?n?jit\([^)]*cache\s*=\s*True")
+    for path in sorted(package.rglob("*.py")):
+        text = path.read_text(encoding="utf-8")
+        assert not own_cache.search(text), f"{path}: a kernel with numba's own cache=True"
+        if re.search(r"^@(?:numba\.)?n?jit\b", text, re.MULTILINE):
+            assert re.search(r"^cache_kernels\(__file__, globals\(\)", text, re.MULTILINE), \
+                f"{path}: kernels without cache_kernels(__file__, globals(), ...) at the end"

@@ -9,12 +9,13 @@ first second's mean), the recursive path's value beside it. A bag gets it from t
 
 from __future__ import annotations
 
+import argparse
 from typing import TYPE_CHECKING, Any
 
 from seated_occupant.live.parameters import PARAMETERS
 
 if TYPE_CHECKING:
-    import argparse
+    from collections.abc import Callable
 
     from seated_occupant.offline.spinal_report import SpinalDoseValues
 
@@ -38,8 +39,26 @@ def add_spinal_options(parser: argparse.ArgumentParser) -> None:
                                 ("years", "--years", "years of exposure, n"),
                                 ("days_per_year", "--days-per-year", "exposure days per year, N")):
         spec = PARAMETERS[_PARAMETER[dest]]
-        group.add_argument(flag, dest=dest, type=int, default=spec.default, metavar="N",
-                           help=f"{meaning} (default {spec.default})")
+        group.add_argument(flag, dest=dest, type=_in_range(_PARAMETER[dest]), default=spec.default, metavar="N",
+                           help=f"{meaning}, an integer in {spec.range_text} {spec.unit} (default {spec.default})")
+
+
+def _in_range(name: str) -> Callable[[str], int]:
+    """argparse type: an integer within the node parameter ``name``'s range (one range for both); the error
+    names the value as typed, so that a CSV record (which may have no dose to compute) refuses it too."""
+    spec = PARAMETERS[name]
+    expected = f"expected an integer in {spec.range_text} {spec.unit}"
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer, {expected}") from None
+        if (spec.low is not None and value < spec.low) or (spec.high is not None and value > spec.high):
+            raise argparse.ArgumentTypeError(f"{text!r} is out of range, {expected}")
+        return value
+
+    return parse
 
 
 def settings_changes(args: argparse.Namespace) -> dict[str, Any]:  # Any: parameter values of mixed types

@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from seated_occupant import limits
-from seated_occupant._jit_cache import flush_if_sources_changed
+from seated_occupant._jit_cache import cache_kernels
 from seated_occupant.comfort import streaming
 from seated_occupant.comfort.streaming import _compensated_add
 
@@ -55,7 +55,7 @@ def new_state(sections: int) -> NDArray[np.float64]:
     return np.zeros(SECTIONS_AT + 2 * sections)
 
 
-@njit(cache=True)
+@njit()
 def first_bad(x: NDArray[np.float64]) -> int:
     """Index of the first sample that is not finite or beyond the physical limit, or -1."""
     for i in range(x.shape[0]):
@@ -64,7 +64,7 @@ def first_bad(x: NDArray[np.float64]) -> int:
     return -1
 
 
-@njit(cache=True)
+@njit()
 def _peak_step(v: float, in_run: bool, run_max: float, total: float, compensation: float, largest: float,
                peaks: float) -> tuple[bool, float, float, float, float, float]:
     """One sample ``v`` of the response through the peak rule (see the module docstring)."""
@@ -78,7 +78,7 @@ def _peak_step(v: float, in_run: bool, run_max: float, total: float, compensatio
     return False, run_max, total, compensation, largest, peaks
 
 
-@njit(cache=True)
+@njit()
 def condition_chunk(x: NDArray[np.float64], coefficients: NDArray[np.float64], state: NDArray[np.float64],
                     out: NDArray[np.float64]) -> int:
     """Offset and 0.01 Hz high pass of ``x`` (n,) into ``out`` (n,): ``x - state[LEVEL]`` through row 0.
@@ -101,7 +101,7 @@ def condition_chunk(x: NDArray[np.float64], coefficients: NDArray[np.float64], s
     return -1
 
 
-@njit(cache=True)
+@njit()
 def response_chunk(x: NDArray[np.float64], coefficients: NDArray[np.float64], state: NDArray[np.float64],
                    out: NDArray[np.float64]) -> int:
     """Condition, filter and peak-track one chunk ``x`` (n,) of vertical acceleration (m/s^2).
@@ -150,7 +150,7 @@ def response_chunk(x: NDArray[np.float64], coefficients: NDArray[np.float64], st
     return -1
 
 
-@njit(cache=True)
+@njit()
 def peaks_chunk(y: NDArray[np.float64], state: NDArray[np.float64], out: NDArray[np.float64]) -> int:
     """The peak rule over a response ``y`` (n,) already computed (the FFT path); each peak closed here is
     also written to ``out`` in order (pass (0,) to skip; (n // 2 + 1,) always suffices). Returns the
@@ -179,7 +179,7 @@ def peaks_chunk(y: NDArray[np.float64], state: NDArray[np.float64], out: NDArray
     return BAD_SHAPE if short else closed
 
 
-@njit(cache=True)
+@njit()
 def close_run(state: NDArray[np.float64]) -> None:
     """Count an open run as a final peak (end of a record, or a gap)."""
     if state[IN_RUN] != 0.0:
@@ -190,4 +190,5 @@ def close_run(state: NDArray[np.float64]) -> None:
             largest, peaks
 
 
-flush_if_sources_changed(__file__, globals(), depends_on=(streaming.__file__, limits.__file__))
+# The package's cache (not numba's cache=True, which raises at import where the install is read-only).
+cache_kernels(__file__, globals(), depends_on=(streaming.__file__, limits.__file__))

@@ -291,6 +291,8 @@ ACCEPTED: dict[tuple[str, str], tuple[frozenset[str], str]] = {
     ("replay", "--rate"): (frozenset({HUGE}), "as fast as messages can be published (as ros2 bag play --rate)"),
     ("replay", "--duration"): (frozenset({HUGE}), "longer than the bag: the whole bag"),
     ("exposure", "--start-age"): (frozenset({"0"}), "SpinalOccupant takes any age b >= 0 (Annex C sets no lower one)"),
+    ("comfort (CSV)", "--start-age"): (frozenset({"0"}), "the node's spinal_start_age_years takes any b >= 0"),
+    ("comfort (bag)", "--start-age"): (frozenset({"0"}), "the node's spinal_start_age_years takes any b >= 0"),
     ("fleet", "--allowed-failures"): (frozenset({"0"}), "no worker death allowed"),
 }
 
