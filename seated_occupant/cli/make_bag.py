@@ -151,6 +151,13 @@ def _parser() -> argparse.ArgumentParser:
     imu.add_argument("--tilt", type=_numbers("--tilt", "ROLL,PITCH", " deg", 90.0), default=(0.0, 0.0),
                      metavar="ROLL,PITCH",
                      help="mounting tilt, degrees")
+    sensors = p.add_argument_group("sensors beside the floor IMU (docs/bags.md)")
+    sensors.add_argument("--sensors", metavar="NAMES",
+                         help="any of seat,backrest,feet,head: topics /seat_imu, /backrest_imu, /feet_imu, /head_imu "
+                              "through the documented transfers, each with its own noise")
+    sensors.add_argument("--sensor-rate", action="append", default=[], metavar="NAME=HZ",
+                         help="a sensor's rate, 100 to 2000 Hz (default seat, backrest, feet 1000, head 200); "
+                              "repeatable")
     out = p.add_argument_group("output")
     out.add_argument("--compression", choices=("zstd", "none"), default="zstd", help="MCAP chunk compression")
     out.add_argument("--compression-level", type=int, choices=range(1, 23), default=1, metavar="1-22",
@@ -242,6 +249,7 @@ def _run(args: argparse.Namespace, given: frozenset[str]) -> int:
     import numpy as np
 
     from seated_occupant import __version__
+    from seated_occupant.cli import _make_bag_sensors as sensor_options
     from seated_occupant.cli._common import EXIT_OUTPUT, EXIT_USAGE, with_options
     from seated_occupant.cli._make_bag_options import LIBRARY_OPTIONS, check_options, check_out, check_peak
     from seated_occupant.errors import SeatedOccupantError
@@ -249,6 +257,9 @@ def _run(args: argparse.Namespace, given: frozenset[str]) -> int:
 
     try:
         segments, bumps = check_options(args, given, (DRIVE_HELP, BUMP_HELP))
+        names = sensor_options.parse_sensors(args.sensors)
+        specs = sensor_options.sensor_specs(names, sensor_options.parse_rates(args.sensor_rate, names))
+        sensor_options.check_topic(args.topic, specs)
         check_out(args.out, args.force)
         rng = np.random.default_rng(args.seed)
         imu = ImuModel(gravity=not args.no_gravity, noise_std_mps2=args.noise, bias_mps2=tuple(args.bias),
@@ -256,6 +267,11 @@ def _run(args: argparse.Namespace, given: frozenset[str]) -> int:
                        frame_id=args.frame_id)
         sig, meta = build_signal(args, rng, segments, bumps)
         check_peak(args, sig.acceleration)
+        sensors: dict[Any, Any] = {}
+        if specs:
+            sensor_options.check_whole_samples(args, sig.acceleration.shape[0], specs)
+            sensors, truth = sensor_options.build_sensors(args, sig, specs, rng)
+            meta.update(truth)
         options = {k: v for k, v in vars(args).items() if k not in ("out", "force", "quiet", "compression",
                                                                      "compression_level")}
         custom = {"generator": "seated_occupant make_bag", "package_version": __version__, "signal": args.signal,
@@ -270,7 +286,7 @@ def _run(args: argparse.Namespace, given: frozenset[str]) -> int:
         write_signal_bag(args.out, sig, imu, rng=rng, custom_data=custom,
                          start_ns=DEFAULT_START_NS if args.start_ns is None else args.start_ns,
                          imu_topic=args.topic, compression=args.compression, compression_level=args.compression_level,
-                         force=args.force, progress=progress, note=_say)
+                         force=args.force, progress=progress, note=_say, sensors=sensors)
         if progress is not None:
             print(file=sys.stderr)
     except SeatedOccupantError as exc:
@@ -282,7 +298,7 @@ def _run(args: argparse.Namespace, given: frozenset[str]) -> int:
         return EXIT_OUTPUT
     n = sig.acceleration.shape[0]
     print(f"make_bag: wrote {args.out} ({args.signal}, {n} samples at {args.rate:g} Hz, {n / args.rate:g} s, "
-          f"seed {args.seed})")
+          f"seed {args.seed})" + (f"; sensors {', '.join(names)}" if names else ""))
     return 0
 
 

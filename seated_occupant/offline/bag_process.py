@@ -54,7 +54,13 @@ if TYPE_CHECKING:
 
     from seated_occupant.live.spinal_stage import SpinalResult
 
-__all__ = ["ProcessOptions", "ProcessResult", "choose_topic", "live_settings", "occupant_provenance", "process_bag"]
+__all__ = ["FLOOR_TOPIC", "SENSOR_TOPICS", "ProcessOptions", "ProcessResult", "choose_topic", "live_settings",
+           "occupant_provenance", "process_bag", "sensors_not_used"]
+
+FLOOR_TOPIC = "/imu"
+"""The floor's standard topic: the one read from a bag of standard sensor topics without --topic."""
+SENSOR_TOPICS = ("/seat_imu", "/backrest_imu", "/feet_imu", "/head_imu")
+"""The other sensors' standard topics (make_bag --sensors); present beside the floor, not processed yet."""
 
 _ENVELOPE_BINS = 2000
 _QOS = {kind: QosProfile(depth=q.depth, reliability=q.reliability, durability=q.durability)
@@ -122,10 +128,12 @@ class ProcessResult:
     claimed: dict[str, Any] = field(default_factory=dict)  # what the bag's metadata says: source, duration, count
     start_ns: int = 0  # the bag start: the time histories' (and the running r.m.s.') time origin
     spinal: SpinalResult | None = None  # the ISO 2631-5 dose at the sensor location (Formula 2's and the stream's)
+    sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present beside the floor, not processed yet
 
 
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tuple[str, str]:
-    """The acceleration topic to read (given, else the only IMU, else the only one of a supported type)."""
+    """The acceleration topic to read (given; else the only IMU; else /imu where every IMU topic has a standard
+    sensor name, :data:`FLOOR_TOPIC` and :data:`SENSOR_TOPICS`; else the only one of a supported type)."""
     info = open_bag(bag, salvage=salvage)
     if topic is not None:
         chosen = info.topic(topic)
@@ -137,11 +145,22 @@ def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tupl
     candidates = [t for t in info.topics if t.msgtype == "sensor_msgs/msg/Imu"] or [
         t for t in info.topics if t.msgtype in ACCELERATION_FIELDS]
     present = ", ".join(f"{t.name} ({t.msgtype})" for t in info.topics) or "none"
+    names = {t.name for t in candidates}
+    if len(candidates) > 1 and FLOOR_TOPIC in names and names <= {FLOOR_TOPIC, *SENSOR_TOPICS}:
+        return FLOOR_TOPIC, next(t.msgtype for t in candidates if t.name == FLOOR_TOPIC)
     if len(candidates) != 1:
         which = "no" if not candidates else "more than one"
         raise BagError(f"{info.path}: {which} acceleration topic (types {', '.join(ACCELERATION_FIELDS)}); choose "
                        f"one with --topic; topics present: {present}")
     return candidates[0].name, candidates[0].msgtype
+
+
+def sensors_not_used(bag: Path, topic: str, *, salvage: bool = False) -> tuple[str, ...]:
+    """The standard sensor topics of ``bag`` (:data:`SENSOR_TOPICS`, of an acceleration type) other than ``topic``:
+    measured motion that is present but not processed yet (the run says so, never silently)."""
+    info = open_bag(bag, salvage=salvage)
+    return tuple(t.name for t in info.topics
+                 if t.name in SENSOR_TOPICS and t.name != topic and t.msgtype in ACCELERATION_FIELDS)
 
 
 def occupant_provenance(settings: LiveSettings) -> dict[str, str]:
@@ -244,7 +263,8 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         running_rms={k: ((np.asarray(s, np.int64) - info.start_ns) * 1e-9, np.asarray(v)) for k, (s, v) in
                      series.items()},
         sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
-        linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns, spinal=pipeline.spinal_dose())
+        linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns, spinal=pipeline.spinal_dose(),
+        sensors_not_used=sensors_not_used(bag, topic, salvage=options.salvage))
 
 
 # Any: the pipeline's status record; JSON-ready metrics

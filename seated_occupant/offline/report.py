@@ -12,7 +12,8 @@ the sensor location the ISO 2631-5 ``spinal_dose``, :mod:`.spinal_report`);
 ``sth_peak`` (the live STH's last window); ``messages_written`` (per output topic); ``provenance`` (package
 version, occupant file, its SHA-256 and name, the pipeline settings, the command's options, the input
 file, the tool); then ``sth_peak_whole_record`` (H1 over the whole record) or ``sth_whole_record_missing``
-(why there is none), and ``plots`` where they were drawn.
+(why there is none), ``plots`` where they were drawn, and ``sensors_not_used`` where the bag holds standard
+sensor topics beside the floor (``/seat_imu``, ...) that are not processed yet.
 
 The STH peak of a recording is one rule (:meth:`ProcessReport.sth_peak`): the whole-record estimate's,
 where there is one, else the live estimate's last window. Building a report from a run
@@ -49,6 +50,8 @@ __all__ = ["BagClaims", "LiveSthPeak", "OccupantProvenance", "ProcessReport", "P
 _LOCATIONS = {"floor": "SEAT_FLOOR", "seat": "SEAT_SURFACE", "head": "OCCUPANT_HEAD", "trunk": "OCCUPANT_TRUNK"}
 _CLAIMS_NOTE = ("what the bag's own description lists for the topic (messages) and the bag (duration); samples and "
                 "duration_s are what was read")
+SENSORS_NOT_USED_NOTE = ("present in the bag beside the floor topic, not processed yet: the measured-motion outputs "
+                         "(seat, backrest, feet, measured head) come in a later version")
 _INPUT_HANDLING = ("as the occupant node (live.input_stage): non-finite and out-of-range samples and stamps that do "
                    "not continue the stream are dropped and counted; gaps up to max_gap_s are bridged; "
                    "stream_restart_samples samples that continue each other after a longer gap or back in time "
@@ -194,6 +197,7 @@ class ProcessReport:
     whole_record_sth_missing: str | None = None  # why there is no whole-record STH peak
     plots: tuple[str, ...] | None = None
     recording_metadata: RecordingMetadata | None = None  # added by the fleet; not in report.json
+    sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present but not processed yet
 
     def sth_peak(self) -> SthPeak | None:
         """The recording's STH peak: the whole-record estimate's where there is one (every segment of the
@@ -242,6 +246,8 @@ class ProcessReport:
             out["sth_whole_record_missing"] = self.whole_record_sth_missing
         if self.plots is not None:
             out["plots"] = list(self.plots)
+        if self.sensors_not_used:
+            out["sensors_not_used"] = {"topics": list(self.sensors_not_used), "note": SENSORS_NOT_USED_NOTE}
         if self.recording_metadata is not None:
             out["recording_metadata"] = dataclasses.asdict(self.recording_metadata)
         return out
@@ -287,6 +293,7 @@ class ProcessReport:
             whole_record_sth=None if whole is None else WholeRecordSth.read(whole),
             whole_record_sth_missing=top.text("sth_whole_record_missing"),
             plots=top.texts("plots") if top.has("plots") else None,
+            sensors_not_used=unused.texts("topics") if (unused := top.child("sensors_not_used")) is not None else (),
             recording_metadata=None if metadata is None else RecordingMetadata(metadata.text("road_class"),
                                                                                metadata.number("speed_mps")))
 
@@ -350,7 +357,8 @@ class ProcessReport:
             provenance=Provenance(version=__version__, occupant=OccupantProvenance(**result.occupant),
                                   settings=dataclasses.asdict(result.settings), options=options,
                                   input_file=str(result.bag.resolve()), tool=tool),
-            whole_record_sth=whole, whole_record_sth_missing=missing, plots=plots)
+            whole_record_sth=whole, whole_record_sth_missing=missing, plots=plots,
+            sensors_not_used=result.sensors_not_used)
 
 
 def _provenance(block: Reader | None) -> Provenance | None:

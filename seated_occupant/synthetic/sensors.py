@@ -154,7 +154,8 @@ class SensorRecord:
     """One synthetic sensor's samples: stamps (s, floor time base), readings with noise and the truth.
 
     ``acceleration``, ``true_acceleration``: (n, 3) x, y, z in m/s^2; ``angular_velocity`` (n, 3) rad/s with
-    gyro noise and ``true_angular_acceleration`` (n, 3) rad/s^2, or None where the sensor has no gyro.
+    gyro noise and ``true_angular_acceleration`` (n, 3) rad/s^2, or None where the sensor has no gyro;
+    ``noise_std_mps2``: the accelerometer noise's per-sample standard deviation (m/s^2).
     """
 
     sensor: SyntheticSensor
@@ -164,6 +165,7 @@ class SensorRecord:
     true_acceleration: NDArray[np.float64]
     angular_velocity: NDArray[np.float64] | None = None
     true_angular_acceleration: NDArray[np.float64] | None = None
+    noise_std_mps2: float = 0.0
 
 
 class _Spectrum:
@@ -292,7 +294,8 @@ def synthetic_sensors(floor: FloorSignal, *, rng: np.random.Generator,
                 alpha, omega = np.zeros(shape), np.zeros(shape)
             omega = omega + rng.normal(0.0, spec.noise_std(spec.gyro_noise_density), shape)
         times = spec.time_offset_s + np.arange(true_acceleration.shape[0]) / spec.rate_hz
-        records[sensor] = SensorRecord(sensor, spec.rate_hz, times, reading, true_acceleration, omega, alpha)
+        records[sensor] = SensorRecord(sensor, spec.rate_hz, times, reading, true_acceleration, omega, alpha,
+                                       spec.noise_std(spec.noise_density))
     return records
 
 
