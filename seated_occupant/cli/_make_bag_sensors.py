@@ -23,6 +23,7 @@ SENSOR_NAMES = ("seat", "backrest", "feet", "head")
 """The names ``--sensors`` takes, in the order the bag lists them (SyntheticSensor's)."""
 MIN_SENSOR_RATE_HZ, MAX_SENSOR_RATE_HZ = 100.0, 2000.0
 """The range of ``--sensor-rate`` (the floor's ``--rate`` range)."""
+_SIMULATION_CHUNK = 100_000  # floor samples per call of the occupant model for the head
 
 
 def parse_sensors(text: str | None) -> tuple[str, ...]:
@@ -77,8 +78,15 @@ def sensor_specs(sensors: Sequence[str], rates: Mapping[str, float]) -> dict[Any
 
 
 def check_whole_samples(args: argparse.Namespace, n: int, specs: Mapping[Any, Any]) -> None:
-    """Refuse a record that is not a whole number of samples of every sensor (the resampling needs it)."""
+    """Refuse a record that is not a whole number of samples of every sensor (the resampling needs it), or
+    whose sensors with the floor hold more samples than make_bag holds in memory (signals.MAX_SAMPLES)."""
+    from seated_occupant.synthetic.signals import MAX_SAMPLES
+
     duration = n / args.rate
+    total = n + sum(duration * spec.rate_hz for spec in specs.values())
+    if total > MAX_SAMPLES:
+        raise ParameterError(f"--sensors {','.join(s.name.lower() for s in specs)}: {total:.4g} samples with the "
+                             f"floor's {n}, more than the {MAX_SAMPLES} make_bag holds in memory (shorten --duration)")
     for sensor, spec in specs.items():
         count = duration * spec.rate_hz
         if abs(count - round(count)) > 1e-6 * max(1.0, count):
@@ -112,13 +120,16 @@ def build_sensors(args: argparse.Namespace, floor: Any, specs: Mapping[Any, Any]
         from seated_occupant.io.digest import file_sha256
         from seated_occupant.io.occupant_file import load_model, load_occupant
         from seated_occupant.occupant.shipped import shipped_occupant_file
-        from seated_occupant.occupant.stepper import simulate_base_acceleration
+        from seated_occupant.occupant.stepper import OccupantStepper
 
         path = shipped_occupant_file()
-        model = load_model(path)
+        stepper = OccupantStepper(load_model(path))  # as simulate_base_acceleration, in chunks: flat memory
         n = floor.acceleration.shape[0]
-        response = simulate_base_acceleration(model, np.arange(n) / floor.rate_hz, floor.acceleration)
-        head = np.column_stack([response["head_fore_aft_accel"], np.zeros(n), response["head_vertical_accel"]])
+        head = np.zeros((n, 3))
+        for a in range(0, n, _SIMULATION_CHUNK):
+            b = min(n, a + _SIMULATION_CHUNK)
+            response = stepper.push_many(np.arange(a, b) / floor.rate_hz, floor.acceleration[a:b])
+            head[a:b, 0], head[a:b, 2] = response["head_fore_aft_accel"], response["head_vertical_accel"]
         # The simulation starts at rest, so the head record is not periodic even where the floor is.
         records.update(synthetic_sensors(floor, rng=rng, sensors={SyntheticSensor.HEAD: specs[SyntheticSensor.HEAD]},
                                          head_acceleration=head, periodic=False))

@@ -160,3 +160,18 @@ def test_unrecognised_topics_stay_refused(bag: Path, tmp_path: Path) -> None:
     with pytest.raises(BagError, match="more than one acceleration topic.*topics present: .*/floor_imu"):
         choose_topic(out, None)
     assert choose_topic(out, "/seat_imu") == ("/seat_imu", "sensor_msgs/msg/Imu")
+
+
+def test_sensors_beyond_what_make_bag_holds_are_refused() -> None:
+    import argparse
+
+    from seated_occupant.cli._make_bag_sensors import check_whole_samples, sensor_specs
+    from seated_occupant.errors import ParameterError
+    from seated_occupant.synthetic.signals import MAX_SAMPLES
+
+    specs = sensor_specs(SENSORS, {})
+    n = 3_600_000  # 1 h at 1 kHz: the floor alone is within the limit, with four sensors 15.1 million samples
+    assert n < MAX_SAMPLES
+    with pytest.raises(ParameterError, match=r"--sensors seat,backrest,feet,head: 1\.512e\+07 samples with the floor's "
+                                             "3600000, more than the"):
+        check_whole_samples(argparse.Namespace(rate=1000.0), n, specs)
