@@ -91,8 +91,8 @@ def check_whole_samples(args: argparse.Namespace, n: int, specs: Mapping[Any, An
         count = duration * spec.rate_hz
         if abs(count - round(count)) > 1e-6 * max(1.0, count):
             raise ParameterError(f"--sensors {sensor.name.lower()} at {spec.rate_hz:g} Hz: the {duration:g} s record "
-                                 f"is {count:.6g} of its samples, expected a whole number (change --duration or "
-                                 "--sensor-rate)")
+                                 f"is {count:.6g} of its samples, expected a whole number (change --sensor-rate, "
+                                 "or the record's length: --duration, --segment or --dwell)")
 
 
 def periodic_floor(args: argparse.Namespace) -> bool:

@@ -6,6 +6,8 @@ quarter car), ``bumps`` (a smooth road with bumps and potholes) and ``drive`` (s
 speeds). The bag holds the IMU topic and the ground truth (see :mod:`seated_occupant.synthetic.bag`);
 the signal, its options, the seed and the package version are in metadata.yaml's custom_data and in an
 MCAP metadata record named ``seated_occupant``.
+``--sensors seat,backrest,feet,head`` adds those sensors' IMU topics beside the floor's, with their truth
+in custom_data's ``sensors`` (:mod:`._make_bag_sensors`).
 
 Every option is checked before any work (``_make_bag_options``): its range, the options that go
 together, an option that does not apply to the signal (refused, never ignored), the size of the work

@@ -175,3 +175,20 @@ def test_sensors_beyond_what_make_bag_holds_are_refused() -> None:
     with pytest.raises(ParameterError, match=r"--sensors seat,backrest,feet,head: 1\.512e\+07 samples with the floor's "
                                              "3600000, more than the"):
         check_whole_samples(argparse.Namespace(rate=1000.0), n, specs)
+
+
+def test_a_road_bag_with_sensors_at_other_rates(tmp_path: Path) -> None:
+    out = tmp_path / "road"
+    assert make_bag.main([str(out), "--signal", "road", "--class", "C", "--duration", "4", "--sensors", "feet,head",
+                          "--sensor-rate", "head=250", "--sensor-rate", "feet=1000", "--no-gravity", "--quiet"]) == 0
+    info = open_bag(out)
+    counts = {t.name: t.message_count for t in info.topics}
+    assert (counts["/feet_imu"], counts["/head_imu"]) == (4000, 1000) and "/seat_imu" not in counts
+    truth = json.loads(info.custom_data["sensors"])
+    assert sorted(truth) == ["feet", "head"] and truth["feet"]["periodic_floor"] is False
+    _, floor = _read(out, "ground_truth/floor_acceleration")
+    _, feet = _read(out, "feet_imu")
+    # A road is not periodic: the feet (H = 1) are the floor plus their own noise alone, ends included.
+    assert np.std(feet[:, 2] - floor[:, 2]) == pytest.approx(truth["feet"]["noise_std_mps2"], rel=0.05)
+    _, head = _read(out, "head_imu")
+    assert np.all(np.isfinite(head)) and np.std(head[:, 2]) > 0.1 * np.std(floor[:, 2])
