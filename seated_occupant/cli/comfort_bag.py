@@ -113,9 +113,8 @@ def main_bag(args: argparse.Namespace) -> int:
                                                              salvage=args.salvage),
                              provenance={"seated_occupant.version": __version__})
         report = ProcessReport.from_result(result, options=options, tool="comfort")
-        if report.sensors_not_used:
-            print(f"comfort: {args.file}: read {report.topic} (the floor); sensors present but not processed yet: "
-                  f"{', '.join(report.sensors_not_used)}", file=sys.stderr)
+        if (note := report.sensors_note()) is not None:
+            print(f"comfort: {note}", file=sys.stderr)
     except SeatedOccupantError as error:  # SIGINT: the comfort command's run() makes it one line and 130
         print(f"comfort: error: {error}", file=sys.stderr)
         return EXIT_USAGE

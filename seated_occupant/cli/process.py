@@ -212,9 +212,8 @@ def main(argv: list[str] | None = None) -> int:
         occupant = report.provenance.occupant if report.provenance is not None else None
         _say(f"{report.file}: occupant {occupant.name if occupant else '?'!r}, {report.samples} samples in "
              f"{report.processing_s or 0.0:.1f} s -> {_folder(report)}")
-        if report.sensors_not_used:
-            _say(f"{report.file}: read {report.topic} (the floor); sensors present but not processed yet: "
-                 f"{', '.join(report.sensors_not_used)}")
+        if (note := report.sensors_note()) is not None:
+            _say(note)
 
     try:
         if args.compare is not None and len(args.bags) != 1:

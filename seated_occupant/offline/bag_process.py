@@ -156,11 +156,13 @@ def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tupl
 
 
 def sensors_not_used(bag: Path, topic: str, *, salvage: bool = False) -> tuple[str, ...]:
-    """The standard sensor topics of ``bag`` (:data:`SENSOR_TOPICS`, of an acceleration type) other than ``topic``:
-    measured motion that is present but not processed yet (the run says so, never silently)."""
+    """The standard sensor topics of ``bag`` (:data:`FLOOR_TOPIC` and :data:`SENSOR_TOPICS`, of an acceleration
+    type) other than ``topic``: measured motion that is present but not processed yet (the run says so, never
+    silently)."""
     info = open_bag(bag, salvage=salvage)
+    standard = (FLOOR_TOPIC, *SENSOR_TOPICS)
     return tuple(t.name for t in info.topics
-                 if t.name in SENSOR_TOPICS and t.name != topic and t.msgtype in ACCELERATION_FIELDS)
+                 if t.name in standard and t.name != topic and t.msgtype in ACCELERATION_FIELDS)
 
 
 def occupant_provenance(settings: LiveSettings) -> dict[str, str]:

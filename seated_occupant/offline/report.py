@@ -218,6 +218,14 @@ class ProcessReport:
         """The location of the sensor (``floor`` or ``seat``), where it was assessed."""
         return self.locations.get(self.sensor)
 
+    def sensors_note(self) -> str | None:
+        """One line saying which topic was read and which standard sensors were not (None where none)."""
+        if not self.sensors_not_used:
+            return None
+        floor = " (the floor)" if self.topic == "/imu" else ""
+        return (f"{self.file}: read {self.topic}{floor}; sensors present but not processed yet: "
+                f"{', '.join(self.sensors_not_used)}")
+
     def total_value(self) -> float | None:
         """The sensor location's ISO 2631-1 total value a_v (m/s^2), or None where it has none."""
         location = self.sensor_location()

@@ -148,6 +148,9 @@ def test_process_and_comfort_pick_the_floor_and_name_the_others(bag: Path, tmp_p
     captured = capsys.readouterr()
     assert json.loads(captured.out)["sensors_not_used"]["topics"] == others.split(", ")
     assert f"comfort: {bag}: read /imu (the floor); sensors present but not processed yet: {others}" in captured.err
+    assert comfort.main([str(bag), "--topic", "/head_imu", "--json"]) == 0
+    err = capsys.readouterr().err
+    assert "read /head_imu; sensors present but not processed yet: /imu, /seat_imu, /backrest_imu, /feet_imu" in err
 
 
 def test_unrecognised_topics_stay_refused(bag: Path, tmp_path: Path) -> None:
