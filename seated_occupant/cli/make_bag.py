@@ -274,8 +274,11 @@ def _run(args: argparse.Namespace, given: frozenset[str]) -> int:
             sensor_options.check_whole_samples(args, sig.acceleration.shape[0], specs)
             sensors, truth = sensor_options.build_sensors(args, sig, specs, rng)
             meta.update(truth)
+        # The sensor options are recorded where sensors were asked for, so that a one-IMU bag's record of its
+        # options stays what it was (the shipped sample bags regenerate to the same custom data).
+        unused = () if specs else ("sensors", "sensor_rate")
         options = {k: v for k, v in vars(args).items() if k not in ("out", "force", "quiet", "compression",
-                                                                     "compression_level")}
+                                                                     "compression_level", *unused)}
         custom = {"generator": "seated_occupant make_bag", "package_version": __version__, "signal": args.signal,
                   "seed": str(args.seed), "rate_hz": repr(args.rate), "gravity": str(imu.gravity).lower(),
                   "noise_std_mps2": repr(imu.noise_std_mps2), "bias_mps2": ",".join(map(repr, imu.bias_mps2)),
