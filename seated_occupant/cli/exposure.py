@@ -26,14 +26,18 @@ from seated_occupant.cli._common import (
     run,
     to_json,
 )
+from seated_occupant.live.parameters import PARAMETERS
 from seated_occupant.names import topic_option
 
 if TYPE_CHECKING:
     import argparse
 
 OUTPUT_FILES = ("exposure.json", "exposure.html", "exposure.png", "exposure.pdf")
-# SpinalOccupant's defaults, written here so that --help loads no numerics (a test keeps them equal)
-_SPINAL_DEFAULTS = {"sex": "male", "start_age": 20, "years": 20, "days_per_year": 120}
+# The Annex C defaults of the node's spinal_* parameters (the table loads no numerics, so --help stays light;
+# a test keeps them equal to SpinalOccupant's)
+_SPINAL_DEFAULTS = {option: PARAMETERS[f"spinal_{name}"].default for option, name in
+                    (("sex", "sex"), ("start_age", "start_age_years"), ("years", "exposure_years"),
+                     ("days_per_year", "days_per_year"))}
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -20,6 +20,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from seated_occupant.live.parameters import PARAMETERS
+
 if TYPE_CHECKING:
     from seated_occupant.comfort.spinal_dose import SpinalDose
     from seated_occupant.offline._json import JsonValue, Reader
@@ -27,8 +29,11 @@ if TYPE_CHECKING:
 __all__ = ["OCCUPANT_SOURCE", "SPINAL_FACTS", "SpinalDoseValues", "spinal_entry", "spinal_facts"]
 
 STANDARD = "ISO 2631-5:2018 clause 5 and Annex C, vertical axis"
-#: Where the occupant defaults come from (docs/exposure.md section 3).
-OCCUPANT_SOURCE = "defaults: the ISO 2631-5:2018 Annex C worked example (male, from 20 for 20 years, 120 days a year)"
+#: Where the occupant defaults come from (docs/exposure.md section 3): the node's spinal_* parameters'.
+OCCUPANT_SOURCE = ("defaults: the ISO 2631-5:2018 Annex C worked example ({sex}, from {b} for {n} years, {N} days a "
+                   "year)").format(sex=PARAMETERS["spinal_sex"].default, b=PARAMETERS["spinal_start_age_years"].default,
+                                   n=PARAMETERS["spinal_exposure_years"].default,
+                                   N=PARAMETERS["spinal_days_per_year"].default)
 _FLOOR_NOTE = ("seat-floor input: ISO 2631-5 defines the dose at the seat surface; this is the floor's dose, "
                "not the operator's")
 _SEAT_NOTE = "seat-surface input, as ISO 2631-5 defines the dose"
