@@ -55,20 +55,19 @@ class SpinalStage:
         self.grid, self.sensor, self.rate_hz = grid, sensor, grid.rate_hz
         self.keep_record = keep_record
         self.refusal: str | None = None
+        self._settings, self._who = settings, settings.spinal_occupant()
         self._stream: SpinalDoseStream | None = None
         if self.rate_hz < MIN_SAMPLE_RATE_HZ:
             self.refusal = (f"no spinal dose at a grid rate of {self.rate_hz:.6g} Hz: ISO 2631-5 needs at least "
                             f"{MIN_SAMPLE_RATE_HZ:g} Hz (its 80 Hz band limit)")
         else:
-            self._stream = self._new_stream(settings)
+            self._stream = self._new_stream(self._who, settings.daily_exposure_h * 3600.0)
         self._finished: list[SpinalDose] = []  # Formula 2's dose of each segment ended (keep_record)
         self._record: BlockSpinalDose | None = None  # Formula 2 of the segment now (keep_record)
-        self._settings, self._who = settings, settings.spinal_occupant()
         grid.attach(self)
 
-    def _new_stream(self, settings: LiveSettings) -> SpinalDoseStream:
-        return SpinalDoseStream(self.rate_hz, occupant=settings.spinal_occupant(),
-                                daily_exposure_s=settings.daily_exposure_h * 3600.0)
+    def _new_stream(self, occupant: SpinalOccupant, daily_exposure_s: float) -> SpinalDoseStream:
+        return SpinalDoseStream(self.rate_hz, occupant=occupant, daily_exposure_s=daily_exposure_s)
 
     # ---- the grid stage ---------------------------------------------------------------------------------
 
@@ -96,8 +95,7 @@ class SpinalStage:
     def forget(self) -> None:
         """The reset service: the dose back to nothing."""
         if self._stream is not None:
-            self._stream = SpinalDoseStream(self.rate_hz, occupant=self._stream.occupant,
-                                            daily_exposure_s=self._stream.daily_exposure_s)
+            self._stream = self._new_stream(self._stream.occupant, self._stream.daily_exposure_s)
         self._finished, self._record = [], None
 
     # ---- readings ---------------------------------------------------------------------------------------
