@@ -21,8 +21,8 @@ if TYPE_CHECKING:
 
 SENSOR_NAMES = ("seat", "backrest", "feet", "head")
 """The names ``--sensors`` takes, in the order the bag lists them (SyntheticSensor's)."""
-MIN_SENSOR_RATE_HZ, MAX_SENSOR_RATE_HZ = 100.0, 2000.0
-"""The range of ``--sensor-rate`` (the floor's ``--rate`` range)."""
+MIN_RATE_HZ, MAX_RATE_HZ = 100.0, 2000.0
+"""make_bag's IMU rate range: the floor's ``--rate`` and each sensor's ``--sensor-rate``."""
 _SIMULATION_CHUNK = 100_000  # floor samples per call of the occupant model for the head
 
 
@@ -53,9 +53,9 @@ def parse_rates(items: Sequence[str], sensors: Sequence[str]) -> dict[str, float
             raise ParameterError(f"--sensor-rate {item!r}: expected NAME=HZ, NAME one of {', '.join(SENSOR_NAMES)}")
         if name not in sensors:
             raise ParameterError(f"--sensor-rate {item!r}: sensor {name} is not in --sensors")
-        if not MIN_SENSOR_RATE_HZ <= rate <= MAX_SENSOR_RATE_HZ:
-            raise ParameterError(f"--sensor-rate {item}: {rate:g} Hz, expected {MIN_SENSOR_RATE_HZ:g} to "
-                                 f"{MAX_SENSOR_RATE_HZ:g} Hz")
+        if not MIN_RATE_HZ <= rate <= MAX_RATE_HZ:
+            raise ParameterError(f"--sensor-rate {item}: {rate:g} Hz, expected {MIN_RATE_HZ:g} to "
+                                 f"{MAX_RATE_HZ:g} Hz")
         if name in rates:
             raise ParameterError(f"--sensor-rate {item!r}: sensor {name} given twice")
         rates[name] = rate

@@ -28,6 +28,7 @@ import sys
 from typing import TYPE_CHECKING, Any, NoReturn
 
 from seated_occupant.cli._common import Parser
+from seated_occupant.cli._make_bag_sensors import MAX_RATE_HZ, MIN_RATE_HZ
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -101,9 +102,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("out", metavar="OUT", help="bag folder to create (refused if it exists, unless --force)")
     p.add_argument("--signal", required=True,
                    choices=("sine", "stepped-sine", "chirp", "log-sweep", "random", "road", "bumps", "drive"))
-    p.add_argument("--rate", type=_number("--rate", " Hz", low=100.0, high=2000.0, low_open=False), default=1000.0,
-                   metavar="HZ",
-                   help="IMU rate, 100 to 2000 Hz (default 1000)")
+    p.add_argument("--rate", type=_number("--rate", " Hz", low=MIN_RATE_HZ, high=MAX_RATE_HZ, low_open=False),
+                   default=1000.0, metavar="HZ", help=f"IMU rate, {MIN_RATE_HZ:g} to {MAX_RATE_HZ:g} Hz (default 1000)")
     p.add_argument("--duration", type=_number("--duration", " s"), default=60.0, metavar="S",
                    help="record length (default 60 s; a drive lasts as long as its segments, a stepped sine "
                         "as its steps times --dwell)")
@@ -158,8 +158,8 @@ def _parser() -> argparse.ArgumentParser:
                          help="any of seat,backrest,feet,head: topics /seat_imu, /backrest_imu, /feet_imu, /head_imu "
                               "through the documented transfers, each with its own noise")
     sensors.add_argument("--sensor-rate", action="append", default=[], metavar="NAME=HZ",
-                         help="a sensor's rate, 100 to 2000 Hz (default seat, backrest, feet 1000, head 200); "
-                              "repeatable")
+                         help=f"a sensor's rate, {MIN_RATE_HZ:g} to {MAX_RATE_HZ:g} Hz (default seat, backrest, feet "
+                              "1000, head 200); repeatable")
     out = p.add_argument_group("output")
     out.add_argument("--compression", choices=("zstd", "none"), default="zstd", help="MCAP chunk compression")
     out.add_argument("--compression-level", type=int, choices=range(1, 23), default=1, metavar="1-22",

@@ -195,3 +195,11 @@ def test_a_road_bag_with_sensors_at_other_rates(tmp_path: Path) -> None:
     assert np.std(feet[:, 2] - floor[:, 2]) == pytest.approx(truth["feet"]["noise_std_mps2"], rel=0.05)
     _, head = _read(out, "head_imu")
     assert np.all(np.isfinite(head)) and np.std(head[:, 2]) > 0.1 * np.std(floor[:, 2])
+
+
+def test_the_sensor_names_of_the_options_are_the_library_s() -> None:
+    """``--sensors`` spells its names out (so --help loads no numerics): they are SyntheticSensor's, in order."""
+    from seated_occupant.cli._make_bag_sensors import SENSOR_NAMES
+    from seated_occupant.synthetic.sensors import SyntheticSensor
+
+    assert tuple(s.name.lower() for s in SyntheticSensor) == SENSOR_NAMES
