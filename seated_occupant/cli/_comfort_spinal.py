@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING, Any
 
+from seated_occupant.cli._common import cell
 from seated_occupant.live.parameters import PARAMETERS
 
 if TYPE_CHECKING:
@@ -98,15 +99,12 @@ def spinal_lines(values: SpinalDoseValues | None, missing: str | None) -> list[s
     if values is None:
         return [] if missing is None else [f"ISO 2631-5 spinal dose: none ({missing})"]
 
-    def fmt(value: float | None, digits: int = 4) -> str:
-        return "-" if value is None else f"{value:.{digits}g}"
-
     where = "seat surface" if values.location == "seat" else "seat floor: outside the standard's seat surface"
-    lines = [f"ISO 2631-5 spinal dose ({where}; {values.method}): D_z {fmt(values.dose)} m/s^2, "
-             f"{values.peak_count} peaks; D_zd {fmt(values.daily_dose)} m/s^2; S_d "
-             f"{fmt(values.compressive_stress_mpa)} MPa; R {fmt(values.risk_factor, 3)}, "
-             f"P {fmt(values.injury_probability, 3)}"]
+    lines = [f"ISO 2631-5 spinal dose ({where}; {values.method}): D_z {cell(values.dose)} m/s^2, "
+             f"{values.peak_count} peaks; D_zd {cell(values.daily_dose)} m/s^2; S_d "
+             f"{cell(values.compressive_stress_mpa)} MPa; R {cell(values.risk_factor, 3)}, "
+             f"P {cell(values.injury_probability, 3)}"]
     if values.recursive_dose is not None:
-        lines.append(f"  recursive path (the live node's): D_z {fmt(values.recursive_dose)} m/s^2, "
-                     f"{fmt(100 * (values.difference or 0.0), 2)} % from Formula 2")
+        lines.append(f"  recursive path (the live node's): D_z {cell(values.recursive_dose)} m/s^2, "
+                     f"{cell(100 * (values.difference or 0.0), 2)} % from Formula 2")
     return lines

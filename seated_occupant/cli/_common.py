@@ -67,6 +67,11 @@ def with_options(message: str, parameters: tuple[str, ...], options: Mapping[str
     return f"{message} (option{'s' if len(flags) > 1 else ''} {', '.join(flags)})" if flags else message
 
 
+def cell(value: float | None, digits: int = 4) -> str:
+    """A table cell: ``value`` to ``digits`` significant digits, or "-" where there is none."""
+    return "-" if value is None else f"{value:.{digits}g}"
+
+
 def to_json(document: Any) -> str:  # Any: any value to make JSON-ready
     """``document`` as indented JSON; a non-finite number becomes null (JSON has no NaN), never ``NaN``."""
 

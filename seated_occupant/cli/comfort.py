@@ -24,7 +24,16 @@ import sys
 from typing import TYPE_CHECKING, Any
 
 from seated_occupant.cli._comfort_spinal import SPINAL_OPTIONS, add_spinal_options, record_spinal_block, spinal_lines
-from seated_occupant.cli._common import EXIT_USAGE, Parser, emit, file_argument, run, to_json, with_options
+from seated_occupant.cli._common import (
+    EXIT_USAGE,
+    Parser,
+    cell,
+    emit,
+    file_argument,
+    run,
+    to_json,
+    with_options,
+)
 from seated_occupant.cli.comfort_seat import SEAT_DESTS, add_seat_options, check_seat_options, seat_section, seat_table
 from seated_occupant.errors import ParameterError
 from seated_occupant.limits import MAX_SAMPLE_RATE_HZ, MAX_STAMP_TOLERANCE
@@ -175,9 +184,6 @@ def _report(record: Any, result: Any, gravity: Any) -> dict[str, Any]:
 def _table(report: dict[str, Any]) -> str:  # Any: JSON/YAML-ready values of mixed types
     from seated_occupant.comfort import assessment as iso
 
-    def fmt(value: float | None, digits: int = 4) -> str:
-        return "-" if value is None else f"{value:.{digits}g}"
-
     def zone(verdict: str | None) -> str:
         return verdict if verdict is not None else "no verdict (value not finite)"
 
@@ -201,9 +207,10 @@ def _table(report: dict[str, Any]) -> str:  # Any: JSON/YAML-ready values of mix
     out += [head, units]
     for axis, entry in report["axes"].items():
         m = {k: v["value"] for k, v in entry["metrics"].items()}
-        out.append(f"{axis:<5}{entry['weighting'] or '-':<4}{fmt(m['rms']):>10}{fmt(m['mtvv']):>10}{fmt(m['vdv']):>10}"
-                   f"{fmt(m['peak']):>10}{fmt(m['crest_factor'], 3):>7}{fmt(m['mtvv_ratio'], 3):>9}"
-                   f"{fmt(m['vdv_ratio'], 3):>9}{fmt(m['unweighted_rms_about_mean']):>10}")
+        out.append(f"{axis:<5}{entry['weighting'] or '-':<4}{cell(m['rms']):>10}{cell(m['mtvv']):>10}"
+                   f"{cell(m['vdv']):>10}{cell(m['peak']):>10}{cell(m['crest_factor'], 3):>7}"
+                   f"{cell(m['mtvv_ratio'], 3):>9}{cell(m['vdv_ratio'], 3):>9}"
+                   f"{cell(m['unweighted_rms_about_mean']):>10}")
     for axis, entry in report["axes"].items():
         if entry["additional_methods"]:
             out.append(f"  {axis}: additional methods apply ({'; '.join(entry['additional_methods'])})")
@@ -212,12 +219,12 @@ def _table(report: dict[str, Any]) -> str:  # Any: JSON/YAML-ready values of mix
         total = report["total_value"]
         used = ", ".join(f"{a} {w}" for a, w in total["weightings"].items())
         factors = "1" if set(total["k"].values()) == {1.0} else ", ".join(f"{a} {k:g}" for a, k in total["k"].items())
-        out.append(f"total value a_v (k = {factors}; {used}): {fmt(total['value'])} m/s^2")
+        out.append(f"total value a_v (k = {factors}; {used}): {cell(total['value'])} m/s^2")
     else:
         rss = report["weighted_rss"]
-        out.append(f"RSS of the weighted r.m.s.: {fmt(rss['value'])} m/s^2, not an ISO total value ({rss['reason']})")
+        out.append(f"RSS of the weighted r.m.s.: {cell(rss['value'])} m/s^2, not an ISO total value ({rss['reason']})")
     if "motion_sickness" in report:
-        out.append(f"MSDV z (Wf): {fmt(report['motion_sickness']['msdv']['value'])} m/s^1.5")
+        out.append(f"MSDV z (Wf): {cell(report['motion_sickness']['msdv']['value'])} m/s^1.5")
     if "comfort" in report:
         out.append(f"comfort: {', '.join(report['comfort']['reactions'])}")
     if "health" in report:
@@ -226,9 +233,9 @@ def _table(report: dict[str, Any]) -> str:  # Any: JSON/YAML-ready values of mix
         k_text = ", ".join(f"{a} {k:g}" for a, k in h["k"].items())
         out.append(f"health (k = {k_text}; exposure {h['exposure_h']:g} h): governing axis {h['governing_axis']}")
         vdv_low, vdv_high = h["iso_caution_zone_vdv"]["bounds"]
-        out.append(f"  A(8) {fmt(h['a8']['value'])} m/s^2: {zone(h['a8_eu_2002_44'])} "
+        out.append(f"  A(8) {cell(h['a8']['value'])} m/s^2: {zone(h['a8_eu_2002_44'])} "
                    f"(EU 2002/44/EC: {iso.EU_A8_ACTION:g} / {iso.EU_A8_LIMIT:g})")
-        out.append(f"  daily VDV {fmt(h['daily_vdv']['value'])} m/s^1.75 ({h['daily_vdv_axis']}): "
+        out.append(f"  daily VDV {cell(h['daily_vdv']['value'])} m/s^1.75 ({h['daily_vdv_axis']}): "
                    f"{zone(h['vdv_eu_2002_44'])} (EU: {iso.EU_VDV_ACTION:g} / {iso.EU_VDV_LIMIT:g})")
         out.append(f"  ISO 2631-1 Annex B: r.m.s. {zone(h['iso_caution_zone_rms']['zone'])} ({low:.3g}-{high:.3g} "
                    f"m/s^2 at {h['exposure_h']:g} h); VDV {zone(h['iso_caution_zone_vdv']['zone'])} "

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from seated_occupant.cli._comfort_spinal import settings_changes, spinal_lines
-from seated_occupant.cli._common import EXIT_USAGE, emit, occupant_argument, to_json
+from seated_occupant.cli._common import EXIT_USAGE, cell, emit, occupant_argument, to_json
 
 if TYPE_CHECKING:
     import argparse
@@ -49,9 +49,6 @@ def _table(report: ProcessReport, axes: str) -> str:
     from seated_occupant.comfort.axes import Axis
     from seated_occupant.offline.summary import claims_note
 
-    def fmt(value: float | None, digits: int = 4) -> str:
-        return "-" if value is None else f"{value:.{digits}g}"
-
     counts = report.input
     dropped = report.dropped()
     occupant = report.provenance.occupant if report.provenance is not None else None
@@ -71,18 +68,18 @@ def _table(report: ProcessReport, axes: str) -> str:
         for axis, a in entry.axes.items():
             if location in ("floor", "seat") and axis.value not in axes:
                 continue
-            msdv = fmt(entry.msdv if axis is Axis.Z else None)
-            out.append(f"{location:<9}{axis.value:<5}{fmt(a.rms):>10}{fmt(a.mtvv):>10}{fmt(a.vdv):>10}"
-                       f"{fmt(a.peak):>10}{fmt(a.crest_factor, 3):>7}{msdv:>10}")
+            msdv = cell(entry.msdv if axis is Axis.Z else None)
+            out.append(f"{location:<9}{axis.value:<5}{cell(a.rms):>10}{cell(a.mtvv):>10}{cell(a.vdv):>10}"
+                       f"{cell(a.peak):>10}{cell(a.crest_factor, 3):>7}{msdv:>10}")
     out.append("")
     sensor = report.sensor_location()
     if sensor is not None and "total_value" in sensor.entry:  # an ISO total value (else a weighted RSS)
         out.append(f"total value a_v ({report.sensor} values; Wd, Wd, Wk, k = 1): "
-                   f"{fmt(sensor.total_value)} m/s^2; comfort: {', '.join(sensor.comfort_reactions)}")
+                   f"{cell(sensor.total_value)} m/s^2; comfort: {', '.join(sensor.comfort_reactions)}")
     if sensor is not None and sensor.health is not None:
         h = sensor.health
-        out.append(f"health ({h.exposure_h or 0.0:g} h): A(8) {fmt(h.a8)} m/s^2, {h.a8_zone}; daily VDV "
-                   f"{fmt(h.daily_vdv)} m/s^1.75, {h.vdv_zone}; ISO 2631-1 Annex B: {h.caution_zone}")
+        out.append(f"health ({h.exposure_h or 0.0:g} h): A(8) {cell(h.a8)} m/s^2, {h.a8_zone}; daily VDV "
+                   f"{cell(h.daily_vdv)} m/s^1.75, {h.vdv_zone}; ISO 2631-1 Annex B: {h.caution_zone}")
     if sensor is not None:
         missing = sensor.entry.get("spinal_dose_missing")
         out += spinal_lines(sensor.spinal, missing if isinstance(missing, str) else None)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from seated_occupant.cli._common import cell
 from seated_occupant.errors import ParameterError, SeatedOccupantError
 
 if TYPE_CHECKING:
@@ -129,9 +130,6 @@ def seat_table(report: dict[str, Any], table: Callable[[dict[str, Any]], str]) -
     if "seat_factor" not in report:
         return ""
 
-    def fmt(value: float | None, digits: int = 4) -> str:
-        return "-" if value is None else f"{value:.{digits}g}"
-
     factor = report["seat_factor"]
     low = factor["min_floor_rms"]
     out = ["", "", "seat surface (the --seat-* columns):", table(report["seat_surface"]), "",
@@ -142,10 +140,10 @@ def seat_table(report: dict[str, Any], table: Callable[[dict[str, Any]], str]) -
            f"{'VDV ratio':>11}",
            f"{'':<9}{'m/s^2':>11}{'m/s^2':>11}{'':>9}{'m/s^1.75':>11}{'m/s^1.75':>11}{'':>11}"]
     for axis, entry in factor["axes"].items():
-        out.append(f"{axis:<5}{entry['weighting']:<4}{fmt(entry['floor_rms']['value']):>11}"
-                   f"{fmt(entry['seat_rms']['value']):>11}{fmt(entry['seat_factor']):>9}"
-                   f"{fmt(entry['floor_vdv']['value']):>11}{fmt(entry['seat_vdv']['value']):>11}"
-                   f"{fmt(entry['vdv_ratio']):>11}")
+        out.append(f"{axis:<5}{entry['weighting']:<4}{cell(entry['floor_rms']['value']):>11}"
+                   f"{cell(entry['seat_rms']['value']):>11}{cell(entry['seat_factor']):>9}"
+                   f"{cell(entry['floor_vdv']['value']):>11}{cell(entry['seat_vdv']['value']):>11}"
+                   f"{cell(entry['vdv_ratio']):>11}")
     out += [f"  {axis}: {entry['reason']}" for axis, entry in factor["axes"].items() if "reason" in entry]
     return "\n".join(out)
 
