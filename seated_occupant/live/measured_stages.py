@@ -1,0 +1,50 @@
+"""The measured-motion stages in one table: which sensors each needs, what it produces. No ROS.
+
+The sensor merge (:mod:`seated_occupant.live.measured_block`) hands every processed block to each stage of
+:data:`MEASURED_STAGES` whose sensors are all configured, in table order, and reads them on the metrics
+schedule like the floor's stages (:data:`seated_occupant.live.stages.STAGES`). A new measured quantity is a
+new stage and a row here (and its messages in the emission step).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, NamedTuple
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from seated_occupant.live.measured_block import MeasuredStage, Sensor
+    from seated_occupant.live.parameters import LiveSettings
+    from seated_occupant.occupant.model import OccupantModel
+
+__all__ = ["MEASURED_STAGES", "MeasuredContext", "MeasuredStageSpec"]
+
+
+class MeasuredContext(NamedTuple):
+    """What a measured stage's builder gets: the settings, the configured sensors (the floor among them),
+    the occupant model where it runs (its linear STH is the model's curve), and whether the stages also give
+    whole-record results (the offline processor)."""
+
+    settings: LiveSettings
+    sensors: frozenset[Sensor]
+    model: OccupantModel | None
+    keep_records: bool = False
+
+
+class MeasuredStageSpec(NamedTuple):
+    """One row of :data:`MEASURED_STAGES`: built when every sensor of ``needs`` is configured (``any_of``:
+    at least one of those too)."""
+
+    name: str
+    needs: frozenset[Sensor]
+    any_of: frozenset[Sensor]
+    produces: tuple[type, ...]
+    build: Callable[[MeasuredContext], MeasuredStage]
+
+    def applies(self, sensors: frozenset[Sensor]) -> bool:
+        """Whether the stage is built for these configured sensors."""
+        return self.needs <= sensors and (not self.any_of or bool(self.any_of & sensors))
+
+
+#: Every measured stage, in the order the merge runs them at one block.
+MEASURED_STAGES: tuple[MeasuredStageSpec, ...] = ()
