@@ -26,6 +26,7 @@ from seated_occupant.comfort.spinal_dose import SpinalDose, SpinalDoseStream, co
 from seated_occupant.comfort.spinal_response import MIN_SAMPLE_RATE_HZ
 from seated_occupant.live.grid import COLUMN
 from seated_occupant.live.snapshots import SpinalSnapshot
+from seated_occupant.live.spinal_notes import spinal_location_note
 
 if TYPE_CHECKING:
     from seated_occupant.comfort.spinal_blocks import BlockSpinalDose
@@ -137,7 +138,7 @@ class SpinalStage:
 def spinal_status_text(dose: SpinalDose, location: str) -> str:
     """The dose as diagnostics' ``spinal_dose`` text."""
     risk = dose.risk
-    where = "seat surface" if location == "seat" else "seat floor, outside ISO 2631-5's seat surface"
+    where = spinal_location_note(location)
     return (f"D_z {dose.dose:.4g} m/s^2 over {dose.measured_s:.6g} s ({dose.peak_count} peaks), D_zd "
             f"{dose.daily_dose:.4g} m/s^2 at {dose.daily_exposure_s / 3600.0:g} h, S_d "
             f"{dose.compressive_stress_mpa:.4g} MPa, R {risk.risk_factor:.3g}, P {risk.injury_probability:.3g} "

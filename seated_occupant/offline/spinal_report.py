@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from seated_occupant.live.parameters import PARAMETERS
+from seated_occupant.live.spinal_notes import spinal_location_note
 
 if TYPE_CHECKING:
     from seated_occupant.comfort.spinal_dose import SpinalDose
@@ -34,9 +35,6 @@ OCCUPANT_SOURCE = ("defaults: the ISO 2631-5:2018 Annex C worked example ({sex},
                    "year)").format(sex=PARAMETERS["spinal_sex"].default, b=PARAMETERS["spinal_start_age_years"].default,
                                    n=PARAMETERS["spinal_exposure_years"].default,
                                    N=PARAMETERS["spinal_days_per_year"].default)
-_FLOOR_NOTE = ("seat-floor input: ISO 2631-5 defines the dose at the seat surface; this is the floor's dose, "
-               "not the operator's")
-_SEAT_NOTE = "seat-surface input, as ISO 2631-5 defines the dose"
 
 
 #: What a page shows of the block: (label, path in the block, unit), every number of it.
@@ -89,7 +87,7 @@ def spinal_entry(location: str, fft: SpinalDose | None, recursive: SpinalDose | 
         return {"spinal_dose_missing": missing or "no ISO 2631-5 dose"}
     risk, who = main.risk, main.risk.occupant
     block: dict[str, JsonValue] = {
-        "standard": STANDARD, "location": location, "note": _SEAT_NOTE if location == "seat" else _FLOOR_NOTE,
+        "standard": STANDARD, "location": location, "note": spinal_location_note(location),
         "method": main.method.value, "sample_rate_hz": main.sample_rate_hz, "measured_s": main.measured_s,
         "segments": main.segments, "peak_count": main.peak_count,
         "largest_peak": _quantity(main.largest_peak, "m/s^2"), "D_z": _quantity(main.dose, "m/s^2"),
