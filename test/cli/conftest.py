@@ -1,12 +1,18 @@
-"""Fixtures of the command tests: small IMU bags written directly (no make_bag run)."""
+"""Fixtures of the command tests: small IMU bags written directly (no make_bag run); the in-process runner of
+the comfort command (comfort_run.py) is importable by name."""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+HERE = str(Path(__file__).resolve().parent)
+if HERE not in sys.path:
+    sys.path.insert(0, HERE)
 
 T0 = 1_767_225_600_000_000_000
 

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from comfort_run import run_comfort
 from scipy import signal
 
-from seated_occupant.cli.comfort import main
 from seated_occupant.comfort.weighting import Weighting, analog_response, design_weighting
 
 REPO = Path(__file__).resolve().parents[2]
@@ -29,15 +29,6 @@ def _sine_csv(tmp_path: Path, *, fs: float = 200.0, duration_s: float = 40.0, un
     return path
 
 
-def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    try:
-        code = main(argv)
-    except SystemExit as stop:  # argparse rejects option values by exiting
-        code = int(stop.code or 0)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def _one_line_error(code: int, out: str, err: str) -> None:
     assert code == 2 and out == "", (code, out, err)
     assert err.count("\n") == 1 and err.startswith("comfort: error:") and "Traceback" not in err, err
@@ -46,7 +37,7 @@ def _one_line_error(code: int, out: str, err: str) -> None:
 def test_json_has_every_metric_with_units_and_analytic_values(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    code, out, _ = _run([str(_sine_csv(tmp_path)), "--json", "--settle", "10"], capsys)
+    code, out, _ = run_comfort([str(_sine_csv(tmp_path)), "--json", "--settle", "10"], capsys)
     assert code == 0
     report = json.loads(out)
     assert set(report["axes"]) == {"x", "z"} and report["location"] == "seat floor"
@@ -71,7 +62,7 @@ def test_json_has_every_metric_with_units_and_analytic_values(
 
 def test_table_and_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = _sine_csv(tmp_path, unit_scale=9.80665)  # the file is in g
-    code, out, _ = _run(
+    code, out, _ = run_comfort(
         [
             str(path),
             "--unit",
@@ -92,7 +83,7 @@ def test_table_and_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     lines = out.splitlines()
     z_row = next(line for line in lines if line.startswith("z "))
     assert "Wb" in z_row and "seat-surface values" in out and "exponential" in out and "exposure 4 h" in out
-    code, out, _ = _run([str(path), "--unit", "g", "--json", "--subtract", "z=1"], capsys)
+    code, out, _ = run_comfort([str(path), "--unit", "g", "--json", "--subtract", "z=1"], capsys)
     report = json.loads(out)
     assert report["axes"]["z"]["metrics"]["unweighted_mean"]["value"] == pytest.approx(0.0, abs=0.01)
     assert report["unit_in_file"] == "g"
@@ -102,14 +93,14 @@ def test_fixed_rate_and_column_mapping(tmp_path: Path, capsys: pytest.CaptureFix
     path = tmp_path / "plain.csv"
     values = 0.5 * np.sin(2 * np.pi * 4 * np.arange(2000) / 100.0)
     path.write_text("vertical\n" + "\n".join(f"{v:.6f}" for v in values) + "\n")
-    code, out, _ = _run([str(path), "--rate", "100", "--z", "vertical", "--json"], capsys)
+    code, out, _ = run_comfort([str(path), "--rate", "100", "--z", "vertical", "--json"], capsys)
     report = json.loads(out)
     assert code == 0 and report["sample_rate_hz"] == 100.0 and report["time_column"] is None
     assert report["axes"]["z"]["column"] == "vertical"
 
 
 def test_head_location_reports_no_health_verdict(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code, out, _ = _run([str(_sine_csv(tmp_path, duration_s=5.0)), "--location", "head", "--json"], capsys)
+    code, out, _ = run_comfort([str(_sine_csv(tmp_path, duration_s=5.0)), "--location", "head", "--json"], capsys)
     report = json.loads(out)
     assert code == 0 and "health" not in report and "comfort" not in report
     assert {a["weighting"] for a in report["axes"].values()} == {"Wk"}
@@ -127,7 +118,7 @@ def test_errors_are_one_line_with_exit_code_2(tmp_path: Path, capsys: pytest.Cap
                                               argv: list[str], fragments: list[str]) -> None:
     path = tmp_path / "bad.csv"
     path.write_text(text)
-    code, out, err = _run([str(path), *argv], capsys)
+    code, out, err = run_comfort([str(path), *argv], capsys)
     assert code == 2 and out == ""
     assert err.count("\n") == 1 and err.startswith("comfort: error:") and "Traceback" not in err
     assert str(path) in err or "--subtract" in err
@@ -157,7 +148,7 @@ def _noise_csv(tmp_path: Path, *, offset: float = 0.0, name: str = "f.csv") -> t
 
 def test_noise_record_reports_no_start_up_spike(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path, ax = _noise_csv(tmp_path)
-    code, out, _ = _run([str(path), "--json"], capsys)
+    code, out, _ = run_comfort([str(path), "--json"], capsys)
     assert code == 0
     x = json.loads(out)["axes"]["x"]
     # Reference: plain scipy from rest, the first second (the zero start's own transient) left out.
@@ -166,10 +157,10 @@ def test_noise_record_reports_no_start_up_spike(tmp_path: Path, capsys: pytest.C
     reference_mtvv = np.sqrt((cumulative[1000:] - cumulative[:-1000]) / 1000).max()
     assert x["metrics"]["mtvv"]["value"] == pytest.approx(reference_mtvv, rel=0.03)  # was 0.0515 vs 0.0347
     assert x["metrics"]["mtvv_ratio"]["value"] < 1.5 and x["additional_methods"] == []
-    code, table, _ = _run([str(path)], capsys)
+    code, table, _ = run_comfort([str(path)], capsys)
     assert code == 0 and "additional methods apply" not in table
     shifted, _ = _noise_csv(tmp_path, offset=9.81, name="g.csv")
-    code, out, _ = _run([str(shifted), "--json"], capsys)
+    code, out, _ = run_comfort([str(shifted), "--json"], capsys)
     with_gravity = json.loads(out)["axes"]["x"]["metrics"]
     for name in ("rms", "mtvv", "vdv", "peak", "crest_factor"):
         assert with_gravity[name]["value"] == pytest.approx(x["metrics"][name]["value"], rel=1e-6), name
@@ -178,24 +169,24 @@ def test_noise_record_reports_no_start_up_spike(tmp_path: Path, capsys: pytest.C
 # --- units in the header ------------------------------------------------------------------------------------
 
 def test_header_units_are_applied(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    reference = json.loads(_run([str(_sine_csv(tmp_path)), "--json"], capsys)[1])
+    reference = json.loads(run_comfort([str(_sine_csv(tmp_path)), "--json"], capsys)[1])
     fs = 200.0
     t = np.arange(int(40 * fs)) / fs
     z_g = (9.81 + 0.8 * np.sin(2 * np.pi * 5.0 * t + 1)) / 9.80665
     path = tmp_path / "units.csv"
     np.savetxt(path, np.column_stack([1000 * t, 0.4 * np.sin(2 * np.pi * 1.0 * t), z_g]), delimiter=",",
                header="time [ms],acc_x [m/s^2],acc_z [g]", comments="", fmt="%.9f")
-    code, out, _ = _run([str(path), "--json"], capsys)
+    code, out, _ = run_comfort([str(path), "--json"], capsys)
     report = json.loads(out)
     assert code == 0 and report["sample_rate_hz"] == pytest.approx(200.0) and report["time_unit"] == "ms"
     assert report["unit_in_file"] == {"x": "m/s^2", "z": "g"} and report["axes"]["z"]["unit_from_header"]
     for axis in ("x", "z"):
         assert report["axes"][axis]["metrics"]["rms"]["value"] == pytest.approx(
             reference["axes"][axis]["metrics"]["rms"]["value"], rel=1e-6)
-    code, table, _ = _run([str(path)], capsys)
+    code, table, _ = run_comfort([str(path)], capsys)
     assert "file unit x m/s^2, z g (from the header); time in ms" in table
     # --subtract is in the column's own unit: z=1 (g) removes gravity from the g column.
-    code, out, _ = _run([str(path), "--json", "--subtract", "z=1"], capsys)
+    code, out, _ = run_comfort([str(path), "--json", "--subtract", "z=1"], capsys)
     mean = json.loads(out)["axes"]["z"]["metrics"]["unweighted_mean"]["value"]
     assert mean == pytest.approx(9.81 - 9.80665, abs=1e-3)
 
@@ -209,7 +200,7 @@ def test_header_unit_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str], 
                             fragments: list[str]) -> None:
     path = tmp_path / "bad.csv"
     path.write_text(header + "\n" + "".join(f"{i / 100:.2f},1\n" for i in range(300)))
-    code, out, err = _run([str(path), *argv], capsys)
+    code, out, err = run_comfort([str(path), *argv], capsys)
     _one_line_error(code, out, err)
     for fragment in fragments:
         assert fragment in err, err
@@ -235,7 +226,7 @@ def test_header_unit_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str], 
 def test_bad_option_values(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
                            fragments: list[str]) -> None:
     path = _sine_csv(tmp_path, duration_s=3.0)
-    code, out, err = _run([str(path), *argv], capsys)
+    code, out, err = run_comfort([str(path), *argv], capsys)
     _one_line_error(code, out, err)
     assert "-3600" not in err and "settle_s" not in err and "np." not in err
     for fragment in fragments:
@@ -251,10 +242,10 @@ def test_bad_option_values(tmp_path: Path, capsys: pytest.CaptureFixture[str], a
 def test_total_value_only_where_iso_defines_it(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
                                                iso: bool) -> None:
     path = _sine_csv(tmp_path)
-    code, out, _ = _run([str(path), "--json", *argv], capsys)
+    code, out, _ = run_comfort([str(path), "--json", *argv], capsys)
     report = json.loads(out)
     rss = math.sqrt(sum(a["metrics"]["rms"]["value"] ** 2 for a in report["axes"].values()))
-    code, table, _ = _run([str(path), *argv], capsys)
+    code, table, _ = run_comfort([str(path), *argv], capsys)
     assert code == 0
     if iso:
         assert report["total_value"]["value"] == pytest.approx(rss, rel=1e-12) and "weighted_rss" not in report
@@ -296,7 +287,7 @@ def test_unusable_files_give_one_line(tmp_path: Path, capsys: pytest.CaptureFixt
              (tmp_path, "not a rosbag2 bag (no metadata.yaml"),  # a folder is read as a bag, and says why not
              (binary, "not a UTF-8 text file")]
     for path, fragment in cases:
-        code, out, err = _run([str(path)], capsys)
+        code, out, err = run_comfort([str(path)], capsys)
         _one_line_error(code, out, err)
         assert str(path) in err and fragment in err, err
     readable = _sine_csv(tmp_path)
@@ -305,7 +296,7 @@ def test_unusable_files_give_one_line(tmp_path: Path, capsys: pytest.CaptureFixt
         raise PermissionError(13, "Permission denied", str(self))
 
     monkeypatch.setattr(Path, "read_bytes", denied)  # chmod 000 does not stop root
-    code, out, err = _run([str(readable)], capsys)
+    code, out, err = run_comfort([str(readable)], capsys)
     _one_line_error(code, out, err)
     assert err == f"comfort: error: {readable}: cannot read the file: Permission denied\n"
 
@@ -352,7 +343,7 @@ def test_stdout_that_cannot_be_written_is_one_line(tmp_path: Path) -> None:
 ])
 def test_huge_option_values_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
                                          fragment: str) -> None:
-    code, out, err = _run([str(_sine_csv(tmp_path)), *argv], capsys)
+    code, out, err = run_comfort([str(_sine_csv(tmp_path)), *argv], capsys)
     assert code == 2 and out == "" and err.count("\n") == 1 and fragment in err, err
     assert len(err) < 300
 
@@ -365,7 +356,7 @@ def test_a_cell_beyond_the_physical_limit_is_refused_naming_it(tmp_path: Path, c
     path = tmp_path / "spike.csv"
     path.write_text("time,ax,az\n" + rows)
     for extra in ([], ["--json"]):
-        code, out, err = _run([str(path), *extra], capsys)
+        code, out, err = run_comfort([str(path), *extra], capsys)
         _one_line_error(code, out, err)
         assert f"{path}:152: column 'az' (field 3)" in err and fragment in err, err
         assert "nan" not in err.lower()
@@ -377,7 +368,7 @@ def test_a_cell_beyond_the_physical_limit_is_refused_naming_it(tmp_path: Path, c
 ])
 def test_nonsense_mappings_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
                                        fragment: str) -> None:
-    code, out, err = _run([str(_sine_csv(tmp_path)), *argv], capsys)
+    code, out, err = run_comfort([str(_sine_csv(tmp_path)), *argv], capsys)
     _one_line_error(code, out, err)
     assert fragment in err and "(option" in err, err
 
@@ -385,7 +376,7 @@ def test_nonsense_mappings_are_refused(tmp_path: Path, capsys: pytest.CaptureFix
 def test_stamps_one_nanosecond_apart_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = tmp_path / "ns.csv"
     path.write_text("time,az\n" + "".join(f"{i * 1e-9!r},{9.81 + (i % 3)}\n" for i in range(3000)))
-    code, out, err = _run([str(path)], capsys)
+    code, out, err = run_comfort([str(path)], capsys)
     _one_line_error(code, out, err)
     assert "apart (a sample rate of 1e+09 Hz), expected at most 1e+06 Hz" in err, err
 

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from comfort_run import run_comfort
 from scipy import integrate, signal
 
-from seated_occupant.cli.comfort import main
 from seated_occupant.comfort.seat_factor import DEFAULT_MIN_FLOOR_RMS_MPS2, FIELD_SEAT_LABEL
 from seated_occupant.comfort.weighting import Weighting, analog_response
 from seated_occupant.io.signals import band_random
@@ -63,15 +63,6 @@ def _write(path: Path, columns: dict[str, np.ndarray]) -> Path:
     return path
 
 
-def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    try:
-        code = main(argv)
-    except SystemExit as stop:  # argparse rejects option values by exiting
-        code = int(stop.code or 0)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def test_a_seat_column_g_times_the_floor_gives_seat_g_on_every_axis(tmp_path: Path,
                                                                     capsys: pytest.CaptureFixture[str]) -> None:
     gains = {"x": 0.7, "y": 1.3, "z": 0.85}
@@ -79,7 +70,7 @@ def test_a_seat_column_g_times_the_floor_gives_seat_g_on_every_axis(tmp_path: Pa
     path = _write(tmp_path / "ride.csv", {**{f"a{a}": v for a, v in floors.items()},
                                           **{f"seat_a{a}": gains[a] * v for a, v in floors.items()}})
     seat = ["--seat-x", "seat_ax", "--seat-y", "seat_ay", "--seat-z", "seat_az"]
-    code, out, err = _run([str(path), "--x", "ax", "--y", "ay", "--z", "az", *seat, "--json"], capsys)
+    code, out, err = run_comfort([str(path), "--x", "ax", "--y", "ay", "--z", "az", *seat, "--json"], capsys)
     assert code == 0, err
     report = json.loads(out)
     factor = report["seat_factor"]
@@ -119,8 +110,8 @@ def test_seat_through_a_linear_cushion_matches_the_transfer_and_the_floor_psd(
     _, seat_x, _ = signal.lsim(cushion, floor_x, t)
     path = _write(tmp_path / "cushion.csv", {"floor_z [g]": floor_z / 9.80665, "pad_z": seat_z,
                                              "floor_x": floor_x, "pad_x": seat_x})
-    code, out, err = _run([str(path), "--z", "floor_z [g]", "--x", "floor_x", "--seat-z", "pad_z", "--seat-x", "pad_x",
-                           "--json"], capsys)
+    code, out, err = run_comfort([str(path), "--z", "floor_z [g]", "--x", "floor_x", "--seat-z", "pad_z",
+                                  "--seat-x", "pad_x", "--json"], capsys)
     assert code == 0, err
     axes = json.loads(out)["seat_factor"]["axes"]
     expected = {"z": _analog_seat(Weighting.WK), "x": _analog_seat(Weighting.WD)}
@@ -136,19 +127,19 @@ def test_a_floor_below_the_threshold_gives_no_seat_with_the_reason(tmp_path: Pat
     z, y = _floor(1, 20.0), _floor(2, 20.0, rms=0.01)  # y's Wd a_w is far below 0.05 m/s^2
     path = _write(tmp_path / "quiet.csv", {"ay": y, "az": z, "seat_ay": 2 * y, "seat_az": 0.5 * z})
     argv = [str(path), "--y", "ay", "--z", "az", "--seat-y", "seat_ay", "--seat-z", "seat_az"]
-    code, out, err = _run([*argv, "--json"], capsys)
+    code, out, err = run_comfort([*argv, "--json"], capsys)
     assert code == 0, err
     axes = json.loads(out)["seat_factor"]["axes"]
     assert axes["z"]["seat_factor"] == pytest.approx(0.5, rel=1e-9)
     assert axes["y"]["seat_factor"] is None and axes["y"]["vdv_ratio"] is None
     assert "below min_floor_rms 0.05 m/s^2: no SEAT" in axes["y"]["reason"]
     assert axes["y"]["floor_rms"]["value"] < DEFAULT_MIN_FLOOR_RMS_MPS2
-    code, table, _ = _run(argv, capsys)
+    code, table, _ = run_comfort(argv, capsys)
     assert code == 0 and "  y: floor a_w on y is" in table and "below 0.05 m/s^2 (default" in table
     y_row = next(line for line in table.splitlines() if line.startswith("y    Wd") and len(line.split()) == 8)
     assert y_row.split()[4] == "-"
     # A threshold above z's a_w: no SEAT on z either, and the table says the threshold was given.
-    code, out, err = _run([*argv, "--seat-min-floor-rms", "100", "--json"], capsys)
+    code, out, err = run_comfort([*argv, "--seat-min-floor-rms", "100", "--json"], capsys)
     factor = json.loads(out)["seat_factor"]
     assert code == 0 and factor["axes"]["z"]["seat_factor"] is None and not factor["min_floor_rms"]["default"]
     assert "min_floor_rms 100 m/s^2" in factor["axes"]["z"]["reason"]
@@ -159,7 +150,7 @@ def test_settle_is_left_out_of_the_seat_too(tmp_path: Path, capsys: pytest.Captu
     seat = 0.5 * z
     seat[: int(5 * FS)] *= 4.0  # the first 5 s (left out by --settle 5) transmit 2 x instead of 0.5 x
     path = _write(tmp_path / "settle.csv", {"az": z, "seat_az": seat})
-    code, out, err = _run([str(path), "--z", "az", "--seat-z", "seat_az", "--settle", "5", "--json"], capsys)
+    code, out, err = run_comfort([str(path), "--z", "az", "--seat-z", "seat_az", "--settle", "5", "--json"], capsys)
     factor = json.loads(out)["seat_factor"]
     assert code == 0 and factor["span_s"] == [5.0, 20.0]
     assert factor["axes"]["z"]["seat_factor"] == pytest.approx(0.5, rel=0.01)
@@ -187,19 +178,19 @@ def test_bad_seat_input_is_one_line_naming_the_option(tmp_path: Path, capsys: py
                                                       argv: list[str], fragments: list[str]) -> None:
     z = _floor(4, 3.0)
     path = _write(tmp_path / "bad.csv", {"az": z, "seat_az": z})
-    _one_line(*_run([str(path), *argv], capsys), *fragments)
+    _one_line(*run_comfort([str(path), *argv], capsys), *fragments)
 
 
 def test_a_bad_seat_cell_names_the_line_and_column(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     rows = "".join(f"{i / 100:.2f},{math.sin(i):.4f},{'abc' if i == 150 else '0.5'}\n" for i in range(400))
     path = tmp_path / "cell.csv"
     path.write_text("time,az,seat_az\n" + rows)
-    _one_line(*_run([str(path), "--z", "az", "--seat-z", "seat_az"], capsys), f"{path}:152: column 'seat_az'")
+    _one_line(*run_comfort([str(path), "--z", "az", "--seat-z", "seat_az"], capsys), f"{path}:152: column 'seat_az'")
 
 
 def test_a_seat_option_on_a_bag_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     bag = tmp_path / "drive.mcap"
-    _one_line(*_run([str(bag), "--seat-z", "seat_az"], capsys),
+    _one_line(*run_comfort([str(bag), "--seat-z", "seat_az"], capsys),
               f"--seat-z applies to a CSV record, not to a bag ({bag})")
 
 
