@@ -30,10 +30,9 @@ through :meth:`MeasuredStage.push_block` and are read on the metrics schedule li
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
 from typing import TYPE_CHECKING, Protocol
 
-from seated_occupant.comfort.locations import MeasurementLocation
+from seated_occupant.live.sensors import Sensor
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
@@ -48,40 +47,6 @@ __all__ = ["MERGE_BLOCK_NS", "MeasuredBlock", "MeasuredStage", "Sensor", "Sensor
 #: The merge's block length on stamp time (ns): 0.1 s, the default metrics period, so the measured outputs
 #: lag the newest sample by at most one block (plus ``sensor_timeout_s`` while a sensor is late).
 MERGE_BLOCK_NS = 100_000_000
-
-
-class Sensor(str, Enum):
-    """An instrumented point: its value is the parameter prefix (``seat_imu_topic`` ...)."""
-
-    FLOOR = "floor"
-    SEAT = "seat"
-    BACKREST = "backrest"
-    FEET = "feet"
-    HEAD = "head"
-
-    @property
-    def input_topic(self) -> str:
-        """The default (relative, remappable) input topic: ``imu`` for the floor, ``<name>_imu`` else."""
-        return "imu" if self is Sensor.FLOOR else f"{self.value}_imu"
-
-    @property
-    def location_name(self) -> str:
-        """The topic prefix under ``comfort/``: ``head_measured`` for the head (``head`` is the model's)."""
-        return "head_measured" if self is Sensor.HEAD else self.value
-
-    @property
-    def location(self) -> MeasurementLocation:
-        """The ISO 2631-1 location whose weightings and factors apply."""
-        return _LOCATIONS[self]
-
-
-_LOCATIONS = {
-    Sensor.FLOOR: MeasurementLocation.SEAT_FLOOR,
-    Sensor.SEAT: MeasurementLocation.SEAT_SURFACE,
-    Sensor.BACKREST: MeasurementLocation.BACKREST,
-    Sensor.FEET: MeasurementLocation.FEET,
-    Sensor.HEAD: MeasurementLocation.OCCUPANT_HEAD,
-}
 
 
 @dataclass(frozen=True)
