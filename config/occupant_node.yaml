@@ -58,3 +58,45 @@
     spinal_exposure_years: 20
     # Annex C N: exposure days per year [days]; [1, 366]; run-time
     spinal_days_per_year: 120
+    # message type on `seat_imu`, the sensor on the seat surface (seat pad; its gyro gives the seat rotations): imu (sensor_msgs/Imu: linear_acceleration, angular_velocity) or accel_stamped (geometry_msgs/AccelStamped: accel.linear, accel.angular); empty: not configured (not subscribed, costs nothing); "", imu, accel_stamped; read-only
+    seat_input_type: ""
+    # what `seat_imu` measures, as input_kind; specific_force, acceleration; read-only
+    seat_input_kind: "specific_force"
+    # roll of the `seat_imu` sensor frame in the seat-floor frame [rad]; [-3.14159, 3.14159]; read-only
+    seat_mounting_roll: 0.0
+    # pitch of the `seat_imu` sensor frame in the seat-floor frame [rad]; [-1.5708, 1.5708]; read-only
+    seat_mounting_pitch: 0.0
+    # yaw of the `seat_imu` sensor frame in the seat-floor frame [rad]; [-3.14159, 3.14159]; read-only
+    seat_mounting_yaw: 0.0
+    # message type on `backrest_imu`, the sensor on the backrest: imu (sensor_msgs/Imu: linear_acceleration, angular_velocity) or accel_stamped (geometry_msgs/AccelStamped: accel.linear, accel.angular); empty: not configured (not subscribed, costs nothing); "", imu, accel_stamped; read-only
+    backrest_input_type: ""
+    # what `backrest_imu` measures, as input_kind; specific_force, acceleration; read-only
+    backrest_input_kind: "specific_force"
+    # roll of the `backrest_imu` sensor frame in the seat-floor frame [rad]; [-3.14159, 3.14159]; read-only
+    backrest_mounting_roll: 0.0
+    # pitch of the `backrest_imu` sensor frame in the seat-floor frame [rad]; [-1.5708, 1.5708]; read-only
+    backrest_mounting_pitch: 0.0
+    # yaw of the `backrest_imu` sensor frame in the seat-floor frame [rad]; [-3.14159, 3.14159]; read-only
+    backrest_mounting_yaw: 0.0
+    # message type on `feet_imu`, the sensor on the floor at the feet: imu (sensor_msgs/Imu: linear_acceleration, angular_velocity) or accel_stamped (geometry_msgs/AccelStamped: accel.linear, accel.angular); empty: not configured (not subscribed, costs nothing); "", imu, accel_stamped; read-only
+    feet_input_type: ""
+    # what `feet_imu` measures, as input_kind; specific_force, acceleration; read-only
+    feet_input_kind: "specific_force"
+    # roll of the `feet_imu` sensor frame in the seat-floor frame [rad]; [-3.14159, 3.14159]; read-only
+    feet_mounting_roll: 0.0
+    # pitch of the `feet_imu` sensor frame in the seat-floor frame [rad]; [-1.5708, 1.5708]; read-only
+    feet_mounting_pitch: 0.0
+    # yaw of the `feet_imu` sensor frame in the seat-floor frame [rad]; [-3.14159, 3.14159]; read-only
+    feet_mounting_yaw: 0.0
+    # message type on `head_imu`, the sensor on the head (bite bar, helmet): head_measured: imu (sensor_msgs/Imu: linear_acceleration, angular_velocity) or accel_stamped (geometry_msgs/AccelStamped: accel.linear, accel.angular); empty: not configured (not subscribed, costs nothing); "", imu, accel_stamped; read-only
+    head_input_type: ""
+    # what `head_imu` measures, as input_kind; specific_force, acceleration; read-only
+    head_input_kind: "specific_force"
+    # roll of the `head_imu` sensor frame in the seat-floor frame [rad]; [-3.14159, 3.14159]; read-only
+    head_mounting_roll: 0.0
+    # pitch of the `head_imu` sensor frame in the seat-floor frame [rad]; [-1.5708, 1.5708]; read-only
+    head_mounting_pitch: 0.0
+    # yaw of the `head_imu` sensor frame in the seat-floor frame [rad]; [-3.14159, 3.14159]; read-only
+    head_mounting_yaw: 0.0
+    # an extra sensor whose newest stamp is more than this behind the newest stamp of any input is silent (a diagnostics WARN; its outputs pause, the others go on); the merge waits at most this long (stamp time) for a late sensor [s]; [0.01, 60]; read-only
+    sensor_timeout_s: 0.5

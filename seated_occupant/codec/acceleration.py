@@ -8,6 +8,8 @@ API::
     decoder(raw)                          # (stamp ns, x, y, z) of one message, or None (decoder.error says why)
     keys = decoder.group_keys(heads, sizes)              # many messages: one layout per key (-1: none)
     stamps, values = decoder.decode_rows(key, rows)      # (n,) int64 ns and (n, 3) float64 m/s^2
+    both = AccelerationDecoder("sensor_msgs/msg/Imu", angular=True)  # also the angular vector (ANGULAR_FIELDS):
+    both.with_angular(raw)                # (stamp ns, x, y, z, wx, wy, wz); decode_rows gives (n, 6) values
 
 - :data:`ACCELERATION_FIELDS`, the one table of the message types read as acceleration and the Vector3
   field holding it: ``sensor_msgs/msg/Imu`` (``linear_acceleration``), ``geometry_msgs/msg/AccelStamped``
@@ -33,7 +35,7 @@ from seated_occupant.errors import ParameterError
 if TYPE_CHECKING:
     from collections.abc import Mapping
 
-__all__ = ["ACCELERATION_FIELDS", "MAX_FRAME_ID", "AccelerationDecoder", "Sample"]
+__all__ = ["ACCELERATION_FIELDS", "ANGULAR_FIELDS", "MAX_FRAME_ID", "AccelerationDecoder", "AngularSample", "Sample"]
 
 ACCELERATION_FIELDS: Mapping[str, str] = {
     "sensor_msgs/msg/Imu": "linear_acceleration",
@@ -42,11 +44,21 @@ ACCELERATION_FIELDS: Mapping[str, str] = {
 }
 """Message types read as 3-axis acceleration, and the Vector3 field holding it."""
 
+ANGULAR_FIELDS: Mapping[str, str] = {
+    "sensor_msgs/msg/Imu": "angular_velocity",
+    "geometry_msgs/msg/AccelStamped": "accel.angular",
+    "geometry_msgs/msg/AccelWithCovarianceStamped": "accel.accel.angular",
+}
+"""The angular Vector3 of each type of :data:`ACCELERATION_FIELDS`: the IMU's angular velocity (rad/s), the
+accel messages' angular acceleration (rad/s^2)."""
+
 MAX_FRAME_ID = 65535
 """Longest frame_id given a fixed layout in :meth:`AccelerationDecoder.group_keys` (longer ones: one by one)."""
 
 Sample = tuple[int, float, float, float]
 """One decoded message: header stamp (int ns), acceleration x, y, z (m/s^2, as recorded)."""
+AngularSample = tuple[int, float, float, float, float, float, float]
+"""One decoded message with ``angular=True``: stamp, acceleration x, y, z, then the angular vector x, y, z."""
 
 _XYZ = struct.Struct("<3d")
 # Module names for the one-message path (a few hundred ns: every lookup counts).
@@ -62,10 +74,13 @@ class AccelerationDecoder:
     """Stamps and linear acceleration of serialized messages of one type of :data:`ACCELERATION_FIELDS`.
 
     ``store`` is a rosbags type store (:func:`.cdr.typestore` when None). Calling the decoder reads one
-    message; :meth:`group_keys` and :meth:`decode_rows` read many.
+    message; :meth:`group_keys` and :meth:`decode_rows` read many. ``angular``: also the angular vector of
+    :data:`ANGULAR_FIELDS` (:meth:`with_angular` for one message; three more columns of :meth:`decode_rows`
+    after the acceleration, as recorded).
     """
 
-    def __init__(self, msgtype: str, *, store: Any = None) -> None:  # Any: rosbags' type store is untyped
+    def __init__(self, msgtype: str, *, store: Any = None,  # Any: rosbags' type store is untyped
+                 angular: bool = False) -> None:
         if msgtype not in ACCELERATION_FIELDS:
             raise ParameterError(f"message type {msgtype}: not read as acceleration (supported: "
                                  f"{', '.join(ACCELERATION_FIELDS)})")
@@ -73,7 +88,9 @@ class AccelerationDecoder:
         self.vector = ACCELERATION_FIELDS[msgtype]
         self.store = cdr.typestore() if store is None else store
         self._layouts: dict[int, cdr.CdrLayout] = {}
+        self.angular = angular
         self._axes = [f"{self.vector}.{axis}" for axis in "xyz"]
+        turn = [f"{ANGULAR_FIELDS[msgtype]}.{axis}" for axis in "xyz"] if angular else []
         # One message at a time: the fields after the header start on the next multiple of 8 past the
         # frame_id (a float64 comes first in each of these types), the vector a fixed number of bytes
         # further, and the message ends a fixed number of bytes after the vector's start. Both numbers come
@@ -83,6 +100,14 @@ class AccelerationDecoder:
         if (longer.field(self._axes[0]).offset != x + 8 or longer.size != short.size + 8
                 or [short.field(a).offset for a in self._axes] != [x, x + 8, x + 16]):
             raise ParameterError(f"{msgtype}: its fields after the header do not start on a float64")
+        self._turn_from_x = 0  # bytes from the acceleration's x to the angular vector's x (fixed by the type)
+        if turn:
+            w = short.field(turn[0]).offset
+            if (longer.field(turn[0]).offset != w + 8
+                    or [short.field(a).offset for a in turn] != [w, w + 8, w + 16]):
+                raise ParameterError(f"{msgtype}: its angular vector does not follow the header's padding")
+            self._turn_from_x = w - x
+        self._axes += turn
         skip = x - cdr.PAYLOAD_AT - _align8(_FRAME_ID_PAYLOAD_AT + 1)
         self._vector_at = cdr.PAYLOAD_AT + skip  # + the payload offset where the header ends, rounded up to 8
         self._fixed_after = short.size - x  # the vector and the fixed fields after it
@@ -121,6 +146,22 @@ class AccelerationDecoder:
         x, y, z = _XYZ.unpack_from(raw, start)
         return sec * 1_000_000_000 + nanosec, x, y, z
 
+    def with_angular(self, raw: bytes) -> AngularSample | None:
+        """The sample in ``raw`` and its angular vector (a decoder made with ``angular``), or None as
+        :meth:`__call__` (bytes in another encoding: :meth:`other_encoding`, whose sample has no angular
+        vector, so None and ``error`` says so)."""
+        if not self.angular:
+            raise ParameterError(f"{self.msgtype}: decoder made without angular=True")
+        sample = self(raw)
+        if sample is None:
+            return None
+        if raw[:2] != _LE:
+            self.error = "the angular vector is read from little-endian CDR only"
+            return None
+        length = _HEADER.unpack_from(raw, _STAMP_AT)[2]
+        start = ((_FRAME_ID_PAYLOAD_AT + length + 7) & ~7) + self._vector_at + self._turn_from_x
+        return (*sample, *_XYZ.unpack_from(raw, start))
+
     def other_encoding(self, raw: bytes) -> Sample | None:
         """A message in another encoding than little-endian XCDR1 (or none): undecodable here; a subclass
         with a general deserializer reads it (the node's, through rclpy)."""
@@ -151,8 +192,9 @@ class AccelerationDecoder:
         return len(data) * (MAX_FRAME_ID + 1) + frame
 
     def decode_rows(self, key: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-        """(stamps int64 ns, values (n, 3) float64) of ``(n, size)`` uint8 messages of one ``key`` (not -1),
-        or None when the type's layout for that frame_id is not ``size`` bytes (decode them one by one)."""
+        """(stamps int64 ns, values (n, 3) float64, (n, 6) with ``angular``) of ``(n, size)`` uint8 messages of
+        one ``key`` (not -1), or None when the type's layout for that frame_id is not ``size`` bytes (decode them
+        one by one)."""
         size, frame_length = divmod(key, MAX_FRAME_ID + 1)
         layout = self.layout(frame_length)
         if layout.size != size:

@@ -92,6 +92,8 @@ class DiagnosticsReporter:
             warn.append(f"{delta['zero_stamps']} zero stamps replaced by the receive time")
         if status.spinal_dose_refused:
             warn.append(status.spinal_dose_refused)
+        warn += [f"sensor {sensor.value} silent (sensor_timeout_s of stamp time behind)" for sensor, state in
+                 status.sensors.items() if state.silent]
         rate = status.input_rate_hz
         if rate and rate < LOW_RATE_WARN_HZ:
             warn.append(f"input rate {rate:.4g} Hz below {LOW_RATE_WARN_HZ:g} Hz (weightings hold to 0.3 x the rate)")

@@ -1,5 +1,10 @@
 """The live pipeline's input stage: the rules every floor sample passes before the model sees it. No ROS.
 
+Every extra sensor (``seat_imu`` ...) passes the same rules through an input stage of its own, with its own
+settings (:class:`~seated_occupant.live.parameters.SensorInput`: kind and mounting), counts and a ``label``
+that names it in its events; a sample may carry a *rider* (its angular vector) that is held, dropped and
+admitted with it.
+
 One implementation for one sample (:meth:`InputStage.take`) and for the clean runs of a chunk
 (:meth:`InputStage.columns`, :meth:`InputStage.continues`, :meth:`InputStage.to_floor`,
 :meth:`InputStage.advance`), so chunked and one-at-a-time input give the same samples. The rules, in order:
@@ -39,7 +44,7 @@ from seated_occupant.live.drops import Dropped, DropReason
 from seated_occupant.live.outputs import EventKind, EventLevel, PipelineEvent
 
 if TYPE_CHECKING:
-    from seated_occupant.live.parameters import LiveSettings
+    from seated_occupant.live.parameters import LiveSettings, SensorInput
 
 __all__ = ["Admitted", "InputCounts", "InputStage"]
 
@@ -67,7 +72,7 @@ class InputCounts:
 class Admitted(NamedTuple):
     """A sample to use: stamp (ns), seat-floor x, y, z (m/s^2, gravity removed for specific force), the
     interval since the previous used sample (ns; None at the first), and whether it restarts the stream
-    (its interval is then the jump: more than max_gap_s ahead, or zero or less)."""
+    (its interval is then the jump: more than max_gap_s ahead, or zero or less), and the rider it came with."""
 
     stamp_ns: int
     x: float
@@ -75,28 +80,44 @@ class Admitted(NamedTuple):
     z: float
     interval_ns: int | None
     restart: bool
+    rider: object = None
 
 
 class InputStage:
-    """The input rules of the module docstring, for one pipeline; counts go to ``counts``."""
+    """The input rules of the module docstring, for one sensor; counts go to ``counts``.
 
-    def __init__(self, settings: LiveSettings, gravity: float, counts: InputCounts) -> None:
+    ``source``: the sensor's kind and mounting (None: the floor's ``input_kind`` and ``mounting_*``);
+    ``label``: what its events and errors call it (empty: the floor, whose texts name no sensor)."""
+
+    def __init__(self, settings: LiveSettings, gravity: float, counts: InputCounts, *,
+                 source: SensorInput | None = None, label: str = "") -> None:
         self.counts = counts
         self.last_ns: int | None = None  # the accepted stream's last stamp
         self._max_gap_ns = int(round(settings.max_gap_s * 1e9))
         self._restart_samples = settings.stream_restart_samples
         self._gravity = gravity
-        self._specific_force = settings.input_kind == "specific_force"
-        r = _rotation(settings.mounting_roll, settings.mounting_pitch, settings.mounting_yaw)
+        self._label = f"{label}: " if label else ""
+        self._name = label or "floor"
+        if source is None:
+            kind, r = settings.input_kind, _rotation(settings.mounting_roll, settings.mounting_pitch,
+                                                     settings.mounting_yaw)
+        else:
+            kind, r = source.input_kind, _rotation(source.roll, source.pitch, source.yaw)
+        self._specific_force = kind == "specific_force"
         self._r = r
         self._rows = tuple(tuple(float(v) for v in row) for row in r)
-        self._held: list[tuple[int, float, float, float]] = []  # candidates: stamp, sensor x, y, z
+        self._held: list[tuple[int, float, float, float, object]] = []  # candidates: stamp, sensor x, y, z, rider
         self._warned_zero = False
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """R (3, 3): sensor-frame vectors to the seat-floor frame (the angular vectors turn with it too)."""
+        return self._r
 
     # ---- one sample ---------------------------------------------------------------------------------------
 
     def take(self, stamp: int, ax: float, ay: float, az: float, receive_ns: int | None,
-             events: list[PipelineEvent]) -> tuple[Admitted, ...]:
+             events: list[PipelineEvent], rider: object = None) -> tuple[Admitted, ...]:
         """The samples to use now: this one (the normal case), none (dropped or held) or, when this one
         completes K candidates, all of them in order (the first restarts the stream)."""
         counts = self.counts
@@ -115,44 +136,44 @@ class InputStage:
             counts.zero_stamps += 1
             if not self._warned_zero:
                 self._warned_zero = True
-                events.append(PipelineEvent(EventLevel.WARN, "input stamp of zero (unset header): using the receive "
-                                            "time instead; further ones are only counted", stamp,
+                events.append(PipelineEvent(EventLevel.WARN, f"{self._label}input stamp of zero (unset header): "
+                                            "using the receive time instead; further ones are only counted", stamp,
                                             EventKind.ZERO_STAMP))
         last = self.last_ns
         if last is None:
             self.last_ns = stamp
-            return (self._admit(stamp, ax, ay, az, None, False),)
+            return (self._admit(stamp, ax, ay, az, None, False, rider),)
         interval = stamp - last
         if 0 < interval <= self._max_gap_ns:
             if self._held:
                 self._drop_held(events)
             self.last_ns = stamp
-            return (self._admit(stamp, ax, ay, az, interval, False),)
-        return self._hold(stamp, ax, ay, az, events)
+            return (self._admit(stamp, ax, ay, az, interval, False, rider),)
+        return self._hold(stamp, ax, ay, az, events, rider)
 
     def _admit(self, stamp: int, ax: float, ay: float, az: float, interval: int | None,
-               restart: bool) -> Admitted:
+               restart: bool, rider: object) -> Admitted:
         (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = self._rows
         fz = r20 * ax + r21 * ay + r22 * az
         if self._specific_force:
             fz -= self._gravity
         return Admitted(stamp, r00 * ax + r01 * ay + r02 * az, r10 * ax + r11 * ay + r12 * az, fz, interval,
-                        restart)
+                        restart, rider)
 
     def _hold(self, stamp: int, ax: float, ay: float, az: float,
-              events: list[PipelineEvent]) -> tuple[Admitted, ...]:
+              events: list[PipelineEvent], rider: object) -> tuple[Admitted, ...]:
         held = self._held
         if held and not 0 < stamp - held[-1][0] <= self._max_gap_ns:
             self._drop_held(events)
-        held.append((stamp, ax, ay, az))
+        held.append((stamp, ax, ay, az, rider))
         if len(held) < self._restart_samples:
             self.counts.held = len(held)
             return ()
         assert self.last_ns is not None
         previous = self.last_ns
         out = []
-        for k, (s, x, y, z) in enumerate(held):
-            out.append(self._admit(s, x, y, z, s - previous, k == 0))
+        for k, (s, x, y, z, carried) in enumerate(held):
+            out.append(self._admit(s, x, y, z, s - previous, k == 0, carried))
             previous = s
         self.last_ns = previous
         held.clear()
@@ -171,8 +192,8 @@ class InputStage:
         if events is not None and (ahead or behind):
             offset = (held[0][0] - last) / 1e9
             events.append(PipelineEvent(
-                EventLevel.WARN, f"input stamp outlier: dropped {len(held)} sample(s) from stamp {held[0][0]} "
-                f"({offset:+.6g} s from the stream), which fewer than stream_restart_samples "
+                EventLevel.WARN, f"{self._label}input stamp outlier: dropped {len(held)} sample(s) from stamp "
+                f"{held[0][0]} ({offset:+.6g} s from the stream), which fewer than stream_restart_samples "
                 f"({self._restart_samples}) samples continued", last, EventKind.STAMP_OUTLIER))
         held.clear()
         counts.held = 0
@@ -192,9 +213,10 @@ class InputStage:
         stamps = np.asarray(stamps_ns).reshape(-1)
         samples = np.asarray(accel, dtype=np.float64).reshape(-1, 3)
         if samples.shape[0] != stamps.shape[0]:
-            raise InputSignalError(f"floor samples: {stamps.shape[0]} stamps but {samples.shape[0]} samples")
+            raise InputSignalError(f"{self._name} samples: {stamps.shape[0]} stamps but {samples.shape[0]} samples")
         if not np.issubdtype(stamps.dtype, np.integer):
-            raise InputSignalError(f"floor samples: stamps must be integer nanoseconds, got dtype {stamps.dtype}")
+            raise InputSignalError(f"{self._name} samples: stamps must be integer nanoseconds, got dtype "
+                                   f"{stamps.dtype}")
         stamps = stamps.astype(np.int64, copy=False)
         return (stamps, samples, *self.clean_runs(stamps, samples))
 

@@ -127,6 +127,8 @@ class EventKind(str, Enum):
     BANDS = "comfort and health bands"
     RESET = "reset"
     UNDECODABLE = "undecodable input"
+    SENSOR_SILENT = "sensor silent"
+    SENSOR_BACK = "sensor back"
 
 
 class PipelineEvent(NamedTuple):

@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 
     from seated_occupant.comfort.spinal_risk import SpinalOccupant
     from seated_occupant.comfort.transmissibility import TransmissibilitySettings
+    from seated_occupant.live.sensors import Sensor
 
 __all__ = [
     "PARAMETERS",
@@ -35,6 +36,7 @@ __all__ = [
     "LiveSettings",
     "ParameterSpec",
     "ParameterType",
+    "SensorInput",
     "markdown_table",
     "yaml_defaults",
 ]
@@ -93,7 +95,7 @@ class ParameterSpec(NamedTuple):
     def range_text(self) -> str:
         """The allowed values as text: ``[low, high]`` or the choices."""
         if self.choices:
-            return ", ".join(self.choices)
+            return ", ".join(c or '""' for c in self.choices)
         if self.low is None and self.high is None:
             return "any"
         return f"[{_num(self.low)}, {_num(self.high)}]"
@@ -110,6 +112,26 @@ def _p(name: str, kind: ParameterType, default: Any, unit: str, description: str
 
 
 _D, _I, _S = ParameterType.DOUBLE, ParameterType.INTEGER, ParameterType.STRING
+
+
+def _sensor_rows(name: str, where: str) -> tuple[ParameterSpec, ...]:
+    """The block of one extra sensor (seat, backrest, feet, head): its input type and kind, its mounting."""
+    topic = f"{name}_imu"
+    return (
+        _p(f"{name}_input_type", _S, "", "", f"message type on `{topic}`, the sensor on {where}: imu "
+           "(sensor_msgs/Imu: linear_acceleration, angular_velocity) or accel_stamped (geometry_msgs/AccelStamped: "
+           "accel.linear, accel.angular); empty: not configured (not subscribed, costs nothing)",
+           choices=("", "imu", "accel_stamped")),
+        _p(f"{name}_input_kind", _S, "specific_force", "", f"what `{topic}` measures, as input_kind",
+           choices=("specific_force", "acceleration")),
+        _p(f"{name}_mounting_roll", _D, 0.0, "rad", f"roll of the `{topic}` sensor frame in the seat-floor frame",
+           low=-math.pi, high=math.pi),
+        _p(f"{name}_mounting_pitch", _D, 0.0, "rad", f"pitch of the `{topic}` sensor frame in the seat-floor frame",
+           low=-math.pi / 2, high=math.pi / 2),
+        _p(f"{name}_mounting_yaw", _D, 0.0, "rad", f"yaw of the `{topic}` sensor frame in the seat-floor frame",
+           low=-math.pi, high=math.pi),
+    )
+
 
 #: Every setting of the occupant node and the live pipeline, in documentation order.
 PARAMETER_TABLE: tuple[ParameterSpec, ...] = (
@@ -170,6 +192,13 @@ PARAMETER_TABLE: tuple[ParameterSpec, ...] = (
     _p("spinal_exposure_years", _I, 20, "years", "Annex C n: years of exposure (R sums the ages b ... b + n - 1; "
        "the last must keep the ultimate strength above the static stress)", low=1, high=150, runtime=True),
     _p("spinal_days_per_year", _I, 120, "days", "Annex C N: exposure days per year", low=1, high=366, runtime=True),
+    *(spec for name, where in (("seat", "the seat surface (seat pad; its gyro gives the seat rotations)"),
+                               ("backrest", "the backrest"), ("feet", "the floor at the feet"),
+                               ("head", "the head (bite bar, helmet): head_measured"))
+      for spec in _sensor_rows(name, where)),
+    _p("sensor_timeout_s", _D, 0.5, "s", "an extra sensor whose newest stamp is more than this behind the newest "
+       "stamp of any input is silent (a diagnostics WARN; its outputs pause, the others go on); the merge waits "
+       "at most this long (stamp time) for a late sensor", low=0.01, high=60.0),
 )
 
 PARAMETERS: Mapping[str, ParameterSpec] = {spec.name: spec for spec in PARAMETER_TABLE}
@@ -206,6 +235,27 @@ class LiveSettings:
     spinal_start_age_years: int = 20
     spinal_exposure_years: int = 20
     spinal_days_per_year: int = 120
+    seat_input_type: str = ""
+    seat_input_kind: str = "specific_force"
+    seat_mounting_roll: float = 0.0
+    seat_mounting_pitch: float = 0.0
+    seat_mounting_yaw: float = 0.0
+    backrest_input_type: str = ""
+    backrest_input_kind: str = "specific_force"
+    backrest_mounting_roll: float = 0.0
+    backrest_mounting_pitch: float = 0.0
+    backrest_mounting_yaw: float = 0.0
+    feet_input_type: str = ""
+    feet_input_kind: str = "specific_force"
+    feet_mounting_roll: float = 0.0
+    feet_mounting_pitch: float = 0.0
+    feet_mounting_yaw: float = 0.0
+    head_input_type: str = ""
+    head_input_kind: str = "specific_force"
+    head_mounting_roll: float = 0.0
+    head_mounting_pitch: float = 0.0
+    head_mounting_yaw: float = 0.0
+    sensor_timeout_s: float = 0.5
 
     def __post_init__(self) -> None:
         for spec in PARAMETER_TABLE:
@@ -213,6 +263,21 @@ class LiveSettings:
         if not self.frame_id.strip():
             raise ParameterError("parameter 'frame_id': value '' is empty; give the output frame, e.g. seat_floor")
         _check_combinations(self)
+
+    @property
+    def extra_sensors(self) -> tuple[Sensor, ...]:
+        """The configured extra sensors (``{s}_input_type`` not empty), in the order seat, backrest, feet, head."""
+        from seated_occupant.live.sensors import Sensor
+
+        return tuple(s for s in Sensor if s is not Sensor.FLOOR and getattr(self, f"{s.value}_input_type"))
+
+    def sensor_input(self, sensor: Sensor) -> SensorInput:
+        """The input settings of one sensor: the floor's (``input_type`` ...) or an extra one's (``seat_...``)."""
+        prefix = "" if sensor.value == "floor" else f"{sensor.value}_"
+        mounting = "mounting" if not prefix else f"{prefix}mounting"
+        return SensorInput(getattr(self, f"{prefix}input_type"), getattr(self, f"{prefix}input_kind"),
+                           getattr(self, f"{mounting}_roll"), getattr(self, f"{mounting}_pitch"),
+                           getattr(self, f"{mounting}_yaw"))
 
     @property
     def model_driven(self) -> bool:
@@ -261,8 +326,23 @@ class LiveSettings:
         return self.replace(**changes)
 
 
+class SensorInput(NamedTuple):
+    """One sensor's input settings: message type ("" = not configured), kind, mounting roll, pitch, yaw (rad)."""
+
+    input_type: str
+    input_kind: str
+    roll: float
+    pitch: float
+    yaw: float
+
+
 def _check_combinations(s: LiveSettings) -> None:
     """Refuse settings that are each in range but together can never work, naming both."""
+    if s.seat_input_type and not s.model_driven:
+        raise ParameterError(f"parameters 'seat_input_type' and 'sensor_location': seat_input_type "
+                             f"{s.seat_input_type!r} adds a seat-surface sensor, but sensor_location 'seat_surface' "
+                             "already puts the main sensor there; put the main sensor on the seat floor or leave "
+                             "seat_input_type empty")
     if not s.sth_band_low_hz < s.sth_band_high_hz:
         raise ParameterError(f"parameter 'sth_band_low_hz': value {s.sth_band_low_hz!r} is not below "
                              f"sth_band_high_hz {s.sth_band_high_hz!r}")

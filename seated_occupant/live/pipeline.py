@@ -66,6 +66,8 @@ from seated_occupant.live.outputs import (
     PipelineOutput,
 )
 from seated_occupant.live.parameters import LiveSettings
+from seated_occupant.live.sensor_inputs import SensorInputs
+from seated_occupant.live.sensor_merge import SensorMerge
 from seated_occupant.live.snapshots import ComfortSnapshot, OccupantSample, Snapshot, SpinalSnapshot
 from seated_occupant.live.spinal_stage import SpinalResult, SpinalStage, spinal_status_text
 from seated_occupant.live.stages import ScheduledStage, Scheduler, StageContext, StageSet
@@ -75,23 +77,16 @@ from seated_occupant.occupant.model import OccupantModel, build_model
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-__all__ = [
-    "BAND_HYSTERESIS",
-    "JOINT_NAMES",
-    "LOW_RATE_WARN_HZ",
-    "RATE_ESTIMATE_INTERVALS",
-    "STATUS_COUNTS",
-    "LivePipeline",
-    "PipelineStatus",
-    "warm_up",
-]
+__all__ = ["BAND_HYSTERESIS", "JOINT_NAMES", "LOW_RATE_WARN_HZ", "RATE_ESTIMATE_INTERVALS", "STATUS_COUNTS",
+           "LivePipeline", "PipelineStatus", "warm_up"]
 
 _HX, _HZ, _TX, _TZ, _BASE = GRID_SOURCE_COLUMNS
 _S = TypeVar("_S", bound=Snapshot)
 
 
-class LivePipeline:
-    """Stamped floor samples in, snapshots and emissions out; see the module docstring for the API and rules."""
+class LivePipeline(SensorInputs):
+    """Stamped floor samples in, snapshots and emissions out; see the module docstring for the API and rules
+    (the extra sensors': :mod:`.sensor_inputs`)."""
 
     def __init__(self, settings: LiveSettings | None = None, *, model: OccupantModel | None = None,
                  keep_records: bool = False) -> None:
@@ -119,6 +114,8 @@ class LivePipeline:
         self._stages = StageSet()
         self._comfort: ComfortStage | None = None
         self._latest: dict[type, Snapshot] = {}
+        self._merge = SensorMerge(s, gravity, self.status, self._emitter, self.model, self._latest,
+                                  keep_records=keep_records) if s.extra_sensors else None
         self._build()
         if s.metrics_rate_hz:
             self._grid_rate(s.metrics_rate_hz)
@@ -216,6 +213,8 @@ class LivePipeline:
         self._pending = PendingRows()
         self._origin_ns = None
         self._input.reset()
+        if self._merge is not None:
+            self._merge.reset()
         self._schedules.stop()
         self.status.resets += 1
         text = "reset: occupant at the static equilibrium, metrics, doses and STH restarted"
@@ -231,6 +230,8 @@ class LivePipeline:
         new = self.settings.runtime_change(**changes)
         self._schedules.change(self.settings, new, self._input.last_ns)  # re-scheduled from the last sample
         self.settings = new
+        if self._merge is not None:
+            self._merge.settings = new
 
     # ---- the chain, one sample --------------------------------------------------------------------------
 
@@ -238,7 +239,7 @@ class LivePipeline:
              on_sample: Callable[[list[Emission]], None] | None, sink: ColumnSink | None) -> None:
         """One sample the input stage admitted through the chain; its own messages go to ``sink`` as block
         rows when given."""
-        stamp, fx, fy, fz, interval, restart = sample
+        stamp, fx, fy, fz, interval, restart, _ = sample
         st = self.status
         if restart:
             assert interval is not None
@@ -272,6 +273,8 @@ class LivePipeline:
         st.last_stamp_ns = stamp
         st.used += 1
         st.recent_stamps_ns.append(stamp)
+        if self._merge is not None:
+            self._merge.main_rows(np.array([stamp]), np.array([values[:5]]), restart, emissions, events, produced)
         self._to_grid(stamp, t, values, events)
         due = self._schedules.due(stamp, self.settings)
         if due:
@@ -414,6 +417,9 @@ class LivePipeline:
             if grid is not None:
                 grid.release(float(t[end - 1]))
             emissions: list[Emission] = []
+            if self._merge is not None:
+                self._merge.main_rows(stamps[start:end], values[start:end, :5], False, emissions, events,
+                                      sink.snapshots)
             due_now = self._schedules.due(st.last_stamp_ns, self.settings)
             if due_now:
                 self._run(self._stages.due(due_now), st.last_stamp_ns, emissions, events, sink.snapshots)

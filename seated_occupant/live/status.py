@@ -15,7 +15,9 @@ from seated_occupant.live.interruptions import InterruptionLog
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-__all__ = ["LOW_RATE_WARN_HZ", "STATUS_COUNTS", "PipelineStatus"]
+    from seated_occupant.live.sensors import Sensor
+
+__all__ = ["LOW_RATE_WARN_HZ", "SENSOR_COUNTS", "STATUS_COUNTS", "PipelineStatus", "SensorStatus"]
 
 LOW_RATE_WARN_HZ = 270.0  # the weightings hold to 0.3 x the rate (Wk, Wd reach 80 Hz)
 
@@ -40,6 +42,7 @@ class PipelineStatus(InputCounts):
     spinal_reading: Callable[[], str] | None = None  # the latest dose as text, formatted when read
     recent_stamps_ns: deque[int] = field(default_factory=lambda: deque(maxlen=257))
     interruptions: InterruptionLog = field(default_factory=InterruptionLog)  # where the gaps and restarts were
+    sensors: dict[Sensor, SensorStatus] = field(default_factory=dict)  # the configured extra sensors' own
 
     @property
     def spinal_dose(self) -> str:
@@ -69,3 +72,29 @@ class PipelineStatus(InputCounts):
 STATUS_COUNTS = ("received", "used", "dropped_non_finite", "dropped_out_of_range", "dropped_backwards",
                  "dropped_ahead", "dropped_duplicate", "dropped_no_stamp", "dropped_undecodable", "zero_stamps",
                  "gaps_bridged", "gap_restarts", "backward_restarts", "divergence_restarts", "resets")
+
+
+@dataclass
+class SensorStatus(InputCounts):
+    """One extra sensor's counts (its own input stage's, as the floor's) and state: its grid rate (0 before it
+    is known), whether it is silent now (``sensor_timeout_s`` of stamp time behind the newest input), how often
+    it went silent, and its last used stamp."""
+
+    used: int = 0
+    gaps_bridged: int = 0
+    gap_restarts: int = 0
+    backward_restarts: int = 0
+    silences: int = 0
+    grid_rate_hz: float = 0.0
+    silent: bool = False
+    last_stamp_ns: int | None = None
+
+    def counts(self) -> dict[str, int]:
+        """Every count by name (:data:`SENSOR_COUNTS`, in that order)."""
+        return {name: int(getattr(self, name)) for name in SENSOR_COUNTS}
+
+
+#: The cumulative counts of :class:`SensorStatus`, in the order diagnostics and reports list them.
+SENSOR_COUNTS = ("received", "used", "dropped_non_finite", "dropped_out_of_range", "dropped_backwards",
+                 "dropped_ahead", "dropped_duplicate", "dropped_no_stamp", "dropped_undecodable", "zero_stamps",
+                 "gaps_bridged", "gap_restarts", "backward_restarts", "silences")

@@ -98,3 +98,17 @@ def test_the_header_offsets_are_where_rosbags_puts_the_fields() -> None:
     assert cdr.HEADER_START.unpack_from(raw, cdr.STAMP_AT) == (3, 4, len("imu") + 1)
     assert raw[cdr.FRAME_ID_AT : cdr.FRAME_ID_AT + 4] == b"imu\x00"
     assert cdr.header_stamp_ns(raw) == 3 * 10**9 + 4
+
+
+@pytest.mark.parametrize("msgtype", list(ACCELERATION_FIELDS))
+@pytest.mark.parametrize("frame_id", ["", "imu", "seat_rail_front_", "x" * 37])
+def test_the_angular_vector_is_what_rosbags_reads_one_by_one_and_in_rows(msgtype: str, frame_id: str) -> None:
+    # The other Vector3 of _message is the angular one: Imu angular_velocity, Accel* accel.angular.
+    decoder = AccelerationDecoder(msgtype, angular=True)
+    raw = _message(msgtype, frame_id, 1_700_000_123_456_789_012, (0.25, -9.81, 3.0e-5))
+    assert decoder.with_angular(raw) == (1_700_000_123_456_789_012, 0.25, -9.81, 3.0e-5, -1.5, -2.5, -3.5)
+    assert decoder(raw) == (1_700_000_123_456_789_012, 0.25, -9.81, 3.0e-5)
+    decoded = decoder.decode_rows(decoder.group_key(raw), np.frombuffer(raw * 2, np.uint8).reshape(2, -1))
+    assert decoded is not None
+    assert decoded[1].tolist() == [[0.25, -9.81, 3.0e-5, -1.5, -2.5, -3.5]] * 2
+    assert AccelerationDecoder(msgtype)(raw) == (1_700_000_123_456_789_012, 0.25, -9.81, 3.0e-5)

@@ -109,3 +109,24 @@ def test_an_integer_is_taken_where_a_double_is_declared() -> None:
     settings = LiveSettings.from_mapping({"sth_window_s": 30, "metrics_period_s": 1})
     assert settings.sth_window_s == 30.0 and type(settings.sth_window_s) is float
     assert type(settings.metrics_period_s) is float
+
+
+def test_a_seat_sensor_beside_a_main_sensor_on_the_seat_surface_is_refused_in_one_line_naming_both() -> None:
+    with pytest.raises(ParameterError) as caught:
+        LiveSettings.from_mapping({"sensor_location": "seat_surface", "seat_input_type": "imu"})
+    message = str(caught.value)
+    assert "seat_input_type" in message and "sensor_location" in message and "\n" not in message
+    # Other extra sensors beside a seat-surface main sensor are fine.
+    assert LiveSettings(sensor_location="seat_surface", head_input_type="imu").extra_sensors[0].value == "head"
+
+
+def test_extra_sensors_are_the_configured_ones_with_their_own_mounting() -> None:
+    from seated_occupant.live.measured_block import Sensor
+
+    assert LiveSettings().extra_sensors == ()
+    settings = LiveSettings(feet_input_type="accel_stamped", seat_input_type="imu", seat_mounting_pitch=0.2,
+                            seat_input_kind="acceleration")
+    assert settings.extra_sensors == (Sensor.SEAT, Sensor.FEET)
+    assert settings.sensor_input(Sensor.SEAT) == ("imu", "acceleration", 0.0, 0.2, 0.0)
+    assert settings.sensor_input(Sensor.FLOOR) == ("imu", "specific_force", 0.0, 0.0, 0.0)
+    assert [s.name for s in PARAMETER_TABLE][-1] == "sensor_timeout_s"
