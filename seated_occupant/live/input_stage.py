@@ -114,6 +114,11 @@ class InputStage:
         """R (3, 3): sensor-frame vectors to the seat-floor frame (the angular vectors turn with it too)."""
         return self._r
 
+    @property
+    def rotation_rows(self) -> tuple[tuple[float, ...], ...]:
+        """:attr:`rotation`'s rows as plain floats (the one-sample path)."""
+        return self._rows
+
     # ---- one sample ---------------------------------------------------------------------------------------
 
     def take(self, stamp: int, ax: float, ay: float, az: float, receive_ns: int | None,

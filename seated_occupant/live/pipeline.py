@@ -274,7 +274,7 @@ class LivePipeline(SensorInputs):
         st.used += 1
         st.recent_stamps_ns.append(stamp)
         if self._merge is not None:
-            self._merge.main_rows(np.array([stamp]), np.array([values[:5]]), restart, emissions, events, produced)
+            self._merge.main_row(stamp, values, restart, emissions, events, produced)
         self._to_grid(stamp, t, values, events)
         due = self._schedules.due(stamp, self.settings)
         if due:
@@ -418,8 +418,7 @@ class LivePipeline(SensorInputs):
                 grid.release(float(t[end - 1]))
             emissions: list[Emission] = []
             if self._merge is not None:
-                self._merge.main_rows(stamps[start:end], values[start:end, :5], False, emissions, events,
-                                      sink.snapshots)
+                self._merge.main_rows(stamps[start:end], values[start:end, :5], emissions, events, sink.snapshots)
             due_now = self._schedules.due(st.last_stamp_ns, self.settings)
             if due_now:
                 self._run(self._stages.due(due_now), st.last_stamp_ns, emissions, events, sink.snapshots)

@@ -50,6 +50,7 @@ class SensorGrid:
         self._ks: list[np.ndarray] = []  # grid indices of the rows not yet taken, in order
         self._rows: list[np.ndarray] = []
         self._segment_ks: list[int] = []  # grid indices where a segment started (not yet taken)
+        self._one: list[tuple[int, list[float]]] = []  # rows of push_one, before they join the arrays
         self._new_segment()
 
     @property
@@ -58,9 +59,35 @@ class SensorGrid:
         return 1e9 / self.period_ns if self.period_ns else 0.0
 
     def _new_segment(self) -> None:
-        self._last: tuple[int, np.ndarray] | None = None
+        self._last: tuple[int, tuple[float, ...]] | None = None
         self._next_k = 0
-        self._last_omega: np.ndarray | None = None
+        self._last_omega: tuple[float, ...] | None = None
+
+    def push_one(self, stamp_ns: int, values: tuple[float, ...], *, restart: bool = False) -> None:
+        """One row (len ``columns`` floats) at ``stamp_ns``: :meth:`push` of one row, in plain floats (the same
+        IEEE operations in the same order, so the same bits) for the live one-sample path."""
+        last = self._last
+        if not self.period_ns or last is None or restart:
+            self.push(np.array([stamp_ns], np.int64), np.array([values], np.float64), restart=restart)
+            return
+        self.frontier_ns = stamp_ns
+        period, k = self.period_ns, self._next_k
+        if k * period <= stamp_ns:
+            t_prev, a = last
+            span = float(stamp_ns - t_prev)
+            start, rate = self._derivative_from, 1e9 / period
+            while k * period <= stamp_ns:
+                w = float(k * period - t_prev)
+                row = [x + w * ((y - x) / span) for x, y in zip(a, values, strict=True)]
+                if start is not None:
+                    omega = tuple(row[start:])
+                    before = self._last_omega if self._last_omega is not None else omega
+                    row[start:] = [(now - then) * rate for now, then in zip(omega, before, strict=True)]
+                    self._last_omega = omega
+                self._one.append((k, row))
+                k += 1
+            self._next_k = k
+        self._last = (stamp_ns, values)
 
     def push(self, stamps_ns: np.ndarray, values: np.ndarray, *, restart: bool = False) -> None:
         """Rows (n, columns) at stamps (n,) int64 ns, increasing; ``restart``: the first starts a new segment."""
@@ -83,6 +110,7 @@ class SensorGrid:
 
     def _interpolate(self, stamps: np.ndarray, values: np.ndarray, restart: bool) -> None:
         period = self.period_ns
+        self._join_one()
         if restart and self._last is not None:
             self._restart(int(stamps[0]))
         if self._last is None:
@@ -93,7 +121,7 @@ class SensorGrid:
             if k0 * period == t0:
                 self._add(np.array([k0], np.int64), values[:1].copy())
                 self._next_k = k0 + 1
-            self._last = (t0, values[0])
+            self._last = (t0, tuple(values[0].tolist()))
             stamps, values = stamps[1:], values[1:]
             if stamps.shape[0] == 0:
                 return
@@ -103,22 +131,22 @@ class SensorGrid:
             ks = np.arange(self._next_k, last_k + 1, dtype=np.int64)
             tk = ks * period
             times = np.concatenate((np.array([t_prev], np.int64), stamps))
-            rows = np.vstack((v_prev[None, :], values))
+            rows = np.vstack((np.asarray(v_prev, np.float64)[None, :], values))
             j = np.searchsorted(times, tk, side="left")  # the interval (t[j-1], t[j]] holding each grid point
             a, b = rows[j - 1], rows[j]
             span = (times[j] - times[j - 1]).astype(np.float64)[:, None]
             w = (tk - times[j - 1]).astype(np.float64)[:, None]
             self._add(ks, a + w * ((b - a) / span))
             self._next_k = last_k + 1
-        self._last = (int(stamps[-1]), values[-1])
+        self._last = (int(stamps[-1]), tuple(values[-1].tolist()))
 
     def _add(self, ks: np.ndarray, rows: np.ndarray) -> None:
         start = self._derivative_from
         if start is not None:
             omega = rows[:, start:].copy()
-            before = self._last_omega[None, :] if self._last_omega is not None else omega[:1]  # first: 0
+            before = np.asarray(self._last_omega)[None, :] if self._last_omega is not None else omega[:1]  # 1st: 0
             rows[:, start:] = np.diff(omega, axis=0, prepend=before) * (1e9 / self.period_ns)
-            self._last_omega = omega[-1]
+            self._last_omega = tuple(omega[-1].tolist())
         self._ks.append(ks)
         self._rows.append(rows)
 
@@ -126,13 +154,20 @@ class SensorGrid:
         """A new segment from ``stamp_ns``: rows at or after it not yet taken belong to the old stream (stamps
         went back) and are dropped."""
         self._new_segment()
-        if self._ks and int(self._ks[-1][-1]) * self.period_ns >= stamp_ns:
-            ks, rows = self._joined()
+        ks, rows = self._joined()
+        if ks.size and int(ks[-1]) * self.period_ns >= stamp_ns:
             keep = ks * self.period_ns < stamp_ns
             self._ks, self._rows = [ks[keep]], [rows[keep]]
             self._segment_ks = [k for k in self._segment_ks if k * self.period_ns < stamp_ns]
 
+    def _join_one(self) -> None:
+        if self._one:
+            self._ks.append(np.fromiter((k for k, _ in self._one), np.int64, len(self._one)))
+            self._rows.append(np.array([row for _, row in self._one], np.float64))
+            self._one = []
+
     def _joined(self) -> tuple[np.ndarray, np.ndarray]:
+        self._join_one()
         if len(self._ks) != 1:
             self._ks = [np.concatenate(self._ks)] if self._ks else [np.empty(0, np.int64)]
             self._rows = [np.concatenate(self._rows)] if self._rows else [np.empty((0, self.columns))]
@@ -140,16 +175,14 @@ class SensorGrid:
 
     def first_ns(self) -> int | None:
         """The time of the first grid row not yet taken (None: none)."""
-        if not self._ks or not any(k.size for k in self._ks):
-            return None
         ks, _ = self._joined()
-        return int(ks[0]) * self.period_ns
+        return int(ks[0]) * self.period_ns if ks.size else None
 
     def take(self, start_ns: int, end_ns: int) -> GridRows | None:
         """The rows in ``[start_ns, end_ns)`` (earlier ones are late: dropped), or None when there are none."""
-        if not self._ks:
-            return None
         ks, rows = self._joined()
+        if not ks.size:
+            return None
         times = ks * self.period_ns
         begin = int(np.searchsorted(times, start_ns, side="left"))
         stop = int(np.searchsorted(times, end_ns, side="left"))
@@ -170,5 +203,5 @@ class SensorGrid:
         """Forget every row and the segment (the reset service); the period stays once known."""
         self._new_segment()
         self._waiting, self._estimate = [], []
-        self._ks, self._rows, self._segment_ks = [], [], []
+        self._ks, self._rows, self._segment_ks, self._one = [], [], [], []
         self.frontier_ns = None

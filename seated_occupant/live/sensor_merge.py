@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from seated_occupant.errors import ParameterError
+from seated_occupant.live.grid import BRIDGED_GAP_FACTOR
 from seated_occupant.live.input_stage import InputStage
 from seated_occupant.live.measured_block import MERGE_BLOCK_NS, MeasuredBlock, Sensor, SensorBlock
 from seated_occupant.live.measured_stages import MEASURED_STAGES, MeasuredContext
@@ -47,6 +48,8 @@ if TYPE_CHECKING:
     from seated_occupant.occupant.model import OccupantModel
 
 __all__ = ["SensorChain", "SensorMerge", "turned"]
+
+_NO_VECTOR = (math.nan, math.nan, math.nan)  # a sample without the angular vector its sensor gives
 
 
 def turned(r: np.ndarray, vectors: np.ndarray) -> np.ndarray:
@@ -73,6 +76,7 @@ class SensorChain:
         self.grid: SensorGrid | None = None
         self.rate_hz = settings.metrics_rate_hz
         self.newest_ns: int | None = None  # the newest used stamp
+        self.fed_from_ns = 0  # the first stamp of the last rows fed
         self.last_k: int | None = None  # the last grid index handed to the stages
         if main:
             self._make_grid()
@@ -83,39 +87,55 @@ class SensorChain:
                                derivative_from=3 if self.angular and self.gyro else None)
         return self.grid
 
-    def rows_of(self, admitted: tuple[Admitted, ...]) -> tuple[np.ndarray, np.ndarray, list[int]]:
-        """Admitted samples as stamps, rows (floor frame, angular turned too) and where the stream restarted."""
-        n = len(admitted)
-        stamps = np.fromiter((a.stamp_ns for a in admitted), np.int64, n)
-        width = 6 if self.angular else 3
-        rows = np.empty((n, width))
+    def admit(self, admitted: tuple[Admitted, ...]) -> None:
+        """Samples its input stage admitted, one by one onto the grid (the angular vector turned too)."""
         assert self.input is not None
-        for i, a in enumerate(admitted):
-            rows[i, :3] = (a.x, a.y, a.z)
-            if width == 6:
-                rows[i, 3:] = a.rider if isinstance(a.rider, tuple) else (np.nan,) * 3
-        if width == 6:
-            rows[:, 3:] = turned(self.input.rotation, rows[:, 3:])
-        return stamps, rows, [i for i, a in enumerate(admitted) if a.restart]
+        if not admitted:
+            return
+        self.fed_from_ns = admitted[0].stamp_ns
+        r = self.input.rotation_rows
+        for a in admitted:
+            values: tuple[float, ...] = (a.x, a.y, a.z)
+            if self.angular:
+                v = a.rider if isinstance(a.rider, tuple) else _NO_VECTOR
+                values += tuple(r0 * v[0] + r1 * v[1] + r2 * v[2] for r0, r1, r2 in r)
+            self.feed_one(a.stamp_ns, values, a.restart)
 
-    def feed(self, stamps: np.ndarray, rows: np.ndarray, restarts: list[int]) -> None:
-        """Used rows onto the grid, split where the stream restarts; counts them."""
+    def feed_one(self, stamp: int, values: tuple[float, ...], restart: bool) -> None:
+        """One used row onto the grid (plain floats; the same bits as :meth:`feed`); counts it."""
+        grid = self.grid if self.grid is not None else self._make_grid()
+        newest, st = self.newest_ns, self.status
+        if newest is not None:
+            if restart:
+                self._count_restart(stamp)
+            elif grid.period_ns and stamp - newest > BRIDGED_GAP_FACTOR * grid.period_ns:
+                st.gaps_bridged += 1
+        grid.push_one(stamp, values, restart=restart)
+        self.newest_ns = st.last_stamp_ns = stamp
+        st.used += 1
+        st.grid_rate_hz = grid.rate_hz
+
+    def _count_restart(self, stamp: int) -> None:
+        if self.main or self.newest_ns is None:
+            return  # the main sensor's restarts are the pipeline's counts
+        if stamp > self.newest_ns:
+            self.status.gap_restarts += 1
+        else:
+            self.status.backward_restarts += 1
+
+    def feed(self, stamps: np.ndarray, rows: np.ndarray) -> None:
+        """A run of used rows (each continuing the stream) onto the grid; counts them."""
         if stamps.shape[0] == 0:
             return
         grid = self.grid if self.grid is not None else self._make_grid()
-        cuts = [0, *[i for i in restarts if i > 0], stamps.shape[0]]
-        for k, (a, b) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
-            again = (k > 0 or 0 in restarts)
-            if again and self.newest_ns is not None and not self.main:
-                if int(stamps[a]) > self.newest_ns:
-                    self.status.gap_restarts += 1
-                else:
-                    self.status.backward_restarts += 1
-            grid.push(stamps[a:b], rows[a:b], restart=again)
-            self.newest_ns = int(stamps[b - 1])
         st = self.status
+        self.fed_from_ns = int(stamps[0])
+        if self.newest_ns is not None and grid.period_ns:
+            steps = np.diff(stamps, prepend=self.newest_ns)
+            st.gaps_bridged += int(np.count_nonzero(steps > BRIDGED_GAP_FACTOR * grid.period_ns))
+        grid.push(stamps, rows)
+        self.newest_ns = st.last_stamp_ns = int(stamps[-1])
         st.used += stamps.shape[0]
-        st.last_stamp_ns = self.newest_ns
         st.grid_rate_hz = grid.rate_hz
 
     def passed(self, end_ns: int) -> bool:
@@ -191,12 +211,21 @@ class SensorMerge:
 
     # ---- input ------------------------------------------------------------------------------------------
 
-    def main_rows(self, stamps: np.ndarray, rows: np.ndarray, restart: bool, emissions: list[Emission],
+    def main_rows(self, stamps: np.ndarray, rows: np.ndarray, emissions: list[Emission],
                   events: list[PipelineEvent], produced: list[Snapshot]) -> None:
-        """The main sensor's used samples: stamps (n,) int64, rows (n, 5) x, y, z, head x, head z (floor
-        frame, m/s^2); ``restart``: the first restarts its stream."""
+        """A run of the main sensor's used samples, each continuing its stream: stamps (n,) int64, rows (n, 5)
+        x, y, z, head x, head z (floor frame, m/s^2)."""
         chain = self.chains[self.main]
-        chain.feed(stamps, rows if chain.has_head else rows[:, :3], [0] if restart else [])
+        chain.feed(stamps, rows if chain.has_head else rows[:, :3])
+        self._advance(emissions, events, produced)
+
+    def main_row(self, stamp: int, values: tuple[float, ...], restart: bool, emissions: list[Emission],
+                 events: list[PipelineEvent], produced: list[Snapshot]) -> None:
+        """One used sample of the main sensor: x, y, z, head x, head z (floor frame, m/s^2, more values are
+        ignored); ``restart``: it restarts its stream."""
+        chain = self.chains[self.main]
+        chain.fed_from_ns = stamp
+        chain.feed_one(stamp, values[:5] if chain.has_head else values[:3], restart)
         self._advance(emissions, events, produced)
 
     def take_one(self, chain: SensorChain, stamp: int, accel: tuple[float, float, float],
@@ -211,7 +240,7 @@ class SensorMerge:
         assert chain.input is not None
         admitted = chain.input.take(int(stamp), float(ax), float(ay), float(az), receive_ns, events, angular)
         if admitted:
-            chain.feed(*chain.rows_of(admitted))
+            chain.admit(admitted)
             self._advance(emissions, events, produced)
 
     def take_columns(self, chain: SensorChain, stamps_ns: np.ndarray, accel: np.ndarray,
@@ -247,7 +276,7 @@ class SensorMerge:
             if width == 6:
                 rows[:, 3:] = np.nan if turn is None else turned(chain.input.rotation, turn[i:end])
             chain.input.advance(end - i, int(stamps[end - 1]))
-            chain.feed(stamps[i:end], rows, [])
+            chain.feed(stamps[i:end], rows)
             self._advance(emissions, events, produced)
             i = end
 
@@ -267,7 +296,7 @@ class SensorMerge:
             silent = newest - own > timeout
             if silent != c.status.silent:
                 c.status.silent = silent
-                self._silence_event(c, silent, newest, own, events)
+                self._silence_event(c, silent, own, timeout, events)
         start = self._start_ns
         if start is not None and newest < start:  # every sensor went back: the blocks start again there
             start = self._start_ns = None
@@ -286,18 +315,22 @@ class SensorMerge:
             start = end
         self._start_ns = start
 
-    def _silence_event(self, chain: SensorChain, silent: bool, newest: int, own: int,
+    def _silence_event(self, chain: SensorChain, silent: bool, own: int, timeout: int,
                        events: list[PipelineEvent]) -> None:
+        """The event of a sensor falling silent (stamped when it did: its newest stamp plus the timeout, so the
+        text and stamp do not depend on how the others' samples were chunked) or sending again."""
         name = f"sensor {chain.sensor.value} ({chain.sensor.input_topic})"
         if silent:
             chain.status.silences += 1
+            since = "no sample yet" if chain.newest_ns is None else f"no sample after stamp {own}"
             events.append(PipelineEvent(
-                EventLevel.WARN, f"{name} silent: its newest stamp is {(newest - own) / 1e9:.6g} s behind the "
-                f"newest input (sensor_timeout_s {self.settings.sensor_timeout_s:g} s); its outputs pause, the "
-                "others go on", newest, EventKind.SENSOR_SILENT))
+                EventLevel.WARN, f"{name} silent: {since} for more than sensor_timeout_s "
+                f"({self.settings.sensor_timeout_s:g} s) of the other inputs' stamp time; its outputs pause, the "
+                "others go on", own + timeout, EventKind.SENSOR_SILENT))
         else:
-            events.append(PipelineEvent(EventLevel.INFO, f"{name} sends again at stamp {own}; its outputs go on",
-                                        own, EventKind.SENSOR_BACK))
+            back = chain.fed_from_ns
+            events.append(PipelineEvent(EventLevel.INFO, f"{name} sends again from stamp {back}; its outputs go on",
+                                        back, EventKind.SENSOR_BACK))
 
     def _process(self, start: int, end: int, emissions: list[Emission], events: list[PipelineEvent],
                  produced: list[Snapshot]) -> None:
