@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 from seated_occupant.cli._comfort_spinal import settings_changes, spinal_lines
 from seated_occupant.cli._common import EXIT_USAGE, cell, emit, occupant_argument, to_json
+from seated_occupant.cli._sensor_option import add_sensor_option
 
 if TYPE_CHECKING:
     import argparse
@@ -38,6 +39,7 @@ def add_bag_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("reading a bag (FILE is a rosbag2 folder, .mcap or .db3)")
     group.add_argument("--topic", help="acceleration topic (sensor_msgs/Imu or geometry_msgs/AccelStamped); "
                        "default: the bag's only IMU")
+    add_sensor_option(group)
     group.add_argument("--axes", default="xyz", help="axes of the floor signal to report (default xyz)")
     group.add_argument("--salvage", action="store_true", help="use what can be read from a damaged bag")
     group.add_argument("--occupant", type=occupant_argument, metavar="FILE_OR_NAME",
@@ -105,9 +107,10 @@ def main_bag(args: argparse.Namespace) -> int:
                                                                      running_rms_method=args.running,
                                                                      **settings_changes(args))
         options = {"topic": args.topic, "axes": axes, "salvage": args.salvage,
+                   **({"sensor": [f"{s}={t}" for s, t in args.sensor]} if args.sensor else {}),
                    "exposure_hours": args.exposure_hours, "running": args.running, **settings_changes(args)}
         result = process_bag(args.file, None, ProcessOptions(topic=args.topic, settings=settings,
-                                                             salvage=args.salvage),
+                                                             salvage=args.salvage, sensors=tuple(args.sensor)),
                              provenance={"seated_occupant.version": __version__})
         report = ProcessReport.from_result(result, options=options, tool="comfort")
         if (note := report.sensors_note()) is not None:

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from seated_occupant.cli._common import Parser, file_argument, occupant_argument, path_argument
+from seated_occupant.cli._sensor_option import add_sensor_option
 from seated_occupant.names import namespace_option, topic_option
 
 if TYPE_CHECKING:
@@ -65,6 +66,7 @@ def _parser() -> argparse.ArgumentParser:
                         help="rosbag2 folder (MCAP or sqlite3) or .mcap file")
     parser.add_argument("--out", required=True, type=path_argument, metavar="DIR", help="output folder")
     add_pipeline_options(parser)
+    add_sensor_option(parser)
     parser.add_argument("--force", action="store_true", help="replace an earlier output for a bag; into a folder "
                         "this package did not make, add the new files beside the ones there (none of those is "
                         "deleted or replaced: a name clash is refused)")
@@ -154,7 +156,7 @@ def process_one(bag: str, args: argparse.Namespace, show_progress: bool) -> Proc
     report = process_recording(bag, out_dir=_target(args.out, bag), topic=args.topic, namespace=args.namespace,
                                params=args.param, occupant_file=args.occupant, salvage=args.salvage,
                                plots=not args.no_plots, force=args.force, tool=_PROG,
-                               progress=progress if show_progress else None)
+                               progress=progress if show_progress else None, sensors=args.sensor)
     progress.done()
     return report
 

@@ -11,6 +11,8 @@ API::
         chunk.values                     # (n, 3) float64 x, y, z acceleration, m/s^2, as recorded
         chunk.payloads                   # with payloads=True: the recorded CDR bytes, (n, size) uint8 when
                                          # all have one size, else a list of bytes (None otherwise)
+        chunk.angular                    # with angular=True: (n, 3) the angular vector (ANGULAR_FIELDS: an
+                                         # Imu's angular_velocity rad/s, accel.angular rad/s^2), else None
     reader.problems                      # what salvage skipped (empty when the file was whole)
 
 - Acceleration topics (:data:`ACCELERATION_FIELDS`): ``sensor_msgs/msg/Imu`` (``linear_acceleration``),
@@ -31,7 +33,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from seated_occupant.codec import cdr
-from seated_occupant.codec.acceleration import ACCELERATION_FIELDS, MAX_FRAME_ID, AccelerationDecoder
+from seated_occupant.codec.acceleration import ACCELERATION_FIELDS, ANGULAR_FIELDS, MAX_FRAME_ID, AccelerationDecoder
 from seated_occupant.errors import BagError
 from seated_occupant.io.bag_messages import RawMessage, UnindexedMcap, file_messages, mcap_chunks
 from seated_occupant.io.bag_reader import open_bag
@@ -50,12 +52,14 @@ Payloads = np.ndarray | list[bytes]
 
 class AccelChunk(NamedTuple):
     """Consecutive acceleration samples: header stamps and log times (int64 ns), values (n, 3) m/s^2, and
-    the recorded CDR bytes of each (:data:`Payloads`) when the reader was asked for them (else None)."""
+    the recorded CDR bytes of each (:data:`Payloads`) and the angular vectors (n, 3) when the reader was asked
+    for them (else None)."""
 
     stamps_ns: np.ndarray
     log_times_ns: np.ndarray
     values: np.ndarray
     payloads: Payloads | None = None
+    angular: np.ndarray | None = None
 
 
 def _join_payloads(parts: list[Payloads | None]) -> Payloads | None:
@@ -75,14 +79,17 @@ def _join_payloads(parts: list[Payloads | None]) -> Payloads | None:
 def _join(parts: list[AccelChunk]) -> AccelChunk:
     if len(parts) == 1:
         return parts[0]
+    turns = [p.angular for p in parts if p.angular is not None]
+    angular = np.concatenate(turns) if len(turns) == len(parts) else None
     return AccelChunk(np.concatenate([p.stamps_ns for p in parts]), np.concatenate([p.log_times_ns for p in parts]),
-                      np.concatenate([p.values for p in parts]), _join_payloads([p.payloads for p in parts]))
+                      np.concatenate([p.values for p in parts]), _join_payloads([p.payloads for p in parts]), angular)
 
 
 def _slice(chunk: AccelChunk, start: int, stop: int | None) -> AccelChunk:
     payloads = chunk.payloads
     return AccelChunk(chunk.stamps_ns[start:stop], chunk.log_times_ns[start:stop], chunk.values[start:stop],
-                      None if payloads is None else payloads[start:stop])
+                      None if payloads is None else payloads[start:stop],
+                      None if chunk.angular is None else chunk.angular[start:stop])
 
 
 def _without(chunk: AccelChunk, bad: list[int]) -> AccelChunk:
@@ -96,7 +103,8 @@ def _without(chunk: AccelChunk, bad: list[int]) -> AccelChunk:
         payloads = [p for p, k in zip(payloads, keep.tolist(), strict=True) if k]
     elif payloads is not None:
         payloads = payloads[keep]
-    return AccelChunk(chunk.stamps_ns[keep], chunk.log_times_ns[keep], chunk.values[keep], payloads)
+    return AccelChunk(chunk.stamps_ns[keep], chunk.log_times_ns[keep], chunk.values[keep], payloads,
+                      None if chunk.angular is None else chunk.angular[keep])
 
 
 def _batch_payloads(batch: list[RawMessage]) -> Payloads:
@@ -110,10 +118,11 @@ class AccelerationReader:
 
     ``payloads``: also give each sample's recorded CDR bytes (``AccelChunk.payloads``), taken from the same
     decompressed chunk as the values (an offline processor copies the input topic to its output bag).
+    ``angular``: also the angular vector of each (``AccelChunk.angular``).
     """
 
     def __init__(self, path: str | os.PathLike[str], topic: str, *, chunk_size: int = 10_000,
-                 salvage: bool = False, payloads: bool = False) -> None:
+                 salvage: bool = False, payloads: bool = False, angular: bool = False) -> None:
         self.info = open_bag(path, salvage=salvage)
         self.topic = self.info.topic(topic)
         if self.topic.msgtype not in ACCELERATION_FIELDS:
@@ -125,7 +134,8 @@ class AccelerationReader:
         self.salvage = salvage
         self.payloads = payloads
         self.problems: list[str] = []
-        self._decoder = AccelerationDecoder(self.topic.msgtype)
+        self._decoder = AccelerationDecoder(self.topic.msgtype, angular=angular)
+        self.width = 6 if angular else 3
         self._store = self._decoder.store
         self._undecodable, self._undecodable_line = 0, 0
 
@@ -172,7 +182,7 @@ class AccelerationReader:
 
     def _decode_chunk(self, chunk: ChunkMessages) -> AccelChunk:
         n = chunk.channel.shape[0]
-        stamps, values = np.empty(n, np.int64), np.empty((n, 3))
+        stamps, values = np.empty(n, np.int64), np.empty((n, self.width))
         bad: list[int] = []  # undecodable messages skipped under salvage
         records = chunk.records
         # One fixed layout per (size, frame_id length) of little-endian CDR with a plain header.
@@ -196,7 +206,13 @@ class AccelerationReader:
                 payloads = np.array(chunk.rows(np.arange(n), int(sizes[0])))  # a copy: frees the chunk's buffer
             else:
                 payloads = [chunk.payload(k) for k in range(n)]
-        return _without(AccelChunk(stamps, chunk.log_time.astype(np.int64), values, payloads), bad)
+        return _without(self._chunk(stamps, chunk.log_time.astype(np.int64), values, payloads), bad)
+
+    def _chunk(self, stamps: np.ndarray, log_times: np.ndarray, values: np.ndarray,
+               payloads: Payloads | None) -> AccelChunk:
+        if self.width == 3:
+            return AccelChunk(stamps, log_times, values, payloads)
+        return AccelChunk(stamps, log_times, values[:, :3], payloads, values[:, 3:])
 
     def _one(self, message: RawMessage, k: int, stamps: np.ndarray, values: np.ndarray, bad: list[int]) -> None:
         """Decode message ``k`` with the reference deserializer; under salvage an invalid one is skipped."""
@@ -215,16 +231,19 @@ class AccelerationReader:
             else:
                 self.problems[self._undecodable_line] = line
 
-    def _slow(self, message: RawMessage) -> tuple[int, tuple[float, float, float]]:
+    def _slow(self, message: RawMessage) -> tuple[int, tuple[float, ...]]:
         msg = self._deserialize(message)
-        vec = msg
-        for part in self._decoder.vector.split("."):
-            vec = getattr(vec, part)
-        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, (vec.x, vec.y, vec.z)
+        values: tuple[float, ...] = ()
+        for field in (self._decoder.vector, ANGULAR_FIELDS[self.topic.msgtype])[: self.width // 3]:
+            vec = msg
+            for part in field.split("."):
+                vec = getattr(vec, part)
+            values += (vec.x, vec.y, vec.z)
+        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, values
 
     def _decode(self, batch: list[RawMessage]) -> AccelChunk:
         n = len(batch)
-        stamps, values = np.empty(n, np.int64), np.empty((n, 3))
+        stamps, values = np.empty(n, np.int64), np.empty((n, self.width))
         bad: list[int] = []
         log_times = np.fromiter((m.log_time_ns for m in batch), np.int64, n)
         groups: dict[int, list[int]] = {}
@@ -244,7 +263,7 @@ class AccelerationReader:
                     self._one(batch[k], k, stamps, values, bad)
                 continue
             stamps[rows], values[rows] = decoded
-        return _without(AccelChunk(stamps, log_times, values, _batch_payloads(batch) if self.payloads else None), bad)
+        return _without(self._chunk(stamps, log_times, values, _batch_payloads(batch) if self.payloads else None), bad)
 
     def _deserialize(self, message: RawMessage) -> Any:  # Any: rosbags/mcap objects and decoded messages are untyped
         try:

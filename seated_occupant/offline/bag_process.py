@@ -35,7 +35,6 @@ from seated_occupant.comfort.transmissibility import (
     TransmissibilityEstimate,
 )
 from seated_occupant.errors import BagError, InputSignalError, ParameterError
-from seated_occupant.io.accel_reader import AccelerationReader
 from seated_occupant.io.bag_metadata import QosProfile
 from seated_occupant.io.bag_reader import open_bag
 from seated_occupant.io.bag_writer import BagWriter, TopicSpec
@@ -44,15 +43,20 @@ from seated_occupant.io.occupant_file import load_model, load_occupant
 from seated_occupant.live import topics as T
 from seated_occupant.live.drops import Dropped
 from seated_occupant.live.emission_cdr import EmissionEncoder
+from seated_occupant.live.measured_block import Sensor
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
+from seated_occupant.offline.sensor_topics import LogOrder, choose_sensors, sensor_mapping, with_sensors
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
 
+    from seated_occupant.io.accel_reader import AccelChunk, AccelerationReader
+    from seated_occupant.io.bag_reader import TopicInfo
     from seated_occupant.live.spinal_stage import SpinalResult
+    from seated_occupant.live.status import SensorStatus
 
 __all__ = ["FLOOR_TOPIC", "SENSOR_TOPICS", "ProcessOptions", "ProcessResult", "choose_topic", "live_settings",
            "occupant_provenance", "process_bag", "sensors_not_used"]
@@ -70,13 +74,15 @@ _QOS = {kind: QosProfile(depth=q.depth, reliability=q.reliability, durability=q.
 @dataclass(frozen=True, kw_only=True)
 class ProcessOptions:
     """What ``process_bag`` does: input topic (None: the bag's one acceleration topic), output namespace,
-    pipeline settings (the node's parameters), whether to salvage a damaged bag, chunk size in samples."""
+    pipeline settings (the node's parameters), whether to salvage a damaged bag, chunk size in samples, the
+    extra sensors' topics named by option (:mod:`.sensor_topics`)."""
 
     topic: str | None = None
     namespace: str = ""
     settings: LiveSettings = field(default_factory=LiveSettings)
     salvage: bool = False
     chunk_size: int = 5_000
+    sensors: tuple[tuple[str, str], ...] = ()  # --sensor NAME=TOPIC (the standard topics need none)
 
 
 class _Envelope:
@@ -128,12 +134,15 @@ class ProcessResult:
     claimed: dict[str, Any] = field(default_factory=dict)  # what the bag's metadata says: source, duration, count
     start_ns: int = 0  # the bag start: the time histories' (and the running r.m.s.') time origin
     spinal: SpinalResult | None = None  # the ISO 2631-5 dose at the sensor location (Formula 2's and the stream's)
-    sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present beside the floor, not processed yet
+    sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present beside the ones read, not processed
+    sensors: dict[str, dict[str, Any]] = field(default_factory=dict)  # the extra sensors read: topic, counts
 
 
-def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tuple[str, str]:
+def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False,
+                 exclude: Sequence[str] = ()) -> tuple[str, str]:
     """The acceleration topic to read (given; else the only IMU; else /imu where every IMU topic has a standard
-    sensor name, :data:`FLOOR_TOPIC` and :data:`SENSOR_TOPICS`; else the only one of a supported type)."""
+    sensor name, :data:`FLOOR_TOPIC` and :data:`SENSOR_TOPICS`; else the only one of a supported type), leaving
+    out the topics of ``exclude`` (the other sensors')."""
     info = open_bag(bag, salvage=salvage)
     if topic is not None:
         chosen = info.topic(topic)
@@ -142,8 +151,10 @@ def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tupl
                            f"acceleration (supported: {', '.join(ACCELERATION_FIELDS)})")
         return chosen.name, chosen.msgtype
     # An IMU is what the node reads by default (input_type imu); other acceleration types only when alone.
-    candidates = [t for t in info.topics if t.msgtype == "sensor_msgs/msg/Imu"] or [
-        t for t in info.topics if t.msgtype in ACCELERATION_FIELDS]
+    excluded = {name.lstrip("/") for name in exclude}
+    topics = [t for t in info.topics if t.name.lstrip("/") not in excluded]
+    candidates = [t for t in topics if t.msgtype == "sensor_msgs/msg/Imu"] or [
+        t for t in topics if t.msgtype in ACCELERATION_FIELDS]
     present = ", ".join(f"{t.name} ({t.msgtype})" for t in info.topics) or "none"
     names = {t.name for t in candidates}
     if len(candidates) > 1 and FLOOR_TOPIC in names and names <= {FLOOR_TOPIC, *SENSOR_TOPICS}:
@@ -155,14 +166,15 @@ def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tupl
     return candidates[0].name, candidates[0].msgtype
 
 
-def sensors_not_used(bag: Path, topic: str, *, salvage: bool = False) -> tuple[str, ...]:
+def sensors_not_used(bag: Path, topics: str | Sequence[str], *, salvage: bool = False) -> tuple[str, ...]:
     """The standard sensor topics of ``bag`` (:data:`FLOOR_TOPIC` and :data:`SENSOR_TOPICS`, of an acceleration
-    type) other than ``topic``: measured motion that is present but not processed yet (the run says so, never
-    silently)."""
+    type) other than the ``topics`` read: measured motion that is present but not processed (the run says so,
+    never silently)."""
     info = open_bag(bag, salvage=salvage)
     standard = (FLOOR_TOPIC, *SENSOR_TOPICS)
+    read = {topics} if isinstance(topics, str) else set(topics)
     return tuple(t.name for t in info.topics
-                 if t.name in standard and t.name != topic and t.msgtype in ACCELERATION_FIELDS)
+                 if t.name in standard and t.name not in read and t.msgtype in ACCELERATION_FIELDS)
 
 
 def occupant_provenance(settings: LiveSettings) -> dict[str, str]:
@@ -180,13 +192,20 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     """Run the live pipeline over ``bag`` and write ``output_bag`` (None: no bag, the report data only)."""
     started = time.perf_counter()
     bag = Path(bag)
-    topic, msgtype = choose_topic(bag, options.topic, salvage=options.salvage)
+    floor_topic, explicit = sensor_mapping(options.sensors, options.topic)
+    topic, msgtype = choose_topic(bag, floor_topic, salvage=options.salvage, exclude=tuple(explicit.values()))
     settings = options.settings
     if settings.input_type != ("imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped"):
         settings = settings.replace(input_type="imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped")
-    # The input's recorded bytes go to the output bag unchanged: the reader gives them with the values.
-    reader = AccelerationReader(bag, topic, chunk_size=options.chunk_size, salvage=options.salvage,
-                                payloads=output_bag is not None)
+    chosen = choose_sensors(open_bag(bag, salvage=options.salvage), topic, explicit, settings)
+    settings = with_sensors(settings, chosen)
+    # The inputs' recorded bytes go to the output bag unchanged: the readers give them with the values. With
+    # extra sensors, every topic's samples go in in windows of log time (sensor_topics.LogOrder).
+    order = LogOrder(bag, {Sensor.FLOOR: topic, **{s: t.name for s, t in chosen.items()}},
+                     window_ns=int(settings.sensor_timeout_s * 5e8), salvage=options.salvage,
+                     payloads=output_bag is not None, chunk_size=options.chunk_size)
+    reader = order.readers[Sensor.FLOOR]
+    source = order if chosen else ((Sensor.FLOOR, chunk) for chunk in reader)
     info = reader.info
     pipeline = LivePipeline(settings, model=load_model(settings.occupant_file or None) if settings.model_driven
                             else None, keep_records=True)  # the spinal dose's Formula 2 beside the stream's
@@ -204,14 +223,17 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     writer = BagWriter(output_bag, custom_data=provenance) if output_bag is not None else None
     with writer if writer is not None else contextlib.nullcontext():
         if writer is not None:
-            writer.add_topic(TopicSpec(topic, msgtype, offered_qos=tuple(QosProfile.from_dict(q)
-                                                                         for q in reader.topic.offered_qos)
-                                       or (QosProfile(),)))
+            for read in order.readers.values():
+                writer.add_topic(TopicSpec(read.topic.name, read.topic.msgtype, offered_qos=tuple(
+                    QosProfile.from_dict(q) for q in read.topic.offered_qos) or (QosProfile(),)))
             for spec in pipeline.topics:
                 if spec.name != T.DIAGNOSTICS.name:
                     writer.add_topic(TopicSpec(encoder.topic_name(spec.name), spec.ros_type,
                                                offered_qos=(_QOS[spec.qos],)))
-        for chunk in reader:
+        for sensor, chunk in source:
+            if sensor is not Sensor.FLOOR:
+                _push_sensor(pipeline, sensor, chunk, chosen[sensor], encoder, writer, written)
+                continue
             out = pipeline.push_columns(chunk.stamps_ns, chunk.values, receive_ns=chunk.log_times_ns)
             if writer is not None:
                 batch = encoder.encode_blocks(out.blocks)
@@ -260,13 +282,37 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         bag=bag, topic=topic, msgtype=msgtype, output_bag=output_bag, settings=settings,
         occupant=occupant_provenance(settings), status=pipeline.status, metrics=metrics,
         samples=samples, duration_s=duration, sample_rate_hz=pipeline.status.grid_rate_hz,
-        elapsed_s=time.perf_counter() - started, problems=list(reader.problems), messages_written=written,
+        elapsed_s=time.perf_counter() - started, problems=order.problems, messages_written=written,
         envelopes={k: v.as_arrays() for k, v in envelopes.items()},
         running_rms={k: ((np.asarray(s, np.int64) - info.start_ns) * 1e-9, np.asarray(v)) for k, (s, v) in
                      series.items()},
         sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
         linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns, spinal=pipeline.spinal_dose(),
-        sensors_not_used=sensors_not_used(bag, topic, salvage=options.salvage))
+        sensors_not_used=sensors_not_used(bag, (topic, *(t.name for t in chosen.values())), salvage=options.salvage),
+        sensors={s.value: _sensor_read(t, order.readers[s], pipeline.status.sensors[s]) for s, t in chosen.items()})
+
+
+def _push_sensor(pipeline: LivePipeline, sensor: Sensor, chunk: AccelChunk, topic: TopicInfo,
+                 encoder: EmissionEncoder, writer: BagWriter | None, written: dict[str, int]) -> None:
+    """An extra sensor's samples through the pipeline (the node's call), its bytes and outputs to the bag."""
+    gyro = topic.msgtype == "sensor_msgs/msg/Imu"  # its angular_velocity; an accel message's angular as is
+    out = pipeline.push_sensor_columns(sensor, chunk.stamps_ns, chunk.values, receive_ns=chunk.log_times_ns,
+                                       angular_velocity=chunk.angular if gyro else None,
+                                       angular_accel=None if gyro else chunk.angular)
+    if writer is None:
+        return
+    batch = encoder.encode(out.emissions)
+    assert chunk.payloads is not None
+    batch[topic.name] = (chunk.log_times_ns, chunk.payloads)
+    writer.write_batch(batch)
+    for name, (stamps, _) in batch.items():
+        written[name] = written.get(name, 0) + len(stamps)
+
+
+def _sensor_read(topic: TopicInfo, reader: AccelerationReader, status: SensorStatus) -> dict[str, Any]:
+    """What the report says of one extra sensor: its topic and type, and its input counts and grid rate."""
+    return {"topic": topic.name, "type": topic.msgtype, "messages": reader.topic.message_count,
+            "grid_rate_hz": status.grid_rate_hz, "input": status.counts()}
 
 
 # Any: the pipeline's status record; JSON-ready metrics

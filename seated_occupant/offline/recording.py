@@ -26,7 +26,8 @@ __all__ = ["process_recording"]
 def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: str | None = None,
                       namespace: str = "", params: Sequence[str] = (), occupant_file: str | Path | None = None,
                       salvage: bool = False, write_bag: bool = True, plots: bool = True, force: bool = False,
-                      tool: str = "process", progress: Callable[[float, float], None] | None = None) -> ProcessReport:
+                      tool: str = "process", progress: Callable[[float, float], None] | None = None,
+                      sensors: Sequence[tuple[str, str]] = ()) -> ProcessReport:
     """Run ``process`` on one recording and return its report (what report.json holds).
 
     ``out_dir``: the recording's output folder (``outputs/`` bag, ``report.json``, plots), an
@@ -36,7 +37,8 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
     with ``force`` gets the new files beside the user's, none of theirs deleted. None: nothing is
     written, the report only. ``write_bag`` / ``plots``: leave out the output bag or the plots.
     ``params``, ``occupant_file``: the node parameters (``NAME=VALUE``) and occupant file; ``progress`` is
-    called with (seconds done, seconds in the bag).
+    called with (seconds done, seconds in the bag); ``sensors``: the extra sensors' topics named by option
+    (``--sensor NAME=TOPIC``; the standard topics need none).
     """
     from seated_occupant import __version__
     from seated_occupant.io.outdir import OutputFolder
@@ -45,10 +47,12 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
 
     settings = live_settings(params, occupant_file=occupant_file)
     options = {"topic": topic, "namespace": namespace, "param": list(params),
-               "occupant": None if occupant_file is None else str(occupant_file), "salvage": salvage}
+               "occupant": None if occupant_file is None else str(occupant_file), "salvage": salvage,
+               **({"sensor": [f"{s}={t}" for s, t in sensors]} if sensors else {})}
     provenance = {"seated_occupant.tool": tool, "seated_occupant.input": str(Path(bag).resolve()),
                   "seated_occupant.options": json.dumps(options), "seated_occupant.version": __version__}
-    process_options = ProcessOptions(topic=topic, namespace=namespace, settings=settings, salvage=salvage)
+    process_options = ProcessOptions(topic=topic, namespace=namespace, settings=settings, salvage=salvage,
+                                     sensors=tuple(sensors))
     report_progress: Callable[[float], None] | None = None
     if progress is not None:
         info = open_bag(bag, salvage=salvage)

@@ -12,8 +12,9 @@ the sensor location the ISO 2631-5 ``spinal_dose``, :mod:`.spinal_report`);
 ``sth_peak`` (the live STH's last window); ``messages_written`` (per output topic); ``provenance`` (package
 version, occupant file, its SHA-256 and name, the pipeline settings, the command's options, the input
 file, the tool); then ``sth_peak_whole_record`` (H1 over the whole record) or ``sth_whole_record_missing``
-(why there is none), ``plots`` where they were drawn, and ``sensors_not_used`` where the bag holds standard
-sensor topics beside the floor (``/seat_imu``, ...) that are not processed yet.
+(why there is none), ``plots`` where they were drawn, ``sensors`` (per extra sensor read: its topic and
+type, messages, grid rate and input counts) and ``sensors_not_used`` where the bag holds standard sensor
+topics (``/seat_imu``, ...) that were not read (a floor other than ``/imu``).
 
 The STH peak of a recording is one rule (:meth:`ProcessReport.sth_peak`): the whole-record estimate's,
 where there is one, else the live estimate's last window. Building a report from a run
@@ -50,8 +51,8 @@ __all__ = ["BagClaims", "LiveSthPeak", "OccupantProvenance", "ProcessReport", "P
 _LOCATIONS = {"floor": "SEAT_FLOOR", "seat": "SEAT_SURFACE", "head": "OCCUPANT_HEAD", "trunk": "OCCUPANT_TRUNK"}
 _CLAIMS_NOTE = ("what the bag's own description lists for the topic (messages) and the bag (duration); samples and "
                 "duration_s are what was read")
-SENSORS_NOT_USED_NOTE = ("present in the bag beside the floor topic, not processed yet: the measured-motion outputs "
-                         "(seat, backrest, feet, measured head) come in a later version")
+SENSORS_NOT_USED_NOTE = ("standard sensor topics present in the bag but not read: the floor is another topic than "
+                         "/imu; name them with --sensor NAME=TOPIC to read them")
 _INPUT_HANDLING = ("as the occupant node (live.input_stage): non-finite and out-of-range samples and stamps that do "
                    "not continue the stream are dropped and counted; gaps up to max_gap_s are bridged; "
                    "stream_restart_samples samples that continue each other after a longer gap or back in time "
@@ -197,7 +198,8 @@ class ProcessReport:
     whole_record_sth_missing: str | None = None  # why there is no whole-record STH peak
     plots: tuple[str, ...] | None = None
     recording_metadata: RecordingMetadata | None = None  # added by the fleet; not in report.json
-    sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present but not processed yet
+    sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present but not processed
+    sensors: Mapping[str, JsonValue] = dataclasses.field(default_factory=dict)  # the extra sensors read
 
     def sth_peak(self) -> SthPeak | None:
         """The recording's STH peak: the whole-record estimate's where there is one (every segment of the
@@ -219,12 +221,15 @@ class ProcessReport:
         return self.locations.get(self.sensor)
 
     def sensors_note(self) -> str | None:
-        """One line saying which topic was read and which standard sensors were not (None where none)."""
-        if not self.sensors_not_used:
+        """One line saying which topics were read as which sensor, and which standard sensor topics were not
+        (None where the bag holds no more than the one read)."""
+        if not self.sensors_not_used and not self.sensors:
             return None
         floor = " (the floor)" if self.topic == "/imu" else ""
-        return (f"{self.file}: read {self.topic}{floor}; sensors present but not processed yet: "
-                f"{', '.join(self.sensors_not_used)}")
+        read = [f"{entry['topic']} ({name})" for name, entry in self.sensors.items() if isinstance(entry, dict)]
+        line = f"{self.file}: read {self.topic}{floor}" + "".join(f", {r}" for r in read)
+        unused = ", ".join(self.sensors_not_used)
+        return line + (f"; sensors present but not processed: {unused}" if unused else "")
 
     def total_value(self) -> float | None:
         """The sensor location's ISO 2631-1 total value a_v (m/s^2), or None where it has none."""
@@ -254,6 +259,8 @@ class ProcessReport:
             out["sth_whole_record_missing"] = self.whole_record_sth_missing
         if self.plots is not None:
             out["plots"] = list(self.plots)
+        if self.sensors:
+            out["sensors"] = dict(self.sensors)
         if self.sensors_not_used:
             out["sensors_not_used"] = {"topics": list(self.sensors_not_used), "note": SENSORS_NOT_USED_NOTE}
         if self.recording_metadata is not None:
@@ -302,6 +309,7 @@ class ProcessReport:
             whole_record_sth_missing=top.text("sth_whole_record_missing"),
             plots=top.texts("plots") if top.has("plots") else None,
             sensors_not_used=unused.texts("topics") if (unused := top.child("sensors_not_used")) is not None else (),
+            sensors=top.document("sensors"),
             recording_metadata=None if metadata is None else RecordingMetadata(metadata.text("road_class"),
                                                                                metadata.number("speed_mps")))
 
@@ -366,7 +374,7 @@ class ProcessReport:
                                   settings=dataclasses.asdict(result.settings), options=options,
                                   input_file=str(result.bag.resolve()), tool=tool),
             whole_record_sth=whole, whole_record_sth_missing=missing, plots=plots,
-            sensors_not_used=result.sensors_not_used)
+            sensors_not_used=result.sensors_not_used, sensors=dict(result.sensors))
 
 
 def _provenance(block: Reader | None) -> Provenance | None:

@@ -134,23 +134,35 @@ def test_bad_sensor_options_exit_2_with_one_line(tmp_path: Path, capsys: pytest.
     assert not out.exists()
 
 
-def test_process_and_comfort_pick_the_floor_and_name_the_others(bag: Path, tmp_path: Path,
-                                                                capsys: pytest.CaptureFixture[str]) -> None:
+def test_process_and_comfort_read_every_standard_sensor_topic_without_options(bag: Path, tmp_path: Path,
+                                                                           capsys: pytest.CaptureFixture[str]) -> None:
     from seated_occupant.cli import comfort, process
 
-    others = "/seat_imu, /backrest_imu, /feet_imu, /head_imu"
+    read = "/imu (the floor), /seat_imu (seat), /backrest_imu (backrest), /feet_imu (feet), /head_imu (head)"
     assert process.main([str(bag), "--out", str(tmp_path / "out"), "--no-plots"]) == 0
     err = capsys.readouterr().err
-    assert f"read /imu (the floor); sensors present but not processed yet: {others}" in err
+    assert f"read {read}" in err and "not processed" not in err
     report = json.loads(next((tmp_path / "out").rglob("report.json")).read_text())
-    assert report["topic"] == "/imu" and report["sensors_not_used"]["topics"] == others.split(", ")
+    assert report["topic"] == "/imu" and "sensors_not_used" not in report
+    assert {name: entry["topic"] for name, entry in report["sensors"].items()} == {
+        s: f"/{s}_imu" for s in SENSORS}
+    for name, entry in report["sensors"].items():
+        rate = 200.0 if name == "head" else 1000.0
+        assert entry["input"]["used"] == entry["messages"] == round(DURATION_S * rate) and entry["grid_rate_hz"] == rate
+    written = report["messages_written"]
+    assert all(written[f"/{s}_imu"] == report["sensors"][s]["messages"] for s in SENSORS)  # copied to the bag
     assert comfort.main([str(bag), "--json"]) == 0
     captured = capsys.readouterr()
-    assert json.loads(captured.out)["sensors_not_used"]["topics"] == others.split(", ")
-    assert f"comfort: {bag}: read /imu (the floor); sensors present but not processed yet: {others}" in captured.err
+    assert sorted(json.loads(captured.out)["sensors"]) == sorted(SENSORS)
+    assert f"comfort: {bag}: read {read}" in captured.err
+    # A floor of another topic reads no standard sensor unless named; the rest are listed, never silently.
     assert comfort.main([str(bag), "--topic", "/head_imu", "--json"]) == 0
     err = capsys.readouterr().err
-    assert "read /head_imu; sensors present but not processed yet: /imu, /seat_imu, /backrest_imu, /feet_imu" in err
+    assert "read /head_imu; sensors present but not processed: /imu, /seat_imu, /backrest_imu, /feet_imu" in err
+    assert comfort.main([str(bag), "--topic", "/head_imu", "--sensor", "seat=/imu", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["sensors"]["seat"]["topic"] == "/imu"
+    assert "read /head_imu, /imu (seat); sensors present but not processed: /seat_imu" in captured.err
 
 
 def test_unrecognised_topics_stay_refused(bag: Path, tmp_path: Path) -> None:
