@@ -37,14 +37,13 @@ from seated_occupant.codec.acceleration import ACCELERATION_FIELDS, ANGULAR_FIEL
 from seated_occupant.errors import BagError
 from seated_occupant.io.bag_messages import RawMessage, UnindexedMcap, file_messages, mcap_chunks
 from seated_occupant.io.bag_reader import open_bag
+from seated_occupant.io.mcap_index import ChunkMessages
 
 if TYPE_CHECKING:
     import os
-    from collections.abc import Iterator
+    from collections.abc import Iterator, Sequence
 
-    from seated_occupant.io.mcap_index import ChunkMessages
-
-__all__ = ["ACCELERATION_FIELDS", "AccelChunk", "AccelerationReader", "Payloads"]
+__all__ = ["ACCELERATION_FIELDS", "AccelChunk", "AccelerationReader", "Payloads", "read_together"]
 
 Payloads = np.ndarray | list[bytes]
 """Serialized messages: an (n, size) uint8 array when all have one size, else a list of bytes."""
@@ -162,7 +161,7 @@ class AccelerationReader:
                 try:
                     for _, chunk in mcap_chunks(file, wanted, salvage=self.salvage, problems=self.problems):
                         if chunk.channel.shape[0]:
-                            yield self._decode_chunk(chunk)
+                            yield self.decode_chunk(chunk)
                     continue
                 except UnindexedMcap:
                     pass  # valid but without chunk indexes: streamed below
@@ -175,12 +174,13 @@ class AccelerationReader:
             for message in messages:
                 batch.append(message)
                 if len(batch) >= 10_000:
-                    yield self._decode(batch)
+                    yield self.decode_messages(batch)
                     batch = []
             if batch:
-                yield self._decode(batch)
+                yield self.decode_messages(batch)
 
-    def _decode_chunk(self, chunk: ChunkMessages) -> AccelChunk:
+    def decode_chunk(self, chunk: ChunkMessages) -> AccelChunk:
+        """The samples of the messages of ``chunk`` (all of this reader's topic)."""
         n = chunk.channel.shape[0]
         stamps, values = np.empty(n, np.int64), np.empty((n, self.width))
         bad: list[int] = []  # undecodable messages skipped under salvage
@@ -241,7 +241,8 @@ class AccelerationReader:
             values += (vec.x, vec.y, vec.z)
         return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, values
 
-    def _decode(self, batch: list[RawMessage]) -> AccelChunk:
+    def decode_messages(self, batch: list[RawMessage]) -> AccelChunk:
+        """The samples of ``batch`` (messages of this reader's topic)."""
         n = len(batch)
         stamps, values = np.empty(n, np.int64), np.empty((n, self.width))
         bad: list[int] = []
@@ -271,3 +272,42 @@ class AccelerationReader:
         except Exception as exc:  # noqa: BLE001 - rosbags raises several types for malformed bytes
             raise BagError(f"{self.info.path}: topic {self.topic.name}: message at log time {message.log_time_ns} ns "
                            f"is not a valid {self.topic.msgtype} ({type(exc).__name__}: {exc})") from None
+
+
+def read_together(readers: Sequence[AccelerationReader]) -> Iterator[dict[str, AccelChunk]]:
+    """Several topics of one bag (a reader each, of the same bag) in one pass: per MCAP chunk, each topic's
+    samples in it (by topic name), so a chunk that holds them all is decompressed once, not once per topic.
+    A file that is not indexed MCAP is read topic by topic (each topic's whole file, in turn)."""
+    info = readers[0].info
+    problems = readers[0].problems
+    wanted = {reader.topic.name for reader in readers}
+    types = {t.name: t.msgtype for t in info.topics}
+    for file in info.files:
+        if info.storage == "mcap":
+            try:
+                for names, chunk in mcap_chunks(file, wanted, salvage=readers[0].salvage, problems=problems):
+                    out = {}
+                    for reader in readers:
+                        ids = [cid for cid, (topic, _) in names.items() if topic == reader.topic.name]
+                        mask = np.isin(chunk.channel, ids)
+                        if mask.any():
+                            out[reader.topic.name] = reader.decode_chunk(ChunkMessages(
+                                chunk.records, chunk.channel[mask], chunk.log_time[mask], chunk.start[mask],
+                                chunk.size[mask]))
+                    yield out
+                continue
+            except UnindexedMcap:
+                pass  # valid but without chunk indexes: streamed below, topic by topic
+            except BagError:
+                if not readers[0].salvage:
+                    raise  # (with salvage, a file without a readable summary is streamed below)
+        for reader in readers:
+            batch: list[RawMessage] = []
+            for message in file_messages(file, info.storage, {reader.topic.name}, types, salvage=reader.salvage,
+                                         problems=reader.problems):
+                batch.append(message)
+                if len(batch) >= 10_000:
+                    yield {reader.topic.name: reader.decode_messages(batch)}
+                    batch = []
+            if batch:
+                yield {reader.topic.name: reader.decode_messages(batch)}

@@ -417,8 +417,8 @@ class LivePipeline(SensorInputs):
             if grid is not None:
                 grid.release(float(t[end - 1]))
             emissions: list[Emission] = []
-            if self._merge is not None:
-                self._merge.main_rows(stamps[start:end], values[start:end, :5], emissions, events, sink.snapshots)
+            if self._merge is not None and start == 0:  # the whole run at once: the blocks do not depend on it
+                self._merge.main_rows(stamps, values[:, :5], emissions, events, sink.snapshots)
             due_now = self._schedules.due(st.last_stamp_ns, self.settings)
             if due_now:
                 self._run(self._stages.due(due_now), st.last_stamp_ns, emissions, events, sink.snapshots)

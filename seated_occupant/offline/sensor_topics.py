@@ -13,13 +13,14 @@ up to ``sensor_timeout_s`` of stamp time for a late sensor, so the window is hal
 
 from __future__ import annotations
 
+from collections import deque
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from seated_occupant.codec.acceleration import ACCELERATION_FIELDS
 from seated_occupant.errors import BagError, ParameterError
-from seated_occupant.io.accel_reader import AccelChunk, AccelerationReader
+from seated_occupant.io.accel_reader import AccelChunk, AccelerationReader, read_together
 from seated_occupant.live.measured_block import Sensor
 
 if TYPE_CHECKING:
@@ -113,14 +114,28 @@ class LogOrder:
         return [line for reader in self.readers.values() for line in reader.problems]
 
     def __iter__(self) -> Iterator[tuple[Sensor, AccelChunk]]:
-        sources = {sensor: iter(reader) for sensor, reader in self.readers.items()}
-        held: dict[Sensor, AccelChunk | None] = {sensor: next(it, None) for sensor, it in sources.items()}
+        queues: dict[Sensor, deque[AccelChunk]] = {sensor: deque() for sensor in self.readers}
+        names = {reader.topic.name: sensor for sensor, reader in self.readers.items()}
+        parts = read_together(list(self.readers.values()))  # each MCAP chunk decompressed once
+
+        def pull(sensor: Sensor) -> AccelChunk | None:
+            queue = queues[sensor]
+            while not queue:
+                part = next(parts, None)
+                if part is None:
+                    return None
+                for name, chunk in part.items():
+                    if chunk.stamps_ns.shape[0]:
+                        queues[names[name]].append(chunk)
+            return queue.popleft()
+
+        held = {sensor: pull(sensor) for sensor in self.readers}
         while True:
             firsts = [int(c.log_times_ns.min()) for c in held.values() if c is not None]
             if not firsts:
                 return
             end = min(firsts) // self.window_ns * self.window_ns + self.window_ns
-            for sensor, it in sources.items():
+            for sensor in self.readers:
                 while (chunk := held[sensor]) is not None:
                     late = np.flatnonzero(chunk.log_times_ns >= end)
                     cut = int(late[0]) if late.size else chunk.stamps_ns.shape[0]
@@ -129,7 +144,7 @@ class LogOrder:
                     if cut < chunk.stamps_ns.shape[0]:
                         held[sensor] = _part(chunk, cut, None)
                         break
-                    held[sensor] = next(it, None)
+                    held[sensor] = pull(sensor)
 
 
 def _part(chunk: AccelChunk, start: int, stop: int | None) -> AccelChunk:

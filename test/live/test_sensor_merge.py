@@ -279,3 +279,21 @@ def test_measured_stages_are_read_on_the_metrics_schedule_and_start_again_at_a_r
     assert gyro is not None
     pipeline.push_sensor_columns(sensor, stamps, accel, angular_velocity=gyro)
     assert len(Recorder.built[-1].blocks) >= 25
+
+
+def test_a_replay_that_loops_starts_the_blocks_again_and_each_sensor_restarted() -> None:
+    floor, seat = _stream(1000.0, 2.0, seed=1), _stream(500.0, 2.0, seed=2)
+    looped: list[Stream] = [(Sensor.FLOOR, np.concatenate([floor[0]] * 2), np.concatenate([floor[1]] * 2), None),
+                            (Sensor.SEAT, np.concatenate([seat[0]] * 2), np.concatenate([seat[1]] * 2), None)]
+    # Log order of the replay: the second pass comes 2 s after the first.
+    order = sorted(((k // (len(s[1]) // 2)) * 2_000_000_000 + int(s[1][k]), i, k)
+                   for i, s in enumerate(looped) for k in range(len(s[1])))
+    pipeline, _ = _run(looped, [(i, k) for _, i, k in order], settings=LiveSettings(seat_input_type="imu"))
+    blocks = Recorder.built[-1].blocks
+    # Each pass gives the blocks up to the last one every sensor passed (1.8 to 1.9 s), the second from 0 again.
+    assert [b.start_ns - T0 for b in blocks] == [k * MERGE_BLOCK_NS for k in range(19)] * 2
+    assert [Sensor.SEAT in b.sensors and b.sensors[Sensor.SEAT].restarted for b in blocks] == [False] * 19 + [
+        True] + [False] * 18
+    assert blocks[19].sensors[Sensor.FLOOR].restarted
+    assert pipeline.status.sensors[Sensor.SEAT].backward_restarts == 1
+    assert pipeline.status.backward_restarts == 1
