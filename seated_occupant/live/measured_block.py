@@ -21,7 +21,9 @@ depend on when a sensor started or on arrival order. A block is processed once e
 silent has passed its end; a sensor is *silent* when the newest stamp of any sensor is more than
 ``sensor_timeout_s`` ahead of its own newest stamp. Live and offline therefore give the same blocks whatever
 the arrival order, as long as no sensor arrives more than ``sensor_timeout_s`` behind the others. A silent
-sensor is absent from the blocks (its stages pause, diagnostics WARN naming it) until it sends again.
+sensor is absent from the blocks after the one holding its last rows (its stages pause, diagnostics WARN
+naming it) until it sends again; that block keeps the rows it has, so that it does not depend on whether
+the sensor was late or silent when the block was cut.
 
 **The stages** (:data:`seated_occupant.live.stages.STAGES`, schedule ``MEASURED``) get each processed block
 through :meth:`MeasuredStage.push_block` and are read on the metrics schedule like the floor's stages.
