@@ -21,7 +21,9 @@ depend on when a sensor started or on arrival order. A block is processed once e
 silent has passed its end; a sensor is *silent* when the newest stamp of any sensor is more than
 ``sensor_timeout_s`` ahead of its own newest stamp. Live and offline therefore give the same blocks whatever
 the arrival order, as long as no sensor arrives more than ``sensor_timeout_s`` behind the others. A silent
-sensor is absent from the blocks (its stages pause, diagnostics WARN naming it) until it sends again.
+sensor is absent from the blocks after the one holding its last rows (its stages pause, diagnostics WARN
+naming it) until it sends again; that block keeps the rows it has, so that it does not depend on whether
+the sensor was late or silent when the block was cut.
 
 **The stages** (:data:`seated_occupant.live.stages.STAGES`, schedule ``MEASURED``) get each processed block
 through :meth:`MeasuredStage.push_block` and are read on the metrics schedule like the floor's stages.
@@ -30,10 +32,9 @@ through :meth:`MeasuredStage.push_block` and are read on the metrics schedule li
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
 from typing import TYPE_CHECKING, Protocol
 
-from seated_occupant.comfort.locations import MeasurementLocation
+from seated_occupant.live.sensors import Sensor
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
@@ -48,40 +49,6 @@ __all__ = ["MERGE_BLOCK_NS", "MeasuredBlock", "MeasuredStage", "Sensor", "Sensor
 #: The merge's block length on stamp time (ns): 0.1 s, the default metrics period, so the measured outputs
 #: lag the newest sample by at most one block (plus ``sensor_timeout_s`` while a sensor is late).
 MERGE_BLOCK_NS = 100_000_000
-
-
-class Sensor(str, Enum):
-    """An instrumented point: its value is the parameter prefix (``seat_imu_topic`` ...)."""
-
-    FLOOR = "floor"
-    SEAT = "seat"
-    BACKREST = "backrest"
-    FEET = "feet"
-    HEAD = "head"
-
-    @property
-    def input_topic(self) -> str:
-        """The default (relative, remappable) input topic: ``imu`` for the floor, ``<name>_imu`` else."""
-        return "imu" if self is Sensor.FLOOR else f"{self.value}_imu"
-
-    @property
-    def location_name(self) -> str:
-        """The topic prefix under ``comfort/``: ``head_measured`` for the head (``head`` is the model's)."""
-        return "head_measured" if self is Sensor.HEAD else self.value
-
-    @property
-    def location(self) -> MeasurementLocation:
-        """The ISO 2631-1 location whose weightings and factors apply."""
-        return _LOCATIONS[self]
-
-
-_LOCATIONS = {
-    Sensor.FLOOR: MeasurementLocation.SEAT_FLOOR,
-    Sensor.SEAT: MeasurementLocation.SEAT_SURFACE,
-    Sensor.BACKREST: MeasurementLocation.BACKREST,
-    Sensor.FEET: MeasurementLocation.FEET,
-    Sensor.HEAD: MeasurementLocation.OCCUPANT_HEAD,
-}
 
 
 @dataclass(frozen=True)
