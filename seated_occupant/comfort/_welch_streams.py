@@ -294,6 +294,10 @@ class RecordTransmissibility(_ChunkedEstimator):
                 total += part.sum(axis=0)
             self._n_averages += completed
 
+    def restart(self) -> None:
+        """The stream was interrupted: drop the incomplete segment; the completed segments' sums stay."""
+        self._segments.reset()
+
     def estimate(self) -> TransmissibilityEstimate | None:
         """The estimate over every completed segment; None below ``settings.min_averages`` segments."""
         if self._n_averages < self._settings.min_averages:

@@ -222,7 +222,8 @@ class ComfortStage:
             out[location] = LocationMetrics(rms_v, running_v, mtvv_v, vdv_v, crest_v, msdv_v, exposure_s=exposure)
         return out
 
-    def exposure(self, sensor: LocationMetrics, daily_exposure_h: float) -> Exposure:
+    @staticmethod
+    def exposure(sensor: LocationMetrics, daily_exposure_h: float) -> Exposure:
         """The health method's exposure of the sensor location's metrics."""
         total = math.sqrt(sum(v * v for v in sensor.rms))
         k_rms = max(k * rms for k, rms in zip(_HEALTH_K_XYZ, sensor.rms, strict=True))

@@ -13,13 +13,19 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, NamedTuple, Union
 
+from seated_occupant.live.measured_snapshots import (
+    MeasuredComfortSnapshot,
+    MeasuredSeatSnapshot,
+    MeasuredTransferSnapshot,
+)
+from seated_occupant.live.snapshot_values import Exposure, LocationMetrics, SthPeak
+
 if TYPE_CHECKING:
     from collections.abc import Mapping
 
     import numpy as np
 
     from seated_occupant.comfort.assessment import CautionZone, ComfortReaction, ExposureZone
-    from seated_occupant.comfort.metrics import AxisMetrics
     from seated_occupant.comfort.spinal_dose import SpinalDose
     from seated_occupant.comfort.transmissibility import WindowedEstimate
 
@@ -56,34 +62,6 @@ class LinearSth(NamedTuple):
     curve: np.ndarray
 
 
-class LocationMetrics(NamedTuple):
-    """Per-axis (x, y, z) metrics of one location; ``y`` is 0 for the planar occupant locations."""
-
-    rms: tuple[float, float, float]
-    running_rms: tuple[float, float, float]
-    mtvv: tuple[float, float, float]
-    vdv: tuple[float, float, float]
-    crest_factor: tuple[float, float, float]
-    msdv: tuple[float, float, float]
-    exposure_s: float
-    #: The ISO 2631-1 metrics of each axis over the covered time (x, y, z or x, z; the location's weightings),
-    #: for :func:`seated_occupant.comfort.assessment.assess_metrics`; empty where not measured.
-    axes: Mapping[str, AxisMetrics] = {}  # never mutated; a plain dict pickles (worker processes)
-    #: The vertical axis with Wf (MSDV) at the sensor location; None at head and trunk.
-    motion_sickness: AxisMetrics | None = None
-
-
-class Exposure(NamedTuple):
-    """The health method at the sensor location: a_v (root sum of squares of the axes' a_w), the largest
-    k-weighted a_w (k 1.4, 1.4, 1), A(8) over the covered time and projected to ``daily_exposure_h``."""
-
-    total_value: float
-    k_rms: float
-    a8_so_far: float
-    a8_daily: float
-    daily_exposure_h: float
-
-
 class Bands(NamedTuple):
     """The comfort band and health zones held (with hysteresis): the ISO 2631-1 comfort reactions of a_v,
     the EU 2002/44/EC zone of A(8) and the ISO 2631-1 Annex B caution zone of the k-weighted a_w."""
@@ -118,15 +96,6 @@ class SpinalSnapshot(NamedTuple):
     dose: SpinalDose
 
 
-class SthPeak(NamedTuple):
-    """The live STH peak: frequency (Hz) and gain of the largest |H1| over the coherent, excited bins of the
-    band, and the mean coherence over the band (what ``occupant/sth/peak`` carries)."""
-
-    frequency_hz: float
-    gain: float
-    mean_coherence: float
-
-
 class SthSnapshot(NamedTuple):
     """The live STH every ``sth_update_s``: the sliding-window estimate, the published ``curve`` (4, k) rows
     frequency_hz, gain, phase_rad, coherence over the finite bins up to ``sth_band_high_hz``, and the
@@ -150,4 +119,5 @@ class PostureSnapshot(NamedTuple):
 
 
 Snapshot = Union[OccupantSample, OccupantRows, LinearSth, ComfortSnapshot, SpinalSnapshot, SthSnapshot,  # noqa: UP007
-                 PostureSnapshot]
+                 PostureSnapshot,
+                 MeasuredComfortSnapshot, MeasuredSeatSnapshot, MeasuredTransferSnapshot]  # the measured stages
