@@ -58,3 +58,5 @@
     spinal_exposure_years: 20
     # Annex C N: exposure days per year [days]; [1, 366]; run-time
     spinal_days_per_year: 120
+    # field SEAT: an axis whose floor a_w is below this gives no SEAT (NaN on comfort/seat/seat_factor), not a ratio over sensor noise [m/s^2]; [0, 10]
+    seat_min_floor_rms_mps2: 0.05

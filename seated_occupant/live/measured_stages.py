@@ -10,10 +10,19 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, NamedTuple
 
+from seated_occupant.live.measured_block import Sensor
+from seated_occupant.live.measured_comfort_stage import MeasuredComfortStage
+from seated_occupant.live.measured_pair_stages import MeasuredTransferStage, SeatFactorStage
+from seated_occupant.live.measured_snapshots import (
+    MeasuredComfortSnapshot,
+    MeasuredSeatSnapshot,
+    MeasuredTransferSnapshot,
+)
+
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-    from seated_occupant.live.measured_block import MeasuredStage, Sensor
+    from seated_occupant.live.measured_block import MeasuredStage
     from seated_occupant.live.parameters import LiveSettings
     from seated_occupant.occupant.model import OccupantModel
 
@@ -46,5 +55,25 @@ class MeasuredStageSpec(NamedTuple):
         return self.needs <= sensors and (not self.any_of or bool(self.any_of & sensors))
 
 
+def _comfort(c: MeasuredContext) -> MeasuredComfortStage:
+    return MeasuredComfortStage(c.settings, c.sensors)
+
+
+def _seat_factor(c: MeasuredContext) -> SeatFactorStage:
+    return SeatFactorStage(c.settings)
+
+
+def _transfer(c: MeasuredContext) -> MeasuredTransferStage:
+    return MeasuredTransferStage(c.settings, c.sensors, keep_records=c.keep_records)
+
+
+_F, _SEAT, _BACK, _FEET, _HEAD = Sensor.FLOOR, Sensor.SEAT, Sensor.BACKREST, Sensor.FEET, Sensor.HEAD
 #: Every measured stage, in the order the merge runs them at one block.
-MEASURED_STAGES: tuple[MeasuredStageSpec, ...] = ()
+MEASURED_STAGES: tuple[MeasuredStageSpec, ...] = (
+    MeasuredStageSpec("measured_comfort", frozenset({_F}), frozenset({_SEAT, _BACK, _FEET, _HEAD}),
+                      (MeasuredComfortSnapshot,), _comfort),
+    MeasuredStageSpec("seat_factor", frozenset({_F, _SEAT}), frozenset(), (MeasuredSeatSnapshot,),
+                      _seat_factor),
+    MeasuredStageSpec("measured_transmissibility", frozenset({_F}), frozenset({_SEAT, _HEAD}),
+                      (MeasuredTransferSnapshot,), _transfer),
+)

@@ -170,6 +170,8 @@ PARAMETER_TABLE: tuple[ParameterSpec, ...] = (
     _p("spinal_exposure_years", _I, 20, "years", "Annex C n: years of exposure (R sums the ages b ... b + n - 1; "
        "the last must keep the ultimate strength above the static stress)", low=1, high=150, runtime=True),
     _p("spinal_days_per_year", _I, 120, "days", "Annex C N: exposure days per year", low=1, high=366, runtime=True),
+    _p("seat_min_floor_rms_mps2", _D, 0.05, "m/s^2", "field SEAT: an axis whose floor a_w is below this gives no SEAT "
+       "(NaN on comfort/seat/seat_factor), not a ratio over sensor noise", low=0.0, high=10.0),
 )
 
 PARAMETERS: Mapping[str, ParameterSpec] = {spec.name: spec for spec in PARAMETER_TABLE}
@@ -206,6 +208,7 @@ class LiveSettings:
     spinal_start_age_years: int = 20
     spinal_exposure_years: int = 20
     spinal_days_per_year: int = 120
+    seat_min_floor_rms_mps2: float = 0.05
 
     def __post_init__(self) -> None:
         for spec in PARAMETER_TABLE:
