@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, TypeVar
 import numpy as np
 
 from seated_occupant.live import topics as T
+from seated_occupant.live.measured_emission import MeasuredEmitter
 from seated_occupant.live.outputs import (
     AccelData,
     ArrayData,
@@ -70,7 +71,8 @@ class Emitter:
         self.frame_id = settings.frame_id
         self.sensor = T.sensor_location_name(settings.sensor_location)
         #: every topic this pipeline may emit, in order of first emission
-        self.topics = T.output_topics(settings.sensor_location)
+        self._measured = MeasuredEmitter(settings)  # the measured-motion stages' messages (extra sensors)
+        self.topics = T.output_topics(settings.sensor_location) + self._measured.topics
         self._metric_topics = {location: tuple(T.comfort_topic(location, *m) for m in T.COMFORT_METRICS)
                                for location in (self.sensor, "head", "trunk")}
         self._exposure_topic = T.comfort_topic(self.sensor, *T.EXPOSURE_METRIC)
@@ -137,6 +139,8 @@ class Emitter:
                 ("frequency_hz", "gain", "phase_rad"), "bin", snapshot.curve)))
         elif isinstance(snapshot, PostureSnapshot):
             emissions.append(Emission(T.MARKERS, snapshot.stamp_ns, frame, markers(snapshot)))
+        elif self._measured.emit(snapshot, emissions, events):
+            pass  # the measured-motion stages (live.measured_emission)
         else:
             raise TypeError(f"emission: {type(snapshot).__name__} is not a scheduled snapshot")
 
