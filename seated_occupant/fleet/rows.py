@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.errors import InputSignalError
-from seated_occupant.fleet.schema import AXES, COLUMN_NAMES, LOCATIONS, Status
+from seated_occupant.fleet.schema import AXES, COLUMN_NAMES, LOCATIONS, MEASURED_PATHS, Status
 from seated_occupant.offline.report import ProcessReport
 
 if TYPE_CHECKING:
@@ -84,6 +84,24 @@ def _location_fields(entry: LocationReport) -> Row:
     return fields
 
 
+def _measured_fields(report: ProcessReport) -> Row:
+    """The recording's measured-motion columns, copied from its report's measured blocks (null where absent)."""
+    value = report.measured_value
+    reactions = report.measured.get("overall_comfort")
+    band = reactions.get("reactions") if isinstance(reactions, dict) else None
+    fields: Row = {"overall_total_value": value("overall_comfort", "total_value", "value"),
+                   "overall_comfort_band": "; ".join(band) if isinstance(band, list) and band else None}
+    for a in AXES:
+        fields[f"seat_factor_{a}"] = value("seat_factor", "cumulative", a, "seat_factor")
+        fields[f"seat_vdv_ratio_{a}"] = value("seat_factor", "cumulative", a, "vdv_ratio")
+    for path in MEASURED_PATHS:
+        for name, key in (("frequency_hz", "frequency_hz"), ("gain", "gain")):
+            whole = value("measured_transmissibility", "paths", path, "whole_record", key)
+            fields[f"{path}_peak_{name}"] = whole if whole is not None else value(
+                "measured_transmissibility", "paths", path, "window", "peak", key)
+    return fields
+
+
 def _nothing_usable(path: str, report: ProcessReport) -> str:
     """Why a report holds no metrics: the topic, what it held and what of it was usable."""
     counts = report.input
@@ -123,6 +141,7 @@ def rows_from_report(task: FleetTask, report: ProcessReport | Mapping[str, objec
         "sth_peak_gain": None if peak is None else peak.gain,
         "road_class": None if vehicle is None else vehicle.road_class or None,
         "speed_mps": None if vehicle is None else vehicle.speed_mps,
+        **_measured_fields(report),
     }
     rows = []
     for name in (n for n in LOCATIONS if n in locations):

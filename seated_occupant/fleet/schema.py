@@ -1,7 +1,8 @@
 """The fleet results table: one column table drives the Parquet schema, the CSV header and docs/fleet.md.
 
 Exactly one row per (recording, location) for a processed recording (the locations ``process`` reports:
-``floor``, ``trunk`` and ``head``, or ``seat`` alone for a seat-surface sensor), and one row with an empty
+``floor``, ``trunk`` and ``head``, or ``seat`` alone for a seat-surface sensor; with extra sensors also
+``seat``, ``backrest``, ``feet`` and ``head_measured``), and one row with an empty
 location for a recording that failed (``status`` says how, ``error`` says why). Values are SI; a quantity a
 location does not define (A(8) and daily VDV on the head, the total value on the trunk) is null, never zero.
 """
@@ -14,9 +15,11 @@ from typing import TYPE_CHECKING, NamedTuple
 if TYPE_CHECKING:
     import pyarrow as pa
 
-__all__ = ["COLUMNS", "COLUMN_NAMES", "LOCATIONS", "RUN_TIME_COLUMNS", "Column", "Status", "arrow_schema"]
+__all__ = ["COLUMNS", "COLUMN_NAMES", "LOCATIONS", "MEASURED_PATHS", "RUN_TIME_COLUMNS", "Column", "Status",
+           "arrow_schema"]
 
-LOCATIONS = ("floor", "seat", "trunk", "head")  # row order within a recording
+LOCATIONS = ("floor", "seat", "backrest", "feet", "trunk", "head", "head_measured")  # row order within a recording
+MEASURED_PATHS = ("floor_to_seat", "floor_to_head", "seat_to_head")  # the measured transmissibilities' columns
 AXES = ("x", "y", "z")
 
 
@@ -46,7 +49,8 @@ COLUMNS: tuple[Column, ...] = (
     Column("recording_size_bytes", "int64", "B", "size of the recording's files when processed"),
     Column("recording_mtime", "timestamp", "", "latest modification time of the recording's files"),
     Column("task_key", "string", "", "hash of the recording identity and the run digest (the part file's name)"),
-    Column("location", "string", "", "floor, seat, trunk or head; empty on a failed recording's row"),
+    Column("location", "string", "", "floor, seat, backrest, feet, trunk, head or head_measured; empty on a failed "
+           "recording's row"),
     Column("status", "string", "", "ok, failed or worker died"),
     Column("error", "string", "", "why the recording failed (empty when ok)"),
     Column("duration_s", "float64", "s", "duration of the processed signal"),
@@ -80,6 +84,18 @@ COLUMNS: tuple[Column, ...] = (
     Column("sth_peak_frequency_hz", "float64", "Hz", "seat-to-head transmissibility peak frequency over the whole "
            "recording (process's whole-record H1, else its last live window), on each of the recording's rows"),
     Column("sth_peak_gain", "float64", "1", "STH peak magnitude, as the frequency"),
+    Column("overall_total_value", "float64", "m/s^2", "ISO 2631-1 8.2 overall vibration total value of the "
+           "measured points (extra sensors; the floor stands in for the seat surface without a seat sensor), on each "
+           "of the recording's rows; null without an extra sensor"),
+    Column("overall_comfort_band", "string", "", "ISO 2631-1 Annex C reactions containing the overall value, "
+           "joined with '; '"),
+    *_per_axis("seat_factor", "1", "field SEAT (ISO 10326-1 Formula 2, seat surface over floor a_w) over the "
+               "recording; null below seat_min_floor_rms_mps2 or without a seat sensor"),
+    *_per_axis("seat_vdv_ratio", "1", "VDV seat over VDV floor beside SEAT"),
+    *(column for path in MEASURED_PATHS for column in (
+        Column(f"{path}_peak_frequency_hz", "float64", "Hz", f"measured {path.replace('_', ' ')} transmissibility "
+               "peak (vertical, whole-record H1, excited and coherent bins of the STH band)"),
+        Column(f"{path}_peak_gain", "float64", "1", f"measured {path.replace('_', ' ')} peak magnitude"))),
     Column("road_class", "string", "", "ISO 8608 road class the recording carries in its metadata, if any"),
     Column("speed_mps", "float64", "m/s", "vehicle speed the recording carries in its metadata, if any"),
     Column("package_version", "string", "", "seated_occupant version that produced the row"),

@@ -28,7 +28,7 @@ import numpy as np
 
 from seated_occupant.comfort.axes import Axis, RotationAxis
 from seated_occupant.comfort.locations import ComfortPoint
-from seated_occupant.comfort.metrics import ChannelSpec, WeightedMetricsStream
+from seated_occupant.comfort.metrics import AxisMetrics, ChannelSpec, WeightedMetricsStream
 from seated_occupant.comfort.total_value import comfort_channels, overall_total_value, point_total_value
 from seated_occupant.comfort.weighting import Weighting
 from seated_occupant.errors import SeatedOccupantError
@@ -70,6 +70,7 @@ class _ChannelSet:
         self.rate_hz, self.channels = rate_hz, tuple(channels)
         self._stream = WeightedMetricsStream(rate_hz, self.channels)  # raises for a rate too low
         self._parts: list[list[_Summary]] = [[] for _ in self.channels]
+        self._records: list[dict[str, AxisMetrics]] = []  # each finished segment's metrics per channel
 
     def push(self, rows: np.ndarray) -> None:
         if rows.shape[0]:
@@ -78,9 +79,17 @@ class _ChannelSet:
     def end_segment(self) -> None:
         values = self._stream.channel_values()
         if values is not None:
+            self._records.append(self._stream.metrics())
             for c, parts in enumerate(self._parts):
                 parts.append((values.n_samples, values.rms[c], values.vdv[c], values.mtvv[c], values.peak[c]))
         self._stream = WeightedMetricsStream(self.rate_hz, self.channels)
+
+    def records(self) -> dict[str, AxisMetrics]:
+        """Per channel name the ISO 2631-1 metrics over the covered time (the finished segments and this one)."""
+        parts = [*self._records]
+        if self._stream.channel_values() is not None:
+            parts.append(self._stream.metrics())
+        return {c.name: AxisMetrics.over_segments([p[c.name] for p in parts]) for c in self.channels} if parts else {}
 
     def values(self) -> tuple[list[_Summary], list[float]] | None:
         """Per channel (n, rms, vdv, mtvv, peak) over the covered time and the latest running r.m.s.; None before
@@ -135,13 +144,22 @@ class _SensorComfort:
         if self.rotation is not None and block.angular_accel is not None:
             self.rotation.push(block.angular_accel)
 
-    def metrics(self) -> dict[str, LocationMetrics]:
+    def metrics(self, *, records: bool) -> dict[str, LocationMetrics]:
+        """The sensor's locations; with ``records`` each carries its per-axis metrics (``axes``, the MSDV's
+        ``motion_sickness``) for the offline report's assessment."""
         out = {}
         values = self.translation.values()
         if values is not None:
-            out[self.sensor.location_name] = _location_metrics(*values, self.translation.rate_hz, msdv=True)
+            m = _location_metrics(*values, self.translation.rate_hz, msdv=True)
+            if records:
+                every = self.translation.records()
+                m = m._replace(axes={a.value: every[a.value] for a in Axis}, motion_sickness=every["z_wf"])
+            out[self.sensor.location_name] = m
         if self.rotation is not None and (rotation := self.rotation.values()) is not None:
-            out[SEAT_ROTATION] = _location_metrics(*rotation, self.rotation.rate_hz, msdv=False)
+            m = _location_metrics(*rotation, self.rotation.rate_hz, msdv=False)
+            if records:
+                m = m._replace(axes=self.rotation.records())
+            out[SEAT_ROTATION] = m
         return out
 
 
@@ -156,9 +174,11 @@ def _point(location: str, m: LocationMetrics) -> PointTotal:
 
 
 class MeasuredComfortStage:
-    """ISO 2631-1 at every instrumented point (module docstring); ``sensors``: the configured extra sensors."""
+    """ISO 2631-1 at every instrumented point (module docstring); ``sensors``: the configured extra sensors;
+    ``keep_records``: every snapshot's locations carry their per-axis metrics (the offline report)."""
 
-    def __init__(self, settings: LiveSettings, sensors: frozenset[Sensor]) -> None:
+    def __init__(self, settings: LiveSettings, sensors: frozenset[Sensor], *, keep_records: bool = False) -> None:
+        self._keep = keep_records  # the offline report: per-axis records in every snapshot
         self._extra = tuple(s for s in Sensor if s in sensors and s is not Sensor.FLOOR)
         self._has_points = any(s is not Sensor.HEAD for s in self._extra)
         # The floor stands in for the seat surface only without a seat-surface sensor configured.
@@ -187,7 +207,7 @@ class MeasuredComfortStage:
         """The metrics, total values and seat-surface exposure now; None before any sensor's first tau."""
         metrics: dict[str, LocationMetrics] = {}
         for stream in self._streams.values():
-            metrics.update(stream.metrics())
+            metrics.update(stream.metrics(records=self._keep))
         if not metrics:
             return None
         points = [_point(location, m) for location, m in metrics.items() if location in _POINTS]

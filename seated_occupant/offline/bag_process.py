@@ -48,6 +48,7 @@ from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
+from seated_occupant.offline.measured_report import location_entries, report_blocks
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -129,6 +130,8 @@ class ProcessResult:
     start_ns: int = 0  # the bag start: the time histories' (and the running r.m.s.') time origin
     spinal: SpinalResult | None = None  # the ISO 2631-5 dose at the sensor location (Formula 2's and the stream's)
     sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present beside the floor, not processed yet
+    measured_locations: dict[str, Any] = field(default_factory=dict)  # seat, backrest, feet, head_measured entries
+    measured_blocks: dict[str, Any] = field(default_factory=dict)  # report.json's measured blocks (measured_report)
 
 
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False) -> tuple[str, str]:
@@ -266,7 +269,9 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                      series.items()},
         sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
         linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns, spinal=pipeline.spinal_dose(),
-        sensors_not_used=sensors_not_used(bag, topic, salvage=options.salvage))
+        sensors_not_used=sensors_not_used(bag, topic, salvage=options.salvage),
+        measured_locations=location_entries(pipeline.latest, settings.daily_exposure_h * 3600.0),
+        measured_blocks=report_blocks(pipeline.latest))
 
 
 # Any: the pipeline's status record; JSON-ready metrics

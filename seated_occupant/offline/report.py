@@ -35,6 +35,7 @@ from seated_occupant.live.drops import Dropped
 from seated_occupant.offline._json import JsonObject, JsonValue, Reader
 from seated_occupant.offline.accounting import Accounting
 from seated_occupant.offline.location_report import LocationReport
+from seated_occupant.offline.measured_report import MEASURED_KEYS
 from seated_occupant.offline.spinal_report import spinal_entry
 
 if TYPE_CHECKING:
@@ -198,6 +199,7 @@ class ProcessReport:
     plots: tuple[str, ...] | None = None
     recording_metadata: RecordingMetadata | None = None  # added by the fleet; not in report.json
     sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present but not processed yet
+    measured: JsonObject = dataclasses.field(default_factory=dict)  # the measured-motion blocks (MEASURED_KEYS)
 
     def sth_peak(self) -> SthPeak | None:
         """The recording's STH peak: the whole-record estimate's where there is one (every segment of the
@@ -226,6 +228,14 @@ class ProcessReport:
         return (f"{self.file}: read {self.topic}{floor}; sensors present but not processed yet: "
                 f"{', '.join(self.sensors_not_used)}")
 
+    def measured_value(self, *path: str) -> float | None:
+        """A number of the measured blocks by its JSON path, e.g. ``("seat_factor", "cumulative", "z",
+        "seat_factor")``; None where the report does not have it."""
+        value: object = self.measured
+        for key in path:
+            value = value.get(key) if isinstance(value, dict) else None
+        return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+
     def total_value(self) -> float | None:
         """The sensor location's ISO 2631-1 total value a_v (m/s^2), or None where it has none."""
         location = self.sensor_location()
@@ -252,6 +262,7 @@ class ProcessReport:
             out["sth_peak_whole_record"] = self.whole_record_sth.to_dict()
         elif self.whole_record_sth_missing is not None:
             out["sth_whole_record_missing"] = self.whole_record_sth_missing
+        out.update(self.measured)  # overall_comfort, seat_factor, measured_transmissibility (offline.measured_report)
         if self.plots is not None:
             out["plots"] = list(self.plots)
         if self.sensors_not_used:
@@ -302,6 +313,7 @@ class ProcessReport:
             whole_record_sth_missing=top.text("sth_whole_record_missing"),
             plots=top.texts("plots") if top.has("plots") else None,
             sensors_not_used=unused.texts("topics") if (unused := top.child("sensors_not_used")) is not None else (),
+            measured={key: top.document(key) for key in MEASURED_KEYS if top.has(key)},
             recording_metadata=None if metadata is None else RecordingMetadata(metadata.text("road_class"),
                                                                                metadata.number("speed_mps")))
 
@@ -333,6 +345,7 @@ class ProcessReport:
                                                                 else {})})
                      for name, metrics in (result.metrics or {}).items()
                      if (entry := _location_entry(name, metrics, daily_exposure_s)) is not None}
+        locations.update({name: LocationReport.of(name, entry) for name, entry in result.measured_locations.items()})
         sth = result.sth_whole_record
         peak = None if sth is None else sth.peak()
         whole, missing = None, None
@@ -366,7 +379,7 @@ class ProcessReport:
                                   settings=dataclasses.asdict(result.settings), options=options,
                                   input_file=str(result.bag.resolve()), tool=tool),
             whole_record_sth=whole, whole_record_sth_missing=missing, plots=plots,
-            sensors_not_used=result.sensors_not_used)
+            sensors_not_used=result.sensors_not_used, measured=result.measured_blocks)
 
 
 def _provenance(block: Reader | None) -> Provenance | None:
