@@ -59,9 +59,8 @@ _SEAT_VECTORS = (
 
 
 def configured_sensors(settings: LiveSettings) -> frozenset[Sensor]:
-    """The extra sensors configured (``{sensor}_input_type`` not empty), the floor among them."""
-    return frozenset({Sensor.FLOOR, *(s for s in Sensor if s is not Sensor.FLOOR
-                                      and str(getattr(settings, f"{s.value}_input_type", "")))})
+    """The configured sensors: the floor and the extra ones (``{sensor}_input_type`` not empty)."""
+    return frozenset({Sensor.FLOOR, *settings.extra_sensors})
 
 
 def _vector_topic(name: str, units: str, content: str, rate: str = _RATE) -> T.TopicSpec:
