@@ -245,3 +245,38 @@ def test_messages_and_topics(rig) -> None:
 def test_topic_table_in_the_docs() -> None:
     text = (Path(__file__).parents[2] / "docs" / "ros_interface.md").read_text()
     assert measured_emission.markdown_table() in text
+
+
+def test_through_the_pipeline_the_measured_topics_carry_seat_and_the_total_values(rig) -> None:
+    """Floor, seat and head pushed into LivePipeline in 0.2 s chunks (floor first; within sensor_timeout_s):
+    SEAT within 2 % on the published topic, the total values published, and only the pipeline's own topics."""
+    from seated_occupant.live.measured_snapshots import MeasuredSeatSnapshot
+    from seated_occupant.live.pipeline import LivePipeline
+
+    settings = LiveSettings(input_kind="acceleration", seat_input_type="imu", seat_input_kind="acceleration",
+                            head_input_type="imu", head_input_kind="acceleration", metrics_period_s=1.0)
+    pipeline = LivePipeline(settings)
+    records = rig["records"]
+    names = {t.name for t in pipeline.topics}
+    assert {"comfort/seat/seat_factor", "comfort/overall/total_value", "transmissibility/floor_to_head/curve"} <= names
+    published: dict[str, list[object]] = {}
+    t0 = 1_700_000_000_000_000_000
+    for chunk in range(int(DURATION_S * 5)):
+        for sensor in (Sensor.FLOOR, Sensor.SEAT, Sensor.HEAD):
+            rate, rows, _ = records[sensor]
+            k = np.arange(round(chunk * rate / 5), round((chunk + 1) * rate / 5))
+            stamps = t0 + np.round(k / rate * 1e9).astype(np.int64)
+            out = (pipeline.push_columns(stamps, rows[k]) if sensor is Sensor.FLOOR else
+                   pipeline.push_sensor_columns(sensor, stamps, rows[k]))
+            for emission in out.emissions:
+                published.setdefault(emission.topic.name, []).append(emission.payload)
+    assert set(published) <= names
+    seat = published["comfort/seat/seat_factor"][-1]
+    assert seat.z == pytest.approx(expected_seat_factor(rig["floor"], FS, CUSHION), rel=0.02)
+    assert math.isnan(seat.x) and math.isnan(seat.y)
+    overall = published["comfort/overall/total_value"][-1]
+    points = published["comfort/seat/total_value"][-1]
+    assert overall.x == pytest.approx(points.x) and overall.z == 1.0  # seat alone (no gyro given: no rotation)
+    assert "comfort/seat/exposure" in published and "comfort/head_measured/rms" in published
+    assert "transmissibility/floor_to_head/peak" in published
+    assert pipeline.latest(MeasuredSeatSnapshot) is not None
