@@ -56,6 +56,8 @@ _Summary = tuple[int, float, float, float, float]  # n, rms, vdv, mtvv, peak
 def _combined(parts: list[_Summary], current: _Summary | None) -> _Summary:
     """One channel over its finished segments and the current one: r.m.s. from the summed squares, VDV from the
     summed fourth powers, MTVV and peak as maxima."""
+    if not parts:  # no restart yet: the current segment is everything
+        return current if current is not None else (0, 0.0, 0.0, 0.0, 0.0)
     every = parts + ([current] if current is not None else [])
     n = sum(p[0] for p in every)
     sum_sq = sum(p[1] * p[1] * p[0] for p in every)
@@ -174,11 +176,9 @@ def _point(location: str, m: LocationMetrics) -> PointTotal:
 
 
 class MeasuredComfortStage:
-    """ISO 2631-1 at every instrumented point (module docstring); ``sensors``: the configured extra sensors;
-    ``keep_records``: every snapshot's locations carry their per-axis metrics (the offline report)."""
+    """ISO 2631-1 at every instrumented point (module docstring); ``sensors``: the configured extra sensors."""
 
-    def __init__(self, settings: LiveSettings, sensors: frozenset[Sensor], *, keep_records: bool = False) -> None:
-        self._keep = keep_records  # the offline report: per-axis records in every snapshot
+    def __init__(self, settings: LiveSettings, sensors: frozenset[Sensor]) -> None:
         self._extra = tuple(s for s in Sensor if s in sensors and s is not Sensor.FLOOR)
         self._has_points = any(s is not Sensor.HEAD for s in self._extra)
         # The floor stands in for the seat surface only without a seat-surface sensor configured.
@@ -203,11 +203,20 @@ class MeasuredComfortStage:
                     continue
             stream.push(rows)
 
+    def records(self) -> dict[str, LocationMetrics]:
+        """Every location's metrics now with its per-axis ISO 2631-1 records (``axes``; ``motion_sickness`` the
+        vertical Wf channel): what the offline report assesses at the end of a record (built on request, not
+        with every snapshot)."""
+        out: dict[str, LocationMetrics] = {}
+        for stream in self._streams.values():
+            out.update(stream.metrics(records=True))
+        return out
+
     def snapshot(self, stamp_ns: int, settings: LiveSettings) -> MeasuredComfortSnapshot | None:
         """The metrics, total values and seat-surface exposure now; None before any sensor's first tau."""
         metrics: dict[str, LocationMetrics] = {}
         for stream in self._streams.values():
-            metrics.update(stream.metrics(records=self._keep))
+            metrics.update(stream.metrics(records=False))
         if not metrics:
             return None
         points = [_point(location, m) for location, m in metrics.items() if location in _POINTS]

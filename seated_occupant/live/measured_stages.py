@@ -56,7 +56,7 @@ class MeasuredStageSpec(NamedTuple):
 
 
 def _comfort(c: MeasuredContext) -> MeasuredComfortStage:
-    return MeasuredComfortStage(c.settings, c.sensors, keep_records=c.keep_records)
+    return MeasuredComfortStage(c.settings, c.sensors)
 
 
 def _seat_factor(c: MeasuredContext) -> SeatFactorStage:

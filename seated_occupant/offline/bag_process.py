@@ -270,7 +270,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
         linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns, spinal=pipeline.spinal_dose(),
         sensors_not_used=sensors_not_used(bag, topic, salvage=options.salvage),
-        measured_locations=location_entries(pipeline.latest, settings.daily_exposure_h * 3600.0),
+        measured_locations=location_entries(pipeline.measured_stages, settings.daily_exposure_h * 3600.0),
         measured_blocks=report_blocks(pipeline.latest))
 
 

@@ -5,7 +5,7 @@ With extra sensors (``seat``, ``backrest``, ``feet``, ``head``) a report gains:
 * in ``locations``, one entry per measured location (``seat``, ``backrest``, ``feet``, ``head_measured``),
   the comfort command's assessment of the stage's metrics there (:func:`location_entries`; the seat
   surface with its health assessment, the head with Wk by convention and no verdict), so the summary and
-  the fleet's rows take them as they take the floor;
+  the fleet's rows take them as they take the floor (from the stage's records at the end of the record);
 * ``overall_comfort`` (:func:`report_blocks`): the point and overall vibration total values (ISO 2631-1
   8.2; ``points`` per point with each axis's weighting, a_w, k and k a_w, the seat rotations included), the
   Annex C reactions, the health location and the notes;
@@ -28,7 +28,7 @@ from seated_occupant.live.measured_snapshots import (
 from seated_occupant.offline._json import finite
 
 if TYPE_CHECKING:
-    from collections.abc import Callable
+    from collections.abc import Callable, Iterable
 
     from seated_occupant.comfort.transmissibility import TransmissibilityEstimate
     from seated_occupant.offline._json import JsonValue
@@ -42,18 +42,19 @@ MEASURED_LOCATIONS = {"seat": "SEAT_SURFACE", "backrest": "BACKREST", "feet": "F
 MEASURED_KEYS = ("overall_comfort", "seat_factor", "measured_transmissibility")
 
 
-def location_entries(latest: Callable[[type], object | None],
-                     daily_exposure_s: float) -> dict[str, dict[str, JsonValue]]:
-    """The measured locations' report entries (``measured_s`` and the comfort command's assessment), from the
-    last :class:`MeasuredComfortSnapshot` (taken with ``keep_records``: its locations carry their axes)."""
+def location_entries(stages: Iterable[object], daily_exposure_s: float) -> dict[str, dict[str, JsonValue]]:
+    """The measured locations' report entries (``measured_s`` and the comfort command's assessment) from the
+    measured comfort stage among ``stages`` (its per-axis records at the end of the record); {} without one."""
     from seated_occupant.comfort.assessment import Axis, MeasurementLocation, assess_metrics
+    from seated_occupant.live.measured_comfort_stage import MeasuredComfortStage
 
-    snapshot = latest(MeasuredComfortSnapshot)
-    if not isinstance(snapshot, MeasuredComfortSnapshot):
+    stage = next((s for s in stages if isinstance(s, MeasuredComfortStage)), None)
+    if stage is None:
         return {}
+    records = stage.records()
     out: dict[str, dict[str, JsonValue]] = {}
     for name, where in MEASURED_LOCATIONS.items():
-        metrics = snapshot.metrics.get(name)
+        metrics = records.get(name)
         if metrics is None or not metrics.axes:
             continue
         location = MeasurementLocation[where]

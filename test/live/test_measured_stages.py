@@ -280,3 +280,22 @@ def test_through_the_pipeline_the_measured_topics_carry_seat_and_the_total_value
     assert "comfort/seat/exposure" in published and "comfort/head_measured/rms" in published
     assert "transmissibility/floor_to_head/peak" in published
     assert pipeline.latest(MeasuredSeatSnapshot) is not None
+    # What process's report takes from the same run (offline.measured_report).
+    from seated_occupant.offline.measured_report import MEASURED_KEYS, location_entries, report_blocks
+
+    assert set(location_entries(pipeline.measured_stages, 8 * 3600.0)) == {"seat", "head_measured"}
+    assert tuple(report_blocks(pipeline.latest)) == MEASURED_KEYS
+
+
+def test_the_floor_stands_in_for_the_seat_surface_only_without_a_seat_sensor(rig) -> None:
+    records = {s: r for s, r in rig["records"].items() if s in (Sensor.FLOOR, Sensor.FEET)}
+    stage = MeasuredComfortStage(SETTINGS, frozenset(records))
+    snapshot = _run(stage, _blocks(records))[-1]
+    assert [p.point for p in snapshot.overall.points] == [ComfortPoint.FEET, ComfortPoint.FLOOR]
+    assert snapshot.exposure is None  # health stays with the floor stage (comfort/floor/exposure)
+    floor = snapshot.overall.point(ComfortPoint.FLOOR)
+    assert floor is not None and floor.value == pytest.approx(snapshot.metrics["floor"].rms[2])  # z alone moves
+    emissions: list = []
+    MeasuredEmitter(SETTINGS, frozenset(records)).emit(snapshot, emissions, [])
+    names = {e.topic.name for e in emissions}
+    assert "comfort/floor/total_value" in names and "comfort/floor/rms" not in names  # the floor stage's own

@@ -31,7 +31,7 @@ GOLDEN = Path(__file__).resolve().parent / "golden" / "road_floor.json"
 
 
 @pytest.fixture(scope="module")
-def latest() -> dict[type, object]:
+def latest() -> dict[object, object]:
     rng = np.random.default_rng(7)
     floor = signals.band_random(low_hz=0.5, high_hz=20.0, rms_mps2=1.0, duration_s=60.0, rate_hz=FS, rng=rng)
     head = floor.acceleration * 0.5
@@ -51,18 +51,18 @@ def latest() -> dict[type, object]:
                   for sensor, (rate, a) in rows.items()}
         for stage in stages:
             stage.push_block(MeasuredBlock(k * 10**9, (k + 1) * 10**9, blocks))
-    found: dict[type, object] = {}
+    found: dict[object, object] = {"stages": stages}
     for stage in stages:
         stage.snapshot(0, settings)
         snapshot = stage.snapshot(60 * 10**9, settings)
         found[type(snapshot)] = snapshot
-    found["expected_seat"] = expected_seat_factor(floor.acceleration, FS, CUSHION)  # type: ignore[index]
+    found["expected_seat"] = expected_seat_factor(floor.acceleration, FS, CUSHION)
     return found
 
 
 def test_report_blocks_round_trip_and_fill_the_fleet_columns(latest) -> None:
     document = json.loads(GOLDEN.read_text())
-    entries = location_entries(latest.get, 8 * 3600.0)
+    entries = location_entries(latest["stages"], 8 * 3600.0)
     assert set(entries) == {"seat", "backrest", "head_measured"}
     assert "health" in entries["seat"] and "health" not in entries["backrest"]
     document["locations"].update(entries)
