@@ -183,7 +183,6 @@ class LivePipeline(SensorInputs):
         return sink.output(events)
 
     measured_stages = property(lambda self: () if self._merge is None else tuple(self._merge.stages))  # offline report
-
     def latest(self, kind: type[_S]) -> _S | None:
         """The last snapshot of ``kind`` a scheduled stage gave (e.g. ``SthSnapshot``), or None before one."""
         found = self._latest.get(kind)
