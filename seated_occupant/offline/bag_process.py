@@ -48,7 +48,7 @@ from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
-from seated_occupant.offline.measured_report import location_entries, report_blocks
+from seated_occupant.offline.measured_report import location_entries, report_blocks, stage_notes
 from seated_occupant.offline.sensor_topics import LogOrder, choose_sensors, sensor_mapping, with_sensors
 
 if TYPE_CHECKING:
@@ -294,7 +294,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         sensors_not_used=sensors_not_used(bag, (topic, *(t.name for t in chosen.values())), salvage=options.salvage),
         sensors={s.value: _sensor_read(t, order.readers[s], pipeline.status.sensors[s]) for s, t in chosen.items()},
         measured_locations=location_entries(pipeline.measured_stages, settings.daily_exposure_h * 3600.0),
-        measured_blocks=report_blocks(pipeline.latest))
+        measured_blocks=report_blocks(pipeline.latest, notes=stage_notes(pipeline.measured_stages)))
 
 
 def _push_sensor(pipeline: LivePipeline, sensor: Sensor, chunk: AccelChunk, topic: TopicInfo,

@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from seated_occupant.comfort.transmissibility import TransmissibilityEstimate
     from seated_occupant.offline._json import JsonValue
 
-__all__ = ["MEASURED_KEYS", "MEASURED_LOCATIONS", "location_entries", "report_blocks"]
+__all__ = ["MEASURED_KEYS", "MEASURED_LOCATIONS", "location_entries", "report_blocks", "stage_notes"]
 
 #: Where each measured location is, in the comfort command's terms (it decides the verdicts).
 MEASURED_LOCATIONS = {"seat": "SEAT_SURFACE", "backrest": "BACKREST", "feet": "FEET",
@@ -63,6 +63,20 @@ def location_entries(stages: Iterable[object], daily_exposure_s: float) -> dict[
                                     exposure_s=daily_exposure_s)
         out[name] = {"measured_s": metrics.exposure_s, **assessment.as_dict()}
     return out
+
+
+def stage_notes(stages: Iterable[object]) -> tuple[str, ...]:
+    """Why a measured path gives nothing (rates not in an integer ratio, a rate too low for the STH band), from
+    the SEAT and transmissibility stages among ``stages``."""
+    from seated_occupant.live.measured_pair_stages import MeasuredTransferStage, SeatFactorStage
+
+    notes: list[str] = []
+    for stage in stages:
+        if isinstance(stage, SeatFactorStage) and stage.refusal is not None:
+            notes.append(f"seat_factor: {stage.refusal}")
+        elif isinstance(stage, MeasuredTransferStage):
+            notes += stage.refusals
+    return tuple(notes)
 
 
 def _peak(estimate: TransmissibilityEstimate | None) -> dict[str, JsonValue] | None:

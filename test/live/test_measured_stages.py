@@ -299,3 +299,16 @@ def test_the_floor_stands_in_for_the_seat_surface_only_without_a_seat_sensor(rig
     MeasuredEmitter(SETTINGS, frozenset(records)).emit(snapshot, emissions, [])
     names = {e.topic.name for e in emissions}
     assert "comfort/floor/total_value" in names and "comfort/floor/rms" not in names  # the floor stage's own
+
+
+def test_rates_not_in_an_integer_ratio_give_no_path_and_say_why() -> None:
+    from seated_occupant.offline.measured_report import stage_notes
+
+    n = 3000
+    records = {Sensor.FLOOR: (FS, np.zeros((n, 3)), None), Sensor.HEAD: (300.0, np.zeros((900, 3)), None)}
+    stage = MeasuredTransferStage(SETTINGS, frozenset(records))
+    for block in _blocks(records):
+        stage.push_block(block)
+    assert stage.snapshot(0, SETTINGS) is None and stage.snapshot(10**12, SETTINGS) is None
+    (note,) = stage_notes([stage])
+    assert "floor to head" in note and "integer ratio" in note and "1000" in note and "300" in note

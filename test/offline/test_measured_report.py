@@ -15,7 +15,7 @@ from seated_occupant.fleet.schema import COLUMN_NAMES, MEASURED_PATHS
 from seated_occupant.live.measured_block import MeasuredBlock, Sensor, SensorBlock
 from seated_occupant.live.measured_stages import MEASURED_STAGES, MeasuredContext
 from seated_occupant.live.parameters import LiveSettings
-from seated_occupant.offline.measured_report import MEASURED_KEYS, location_entries, report_blocks
+from seated_occupant.offline.measured_report import MEASURED_KEYS, location_entries, report_blocks, stage_notes
 from seated_occupant.offline.report import ProcessReport
 from seated_occupant.synthetic import signals
 from seated_occupant.synthetic.sensors import (
@@ -66,6 +66,7 @@ def test_report_blocks_round_trip_and_fill_the_fleet_columns(latest) -> None:
     assert set(entries) == {"seat", "backrest", "head_measured"}
     assert "health" in entries["seat"] and "health" not in entries["backrest"]
     document["locations"].update(entries)
+    assert stage_notes(latest["stages"]) == ()  # every path ran (1 kHz and 100 Hz: an integer ratio)
     document.update(report_blocks(latest.get))
     assert [k for k in document if k in MEASURED_KEYS] == list(MEASURED_KEYS)
     report = ProcessReport.from_json(json.dumps(document))
