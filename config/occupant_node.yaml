@@ -98,5 +98,7 @@
     head_mounting_pitch: 0.0
     # yaw of the `head_imu` sensor frame in the seat-floor frame [rad]; [-3.14159, 3.14159]; read-only
     head_mounting_yaw: 0.0
+    # field SEAT: an axis whose floor a_w is below this gives no SEAT (NaN on comfort/seat/seat_factor), not a ratio over sensor noise [m/s^2]; [0, 10]; read-only
+    seat_min_floor_rms_mps2: 0.05
     # an extra sensor whose newest stamp is more than this behind the newest stamp of any input is silent (a diagnostics WARN; its outputs pause, the others go on); the merge waits at most this long (stamp time) for a late sensor [s]; [0.01, 60]; read-only
     sensor_timeout_s: 0.5

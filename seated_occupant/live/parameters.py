@@ -196,6 +196,8 @@ PARAMETER_TABLE: tuple[ParameterSpec, ...] = (
                                ("backrest", "the backrest"), ("feet", "the floor at the feet"),
                                ("head", "the head (bite bar, helmet): head_measured"))
       for spec in _sensor_rows(name, where)),
+    _p("seat_min_floor_rms_mps2", _D, 0.05, "m/s^2", "field SEAT: an axis whose floor a_w is below this gives no SEAT "
+       "(NaN on comfort/seat/seat_factor), not a ratio over sensor noise", low=0.0, high=10.0),
     _p("sensor_timeout_s", _D, 0.5, "s", "an extra sensor whose newest stamp is more than this behind the newest "
        "stamp of any input is silent (a diagnostics WARN; its outputs pause, the others go on); the merge waits "
        "at most this long (stamp time) for a late sensor", low=0.01, high=60.0),
@@ -255,6 +257,7 @@ class LiveSettings:
     head_mounting_roll: float = 0.0
     head_mounting_pitch: float = 0.0
     head_mounting_yaw: float = 0.0
+    seat_min_floor_rms_mps2: float = 0.05
     sensor_timeout_s: float = 0.5
 
     def __post_init__(self) -> None:

@@ -48,6 +48,7 @@ from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
+from seated_occupant.offline.measured_report import location_entries, report_blocks, stage_notes
 from seated_occupant.offline.sensor_topics import LogOrder, choose_sensors, sensor_mapping, with_sensors
 
 if TYPE_CHECKING:
@@ -136,6 +137,8 @@ class ProcessResult:
     spinal: SpinalResult | None = None  # the ISO 2631-5 dose at the sensor location (Formula 2's and the stream's)
     sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present beside the ones read, not processed
     sensors: dict[str, dict[str, Any]] = field(default_factory=dict)  # the extra sensors read: topic, counts
+    measured_locations: dict[str, Any] = field(default_factory=dict)  # seat, backrest, feet, head_measured entries
+    measured_blocks: dict[str, Any] = field(default_factory=dict)  # report.json's measured blocks (measured_report)
 
 
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False,
@@ -289,7 +292,9 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
         linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns, spinal=pipeline.spinal_dose(),
         sensors_not_used=sensors_not_used(bag, (topic, *(t.name for t in chosen.values())), salvage=options.salvage),
-        sensors={s.value: _sensor_read(t, order.readers[s], pipeline.status.sensors[s]) for s, t in chosen.items()})
+        sensors={s.value: _sensor_read(t, order.readers[s], pipeline.status.sensors[s]) for s, t in chosen.items()},
+        measured_locations=location_entries(pipeline.measured_stages, settings.daily_exposure_h * 3600.0),
+        measured_blocks=report_blocks(pipeline.latest, notes=stage_notes(pipeline.measured_stages)))
 
 
 def _push_sensor(pipeline: LivePipeline, sensor: Sensor, chunk: AccelChunk, topic: TopicInfo,
