@@ -58,3 +58,5 @@
     spinal_exposure_years: 20
     # Annex C N: exposure days per year [days]; [1, 366]; run-time
     spinal_days_per_year: 120
+    # with a head sensor: a diagnostics WARN while measured / predicted head a_w over the sliding window (sth_window_s) leaves [1 / this, this] on x or z; [1.01, 100]; run-time
+    model_check_ratio: 1.5

@@ -92,6 +92,8 @@ class DiagnosticsReporter:
             warn.append(f"{delta['zero_stamps']} zero stamps replaced by the receive time")
         if status.spinal_dose_refused:
             warn.append(status.spinal_dose_refused)
+        if status.model_check_out_of_range:
+            warn.append(status.model_check)
         rate = status.input_rate_hz
         if rate and rate < LOW_RATE_WARN_HZ:
             warn.append(f"input rate {rate:.4g} Hz below {LOW_RATE_WARN_HZ:g} Hz (weightings hold to 0.3 x the rate)")
@@ -109,4 +111,6 @@ class DiagnosticsReporter:
                        seconds_since_input) else f"{seconds_since_input:.3f}"),
                    ("comfort", status.comfort or "not yet measured"), ("health", status.health or "not yet measured"),
                    ("spinal_dose", status.spinal_dose)]
+        if status.model_check:
+            values.append(("model_check", status.model_check))
         return DiagnosticData(level, self.name, message, self.hardware_id, tuple(values))

@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING, TypeVar
 import numpy as np
 
 from seated_occupant.live import topics as T
+from seated_occupant.live.model_check_emission import emit_model_check
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.outputs import (
     AccelData,
     ArrayData,
@@ -137,6 +139,9 @@ class Emitter:
                 ("frequency_hz", "gain", "phase_rad"), "bin", snapshot.curve)))
         elif isinstance(snapshot, PostureSnapshot):
             emissions.append(Emission(T.MARKERS, snapshot.stamp_ns, frame, markers(snapshot)))
+        # ---- measured motion: the model check (live.model_check_emission) ----
+        elif isinstance(snapshot, ModelCheckSnapshot):
+            emit_model_check(snapshot, frame, emissions, events)
         else:
             raise TypeError(f"emission: {type(snapshot).__name__} is not a scheduled snapshot")
 

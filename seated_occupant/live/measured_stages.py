@@ -10,10 +10,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, NamedTuple
 
+from seated_occupant.live.measured_block import Sensor
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
+
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-    from seated_occupant.live.measured_block import MeasuredStage, Sensor
+    from seated_occupant.live.measured_block import MeasuredStage
     from seated_occupant.live.parameters import LiveSettings
     from seated_occupant.occupant.model import OccupantModel
 
@@ -46,5 +49,13 @@ class MeasuredStageSpec(NamedTuple):
         return self.needs <= sensors and (not self.any_of or bool(self.any_of & sensors))
 
 
+def _model_check(c: MeasuredContext) -> MeasuredStage:
+    from seated_occupant.live.model_check_stage import ModelCheckStage
+
+    return ModelCheckStage(c.settings, c.model, keep_record=c.keep_records)
+
+
 #: Every measured stage, in the order the merge runs them at one block.
-MEASURED_STAGES: tuple[MeasuredStageSpec, ...] = ()
+MEASURED_STAGES: tuple[MeasuredStageSpec, ...] = (
+    MeasuredStageSpec("model_check", frozenset({Sensor.HEAD}), frozenset(), (ModelCheckSnapshot,), _model_check),
+)

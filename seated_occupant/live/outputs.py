@@ -127,6 +127,7 @@ class EventKind(str, Enum):
     BANDS = "comfort and health bands"
     RESET = "reset"
     UNDECODABLE = "undecodable input"
+    MODEL_CHECK = "model check"
 
 
 class PipelineEvent(NamedTuple):

@@ -170,6 +170,8 @@ PARAMETER_TABLE: tuple[ParameterSpec, ...] = (
     _p("spinal_exposure_years", _I, 20, "years", "Annex C n: years of exposure (R sums the ages b ... b + n - 1; "
        "the last must keep the ultimate strength above the static stress)", low=1, high=150, runtime=True),
     _p("spinal_days_per_year", _I, 120, "days", "Annex C N: exposure days per year", low=1, high=366, runtime=True),
+    _p("model_check_ratio", _D, 1.5, "", "with a head sensor: a diagnostics WARN while measured / predicted head a_w "
+       "over the sliding window (sth_window_s) leaves [1 / this, this] on x or z", low=1.01, high=100.0, runtime=True),
 )
 
 PARAMETERS: Mapping[str, ParameterSpec] = {spec.name: spec for spec in PARAMETER_TABLE}
@@ -206,6 +208,7 @@ class LiveSettings:
     spinal_start_age_years: int = 20
     spinal_exposure_years: int = 20
     spinal_days_per_year: int = 120
+    model_check_ratio: float = 1.5
 
     def __post_init__(self) -> None:
         for spec in PARAMETER_TABLE:

@@ -56,6 +56,7 @@ from seated_occupant.live.emission import JOINT_NAMES, ColumnSink, Emitter
 from seated_occupant.live.grid import BRIDGED_GAP_FACTOR, RATE_ESTIMATE_INTERVALS, PendingRows, UniformGrid
 from seated_occupant.live.input_stage import Admitted, InputStage
 from seated_occupant.live.interruptions import InterruptionKind
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.occupant_stage import GRID_SOURCE_COLUMNS, OccupantStage
 from seated_occupant.live.outputs import (
     ColumnarOutput,
@@ -291,6 +292,9 @@ class LivePipeline:
                 self.status.comfort, self.status.health = self._emitter.band_texts(snapshot)
             elif isinstance(snapshot, SpinalSnapshot):
                 self.status.spinal_reading = functools.partial(spinal_status_text, snapshot.dose, snapshot.location)
+            elif isinstance(snapshot, ModelCheckSnapshot):  # the measured head against the model: diagnostics
+                self.status.model_check, self.status.model_check_out_of_range = snapshot.status_text, \
+                    snapshot.out_of_range
 
     def _to_grid(self, stamp: int, t: float, values: tuple[float, ...], events: list[PipelineEvent]) -> None:
         """The row onto the grid, or held until the grid rate is known (which starts the grid stages)."""

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, NamedTuple, Union
 
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
+
 if TYPE_CHECKING:
     from collections.abc import Mapping
 
@@ -150,4 +152,4 @@ class PostureSnapshot(NamedTuple):
 
 
 Snapshot = Union[OccupantSample, OccupantRows, LinearSth, ComfortSnapshot, SpinalSnapshot, SthSnapshot,  # noqa: UP007
-                 PostureSnapshot]
+                 PostureSnapshot, ModelCheckSnapshot]
