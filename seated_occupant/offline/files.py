@@ -9,13 +9,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["OWNED_NAMES", "PLOT_FILES", "REPORT_FILE", "REPORT_PAGE_FILE", "SUMMARY_FILES", "output_name",
-           "owned_names"]
+__all__ = ["MEASURED_PLOT_FILES", "OWNED_NAMES", "PLOT_FILES", "REPORT_FILE", "REPORT_PAGE_FILE", "SUMMARY_FILES",
+           "output_name", "owned_names"]
 
 REPORT_FILE = "report.json"
 REPORT_PAGE_FILE = "report.html"  # written with the plots (--no-plots leaves both out): offline/report_page.py
 PLOT_FILES = ("time_history.png", "running_rms.png", "sth.png", "weighted_spectra.png")
-OWNED_NAMES = (REPORT_FILE, "outputs", *PLOT_FILES, REPORT_PAGE_FILE)
+MEASURED_PLOT_FILES = ("seat_factor.png", "transmissibilities.png", "model_check.png")
+"""The measured-motion plots (offline/measured_plots.py), drawn where the recording has those sensors."""
+OWNED_NAMES = (REPORT_FILE, "outputs", *PLOT_FILES, *MEASURED_PLOT_FILES, REPORT_PAGE_FILE)
 """What ``process`` writes into a recording's folder (for :class:`~seated_occupant.io.outdir.OutputFolder`)."""
 SUMMARY_FILES = ("summary.json", "summary.txt")
 """What ``process`` writes into its ``--out`` folder beside the recordings' folders."""
@@ -28,4 +30,5 @@ def output_name(bag: str | Path) -> str:
 
 def owned_names(*, write_bag: bool = True, plots: bool = True) -> tuple[str, ...]:
     """The names a run of ``process`` may write into a recording's folder (checked before the work)."""
-    return (REPORT_FILE, *(("outputs",) if write_bag else ()), *((*PLOT_FILES, REPORT_PAGE_FILE) if plots else ()))
+    return (REPORT_FILE, *(("outputs",) if write_bag else ()),
+            *((*PLOT_FILES, *MEASURED_PLOT_FILES, REPORT_PAGE_FILE) if plots else ()))

@@ -12,8 +12,9 @@ the sensor location the ISO 2631-5 ``spinal_dose``, :mod:`.spinal_report`);
 ``sth_peak`` (the live STH's last window); ``messages_written`` (per output topic); ``provenance`` (package
 version, occupant file, its SHA-256 and name, the pipeline settings, the command's options, the input
 file, the tool); then ``sth_peak_whole_record`` (H1 over the whole record) or ``sth_whole_record_missing``
-(why there is none), ``plots`` where they were drawn, and ``sensors_not_used`` where the bag holds standard
-sensor topics beside the floor (``/seat_imu``, ...) that are not processed yet.
+(why there is none), ``plots`` where they were drawn, ``sensors_not_used`` where the bag holds standard
+sensor topics beside the floor (``/seat_imu``, ...) that are not processed yet, and ``model_check`` where a
+head sensor was checked against the model (:mod:`.model_check_report`).
 
 The STH peak of a recording is one rule (:meth:`ProcessReport.sth_peak`): the whole-record estimate's,
 where there is one, else the live estimate's last window. Building a report from a run
@@ -198,6 +199,7 @@ class ProcessReport:
     plots: tuple[str, ...] | None = None
     recording_metadata: RecordingMetadata | None = None  # added by the fleet; not in report.json
     sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present but not processed yet
+    model_check: JsonObject | None = None  # the measured head against the model (offline/model_check_report.py)
 
     def sth_peak(self) -> SthPeak | None:
         """The recording's STH peak: the whole-record estimate's where there is one (every segment of the
@@ -256,6 +258,8 @@ class ProcessReport:
             out["plots"] = list(self.plots)
         if self.sensors_not_used:
             out["sensors_not_used"] = {"topics": list(self.sensors_not_used), "note": SENSORS_NOT_USED_NOTE}
+        if self.model_check is not None:
+            out["model_check"] = dict(self.model_check)
         if self.recording_metadata is not None:
             out["recording_metadata"] = dataclasses.asdict(self.recording_metadata)
         return out
@@ -302,6 +306,7 @@ class ProcessReport:
             whole_record_sth_missing=top.text("sth_whole_record_missing"),
             plots=top.texts("plots") if top.has("plots") else None,
             sensors_not_used=unused.texts("topics") if (unused := top.child("sensors_not_used")) is not None else (),
+            model_check=top.document("model_check") if top.child("model_check") is not None else None,
             recording_metadata=None if metadata is None else RecordingMetadata(metadata.text("road_class"),
                                                                                metadata.number("speed_mps")))
 
