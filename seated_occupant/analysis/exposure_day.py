@@ -7,7 +7,9 @@
 
 Each operation's recording is measured where it is:
 
-- a bag: the acceleration topic (given, else the bag's only IMU) read with
+- a bag: the acceleration topic (given, else the bag's only IMU; of a bag with the standard sensor topics, the
+  seat surface ``/seat_imu`` where it has one, since ISO 2631-1 clause 7 assesses health there, else the floor
+  ``/imu``, the choice said in the notes) read with
   :class:`~seated_occupant.io.accel_reader.AccelerationReader`, put on a uniform grid at the median stamp
   spacing (a drop-out is an error, never bridged), then the ISO 2631-1 metrics of the record
   (:func:`~seated_occupant.comfort.assessment.assess_record`: Wd x, y, Wk z) and, at 160 Hz or more, the
@@ -62,6 +64,8 @@ __all__ = ["ExposureDay", "MeasuredOperation", "OperationError", "SheetDetails",
 
 #: The command's location spellings (io.day_plan.LOCATIONS) as measurement locations.
 LOCATION_OF = {"seat-surface": MeasurementLocation.SEAT_SURFACE, "seat-floor": MeasurementLocation.SEAT_FLOOR}
+SEAT_TOPIC = "/seat_imu"
+"""The seat-surface sensor's standard topic (make_bag --sensors): read from a multi-sensor bag for health."""
 SEAT_FLOOR_LINE = ("Seat-floor data only: Directive 2002/44/EC and ISO 2631-1 assess the seat surface; these "
                    "values describe the floor input, not the operator's exposure.")
 
@@ -120,13 +124,39 @@ def _measure_axes(axes: Mapping[Axis, np.ndarray], rate_hz: float, location: Mea
     return metrics, record_spinal_dose(axes[Axis.Z], rate_hz, method=SpinalMethod.FFT).dose, None
 
 
-# Any: JSON/YAML-ready values of mixed types
-def _bag(op: PlannedOperation) -> tuple[Mapping[Axis, np.ndarray], float, dict[str, Any]]:
-    from seated_occupant.comfort.resample import resample_uniform
-    from seated_occupant.io.accel_reader import AccelerationReader
-    from seated_occupant.offline.bag_process import choose_topic
+def _bag_topic(op: PlannedOperation, location: MeasurementLocation | None
+               ) -> tuple[str, str, MeasurementLocation | None, str | None]:
+    """The topic to read, its type, the location it decides (None: the operation's or the command's) and a note
+    saying which sensor of a multi-sensor bag was read: of a bag with the standard sensor topics (make_bag
+    --sensors), the seat surface (/seat_imu) where there is one, since health is assessed there (ISO 2631-1
+    clause 7), unless the location asked for is the seat floor; else /imu, the floor."""
+    from seated_occupant.offline.bag_process import FLOOR_TOPIC, choose_topic, sensors_not_used
 
     topic, msgtype = choose_topic(op.recording, op.topic)
+    others = () if op.topic is not None or topic != FLOOR_TOPIC else sensors_not_used(op.recording, topic)
+    if not others:
+        return topic, msgtype, None, None
+    present = ", ".join((FLOOR_TOPIC, *others))
+    if location is MeasurementLocation.SEAT_FLOOR or (location is None and SEAT_TOPIC not in others):
+        return topic, msgtype, MeasurementLocation.SEAT_FLOOR, (
+            f"read {FLOOR_TOPIC}, the seat floor, of the sensors {present}"
+            + (" (as the location asked for)" if SEAT_TOPIC in others else "; no seat-surface sensor"))
+    if SEAT_TOPIC not in others:
+        raise InputSignalError(f"{op.recording}: location {location.value if location else ''}, but the bag has no "
+                               f"{SEAT_TOPIC} (sensors: {present})")
+    topic, msgtype = choose_topic(op.recording, SEAT_TOPIC)
+    return topic, msgtype, MeasurementLocation.SEAT_SURFACE, (
+        f"read {SEAT_TOPIC}, the seat surface, of the sensors {present}: health is assessed at the seat surface "
+        "(ISO 2631-1 clause 7)")
+
+
+# Any: JSON/YAML-ready values of mixed types
+def _bag(op: PlannedOperation, location: MeasurementLocation | None
+         ) -> tuple[Mapping[Axis, np.ndarray], float, dict[str, Any], MeasurementLocation | None]:
+    from seated_occupant.comfort.resample import resample_uniform
+    from seated_occupant.io.accel_reader import AccelerationReader
+
+    topic, msgtype, decided, note = _bag_topic(op, location)
     chunks = list(AccelerationReader(op.recording, topic))
     if not chunks:
         raise InputSignalError(f"{op.recording}: topic {topic} holds no messages")
@@ -134,8 +164,11 @@ def _bag(op: PlannedOperation) -> tuple[Mapping[Axis, np.ndarray], float, dict[s
     values = np.concatenate([c.values for c in chunks])
     uniform = resample_uniform((stamps - stamps[0]) * 1e-9, values)
     axes = {axis: np.ascontiguousarray(uniform.values[:, i]) for i, axis in enumerate(Axis)}
-    return axes, uniform.rate_hz, {"topic": topic, "type": msgtype, "samples": int(stamps.size),
-                                   "sample_rate_hz": uniform.rate_hz}
+    read: dict[str, Any] = {"topic": topic, "type": msgtype, "samples": int(stamps.size),
+                            "sample_rate_hz": uniform.rate_hz}
+    if note is not None:
+        read["sensor_note"] = note
+    return axes, uniform.rate_hz, read, decided
 
 
 # Any: JSON/YAML-ready values of mixed types
@@ -158,9 +191,10 @@ def _csv(op: PlannedOperation) -> tuple[Mapping[Axis, np.ndarray], float, dict[s
                                                 "columns": {a.value: c for a, c in record.columns.items()}}
 
 
-def measure_operation(op: PlannedOperation, *, location: MeasurementLocation) -> MeasuredOperation:
-    """Measure ``op``'s recording (``location``: where the sensor was, unless the operation says); every
-    error is an :class:`OperationError` naming the operation."""
+def measure_operation(op: PlannedOperation, *, location: MeasurementLocation | None = None) -> MeasuredOperation:
+    """Measure ``op``'s recording (``location``: where the sensor was, unless the operation says; None: where a
+    multi-sensor bag's topics say, else the seat floor); every error is an :class:`OperationError` naming the
+    operation."""
     where = LOCATION_OF[op.location] if op.location else location
     try:
         if not op.recording.exists():
@@ -171,7 +205,7 @@ def measure_operation(op: PlannedOperation, *, location: MeasurementLocation) ->
             from seated_occupant.analysis.report_measurement import read_report_measurement
 
             report = read_report_measurement(op.recording)
-            if op.location and report.location is not where:
+            if where is not None and op.location and report.location is not where:  # a day file's location only
                 raise InputSignalError(f"the report was measured at the {report.location.value}, the day says "
                                        f"{where.value}")
             operation = Operation(name=op.name, exposure_s=op.exposure_s, location=report.location,
@@ -180,7 +214,12 @@ def measure_operation(op: PlannedOperation, *, location: MeasurementLocation) ->
             source["recording"] = report.recording
             note = None if report.spinal_dose is not None else "the report holds no ISO 2631-5 dose"
             return MeasuredOperation(op, operation, source, None, note)
-        axes, rate_hz, read = _bag(op) if op.kind is RecordingKind.BAG else _csv(op)
+        if op.kind is RecordingKind.BAG:
+            axes, rate_hz, read, decided = _bag(op, where)
+            where = decided or where
+        else:
+            axes, rate_hz, read = _csv(op)
+        where = where or MeasurementLocation.SEAT_FLOOR
         source.update(read)
         metrics, dose, note = _measure_axes(axes, rate_hz, where)
         operation = Operation.from_metrics(op.name, metrics, exposure_s=op.exposure_s, location=where,
@@ -224,7 +263,9 @@ class ExposureDay:
                                    "days_per_year": self.occupant.days_per_year}}
         return {
             "sheet": self.details.as_dict(), "location": e.location.value, "seat_floor_only": self.seat_floor_only,
-            "notes": [SEAT_FLOOR_LINE] if self.seat_floor_only else [], "warnings": list(self.warnings),
+            "notes": [f"{m.operation.name}: {m.source['sensor_note']}" for m in self.measured
+                      if "sensor_note" in m.source] + ([SEAT_FLOOR_LINE] if self.seat_floor_only else []),
+            "warnings": list(self.warnings),
             "units": {"acceleration": "m/s^2", "vdv": "m/s^1.75", "time": "s", "spinal_dose": "m/s^2",
                       "stress": "MPa"},
             "operations": [_operation_dict(m, share) for m, share in zip(self.measured, e.operations, strict=True)],
@@ -270,12 +311,13 @@ def _day_dict(e: DailyExposure) -> dict[str, Any]:  # Any: JSON/YAML-ready value
     }
 
 
-def exposure_day(plan: DayPlan, *, location: MeasurementLocation = MeasurementLocation.SEAT_FLOOR,
+def exposure_day(plan: DayPlan, *, location: MeasurementLocation | None = None,
                  details: SheetDetails | None = None, occupant: SpinalOccupant | None = None,
                  options: Mapping[str, Any] | None = None) -> ExposureDay:  # Any: JSON/YAML-ready values of mixed types
     """Measure every operation of ``plan`` and assess the day (see the module docstring).
 
-    ``location``: where the sensors were, unless an operation says (a report.json says itself); ``occupant``:
+    ``location``: where the sensors were, unless an operation says (a report.json says itself; None: a
+    multi-sensor bag's seat surface where it has one, else the seat floor); ``occupant``:
     for the Annex C risk (default the worked example's, with the plan's days per year where it gives them);
     ``options``: the command's options, for the provenance.
     """

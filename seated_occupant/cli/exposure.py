@@ -61,9 +61,11 @@ def _parser() -> argparse.ArgumentParser:
                         help="write into a folder of yours, beside its files (a file of yours with an output's name "
                              "is refused, never replaced)")
     reading = parser.add_argument_group("measurements")
-    reading.add_argument("--location", choices=("seat-surface", "seat-floor"), default="seat-floor",
-                         help="where the sensors of bags and CSV records were, unless the day file says (default "
-                              "seat-floor; the directive assesses the seat surface)")
+    reading.add_argument("--location", choices=("seat-surface", "seat-floor"), default=None,
+                         help="where the sensors of bags and CSV records were, unless the day file says (default: "
+                              "of a bag with the standard sensor topics, its seat surface /seat_imu where it has "
+                              "one, else its floor /imu; seat-floor otherwise; the directive assesses the seat "
+                              "surface); of such a bag it picks the topic")
     reading.add_argument("--topic", type=topic_option,
                          help="acceleration topic of every bag, unless the day file says (default: the "
                               "bag's only IMU)")
@@ -159,7 +161,7 @@ def _main(args: argparse.Namespace) -> int:
         details = SheetDetails(operator=args.operator, machine=args.machine, date=args.date,
                                measurement_location=args.measured_at, instrument=args.instrument)
         options = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items() if k != "json"}
-        day = exposure_day(plan, location=LOCATION_OF[args.location], details=details,
+        day = exposure_day(plan, location=LOCATION_OF[args.location] if args.location else None, details=details,
                            occupant=_occupant(args, plan), options=options)
     except SeatedOccupantError as error:
         print(f"exposure: error: {error}", file=sys.stderr)
