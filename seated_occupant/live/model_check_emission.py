@@ -40,9 +40,9 @@ HEAD_RMS_RATIO = _vector_topic("head_rms_ratio", "1", "measured / predicted head
 HEAD_RMS_RATIO_CUMULATIVE = _vector_topic("head_rms_ratio_cumulative", "1", "measured / predicted head a_w since "
                                           "the start, as head_rms_ratio")
 STH_BAND_ERROR = _vector_topic("sth_band_error", "1", "measured STH (floor z to measured head z, sliding window) "
-                               "against the model's linear STH: r.m.s. of |H1| / |model| - 1 over the excited, "
-                               "coherent bins of x 0.5-2 Hz, y 2-8 Hz, z 8-20 Hz; not published while a band "
-                               "has no such bin")
+                               "against the model's linear STH: r.m.s. of the gain error (measured gain / model "
+                               "gain - 1) over the excited, coherent bins of x 0.5-2 Hz, y 2-8 Hz, z 8-20 Hz; not "
+                               "published while a band has no such bin")
 STH_COMPARISON = TopicSpec(
     "model_check/sth", "std_msgs/msg/Float64MultiArray", QosKind.RELIABLE, "Hz, 1, 1, 1", "", _RATE,
     "measured STH over the sliding window beside the model's on its excited, coherent bins: rows frequency_hz, "

@@ -174,11 +174,11 @@ def output_topics(sensor_location: str = "seat_floor") -> tuple[TopicSpec, ...]:
     return tuple(topics)
 
 
-def markdown_table() -> str:
-    """docs/ros_interface.md's topic table (both sensor locations)."""
+def markdown_table(specs: tuple[TopicSpec, ...] | None = None) -> str:
+    """docs/ros_interface.md's topic table of ``specs`` (default: both sensor locations' topics)."""
     rows = ["| topic | type | units | frame | rate | content |", "| --- | --- | --- | --- | --- | --- |"]
     seen: set[str] = set()
-    for topic in output_topics("seat_floor") + output_topics("seat_surface"):
+    for topic in specs if specs is not None else output_topics("seat_floor") + output_topics("seat_surface"):
         if topic.name in seen:
             continue
         seen.add(topic.name)

@@ -157,3 +157,15 @@ def test_no_head_or_no_prediction_gives_nothing():
     _, _, measured = _record(20.0)
     without_model = ModelCheckStage(SETTINGS, None)
     assert _run(without_model, _blocks(floor, predicted, measured)) == []
+
+
+def test_the_docs_table_equals_the_topics():
+    from pathlib import Path
+
+    from seated_occupant.live.model_check_emission import MODEL_CHECK_TOPICS
+    from seated_occupant.live.topics import markdown_table
+
+    docs = (Path(__file__).resolve().parents[2] / "docs" / "ros_interface.md").read_text(encoding="utf-8")
+    assert markdown_table(MODEL_CHECK_TOPICS) in docs
+    assert all(not t.name.startswith("/") and t.ros_type.split("/")[0] in ("geometry_msgs", "std_msgs")
+               for t in MODEL_CHECK_TOPICS)
