@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from seated_occupant.live.drops import Dropped
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.status import LOW_RATE_WARN_HZ, STATUS_COUNTS, PipelineStatus
 
 __all__ = ["ERROR", "OK", "STALE_AFTER_S", "WARN", "DiagnosticData", "DiagnosticsReporter"]
@@ -92,8 +93,9 @@ class DiagnosticsReporter:
             warn.append(f"{delta['zero_stamps']} zero stamps replaced by the receive time")
         if status.spinal_dose_refused:
             warn.append(status.spinal_dose_refused)
-        if status.model_check_out_of_range:
-            warn.append(status.model_check)
+        check = status.model_check_reading() if status.model_check_reading is not None else None
+        if isinstance(check, ModelCheckSnapshot) and check.out_of_range:  # measured / predicted head a_w out of range
+            warn.append(check.status_text)
         rate = status.input_rate_hz
         if rate and rate < LOW_RATE_WARN_HZ:
             warn.append(f"input rate {rate:.4g} Hz below {LOW_RATE_WARN_HZ:g} Hz (weightings hold to 0.3 x the rate)")
@@ -111,6 +113,6 @@ class DiagnosticsReporter:
                        seconds_since_input) else f"{seconds_since_input:.3f}"),
                    ("comfort", status.comfort or "not yet measured"), ("health", status.health or "not yet measured"),
                    ("spinal_dose", status.spinal_dose)]
-        if status.model_check:
-            values.append(("model_check", status.model_check))
+        if isinstance(check, ModelCheckSnapshot):
+            values.append(("model_check", check.status_text))
         return DiagnosticData(level, self.name, message, self.hardware_id, tuple(values))

@@ -120,6 +120,7 @@ class LivePipeline:
         self._stages = StageSet()
         self._comfort: ComfortStage | None = None
         self._latest: dict[type, Snapshot] = {}
+        self.status.model_check_reading = functools.partial(self._latest.get, ModelCheckSnapshot)  # diagnostics
         self._build()
         if s.metrics_rate_hz:
             self._grid_rate(s.metrics_rate_hz)
@@ -292,9 +293,6 @@ class LivePipeline:
                 self.status.comfort, self.status.health = self._emitter.band_texts(snapshot)
             elif isinstance(snapshot, SpinalSnapshot):
                 self.status.spinal_reading = functools.partial(spinal_status_text, snapshot.dose, snapshot.location)
-            elif isinstance(snapshot, ModelCheckSnapshot):  # the measured head against the model: diagnostics
-                self.status.model_check, self.status.model_check_out_of_range = snapshot.status_text, \
-                    snapshot.out_of_range
 
     def _to_grid(self, stamp: int, t: float, values: tuple[float, ...], events: list[PipelineEvent]) -> None:
         """The row onto the grid, or held until the grid rate is known (which starts the grid stages)."""

@@ -38,8 +38,7 @@ class PipelineStatus(InputCounts):
     metrics: str = f"waiting for the first {RATE_ESTIMATE_INTERVALS + 1} samples (the grid rate comes from them)"
     spinal_dose_refused: str = ""  # why the grid rate gives no ISO 2631-5 dose (a diagnostics WARN), else empty
     spinal_reading: Callable[[], str] | None = None  # the latest dose as text, formatted when read
-    model_check: str = ""  # the measured head against the model (live.model_check_stage), empty without a head sensor
-    model_check_out_of_range: bool = False  # measured / predicted head a_w left [1 / model_check_ratio, it]: a WARN
+    model_check_reading: Callable[[], object] | None = None  # the latest model check (live.model_check_stage), read
     recent_stamps_ns: deque[int] = field(default_factory=lambda: deque(maxlen=257))
     interruptions: InterruptionLog = field(default_factory=InterruptionLog)  # where the gaps and restarts were
 

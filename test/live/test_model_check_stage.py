@@ -143,7 +143,7 @@ def test_a_head_twice_the_prediction_warns_and_its_return_is_told():
     assert levels == [EventLevel.WARN, EventLevel.INFO]
     # Diagnostics: WARN with the status text while out of range.
     status = PipelineStatus()
-    status.model_check, status.model_check_out_of_range = at_35.status_text, at_35.out_of_range
+    status.model_check_reading = lambda: at_35
     report = DiagnosticsReporter("occupant_node", "test").report(status, 0.1)
     assert report.level == WARN and "outside [0.667, 1.5]" in report.message
     assert dict(report.values)["model_check"] == at_35.status_text
