@@ -128,6 +128,8 @@ class EventKind(str, Enum):
     RESET = "reset"
     UNDECODABLE = "undecodable input"
     MODEL_CHECK = "model check"
+    SENSOR_SILENT = "sensor silent"
+    SENSOR_BACK = "sensor back"
 
 
 class PipelineEvent(NamedTuple):

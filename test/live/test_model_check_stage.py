@@ -3,8 +3,6 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 import pytest
 
@@ -13,6 +11,7 @@ from seated_occupant.live.emission import Emitter
 from seated_occupant.live.measured_block import MERGE_BLOCK_NS, MeasuredBlock, Sensor, SensorBlock
 from seated_occupant.live.measured_stages import MEASURED_STAGES, MeasuredContext
 from seated_occupant.live.model_check_emission import HEAD_RMS_RATIO, STH_BAND_ERROR, STH_COMPARISON
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.model_check_stage import ModelCheckStage
 from seated_occupant.live.outputs import EventKind, EventLevel
 from seated_occupant.live.parameters import LiveSettings
@@ -20,9 +19,6 @@ from seated_occupant.live.status import PipelineStatus
 from seated_occupant.occupant.linear import Output, frequency_response, linearize
 from seated_occupant.occupant.model import build_model
 from seated_occupant.synthetic.signals import band_random
-
-if TYPE_CHECKING:
-    from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 
 FLOOR_HZ, HEAD_HZ = 1000.0, 200.0
 # A 20 s window at the default 0.25 Hz resolution (4 s Welch segments, 9 of them at 50 % overlap).
@@ -143,7 +139,7 @@ def test_a_head_twice_the_prediction_warns_and_its_return_is_told():
     assert levels == [EventLevel.WARN, EventLevel.INFO]
     # Diagnostics: WARN with the status text while out of range.
     status = PipelineStatus()
-    status.model_check_reading = lambda: at_35
+    status.latest[ModelCheckSnapshot] = at_35
     report = DiagnosticsReporter("occupant_node", "test").report(status, 0.1)
     assert report.level == WARN and "outside [0.667, 1.5]" in report.message
     assert dict(report.values)["model_check"] == at_35.status_text
