@@ -9,7 +9,8 @@ the model's predicted head on the floor's. The stage compares them two ways:
   (:class:`~seated_occupant.comfort.metrics.WeightedMetricsStream`); the weighted squares are summed per
   block, so the window is the last ``round(sth_window_s / 0.1 s)`` blocks in which both were there, and the
   cumulative value every such block. A block without the measured head (the sensor silent) or without the
-  prediction adds to neither: the two always cover the same time. Ratio = measured / predicted per axis,
+  prediction adds to neither: the two always cover the same time, and the stage gives no snapshot while
+  the head is silent (its outputs pause). Ratio = measured / predicted per axis,
   none on an axis whose predicted a_w is below :data:`MIN_PREDICTED_RMS_MPS2` (no ratio of almost nothing).
 * **STH**: H1 of the measured head z over the floor z (the measured STH;
   :class:`~seated_occupant.comfort.transmissibility.StreamingTransmissibility` over ``sth_window_s``, and
@@ -150,11 +151,13 @@ class ModelCheckStage:
         self._origin_ns: int | None = None
         self._curves: dict[int, np.ndarray] = {}  # the linear model's STH per bin count
         self._in_range: bool | None = None
+        self._present = False  # the last block had the measured head and the prediction (else the outputs pause)
 
     def push_block(self, block: MeasuredBlock) -> None:
         """Take one merged block: nothing happens without the measured head and the prediction."""
         head, predicted = block.sensors.get(Sensor.HEAD), block.predicted_head
-        if head is None or predicted is None or self._model is None:
+        self._present = head is not None and predicted is not None and self._model is not None
+        if head is None or predicted is None:
             return
         if self._origin_ns is None:
             self._origin_ns = block.start_ns
@@ -200,8 +203,9 @@ class ModelCheckStage:
         return ModelSthComparison(estimate, model, estimate.coherent_mask(), band_errors(estimate, model))
 
     def snapshot(self, stamp_ns: int, settings: LiveSettings) -> ModelCheckSnapshot | None:
-        """The check now (None before a block of measured head and prediction has been weighted)."""
-        if self._measured.total[2] == 0 or self._predicted.total[2] == 0:
+        """The check now (None before a block of measured head and prediction has been weighted, and while the
+        head sensor is silent: its outputs pause)."""
+        if not self._present or self._measured.total[2] == 0 or self._predicted.total[2] == 0:
             return None
         rate = self._measured.rate_hz
         cumulative = _comparison(self._measured.total, self._predicted.total, rate)
