@@ -44,10 +44,12 @@ from seated_occupant.io.occupant_file import load_model, load_occupant
 from seated_occupant.live import topics as T
 from seated_occupant.live.drops import Dropped
 from seated_occupant.live.emission_cdr import EmissionEncoder
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
+from seated_occupant.offline.model_check_series import ModelCheckSeries
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -128,6 +130,7 @@ class ProcessResult:
     claimed: dict[str, Any] = field(default_factory=dict)  # what the bag's metadata says: source, duration, count
     start_ns: int = 0  # the bag start: the time histories' (and the running r.m.s.') time origin
     spinal: SpinalResult | None = None  # the ISO 2631-5 dose at the sensor location (Formula 2's and the stream's)
+    model_checks: tuple[ModelCheckSnapshot, ...] = ()  # with a head sensor (offline.model_check_series)
     sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present beside the floor, not processed yet
 
 
@@ -197,6 +200,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     whole_record: RecordTransmissibility | None = None
     sth_peak: SthPeak | None = None
     linear_sth: np.ndarray | None = None
+    checks = ModelCheckSeries()  # the model check where a head sensor is fed (none today: the floor alone)
     samples = 0
     first_ns: int | None = None  # log times of the samples read: the duration is what was read
     last_ns: int | None = None
@@ -248,6 +252,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                     sth_peak = sth.peak
             for linear in out.of(LinearSth):
                 linear_sth = linear.curve
+            checks.add(out.of(ModelCheckSnapshot))
             if progress is not None:
                 progress((int(chunk.stamps_ns[-1]) - info.start_ns) * 1e-9)
     metrics = pipeline.metrics()
@@ -266,7 +271,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                      series.items()},
         sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
         linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns, spinal=pipeline.spinal_dose(),
-        sensors_not_used=sensors_not_used(bag, topic, salvage=options.salvage))
+        sensors_not_used=sensors_not_used(bag, topic, salvage=options.salvage), model_checks=checks.snapshots())
 
 
 # Any: the pipeline's status record; JSON-ready metrics

@@ -23,8 +23,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from seated_occupant.offline.plots import _save
-
 if TYPE_CHECKING:
     from collections.abc import Mapping, Sequence
     from pathlib import Path
@@ -37,6 +35,15 @@ if TYPE_CHECKING:
 __all__ = ["plot_model_check", "plot_seat_factor", "plot_transmissibilities", "write_measured_plots"]
 
 Curve = tuple[np.ndarray, np.ndarray]  # frequencies (Hz) and |H|
+
+
+def _save(fig: Any, path: Path) -> Path:  # Any: matplotlib objects are untyped
+    """As offline.plots draws its figures: tight layout, 110 dpi, closed."""
+    plt = _pyplot()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def _pyplot() -> Any:  # Any: matplotlib objects are untyped

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 from seated_occupant.io.bag_reader import open_bag
 from seated_occupant.offline.bag_process import ProcessOptions, live_settings, process_bag
 from seated_occupant.offline.files import REPORT_FILE, REPORT_PAGE_FILE, owned_names
+from seated_occupant.offline.measured_outputs import add_measured_outputs
 from seated_occupant.offline.report import ProcessReport
 
 if TYPE_CHECKING:
@@ -56,7 +57,8 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
         report_progress = lambda done_s: progress(done_s, total_s)  # noqa: E731 - a closure over the total
     if out_dir is None:
         result = process_bag(bag, None, process_options, provenance=provenance, progress=report_progress)
-        return ProcessReport.from_result(result, options=options, tool=tool)
+        return add_measured_outputs(ProcessReport.from_result(result, options=options, tool=tool), None,
+                                    model_check=result.model_checks)
     out_dir = Path(out_dir)
     with OutputFolder(out_dir, tool=tool, version=__version__, force=force, own_needs_force=True,
                       owned_names=owned_names(write_bag=write_bag, plots=plots)) as staging:
@@ -64,6 +66,8 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
                              provenance=provenance, progress=report_progress)
         drawn = tuple(str(out_dir / p.name) for p in write_plots(result, staging)) if plots else None
         report = ProcessReport.from_result(result, options=options, tool=tool, output_dir=out_dir, plots=drawn)
+        report = add_measured_outputs(report, staging if plots else None, model_check=result.model_checks,
+                                      start_ns=result.start_ns, shown_dir=out_dir)  # nothing without the sensors
         (staging / REPORT_FILE).write_text(report.to_json())
         if plots:  # the page goes with the plots: --no-plots writes report.json alone
             write_report_page(report, result, staging / REPORT_PAGE_FILE)

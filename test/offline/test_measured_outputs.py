@@ -136,3 +136,18 @@ def test_the_plots_are_written_and_the_model_check_is_reported(bag: Path, result
 def test_a_floor_only_report_is_unchanged(bag: Path) -> None:
     report = process_recording(bag, out_dir=None, params=["sth_window_s=20.0"])
     assert add_measured_outputs(report, None) is report
+
+
+def test_the_series_process_keeps_is_small_and_ends_with_the_last_whole(results) -> None:
+    from seated_occupant.offline.model_check_series import ModelCheckSeries
+
+    checks = results[3]  # one a second
+    series = ModelCheckSeries(every_s=5.0)
+    series.add(checks[:7])
+    series.add(checks[7:])
+    kept = series.snapshots()
+    assert kept[-1] is checks[-1] and kept[-1].sth_record is not None
+    assert [s.stamp_ns for s in kept[:-1]] == [s.stamp_ns for s in checks[:-1:5]]
+    assert all(s.sth_window is None and s.sth_record is None and s.window == c.window
+               for s, c in zip(kept[:-1], checks[:-1:5], strict=True))
+    assert ModelCheckSeries().snapshots() == ()
