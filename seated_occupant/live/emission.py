@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, TypeVar
 import numpy as np
 
 from seated_occupant.live import topics as T
-from seated_occupant.live.model_check_emission import emit_model_check
+from seated_occupant.live.model_check_emission import MODEL_CHECK_TOPICS, emit_model_check
 from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.outputs import (
     AccelData,
@@ -32,6 +32,7 @@ from seated_occupant.live.outputs import (
     Vector3Data,
 )
 from seated_occupant.live.posture import markers, posture_points
+from seated_occupant.live.sensors import Sensor
 from seated_occupant.live.snapshots import (
     ComfortSnapshot,
     LinearSth,
@@ -73,6 +74,9 @@ class Emitter:
         self.sensor = T.sensor_location_name(settings.sensor_location)
         #: every topic this pipeline may emit, in order of first emission
         self.topics = T.output_topics(settings.sensor_location)
+        # ---- measured motion: the model check's topics (live.model_check_emission) ----
+        if settings.model_driven and Sensor.HEAD in settings.extra_sensors:
+            self.topics += MODEL_CHECK_TOPICS
         self._metric_topics = {location: tuple(T.comfort_topic(location, *m) for m in T.COMFORT_METRICS)
                                for location in (self.sensor, "head", "trunk")}
         self._exposure_topic = T.comfort_topic(self.sensor, *T.EXPOSURE_METRIC)

@@ -73,6 +73,7 @@ def test_the_bag_head_matches_the_model_through_the_pipeline(signals) -> None:
     ratios = [e.payload for e in emissions if e.topic is HEAD_RMS_RATIO]
     assert ratios and ratios[-1].y == 0.0 and ratios[-1].z == pytest.approx(last.window.ratio[2])
     assert {t.name for t in MODEL_CHECK_TOPICS} == {e.topic.name for e in emissions}
+    assert set(MODEL_CHECK_TOPICS) <= set(pipeline.topics)  # the node makes their publishers
     report = DiagnosticsReporter("occupant_node", "imu").report(pipeline.status, 0.1)
     assert report.level == OK and "within [0.667, 1.5]" in dict(report.values)["model_check"]
 
@@ -97,6 +98,7 @@ def test_a_floor_only_pipeline_has_no_model_check(signals) -> None:
     out = pipeline.push_columns(floor[0][:20_000], floor[1][:20_000])
     assert not out.of(ModelCheckSnapshot)
     assert not [e for e in out.emissions if e.topic in MODEL_CHECK_TOPICS]
+    assert not set(MODEL_CHECK_TOPICS) & set(pipeline.topics)
     assert "model_check" not in dict(DiagnosticsReporter("n", "imu").report(pipeline.status, 0.1).values)
 
 
