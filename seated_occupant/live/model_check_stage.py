@@ -21,6 +21,9 @@ the model's predicted head on the floor's. The stage compares them two ways:
   It is compared with the model's linear STH on the same bins, per band (0.5-2, 2-8, 8-20 Hz), over the
   excited, coherent bins (:func:`~seated_occupant.comfort.transfer_paths.band_errors`).
 
+A head IMU reads specific force: its pitch leaves g times the pitch angle in x (about 3 % of the x a_w for
+the shipped occupant on a vertical floor, not corrected; docs/ros_interface.md).
+
 The verdict: every axis's window ratio in [1 / ``model_check_ratio``, ``model_check_ratio``]; a change of it
 is the snapshot's ``changed`` (the emission step makes it a WARN event when the ratio leaves the range, an
 INFO when it returns). A sensor that restarts starts the window and the live STH again (the cumulative
