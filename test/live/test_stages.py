@@ -36,7 +36,7 @@ def test_every_scheduled_stage_has_a_schedule_and_its_snapshots_have_messages() 
 
 def test_only_the_emission_step_chooses_topics() -> None:
     # outputs.py only names the TopicSpec type an Emission carries.
-    allowed = {"emission.py", "topics.py", "outputs.py"}
+    allowed = {"emission.py", "model_check_emission.py", "topics.py", "outputs.py"}  # the emission step: its modules
     for path in sorted(LIVE.glob("*.py")):
         if path.name in allowed:
             continue
