@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 from seated_occupant.comfort.axes import Axis
 from seated_occupant.errors import InputSignalError
 from seated_occupant.fleet.schema import AXES, COLUMN_NAMES, LOCATIONS, Status
+from seated_occupant.offline.model_check_report import fleet_values
 from seated_occupant.offline.report import ProcessReport
 
 if TYPE_CHECKING:
@@ -123,6 +124,7 @@ def rows_from_report(task: FleetTask, report: ProcessReport | Mapping[str, objec
         "sth_peak_gain": None if peak is None else peak.gain,
         "road_class": None if vehicle is None else vehicle.road_class or None,
         "speed_mps": None if vehicle is None else vehicle.speed_mps,
+        **fleet_values(report.model_check),  # the measured head against the model, with a head sensor
     }
     rows = []
     for name in (n for n in LOCATIONS if n in locations):

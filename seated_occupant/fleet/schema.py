@@ -80,6 +80,13 @@ COLUMNS: tuple[Column, ...] = (
     Column("sth_peak_frequency_hz", "float64", "Hz", "seat-to-head transmissibility peak frequency over the whole "
            "recording (process's whole-record H1, else its last live window), on each of the recording's rows"),
     Column("sth_peak_gain", "float64", "1", "STH peak magnitude, as the frequency"),
+    Column("head_rms_ratio_x", "float64", "1", "with a head sensor: measured / predicted head a_w (Wk) over the "
+           "recording, fore-aft (report.json model_check), on each of the recording's rows"),
+    Column("head_rms_ratio_z", "float64", "1", "as head_rms_ratio_x, vertical"),
+    Column("sth_gain_error_0_5_2_hz", "float64", "1", "with a head sensor: measured STH (floor z to head z) against "
+           "the model's, r.m.s. of measured gain / model gain - 1 over the excited, coherent bins of 0.5-2 Hz"),
+    Column("sth_gain_error_2_8_hz", "float64", "1", "as sth_gain_error_0_5_2_hz, 2-8 Hz"),
+    Column("sth_gain_error_8_20_hz", "float64", "1", "as sth_gain_error_0_5_2_hz, 8-20 Hz"),
     Column("road_class", "string", "", "ISO 8608 road class the recording carries in its metadata, if any"),
     Column("speed_mps", "float64", "m/s", "vehicle speed the recording carries in its metadata, if any"),
     Column("package_version", "string", "", "seated_occupant version that produced the row"),

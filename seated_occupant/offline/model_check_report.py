@@ -18,13 +18,15 @@ from __future__ import annotations
 
 import math
 import shlex
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from seated_occupant.live.model_check_snapshot import HeadRmsComparison, ModelCheckSnapshot
     from seated_occupant.offline._json import JsonValue
 
-__all__ = ["IDENTIFY_NOTE", "MODEL_CHECK_NOTE", "identify_command", "model_check_block"]
+__all__ = ["FLEET_COLUMNS", "IDENTIFY_NOTE", "MODEL_CHECK_NOTE", "fleet_values", "identify_command",
+           "model_check_block"]
 
 MODEL_CHECK_NOTE = ("the model's predicted head (driven by the floor) against the measured head sensor: a_w with Wk "
                     "on x and z (the head location's convention; ISO 2631-1 has no weighting for the head), ratio "
@@ -81,3 +83,27 @@ def model_check_block(snapshot: ModelCheckSnapshot, *, bag: str, floor_topic: st
         "identify": {"command": identify_command(bag, floor_topic=floor_topic, head_topic=head_topic,
                                                  occupant_file=occupant_file),
                      "note": IDENTIFY_NOTE}}
+
+
+#: The fleet table's columns of the block: (column, path in the block) (fleet.schema describes them).
+FLEET_COLUMNS: tuple[tuple[str, tuple[str | int, ...]], ...] = (
+    ("head_rms_ratio_x", ("head_rms", "cumulative", "ratio", "x")),
+    ("head_rms_ratio_z", ("head_rms", "cumulative", "ratio", "z")),
+    ("sth_gain_error_0_5_2_hz", ("sth", "bands", 0, "rms_relative_error")),
+    ("sth_gain_error_2_8_hz", ("sth", "bands", 1, "rms_relative_error")),
+    ("sth_gain_error_8_20_hz", ("sth", "bands", 2, "rms_relative_error")),
+)
+
+
+def fleet_values(block: Mapping[str, object] | None) -> dict[str, float | None]:
+    """The fleet columns of a report's ``model_check`` block (all None without one, or where a value is null)."""
+    out: dict[str, float | None] = {}
+    for column, path in FLEET_COLUMNS:
+        node: object = block
+        for key in path:
+            if isinstance(key, int):
+                node = node[key] if isinstance(node, list) and len(node) > key else None
+            else:
+                node = node.get(key) if isinstance(node, Mapping) else None
+        out[column] = float(node) if isinstance(node, (int, float)) and not isinstance(node, bool) else None
+    return out

@@ -160,6 +160,13 @@ def test_rows_hold_what_the_report_says(fleet: Fleet, tmp_path: Path) -> None:
     assert trunk["comfort_band"] is None
     assert all(r["road_class"] == "C" and r["speed_mps"] == 20.0 for r in rows)
     assert floor["package_version"] == __version__
+    assert floor["head_rms_ratio_z"] is None and floor["sth_gain_error_2_8_hz"] is None  # no head sensor
+    checked = {**_report(), "model_check": {"head_rms": {"cumulative": {"ratio": {"x": 1.1, "z": 0.9}}},
+                                            "sth": {"bands": [{"rms_relative_error": e} for e in (0.01, 0.2, None)]}}}
+    row = rows_from_report(task, checked, RUNTIME)[0]
+    assert (row["head_rms_ratio_x"], row["head_rms_ratio_z"]) == (1.1, 0.9)
+    assert (row["sth_gain_error_0_5_2_hz"], row["sth_gain_error_2_8_hz"], row["sth_gain_error_8_20_hz"]) == (
+        0.01, 0.2, None)
 
 
 @pytest.mark.parametrize("case", ["no_locations", "no_values"])
