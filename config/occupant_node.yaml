@@ -58,6 +58,8 @@
     spinal_exposure_years: 20
     # Annex C N: exposure days per year [days]; [1, 366]; run-time
     spinal_days_per_year: 120
+    # with a head sensor: a diagnostics WARN while measured / predicted head a_w over the sliding window (sth_window_s) leaves [1 / this, this] on x or z; [1.01, 100]; run-time
+    model_check_ratio: 1.5
     # message type on `seat_imu`, the sensor on the seat surface (seat pad; its gyro gives the seat rotations): imu (sensor_msgs/Imu: linear_acceleration, angular_velocity) or accel_stamped (geometry_msgs/AccelStamped: accel.linear, accel.angular); empty: not configured (not subscribed, costs nothing); "", imu, accel_stamped; read-only
     seat_input_type: ""
     # what `seat_imu` measures, as input_kind; specific_force, acceleration; read-only

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from seated_occupant.live.drops import Dropped
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.status import LOW_RATE_WARN_HZ, STATUS_COUNTS, PipelineStatus
 
 __all__ = ["ERROR", "OK", "STALE_AFTER_S", "WARN", "DiagnosticData", "DiagnosticsReporter"]
@@ -92,6 +93,9 @@ class DiagnosticsReporter:
             warn.append(f"{delta['zero_stamps']} zero stamps replaced by the receive time")
         if status.spinal_dose_refused:
             warn.append(status.spinal_dose_refused)
+        check = status.latest.get(ModelCheckSnapshot)  # the measured head against the model, with a head sensor
+        if isinstance(check, ModelCheckSnapshot) and check.out_of_range:
+            warn.append(check.status_text)
         warn += [f"sensor {sensor.value} silent (sensor_timeout_s of stamp time behind)" for sensor, state in
                  status.sensors.items() if state.silent]
         rate = status.input_rate_hz
@@ -111,4 +115,6 @@ class DiagnosticsReporter:
                        seconds_since_input) else f"{seconds_since_input:.3f}"),
                    ("comfort", status.comfort or "not yet measured"), ("health", status.health or "not yet measured"),
                    ("spinal_dose", status.spinal_dose)]
+        if isinstance(check, ModelCheckSnapshot):
+            values.append(("model_check", check.status_text))
         return DiagnosticData(level, self.name, message, self.hardware_id, tuple(values))

@@ -18,6 +18,8 @@ import numpy as np
 
 from seated_occupant.live import topics as T
 from seated_occupant.live.measured_emission import MeasuredEmitter
+from seated_occupant.live.model_check_emission import MODEL_CHECK_TOPICS, emit_model_check
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.outputs import (
     AccelData,
     ArrayData,
@@ -31,6 +33,7 @@ from seated_occupant.live.outputs import (
     Vector3Data,
 )
 from seated_occupant.live.posture import markers, posture_points
+from seated_occupant.live.sensors import Sensor
 from seated_occupant.live.snapshots import (
     ComfortSnapshot,
     LinearSth,
@@ -73,6 +76,9 @@ class Emitter:
         #: every topic this pipeline may emit, in order of first emission
         self._measured = MeasuredEmitter(settings)  # the measured-motion stages' messages (extra sensors)
         self.topics = T.output_topics(settings.sensor_location) + self._measured.topics
+        # ---- measured motion: the model check's topics (live.model_check_emission) ----
+        if settings.model_driven and Sensor.HEAD in settings.extra_sensors:
+            self.topics += MODEL_CHECK_TOPICS
         self._metric_topics = {location: tuple(T.comfort_topic(location, *m) for m in T.COMFORT_METRICS)
                                for location in (self.sensor, "head", "trunk")}
         self._exposure_topic = T.comfort_topic(self.sensor, *T.EXPOSURE_METRIC)
@@ -139,6 +145,9 @@ class Emitter:
                 ("frequency_hz", "gain", "phase_rad"), "bin", snapshot.curve)))
         elif isinstance(snapshot, PostureSnapshot):
             emissions.append(Emission(T.MARKERS, snapshot.stamp_ns, frame, markers(snapshot)))
+        # ---- measured motion: the model check (live.model_check_emission) ----
+        elif isinstance(snapshot, ModelCheckSnapshot):
+            emit_model_check(snapshot, frame, emissions, events)
         elif self._measured.emit(snapshot, emissions, events):
             pass  # the measured-motion stages (live.measured_emission)
         else:

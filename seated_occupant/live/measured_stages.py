@@ -18,6 +18,7 @@ from seated_occupant.live.measured_snapshots import (
     MeasuredSeatSnapshot,
     MeasuredTransferSnapshot,
 )
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -67,6 +68,12 @@ def _transfer(c: MeasuredContext) -> MeasuredTransferStage:
     return MeasuredTransferStage(c.settings, c.sensors, keep_records=c.keep_records)
 
 
+def _model_check(c: MeasuredContext) -> MeasuredStage:
+    from seated_occupant.live.model_check_stage import ModelCheckStage
+
+    return ModelCheckStage(c.settings, c.model, keep_record=c.keep_records)
+
+
 _F, _SEAT, _BACK, _FEET, _HEAD = Sensor.FLOOR, Sensor.SEAT, Sensor.BACKREST, Sensor.FEET, Sensor.HEAD
 #: Every measured stage, in the order the merge runs them at one block.
 MEASURED_STAGES: tuple[MeasuredStageSpec, ...] = (
@@ -76,4 +83,5 @@ MEASURED_STAGES: tuple[MeasuredStageSpec, ...] = (
                       _seat_factor),
     MeasuredStageSpec("measured_transmissibility", frozenset({_F}), frozenset({_SEAT, _HEAD}),
                       (MeasuredTransferSnapshot,), _transfer),
+    MeasuredStageSpec("model_check", frozenset({_HEAD}), frozenset(), (ModelCheckSnapshot,), _model_check),
 )

@@ -127,6 +127,7 @@ class EventKind(str, Enum):
     BANDS = "comfort and health bands"
     RESET = "reset"
     UNDECODABLE = "undecodable input"
+    MODEL_CHECK = "model check"
     SENSOR_SILENT = "sensor silent"
     SENSOR_BACK = "sensor back"
 

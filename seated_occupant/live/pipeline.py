@@ -113,7 +113,7 @@ class LivePipeline(SensorInputs):
         self._no_metrics = ""
         self._stages = StageSet()
         self._comfort: ComfortStage | None = None
-        self._latest: dict[type, Snapshot] = {}
+        self._latest: dict[type, Snapshot] = self.status.latest  # diagnostics read the model check there
         self._merge = SensorMerge(s, gravity, self.status, self._emitter, self.model, self._latest,
                                   keep_records=keep_records) if s.extra_sensors else None
         self._build()

@@ -19,6 +19,7 @@ from seated_occupant.live.measured_snapshots import (
     MeasuredTransferSnapshot,
 )
 from seated_occupant.live.snapshot_values import Exposure, LocationMetrics, SthPeak
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
@@ -120,4 +121,5 @@ class PostureSnapshot(NamedTuple):
 
 Snapshot = Union[OccupantSample, OccupantRows, LinearSth, ComfortSnapshot, SpinalSnapshot, SthSnapshot,  # noqa: UP007
                  PostureSnapshot,
-                 MeasuredComfortSnapshot, MeasuredSeatSnapshot, MeasuredTransferSnapshot]  # the measured stages
+                 MeasuredComfortSnapshot, MeasuredSeatSnapshot, MeasuredTransferSnapshot,
+                 ModelCheckSnapshot]  # the measured stages

@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     from collections.abc import Callable
 
     from seated_occupant.live.sensors import Sensor
+    from seated_occupant.live.snapshots import Snapshot
 
 __all__ = ["LOW_RATE_WARN_HZ", "SENSOR_COUNTS", "STATUS_COUNTS", "PipelineStatus", "SensorStatus"]
 
@@ -40,6 +41,7 @@ class PipelineStatus(InputCounts):
     metrics: str = f"waiting for the first {RATE_ESTIMATE_INTERVALS + 1} samples (the grid rate comes from them)"
     spinal_dose_refused: str = ""  # why the grid rate gives no ISO 2631-5 dose (a diagnostics WARN), else empty
     spinal_reading: Callable[[], str] | None = None  # the latest dose as text, formatted when read
+    latest: dict[type, Snapshot] = field(default_factory=dict)  # the pipeline's latest snapshot of each kind
     recent_stamps_ns: deque[int] = field(default_factory=lambda: deque(maxlen=257))
     interruptions: InterruptionLog = field(default_factory=InterruptionLog)  # where the gaps and restarts were
     sensors: dict[Sensor, SensorStatus] = field(default_factory=dict)  # the configured extra sensors' own

@@ -44,12 +44,14 @@ from seated_occupant.live import topics as T
 from seated_occupant.live.drops import Dropped
 from seated_occupant.live.emission_cdr import EmissionEncoder
 from seated_occupant.live.measured_block import Sensor
+from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
 from seated_occupant.offline.measured_report import location_entries, report_blocks, stage_notes
 from seated_occupant.offline.sensor_topics import LogOrder, choose_sensors, sensor_mapping, with_sensors
+from seated_occupant.offline.model_check_series import ModelCheckSeries
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -139,6 +141,7 @@ class ProcessResult:
     sensors: dict[str, dict[str, Any]] = field(default_factory=dict)  # the extra sensors read: topic, counts
     measured_locations: dict[str, Any] = field(default_factory=dict)  # seat, backrest, feet, head_measured entries
     measured_blocks: dict[str, Any] = field(default_factory=dict)  # report.json's measured blocks (measured_report)
+    model_checks: tuple[ModelCheckSnapshot, ...] = ()  # with a head sensor (offline.model_check_series)
 
 
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False,
@@ -219,6 +222,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     whole_record: RecordTransmissibility | None = None
     sth_peak: SthPeak | None = None
     linear_sth: np.ndarray | None = None
+    checks = ModelCheckSeries()  # the model check where a head sensor is fed (none today: the floor alone)
     samples = 0
     first_ns: int | None = None  # log times of the samples read: the duration is what was read
     last_ns: int | None = None
@@ -273,6 +277,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                     sth_peak = sth.peak
             for linear in out.of(LinearSth):
                 linear_sth = linear.curve
+            checks.add(out.of(ModelCheckSnapshot))
             if progress is not None:
                 progress((int(chunk.stamps_ns[-1]) - info.start_ns) * 1e-9)
     metrics = pipeline.metrics()
@@ -294,7 +299,8 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         sensors_not_used=sensors_not_used(bag, (topic, *(t.name for t in chosen.values())), salvage=options.salvage),
         sensors={s.value: _sensor_read(t, order.readers[s], pipeline.status.sensors[s]) for s, t in chosen.items()},
         measured_locations=location_entries(pipeline.measured_stages, settings.daily_exposure_h * 3600.0),
-        measured_blocks=report_blocks(pipeline.latest, notes=stage_notes(pipeline.measured_stages)))
+        measured_blocks=report_blocks(pipeline.latest, notes=stage_notes(pipeline.measured_stages)),
+        model_checks=checks.snapshots())
 
 
 def _push_sensor(pipeline: LivePipeline, sensor: Sensor, chunk: AccelChunk, topic: TopicInfo,

@@ -14,7 +14,8 @@ version, occupant file, its SHA-256 and name, the pipeline settings, the command
 file, the tool); then ``sth_peak_whole_record`` (H1 over the whole record) or ``sth_whole_record_missing``
 (why there is none), ``plots`` where they were drawn, ``sensors`` (per extra sensor read: its topic and
 type, messages, grid rate and input counts) and ``sensors_not_used`` where the bag holds standard sensor
-topics (``/seat_imu``, ...) that were not read (a floor other than ``/imu``).
+topics (``/seat_imu``, ...) that were not read (a floor other than ``/imu``), and ``model_check`` where a head sensor
+was checked against the model (:mod:`.model_check_report`).
 
 The STH peak of a recording is one rule (:meth:`ProcessReport.sth_peak`): the whole-record estimate's,
 where there is one, else the live estimate's last window. Building a report from a run
@@ -202,6 +203,7 @@ class ProcessReport:
     sensors_not_used: tuple[str, ...] = ()  # standard sensor topics present but not processed
     sensors: Mapping[str, JsonValue] = dataclasses.field(default_factory=dict)  # the extra sensors read
     measured: JsonObject = dataclasses.field(default_factory=dict)  # the measured-motion blocks (MEASURED_KEYS)
+    model_check: JsonObject | None = None  # the measured head against the model (offline/model_check_report.py)
 
     def sth_peak(self) -> SthPeak | None:
         """The recording's STH peak: the whole-record estimate's where there is one (every segment of the
@@ -274,6 +276,8 @@ class ProcessReport:
             out["sensors"] = dict(self.sensors)
         if self.sensors_not_used:
             out["sensors_not_used"] = {"topics": list(self.sensors_not_used), "note": SENSORS_NOT_USED_NOTE}
+        if self.model_check is not None:
+            out["model_check"] = dict(self.model_check)
         if self.recording_metadata is not None:
             out["recording_metadata"] = dataclasses.asdict(self.recording_metadata)
         return out
@@ -322,6 +326,7 @@ class ProcessReport:
             sensors_not_used=unused.texts("topics") if (unused := top.child("sensors_not_used")) is not None else (),
             sensors=top.document("sensors"),
             measured={key: top.document(key) for key in MEASURED_KEYS if top.has(key)},
+            model_check=top.document("model_check") if top.child("model_check") is not None else None,
             recording_metadata=None if metadata is None else RecordingMetadata(metadata.text("road_class"),
                                                                                metadata.number("speed_mps")))
 
