@@ -18,8 +18,8 @@ from seated_occupant.live.measured_snapshots import (
     MeasuredSeatSnapshot,
     MeasuredTransferSnapshot,
 )
-from seated_occupant.live.snapshot_values import Exposure, LocationMetrics, SthPeak
 from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
+from seated_occupant.live.snapshot_values import Exposure, LocationMetrics, SthPeak
 
 if TYPE_CHECKING:
     from collections.abc import Mapping

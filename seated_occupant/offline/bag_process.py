@@ -50,8 +50,8 @@ from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
 from seated_occupant.offline.measured_report import location_entries, report_blocks, stage_notes
-from seated_occupant.offline.sensor_topics import LogOrder, choose_sensors, sensor_mapping, with_sensors
 from seated_occupant.offline.model_check_series import ModelCheckSeries
+from seated_occupant.offline.sensor_topics import LogOrder, choose_sensors, sensor_mapping, with_sensors
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence

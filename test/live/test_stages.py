@@ -36,7 +36,8 @@ def test_every_scheduled_stage_has_a_schedule_and_its_snapshots_have_messages() 
 
 def test_only_the_emission_step_chooses_topics() -> None:
     # outputs.py only names the TopicSpec type an Emission carries.
-    allowed = {"emission.py", "measured_emission.py", "model_check_emission.py", "topics.py", "outputs.py"}  # the emission step: its modules
+    # the emission step: its modules
+    allowed = {"emission.py", "measured_emission.py", "model_check_emission.py", "topics.py", "outputs.py"}
     for path in sorted(LIVE.glob("*.py")):
         if path.name in allowed:
             continue
