@@ -13,6 +13,7 @@ import pytest
 
 from seated_occupant.errors import ParameterError
 from seated_occupant.live import sensor_merge
+from seated_occupant.live.diagnostics import WARN, DiagnosticsReporter
 from seated_occupant.live.measured_block import MERGE_BLOCK_NS, MeasuredBlock, Sensor
 from seated_occupant.live.measured_stages import MeasuredContext, MeasuredStageSpec
 from seated_occupant.live.outputs import EventKind, EventLevel
@@ -208,9 +209,11 @@ def test_a_sensor_that_stops_is_silent_after_the_timeout_of_stamp_time_named_in_
     assert with_seat[:20] == [k * MERGE_BLOCK_NS for k in range(20)]
     first_back = next(b for b in blocks if b.start_ns - T0 == 3_500_000_000)
     assert first_back.sensors[Sensor.SEAT].restarted and not blocks[19].sensors[Sensor.SEAT].restarted
-    # The silent flag is what diagnostics report while it lasts.
+    # The silent flag is what diagnostics report while it lasts (a WARN naming the sensor).
     pipeline2, _ = _run(streams[:1], _log_order(streams[:1]), settings=LiveSettings(seat_input_type="imu"))
     assert pipeline2.status.sensors[Sensor.SEAT].silent  # never sent: silent once the floor is 0.5 s on
+    report = DiagnosticsReporter("occupant_node", "test").report(pipeline2.status, 0.0)
+    assert report.level == WARN and "sensor seat silent" in report.message
 
 
 def test_bad_samples_of_an_extra_sensor_are_dropped_and_counted_there_and_never_stop_the_pipeline() -> None:
