@@ -52,7 +52,7 @@ _OPTIONS = {"time_column": "--time-column", "sample_rate_hz": "--rate", "axis_co
 # Which options apply to which input (a test keeps every option in exactly one of the three).
 _CSV_ONLY = ("rate", "time_column", "x", "y", "z", "unit", "stamp_tolerance", "remove_gravity", "subtract",
              "weighting_x", "weighting_y", "weighting_z", "location", "settle", *SEAT_DESTS)
-_BAG_ONLY = ("topic", "axes", "salvage", "occupant")  # the occupant model runs on a bag only
+_BAG_ONLY = ("topic", "sensor", "axes", "salvage", "occupant")  # the occupant model runs on a bag only
 _BOTH = ("file", "exposure_hours", "running", "json", *SPINAL_OPTIONS)
 _EXPOSURE = PARAMETERS["daily_exposure_h"]  # the one range of the daily exposure (the node's parameter)
 

@@ -43,6 +43,8 @@ if TYPE_CHECKING:
     import os
     from collections.abc import Iterator, Sequence
 
+    from seated_occupant.io.bag_reader import BagInfo
+
 __all__ = ["ACCELERATION_FIELDS", "AccelChunk", "AccelerationReader", "Payloads", "read_together"]
 
 Payloads = np.ndarray | list[bytes]
@@ -117,12 +119,14 @@ class AccelerationReader:
 
     ``payloads``: also give each sample's recorded CDR bytes (``AccelChunk.payloads``), taken from the same
     decompressed chunk as the values (an offline processor copies the input topic to its output bag).
-    ``angular``: also the angular vector of each (``AccelChunk.angular``).
+    ``angular``: also the angular vector of each (``AccelChunk.angular``). ``info``: the bag, already opened
+    (:func:`~.bag_reader.open_bag` of ``path``), so that several readers of one bag read its description once.
     """
 
     def __init__(self, path: str | os.PathLike[str], topic: str, *, chunk_size: int = 10_000,
-                 salvage: bool = False, payloads: bool = False, angular: bool = False) -> None:
-        self.info = open_bag(path, salvage=salvage)
+                 salvage: bool = False, payloads: bool = False, angular: bool = False,
+                 info: BagInfo | None = None) -> None:
+        self.info = open_bag(path, salvage=salvage) if info is None else info
         self.topic = self.info.topic(topic)
         if self.topic.msgtype not in ACCELERATION_FIELDS:
             raise BagError(f"{self.info.path}: topic {self.topic.name} has type {self.topic.msgtype}, which is not "

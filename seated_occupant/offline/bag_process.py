@@ -197,13 +197,14 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     settings = options.settings
     if settings.input_type != ("imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped"):
         settings = settings.replace(input_type="imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped")
-    chosen = choose_sensors(open_bag(bag, salvage=options.salvage), topic, explicit, settings)
+    opened = open_bag(bag, salvage=options.salvage)  # read once for every topic's reader
+    chosen = choose_sensors(opened, topic, explicit, settings)
     settings = with_sensors(settings, chosen)
     # The inputs' recorded bytes go to the output bag unchanged: the readers give them with the values. With
     # extra sensors, every topic's samples go in in windows of log time (sensor_topics.LogOrder).
     order = LogOrder(bag, {Sensor.FLOOR: topic, **{s: t.name for s, t in chosen.items()}},
                      window_ns=int(settings.sensor_timeout_s * 5e8), salvage=options.salvage,
-                     payloads=output_bag is not None, chunk_size=options.chunk_size)
+                     payloads=output_bag is not None, chunk_size=options.chunk_size, info=opened)
     reader = order.readers[Sensor.FLOOR]
     source = order if chosen else ((Sensor.FLOOR, chunk) for chunk in reader)
     info = reader.info

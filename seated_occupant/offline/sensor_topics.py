@@ -102,9 +102,9 @@ class LogOrder:
     sensors' angular vectors."""
 
     def __init__(self, bag: Path, topics: Mapping[Sensor, str], *, window_ns: int, salvage: bool,
-                 payloads: bool, chunk_size: int) -> None:
+                 payloads: bool, chunk_size: int, info: BagInfo | None = None) -> None:
         self.readers = {sensor: AccelerationReader(bag, topic, chunk_size=chunk_size, salvage=salvage,
-                                                   payloads=payloads, angular=sensor is not Sensor.FLOOR)
+                                                   payloads=payloads, angular=sensor is not Sensor.FLOOR, info=info)
                         for sensor, topic in topics.items()}
         self.window_ns = window_ns
 

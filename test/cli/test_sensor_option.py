@@ -55,3 +55,11 @@ def _exit_code(command: Callable[[list[str]], int], args: list[str]) -> int | st
         return command(args)
     except SystemExit as stop:
         return stop.code
+
+
+def test_a_csv_record_refuses_the_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    csv = tmp_path / "record.csv"
+    csv.write_text("t,az\n" + "".join(f"{k / 100},{9.8 + 0.1 * (k % 7):.4f}\n" for k in range(300)))
+    assert _exit_code(comfort.main, [str(csv), "--sensor", "seat=/seat_imu"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--sensor applies to a bag, not to a CSV record" in err, err
