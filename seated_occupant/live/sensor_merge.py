@@ -311,8 +311,13 @@ class SensorMerge:
             end = start + MERGE_BLOCK_NS
             if any(not c.status.silent and not c.passed(end) for c in chains):
                 break
-            self._process(start, end, emissions, events, produced)
-            start = end
+            if self._process(start, end, emissions, events, produced):
+                start = end
+                continue
+            # No rows in it (a stretch every sensor skipped, e.g. one sensor's clock far ahead): on to the next
+            # block that holds any, not through every empty block between.
+            rows = [f for c in chains if c.grid is not None and (f := c.grid.first_ns()) is not None]
+            start = max(end, min(rows) // MERGE_BLOCK_NS * MERGE_BLOCK_NS) if rows else end
         self._start_ns = start
 
     def _silence_event(self, chain: SensorChain, silent: bool, own: int, timeout: int,
@@ -333,7 +338,9 @@ class SensorMerge:
                                         back, EventKind.SENSOR_BACK))
 
     def _process(self, start: int, end: int, emissions: list[Emission], events: list[PipelineEvent],
-                 produced: list[Snapshot]) -> None:
+                 produced: list[Snapshot]) -> bool:
+        """Cut the block ``[start, end)`` and hand it to the stages (and read them when due); False when no
+        sensor has rows in it."""
         blocks: dict[Sensor, SensorBlock] = {}
         head = None
         for sensor, chain in self.chains.items():
@@ -343,7 +350,7 @@ class SensorMerge:
             if predicted is not None:
                 head = predicted
         if not blocks:
-            return
+            return False
         block = MeasuredBlock(start, end, blocks, head)
         for stage in self.stages:
             stage.push_block(block)
@@ -352,7 +359,7 @@ class SensorMerge:
         if due is None:
             due = self._next_snapshot_ns = start + period
         if end < due:
-            return
+            return True
         self._next_snapshot_ns = due + period * ((end - due) // period + 1)
         for stage in self.stages:
             snapshot = stage.snapshot(end, self.settings)
@@ -360,6 +367,7 @@ class SensorMerge:
                 self._latest[type(snapshot)] = snapshot
                 produced.append(snapshot)
                 self._emitter.emit(snapshot, emissions, events)
+        return True
 
     def reset(self) -> None:
         """Every sensor's stream and the stages start again (the reset service); counts stay."""

@@ -300,3 +300,13 @@ def test_a_replay_that_loops_starts_the_blocks_again_and_each_sensor_restarted()
     assert blocks[19].sensors[Sensor.FLOOR].restarted
     assert pipeline.status.sensors[Sensor.SEAT].backward_restarts == 1
     assert pipeline.status.backward_restarts == 1
+
+
+def test_a_sensor_with_its_clock_far_ahead_does_not_walk_every_empty_block_between() -> None:
+    floor, seat = _stream(1000.0, 1.0, seed=1), _stream(500.0, 1.0, offset_ns=10**9 * 3600 * 24 * 365, seed=2)
+    streams: list[Stream] = [(Sensor.FLOOR, *floor, None), (Sensor.SEAT, *seat, None)]
+    _, events = _run(streams, [(0, k) for k in range(1000)] + [(1, k) for k in range(500)],
+                     settings=LiveSettings(seat_input_type="imu"))  # a year ahead: 3e8 blocks between
+    blocks = Recorder.built[-1].blocks
+    assert [Sensor.SEAT in b.sensors for b in blocks] == [False] * 10 + [True] * 9  # the floor's, then the seat's
+    assert any(e.kind is EventKind.SENSOR_SILENT and "sensor floor" in e.text for e in events)
