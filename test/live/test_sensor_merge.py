@@ -13,6 +13,7 @@ import pytest
 
 from seated_occupant.errors import ParameterError
 from seated_occupant.live import sensor_merge
+from seated_occupant.live.diagnostics import WARN, DiagnosticsReporter
 from seated_occupant.live.measured_block import MERGE_BLOCK_NS, MeasuredBlock, Sensor
 from seated_occupant.live.measured_stages import MeasuredContext, MeasuredStageSpec
 from seated_occupant.live.outputs import EventKind, EventLevel
@@ -208,9 +209,11 @@ def test_a_sensor_that_stops_is_silent_after_the_timeout_of_stamp_time_named_in_
     assert with_seat[:20] == [k * MERGE_BLOCK_NS for k in range(20)]
     first_back = next(b for b in blocks if b.start_ns - T0 == 3_500_000_000)
     assert first_back.sensors[Sensor.SEAT].restarted and not blocks[19].sensors[Sensor.SEAT].restarted
-    # The silent flag is what diagnostics report while it lasts.
+    # The silent flag is what diagnostics report while it lasts (a WARN naming the sensor).
     pipeline2, _ = _run(streams[:1], _log_order(streams[:1]), settings=LiveSettings(seat_input_type="imu"))
     assert pipeline2.status.sensors[Sensor.SEAT].silent  # never sent: silent once the floor is 0.5 s on
+    report = DiagnosticsReporter("occupant_node", "test").report(pipeline2.status, 0.0)
+    assert report.level == WARN and "sensor seat silent" in report.message
 
 
 def test_bad_samples_of_an_extra_sensor_are_dropped_and_counted_there_and_never_stop_the_pipeline() -> None:
@@ -297,3 +300,13 @@ def test_a_replay_that_loops_starts_the_blocks_again_and_each_sensor_restarted()
     assert blocks[19].sensors[Sensor.FLOOR].restarted
     assert pipeline.status.sensors[Sensor.SEAT].backward_restarts == 1
     assert pipeline.status.backward_restarts == 1
+
+
+def test_a_sensor_with_its_clock_far_ahead_does_not_walk_every_empty_block_between() -> None:
+    floor, seat = _stream(1000.0, 1.0, seed=1), _stream(500.0, 1.0, offset_ns=10**9 * 3600 * 24 * 365, seed=2)
+    streams: list[Stream] = [(Sensor.FLOOR, *floor, None), (Sensor.SEAT, *seat, None)]
+    _, events = _run(streams, [(0, k) for k in range(1000)] + [(1, k) for k in range(500)],
+                     settings=LiveSettings(seat_input_type="imu"))  # a year ahead: 3e8 blocks between
+    blocks = Recorder.built[-1].blocks
+    assert [Sensor.SEAT in b.sensors for b in blocks] == [False] * 10 + [True] * 9  # the floor's, then the seat's
+    assert any(e.kind is EventKind.SENSOR_SILENT and "sensor floor" in e.text for e in events)
