@@ -44,20 +44,24 @@ from seated_occupant.live import topics as T
 from seated_occupant.live.drops import Dropped
 from seated_occupant.live.emission_cdr import EmissionEncoder
 from seated_occupant.live.measured_block import Sensor
-from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import RATE_ESTIMATE_INTERVALS, LivePipeline
 from seated_occupant.live.snapshots import ComfortSnapshot, LinearSth, OccupantRows, SthPeak, SthSnapshot
 from seated_occupant.occupant.shipped import resolve_occupant_file
 from seated_occupant.offline.measured_report import location_entries, report_blocks, stage_notes
-from seated_occupant.offline.model_check_series import ModelCheckSeries
+from seated_occupant.offline.measured_series import MeasuredSeries
 from seated_occupant.offline.sensor_topics import LogOrder, choose_sensors, sensor_mapping, with_sensors
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
 
+    from seated_occupant.comfort.seat_factor import SeatFactorSnapshot
+    from seated_occupant.comfort.transfer_paths import MeasuredPath
+    from seated_occupant.comfort.transmissibility import TransmissibilityEstimate
     from seated_occupant.io.accel_reader import AccelChunk, AccelerationReader
     from seated_occupant.io.bag_reader import TopicInfo
+    from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
+    from seated_occupant.live.outputs import ColumnarOutput
     from seated_occupant.live.spinal_stage import SpinalResult
     from seated_occupant.live.status import SensorStatus
 
@@ -67,7 +71,7 @@ __all__ = ["FLOOR_TOPIC", "SENSOR_TOPICS", "ProcessOptions", "ProcessResult", "c
 FLOOR_TOPIC = "/imu"
 """The floor's standard topic: the one read from a bag of standard sensor topics without --topic."""
 SENSOR_TOPICS = ("/seat_imu", "/backrest_imu", "/feet_imu", "/head_imu")
-"""The other sensors' standard topics (make_bag --sensors); present beside the floor, not processed yet."""
+"""The other sensors' standard topics (make_bag --sensors), read beside the floor's (:mod:`.sensor_topics`)."""
 
 _ENVELOPE_BINS = 2000
 _QOS = {kind: QosProfile(depth=q.depth, reliability=q.reliability, durability=q.durability)
@@ -142,6 +146,8 @@ class ProcessResult:
     measured_locations: dict[str, Any] = field(default_factory=dict)  # seat, backrest, feet, head_measured entries
     measured_blocks: dict[str, Any] = field(default_factory=dict)  # report.json's measured blocks (measured_report)
     model_checks: tuple[ModelCheckSnapshot, ...] = ()  # with a head sensor (offline.model_check_series)
+    seat_factor: tuple[tuple[float, SeatFactorSnapshot], ...] = ()  # (s from the start, SEAT) with a seat sensor
+    transmissibilities: dict[MeasuredPath, TransmissibilityEstimate] = field(default_factory=dict)  # whole record
 
 
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False,
@@ -223,7 +229,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     whole_record: RecordTransmissibility | None = None
     sth_peak: SthPeak | None = None
     linear_sth: np.ndarray | None = None
-    checks = ModelCheckSeries()  # the model check where a head sensor is fed (none today: the floor alone)
+    measured = MeasuredSeries()  # the measured stages' snapshots where extra sensors are fed
     samples = 0
     first_ns: int | None = None  # log times of the samples read: the duration is what was read
     last_ns: int | None = None
@@ -240,7 +246,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                                                offered_qos=(_QOS[spec.qos],)))
         for sensor, chunk in source:
             if sensor is not Sensor.FLOOR:
-                _push_sensor(pipeline, sensor, chunk, chosen[sensor], encoder, writer, written)
+                measured.add(_push_sensor(pipeline, sensor, chunk, chosen[sensor], encoder, writer, written))
                 continue
             out = pipeline.push_columns(chunk.stamps_ns, chunk.values, receive_ns=chunk.log_times_ns)
             if writer is not None:
@@ -278,7 +284,7 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                     sth_peak = sth.peak
             for linear in out.of(LinearSth):
                 linear_sth = linear.curve
-            checks.add(out.of(ModelCheckSnapshot))
+            measured.add(out)
             if progress is not None:
                 progress((int(chunk.stamps_ns[-1]) - info.start_ns) * 1e-9)
     metrics = pipeline.metrics()
@@ -301,24 +307,27 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
         sensors={s.value: _sensor_read(t, order.readers[s], pipeline.status.sensors[s]) for s, t in chosen.items()},
         measured_locations=location_entries(pipeline.measured_stages, settings.daily_exposure_h * 3600.0),
         measured_blocks=report_blocks(pipeline.latest, notes=stage_notes(pipeline.measured_stages)),
-        model_checks=checks.snapshots())
+        model_checks=measured.checks.snapshots(), seat_factor=measured.seat_factor(info.start_ns),
+        transmissibilities=measured.transmissibilities())
 
 
 def _push_sensor(pipeline: LivePipeline, sensor: Sensor, chunk: AccelChunk, topic: TopicInfo,
-                 encoder: EmissionEncoder, writer: BagWriter | None, written: dict[str, int]) -> None:
-    """An extra sensor's samples through the pipeline (the node's call), its bytes and outputs to the bag."""
+                 encoder: EmissionEncoder, writer: BagWriter | None, written: dict[str, int]) -> ColumnarOutput:
+    """An extra sensor's samples through the pipeline (the node's call), its bytes and outputs to the bag; the
+    pipeline's output (the measured blocks this push closed give their snapshots here)."""
     gyro = topic.msgtype == "sensor_msgs/msg/Imu"  # its angular_velocity; an accel message's angular as is
     out = pipeline.push_sensor_columns(sensor, chunk.stamps_ns, chunk.values, receive_ns=chunk.log_times_ns,
                                        angular_velocity=chunk.angular if gyro else None,
                                        angular_accel=None if gyro else chunk.angular)
     if writer is None:
-        return
+        return out
     batch = encoder.encode(out.emissions)
     assert chunk.payloads is not None
     batch[topic.name] = (chunk.log_times_ns, chunk.payloads)
     writer.write_batch(batch)
     for name, (stamps, _) in batch.items():
         written[name] = written.get(name, 0) + len(stamps)
+    return out
 
 
 def _sensor_read(topic: TopicInfo, reader: AccelerationReader, status: SensorStatus) -> dict[str, Any]:

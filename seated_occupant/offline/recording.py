@@ -21,6 +21,11 @@ from seated_occupant.offline.report import ProcessReport
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
 
+    import numpy as np
+
+    from seated_occupant.comfort.transfer_paths import MeasuredPath
+    from seated_occupant.offline.bag_process import ProcessResult
+
 __all__ = ["process_recording"]
 
 
@@ -62,7 +67,7 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
     if out_dir is None:
         result = process_bag(bag, None, process_options, provenance=provenance, progress=report_progress)
         return add_measured_outputs(ProcessReport.from_result(result, options=options, tool=tool), None,
-                                    model_check=result.model_checks)
+                                    model_check=result.model_checks, head_topic=_head_topic(result))
     out_dir = Path(out_dir)
     with OutputFolder(out_dir, tool=tool, version=__version__, force=force, own_needs_force=True,
                       owned_names=owned_names(write_bag=write_bag, plots=plots)) as staging:
@@ -71,8 +76,28 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
         drawn = tuple(str(out_dir / p.name) for p in write_plots(result, staging)) if plots else None
         report = ProcessReport.from_result(result, options=options, tool=tool, output_dir=out_dir, plots=drawn)
         report = add_measured_outputs(report, staging if plots else None, model_check=result.model_checks,
-                                      start_ns=result.start_ns, shown_dir=out_dir)  # nothing without the sensors
+                                      head_topic=_head_topic(result), seat_factor=result.seat_factor,
+                                      transmissibilities=result.transmissibilities,
+                                      references=_model_reference(result), start_ns=result.start_ns,
+                                      shown_dir=out_dir)  # nothing without the sensors
         (staging / REPORT_FILE).write_text(report.to_json())
         if plots:  # the page goes with the plots: --no-plots writes report.json alone
             write_report_page(report, result, staging / REPORT_PAGE_FILE)
     return report
+
+
+def _head_topic(result: ProcessResult) -> str | None:
+    """The head sensor's topic as read (the identify command names it), or None without one."""
+    head = result.sensors.get("head")
+    topic = None if head is None else head.get("topic")
+    return topic if isinstance(topic, str) else None
+
+
+def _model_reference(result: ProcessResult) -> dict[MeasuredPath, tuple[np.ndarray, np.ndarray]]:
+    """The model's linear STH as the reference of the measured floor-to-head path (its gain on its bins)."""
+    from seated_occupant.comfort.transfer_paths import MeasuredPath
+
+    if result.linear_sth is None or MeasuredPath.FLOOR_TO_HEAD not in result.transmissibilities:
+        return {}
+    return {MeasuredPath.FLOOR_TO_HEAD: (result.linear_sth[0], result.linear_sth[1])}
+

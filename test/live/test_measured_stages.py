@@ -223,7 +223,9 @@ def test_messages_and_topics(rig) -> None:
     assert "transmissibility/seat_to_head/curve" in names and "comfort/floor/total_value" not in names
     assert MeasuredEmitter(SETTINGS).topics == ()  # no extra sensor configured: no new topic
     blocks = _blocks(records)
-    stages = [spec.build(MeasuredContext(SETTINGS, sensors, None)) for spec in MEASURED_STAGES if spec.applies(sensors)]
+    # The model check needs the occupant model (its own tests run it): these are the stages of the measurement.
+    stages = [spec.build(MeasuredContext(SETTINGS, sensors, None)) for spec in MEASURED_STAGES
+              if spec.applies(sensors) and spec.name != "model_check"]
     emissions, events = [], []
     for block in blocks:
         for stage in stages:
