@@ -3,6 +3,7 @@
     python benchmarks/bench_node.py                    # everything, about 9 minutes
     python benchmarks/bench_node.py --quick            # shorter runs (a smoke test of the script)
     python benchmarks/bench_node.py --all-outputs-only # only section 4, three runs
+    python benchmarks/bench_node.py --period-only      # only section 6 (processing_period_s), about 4 minutes
 
 Processes (DDS isolated on ROS_DOMAIN_ID 91 unless set, localhost discovery), three per trial so that the
 measuring side takes little of the 2 cores:
@@ -29,6 +30,8 @@ Sections:
 4. 2 kHz with every output at its fastest (joint states every sample, metrics and markers every 10 ms, STH
    every 0.1 s) and every output subscribed: three runs.
 5. The node under rclpy.experimental.EventsExecutor: latency, loss, and whether SIGINT stops it.
+6. ``processing_period_s`` 0 against ``--period`` (0.02 s) at 1 kHz, beside the echo, alternating, three
+   rounds: CPU per floor sample (and its ratio per round), latency, received == sent.
 The last lines are one summary line per section (held / not held) with the load average.
 """
 
@@ -418,6 +421,43 @@ def all_outputs_section(seconds: float, summary: list[str]) -> list[dict[str, An
     return runs
 
 
+def period_section(period: float, seconds: float, summary: list[str]) -> dict[str, Any]:
+    """``processing_period_s``: the node at 0 (each message as it arrives) and at ``period``, beside the echo,
+    at 1 kHz with the default outputs, in alternating runs (echo, 0, period; three rounds): CPU per floor
+    sample with its ratio per round, latency beside the echo's, and whether every sample went through."""
+    print(f"6. processing_period_s 0 against {period:g} s at 1 kHz beside the echo, alternating, three rounds",
+          flush=True)
+    runs: dict[str, list[dict[str, Any]]] = {"echo": [], "0": [], "period": []}
+    for _ in range(3):
+        runs["echo"].append(trial("echo", 1000.0, seconds))
+        runs["0"].append(trial("node", 1000.0, seconds))
+        runs["period"].append(trial("node", 1000.0, seconds, [f"processing_period_s={period!r}"]))
+    nan = float("nan")
+
+    def median(kind: str, field: str) -> float:
+        return statistics.median(r.get(field, nan) for r in runs[kind])
+
+    cpu_ratios = [p.get("cpu_us_per_sample", nan) / z.get("cpu_us_per_sample", nan)
+                  for z, p in zip(runs["0"], runs["period"], strict=True)]
+    out: dict[str, Any] = {kind: {field: median(kind, field) for field in (
+        "cpu_share", "cpu_us_per_sample", "latency_p50_ms", "latency_p99_ms")} for kind in runs}
+    out.update(period_s=period, cpu_ratio_per_round=cpu_ratios,
+               held={kind: [r["held"] for r in rs] for kind, rs in runs.items()})
+    echo = out["echo"]
+    lines = [f"6. processing_period_s at 1 kHz, default outputs, {seconds:g} s runs (medians of 3; alternating):"]
+    for kind, label in (("0", "0 (per message)"), ("period", f"{period:g} s")):
+        m = out[kind]
+        lines.append(f"   node {label}: CPU {100 * m['cpu_share']:.1f} % of a core, {m['cpu_us_per_sample']:.0f} us "
+                     f"per floor sample; latency p50 {m['latency_p50_ms']:.2f} ms p99 {m['latency_p99_ms']:.2f} ms "
+                     f"(echo p50 {echo['latency_p50_ms']:.2f} p99 {echo['latency_p99_ms']:.2f}; p99 ratio "
+                     f"{m['latency_p99_ms'] / echo['latency_p99_ms']:.2f}); received == sent in "
+                     f"{sum(r['held'] for r in runs[kind])}/3")
+    lines.append(f"   CPU per floor sample, {period:g} s / 0, per round: {', '.join(f'{r:.2f}' for r in cpu_ratios)}; "
+                 f"load {_loadavg()}")
+    summary.append("\n".join(lines))
+    return out
+
+
 def main() -> int:
     modes = ("publisher", "receiver", "echo", "node")
     if len(sys.argv) > 1 and sys.argv[1] in modes:
@@ -438,6 +478,10 @@ def main() -> int:
     parser.add_argument("--all-outputs-only", action="store_true",
                         help="only section 4 (2 kHz with every output at its fastest), three runs")
     parser.add_argument("--no-events", action="store_true", help="skip section 5 (EventsExecutor)")
+    parser.add_argument("--period", type=float, default=0.02, metavar="S",
+                        help="processing_period_s of section 6 (default 0.02)")
+    parser.add_argument("--period-only", action="store_true",
+                        help="only section 6 (processing_period_s 0 against --period, beside the echo)")
     args = parser.parse_args()
     os.environ.setdefault("ROS_DOMAIN_ID", "91")
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -445,6 +489,11 @@ def main() -> int:
     summary: list[str] = [f"load average at start: {_loadavg()} (2 cores; above about 1 the numbers are from a "
                           "loaded machine)"]
     report: dict[str, object] = {}
+    if args.period_only:
+        report["processing_period"] = period_section(args.period, latency_s, summary)
+        print(json.dumps(report, indent=2))
+        print("\n".join(["summary:", *summary]), flush=True)
+        return 0
     if args.all_outputs_only:
         report["all_outputs_2khz"] = all_outputs_section(latency_s, summary)
         print(json.dumps(report, indent=2))
@@ -515,6 +564,7 @@ def main() -> int:
             "lost": [r["sent"] - r["joint_states_received"] for r in events],
             "stopped_on_sigint": [r["stopped_on_sigint"] for r in events]}
         summary.append(f"5. EventsExecutor at 1 kHz: {report['events_executor']}; load {_loadavg()}")
+    report["processing_period"] = period_section(args.period, latency_s, summary)
     print(json.dumps(report, indent=2))
     print("\n".join(["summary:", *summary]), flush=True)
     return 0

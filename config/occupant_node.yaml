@@ -40,6 +40,8 @@
     sth_band_high_hz: 20.0
     # a bin counts for the STH peak when its coherence exceeds this; [0, 1]; read-only
     sth_coherence_threshold: 0.8
+    # 0: each input message is processed as it arrives (the lowest latency); > 0: a wall-clock timer takes what has queued on the inputs every this long and processes it as arrays, for less CPU at up to this much more latency (the input queue depth must hold rate x period messages) [s]; [0, 0.5]; read-only
+    processing_period_s: 0.0
     # publish joint states and head/trunk acceleration every Nth input sample [samples]; [1, 10000]; run-time
     publish_every_n_samples: 1
     # comfort metrics every this much input-stamp time [s]; [0.01, 60]; run-time

@@ -152,6 +152,10 @@ PARAMETER_TABLE: tuple[ParameterSpec, ...] = (
        "curves", low=1.0, high=100.0),
     _p("sth_coherence_threshold", _D, 0.8, "", "a bin counts for the STH peak when its coherence exceeds this",
        low=0.0, high=1.0),
+    _p("processing_period_s", _D, 0.0, "s", "0: each input message is processed as it arrives (the lowest latency); "
+       "> 0: a wall-clock timer takes what has queued on the inputs every this long and processes it as arrays, for "
+       "less CPU at up to this much more latency (the input queue depth must hold rate x period messages)",
+       low=0.0, high=0.5),
     _p("publish_every_n_samples", _I, 1, "samples", "publish joint states and head/trunk acceleration every Nth "
        "input sample", low=1, high=10000, runtime=True),
     _p("metrics_period_s", _D, 0.1, "s", "comfort metrics every this much input-stamp time", low=0.01, high=60.0,
@@ -197,6 +201,7 @@ class LiveSettings:
     sth_band_low_hz: float = 0.5
     sth_band_high_hz: float = 20.0
     sth_coherence_threshold: float = 0.8
+    processing_period_s: float = 0.0
     publish_every_n_samples: int = 1
     metrics_period_s: float = 0.1
     sth_update_s: float = 5.0

@@ -19,7 +19,9 @@ linear acceleration are read, and the fixed-layout outputs go out as serialized 
 (:mod:`~seated_occupant.ros.wire`); one callback takes whatever is queued and stays with the stream for
 up to :data:`HOLD_S`, a lone sample through ``LivePipeline.push`` (its joint states published before the
 rest is worked on), a backlog of :data:`BURST_MIN` or more through ``push_columns`` (the same messages,
-in the same order, for less CPU). The publishers have no default event handlers (see below).
+in the same order, for less CPU). With ``processing_period_s`` > 0 a timer takes what has queued instead
+(:mod:`~seated_occupant.ros.intake`): less CPU, up to that period more latency. The publishers have no
+default event handlers (see below).
 """
 
 from __future__ import annotations
@@ -50,6 +52,7 @@ from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSet
 from seated_occupant.live.pipeline import LivePipeline, warm_up
 from seated_occupant.live.topics import DIAGNOSTICS, QosKind, TopicSpec
 from seated_occupant.ros._rclpy_private import InputWait, QueueTake, parameter_overrides
+from seated_occupant.ros.intake import Inbox, TimerTakes
 from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile
 from seated_occupant.ros.wire import InputDecoder, WireEncoder
 
@@ -137,13 +140,14 @@ class OccupantNode(Node):
         compile_s = warm_up(settings, model=model)
         # No publisher event handlers: rclpy's default ones (a warning on an incompatible QoS or type) are
         # two waitables per publisher that every executor round walks, about 80 for the 40 outputs, which
-        # cost more than a sample's processing at 1 kHz. A mismatched subscriber still warns on its side.
+        # cost more than a sample's processing at 1 kHz (/diagnostics' too). A mismatched subscriber still
+        # warns on its side.
         quiet = PublisherEventCallbacks(use_default_callbacks=False)
         # Every output's history, depth and reliability can be overridden like the input's
         # (qos_overrides./<topic>.publisher.depth, ...), as ros2/demos' talkers allow.
         self._publishers_by_topic = {topic.name: self._publisher(topic, overrides, event_callbacks=quiet)
                                      for topic in self._pipeline.topics if topic is not DIAGNOSTICS}
-        self._diagnostics_pub = self._publisher(DIAGNOSTICS, overrides)
+        self._diagnostics_pub = self._publisher(DIAGNOSTICS, overrides, event_callbacks=quiet)
         self._convert = Converter()
         self._encode = WireEncoder()
         self._encode.prepare(self._pipeline.layout_samples())
@@ -161,11 +165,19 @@ class OccupantNode(Node):
         imu = settings.input_type == "imu"
         self._decode = InputDecoder(Imu if imu else AccelStamped)
         self._input_kind = self._decode.msgtype
+        period = settings.processing_period_s
+        self._inbox: Inbox | None = Inbox() if period > 0.0 else None
+        group = TimerTakes() if period > 0.0 else None
+        # A fresh profile each time: rclpy writes the QoS overrides into the profile it is given.
         self._subscription = self._overridable("imu", "subscription", overrides, lambda: self.create_subscription(
-            Imu if imu else AccelStamped, "imu", self._on_input, INPUT_QOS, raw=True,
+            Imu if imu else AccelStamped, "imu", self._on_input if self._inbox is None else self._inbox.store,
+            qos_profile(QosKind.SENSOR_DATA), raw=True, callback_group=group,
             qos_overriding_options=QoSOverridingOptions.with_default_policies()))
         self._input_wait = InputWait(self._subscription, self.context)
         self._take_queued = QueueTake(self._subscription)
+        if self._inbox is not None and group is not None:
+            self._inbox.bind(self._subscription, group)
+            self._tick_timer = self.create_timer(period, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._warn_undeclared(overrides)
         self.get_logger().info(
             f"ready: subscribed to {self._subscription.topic_name} ({self._input_kind}, {settings.input_kind}) "
@@ -236,6 +248,14 @@ class OccupantNode(Node):
                     return
                 queued = self._take_queued(limit)
             batch = self._decoded([decode(r) for r in queued], queued)
+
+    def _on_tick(self) -> None:
+        """``processing_period_s`` > 0: what has queued since the last tick, through the pipeline at once."""
+        assert self._inbox is not None
+        raws = self._inbox.drain()
+        if raws:
+            decode = self._decode
+            self._process(self._decoded([decode(raw) for raw in raws], raws))
 
     def _decoded(self, batch: list[_Sample | None], raws: list[bytes]) -> list[_Sample]:
         """The decoded samples of a batch; each undecodable message is counted and logged (throttled)."""
