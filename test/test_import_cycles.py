@@ -128,7 +128,7 @@ def test_only_ros_and_cli_import_a_ros_package() -> None:
     found = sorted((name, top) for name, path in modules.items() if _layer(name) not in ROS_LAYERS
                    for top in {n.split(".")[0] for n in _imports(name, path, modules, outside=True)} & ROS_PACKAGES)
     assert found == []
-    assert {"rclpy", "sensor_msgs"} <= {n.split(".")[0] for n in _imports(
+    assert {"rclpy", "std_srvs"} <= {n.split(".")[0] for n in _imports(
         "seated_occupant.ros.node", modules["seated_occupant.ros.node"], modules, outside=True)}  # the check sees
 
 

@@ -14,26 +14,28 @@ executor delivers every message one callback at a time, as for any rclpy node: s
 
 from __future__ import annotations
 
+from contextlib import ExitStack
 from typing import Any
 
 __all__ = ["InputWait", "QueueTake", "parameter_overrides"]
 
 
 class InputWait:
-    """Waits up to a timeout for a message on one subscription, without an executor round.
+    """Waits up to a timeout for a message on one subscription or any of several, without an executor round.
 
     Uses rclpy's own wait-set binding (the one its executors use). Fallback: :meth:`wait` reports
     "nothing arrived" at once and the executor takes over.
     """
 
-    def __init__(self, subscription: Any, context: Any) -> None:  # Any: rclpy and ROS message objects are untyped
-        self._subscription, self._context = subscription, context
+    def __init__(self, subscriptions: Any, context: Any) -> None:  # Any: rclpy and ROS message objects are untyped
+        self._subscriptions = list(subscriptions) if isinstance(subscriptions, (list, tuple)) else [subscriptions]
+        self._context = context
         self._wait_set: Any = None
         try:
             from rclpy.impl.implementation_singleton import rclpy_implementation
 
             with context.handle:
-                self._wait_set = rclpy_implementation.WaitSet(1, 0, 0, 0, 0, 0, context.handle)
+                self._wait_set = rclpy_implementation.WaitSet(len(self._subscriptions), 0, 0, 0, 0, 0, context.handle)
         except (ImportError, AttributeError, TypeError, RuntimeError):
             self._wait_set = None
 
@@ -48,9 +50,13 @@ class InputWait:
         if wait_set is None or not self._context.ok():
             return False
         try:
-            with self._subscription.handle, self._context.handle:
+            with ExitStack() as handles:
+                for subscription in self._subscriptions:
+                    handles.enter_context(subscription.handle)
+                handles.enter_context(self._context.handle)
                 wait_set.clear_entities()
-                wait_set.add_subscription(self._subscription.handle)
+                for subscription in self._subscriptions:
+                    wait_set.add_subscription(subscription.handle)
                 wait_set.wait(int(timeout_s * 1e9))
                 return bool(wait_set.get_ready_entities("subscription"))
         except Exception:  # noqa: BLE001 (a destroyed handle or shut-down context: the executor decides)

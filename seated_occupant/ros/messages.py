@@ -156,9 +156,8 @@ def to_message(emission: Emission) -> Any:  # Any: rclpy and ROS message objects
     raise TypeError(f"emission on {emission.topic.name}: no conversion for {type(data).__name__}")
 
 
-def diagnostic_array(data: DiagnosticData, stamp: Time) -> DiagnosticArray:
-    """diagnostic_msgs/DiagnosticArray with one status."""
-    status = DiagnosticStatus(level=bytes([data.level]), name=data.name, message=data.message,
-                              hardware_id=data.hardware_id,
-                              values=[KeyValue(key=k, value=v) for k, v in data.values])
-    return DiagnosticArray(header=Header(stamp=stamp), status=[status])
+def diagnostic_array(data: DiagnosticData, stamp: Time, *more: DiagnosticData) -> DiagnosticArray:
+    """diagnostic_msgs/DiagnosticArray with one status, and ``more`` after it (the extra sensors')."""
+    statuses = [DiagnosticStatus(level=bytes([d.level]), name=d.name, message=d.message, hardware_id=d.hardware_id,
+                                 values=[KeyValue(key=k, value=v) for k, v in d.values]) for d in (data, *more)]
+    return DiagnosticArray(header=Header(stamp=stamp), status=statuses)

@@ -2,9 +2,9 @@
 
 It declares the parameters of :data:`~seated_occupant.live.parameters.PARAMETER_TABLE`, builds the
 pipeline, warms the compiled kernels, creates one publisher per output topic, the ``~/reset`` service and
-a 1 Hz wall-clock diagnostics timer, and only then subscribes to ``imu`` (so a harness that waits for the
-subscriber loses no sample). Callbacks convert messages and publish what the pipeline returns; the maths
-is all in the pipeline.
+a 1 Hz wall-clock diagnostics timer, and only then subscribes to ``imu`` and the configured extra sensors'
+inputs (:mod:`~seated_occupant.ros.inputs`; so a harness that waits for the subscriber loses no sample).
+Callbacks convert messages and publish what the pipeline returns; the maths is all in the pipeline.
 
 Parameters: an integer given for a double parameter is taken as that number, at start (``-p
 sth_window_s:=30``) and at run time (a pre-set callback); run-time changes are validated in the on-set
@@ -17,21 +17,19 @@ be decoded is dropped and counted (``dropped_undecodable``); the pipeline's warn
 Speed (2 kHz with every output on, on 2 shared cores): the input is taken raw and only its stamp and
 linear acceleration are read, and the fixed-layout outputs go out as serialized bytes
 (:mod:`~seated_occupant.ros.wire`); one callback takes whatever is queued and stays with the stream for
-up to :data:`HOLD_S`, a lone sample through ``LivePipeline.push`` (its joint states published before the
-rest is worked on), a backlog of :data:`BURST_MIN` or more through ``push_columns`` (the same messages,
-in the same order, for less CPU). With ``processing_period_s`` > 0 a timer takes what has queued instead
-(:mod:`~seated_occupant.ros.intake`): less CPU, up to that period more latency. The publishers have no
-default event handlers (see below).
+up to :data:`~seated_occupant.ros.inputs.HOLD_S`, a lone sample through ``LivePipeline.push`` (its joint
+states published before the rest is worked on), a backlog of :data:`BURST_MIN` or more through
+``push_columns`` (the same messages, in the same order, for less CPU). With ``processing_period_s`` > 0 a
+timer takes what has queued instead (:mod:`~seated_occupant.ros.intake`): less CPU, up to that period more
+latency. The publishers have no default event handlers (see below).
 """
 
 from __future__ import annotations
 
 import difflib
 import time
-from typing import TYPE_CHECKING, Any, TypeVar, cast
+from typing import TYPE_CHECKING, Any, TypeVar
 
-import numpy as np
-from geometry_msgs.msg import AccelStamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rcl_interfaces.msg import ParameterType as RosParameterType
 from rclpy.clock import Clock
@@ -40,21 +38,21 @@ from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos_overriding_options import QoSOverridingOptions
-from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
 from seated_occupant.errors import ParameterError
 from seated_occupant.io.occupant_file import load_model
 from seated_occupant.live.diagnostics import DiagnosticsReporter
 from seated_occupant.live.log_throttle import LogThrottle
-from seated_occupant.live.outputs import ColumnarOutput, Emission, EventKind, EventLevel, PipelineEvent, PipelineOutput
+from seated_occupant.live.outputs import ColumnarOutput, Emission, EventLevel, PipelineEvent, PipelineOutput
 from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSettings, ParameterSpec, ParameterType
 from seated_occupant.live.pipeline import LivePipeline, warm_up
 from seated_occupant.live.topics import DIAGNOSTICS, QosKind, TopicSpec
-from seated_occupant.ros._rclpy_private import InputWait, QueueTake, parameter_overrides
-from seated_occupant.ros.intake import Inbox, TimerTakes
+from seated_occupant.ros._rclpy_private import parameter_overrides
+from seated_occupant.ros.inputs import BURST_MAX, BURST_MIN, InputPaths
 from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile
-from seated_occupant.ros.wire import InputDecoder, WireEncoder
+from seated_occupant.ros.sensor_diagnostics import SensorDiagnostics
+from seated_occupant.ros.wire import WireEncoder
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -67,17 +65,6 @@ __all__ = ["BURST_MAX", "BURST_MIN", "INPUT_QOS", "OccupantNode", "parameter_des
 INPUT_QOS = qos_profile(QosKind.SENSOR_DATA)
 
 _E = TypeVar("_E")  # a publisher or a subscription
-
-_MAX_DRAIN = 256  # messages taken in one callback before the executor runs the other callbacks
-#: How long one callback keeps taking input as it arrives before the executor's next round (timers,
-#: services, parameter changes): an rclpy executor round costs 100-300 us of CPU, more than a sample.
-HOLD_S = 0.01
-#: A backlog of at least this many queued samples goes through ``push_columns`` (below it, one by one is
-#: cheaper); at most BURST_MAX at once, so the first sample's joint states wait at most about 1 ms.
-BURST_MIN = 16
-BURST_MAX = 64
-
-_Sample = tuple[int, float, float, float]  # stamp (ns), linear acceleration x, y, z (m/s^2)
 
 _ROS_TYPE = {ParameterType.BOOL: RosParameterType.PARAMETER_BOOL,
              ParameterType.INTEGER: RosParameterType.PARAMETER_INTEGER,
@@ -108,7 +95,7 @@ def _as_declared(spec: ParameterSpec, value: Any) -> Any:  # Any: parameter valu
     return value
 
 
-class OccupantNode(Node):
+class OccupantNode(InputPaths, Node):
     """Seat-floor acceleration in; occupant motion, comfort metrics, STH, markers and diagnostics out."""
 
     # Any: rclpy Node keyword arguments of mixed types
@@ -156,32 +143,19 @@ class OccupantNode(Node):
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._throttle = LogThrottle()
-        self._last_input: float | None = None
         self._reporter = DiagnosticsReporter(f"{self.get_name()}: occupant pipeline",
                                              self.resolve_topic_name("imu"))
         # Diagnostics run on the wall clock, also under use_sim_time.
         self._diagnostics_timer = self.create_timer(1.0, self._on_diagnostics,
                                                     clock=Clock(clock_type=ClockType.STEADY_TIME))
-        imu = settings.input_type == "imu"
-        self._decode = InputDecoder(Imu if imu else AccelStamped)
-        self._input_kind = self._decode.msgtype
-        period = settings.processing_period_s
-        self._inbox: Inbox | None = Inbox() if period > 0.0 else None
-        group = TimerTakes() if period > 0.0 else None
-        # A fresh profile each time: rclpy writes the QoS overrides into the profile it is given.
-        self._subscription = self._overridable("imu", "subscription", overrides, lambda: self.create_subscription(
-            Imu if imu else AccelStamped, "imu", self._on_input if self._inbox is None else self._inbox.store,
-            qos_profile(QosKind.SENSOR_DATA), raw=True, callback_group=group,
-            qos_overriding_options=QoSOverridingOptions.with_default_policies()))
-        self._input_wait = InputWait(self._subscription, self.context)
-        self._take_queued = QueueTake(self._subscription)
-        if self._inbox is not None and group is not None:
-            self._inbox.bind(self._subscription, group)
-            self._tick_timer = self.create_timer(period, self._on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._subscribe_inputs(settings, overrides)
+        self._sensor_reporter = SensorDiagnostics(self.get_name(), {c.sensor: c.subscription.topic_name
+                                                                    for c in self._channels if not c.floor})
         self._warn_undeclared(overrides)
-        self.get_logger().info(
-            f"ready: subscribed to {self._subscription.topic_name} ({self._input_kind}, {settings.input_kind}) "
-            f"after {time.perf_counter() - started:.1f} s (compiled kernels {compile_s:.1f} s)")
+        inputs = ", ".join(f"{c.subscription.topic_name} ({c.decode.msgtype}, "
+                           f"{settings.sensor_input(c.sensor).input_kind})" for c in self._channels)
+        self.get_logger().info(f"ready: subscribed to {inputs} after {time.perf_counter() - started:.1f} s "
+                               f"(compiled kernels {compile_s:.1f} s)")
 
     def _overridable(self, topic: str, side: str, overrides: dict[str, Parameter], create: Callable[[], _E]) -> _E:
         """``create()`` of a publisher or subscription that takes QoS overrides; a bad override is a
@@ -222,73 +196,6 @@ class OccupantNode(Node):
     def pipeline(self) -> LivePipeline:
         """The pipeline the node runs."""
         return self._pipeline
-
-    def _on_input(self, raw: bytes) -> None:
-        """Take ``raw`` and whatever else is queued, and what arrives within :data:`HOLD_S` (bounded, so
-        timers and services still get their turn).
-
-        At 1 kHz and more, one executor round per message costs more than the message itself: a steady
-        stream is waited for on the input's own wait set, a backlog is taken in bursts, each processed and
-        published before the next is taken.
-        """
-        decode = self._decode
-        batch = self._decoded([decode(raw)], [raw])
-        taken = 0
-        until = time.monotonic() + HOLD_S
-        while batch:
-            self._process(batch)
-            taken += len(batch)
-            if taken >= _MAX_DRAIN:
-                return
-            limit = min(BURST_MAX, _MAX_DRAIN - taken)
-            queued = self._take_queued(limit)
-            if not queued:  # wait a little for the next sample here rather than in an executor round
-                remaining = until - time.monotonic()
-                if remaining <= 0.0 or not self._input_wait.wait(remaining):
-                    return
-                queued = self._take_queued(limit)
-            batch = self._decoded([decode(r) for r in queued], queued)
-
-    def _on_tick(self) -> None:
-        """``processing_period_s`` > 0: what has queued since the last tick, through the pipeline at once."""
-        assert self._inbox is not None
-        raws = self._inbox.drain()
-        if raws:
-            decode = self._decode
-            self._process(self._decoded([decode(raw) for raw in raws], raws))
-
-    def _decoded(self, batch: list[_Sample | None], raws: list[bytes]) -> list[_Sample]:
-        """The decoded samples of a batch; each undecodable message is counted and logged (throttled)."""
-        if None not in batch:
-            return cast("list[_Sample]", batch)
-        samples = []
-        for sample, raw in zip(batch, raws, strict=True):
-            if sample is not None:
-                samples.append(sample)
-                continue
-            self._pipeline.count_undecodable()
-            self._last_input = time.monotonic()
-            self._log((PipelineEvent(EventLevel.WARN, f"dropped an input message that is not a readable "
-                                     f"{self._input_kind} ({len(raw)} bytes): {self._decode.error}; the node "
-                                     "carries on (dropped_undecodable in /diagnostics)", 0,
-                                     EventKind.UNDECODABLE),))
-        return samples
-
-    def _process(self, samples: Sequence[tuple[int, float, float, float]]) -> None:
-        """Samples (stamp ns, x, y, z) through the pipeline, their messages published in order."""
-        start = time.perf_counter()
-        self._last_input = time.monotonic()
-        if len(samples) < BURST_MIN or any(sample[0] == 0 for sample in samples):
-            for stamp, x, y, z in samples:  # a zero stamp takes the receive time, which a burst does not have
-                receive = self.get_clock().now().nanoseconds if stamp == 0 else None
-                # The sample's own messages go out first (latency), then the scheduled ones and the events.
-                self._publish(self._pipeline.push(stamp, x, y, z, receive_ns=receive,
-                                                  on_sample=self._publish_emissions))
-        else:
-            self._publish_columns(self._pipeline.push_columns(
-                np.fromiter((sample[0] for sample in samples), dtype=np.int64, count=len(samples)),
-                np.array([sample[1:] for sample in samples], dtype=np.float64)))
-        self._reporter.times.record_batch(time.perf_counter() - start, len(samples))
 
     def _publish(self, out: PipelineOutput) -> None:
         self._publish_emissions(out.emissions)
@@ -377,7 +284,9 @@ class OccupantNode(Node):
     def _on_diagnostics(self) -> None:
         since = None if self._last_input is None else time.monotonic() - self._last_input
         data = self._reporter.report(self._pipeline.status, since)
-        self._diagnostics_pub.publish(diagnostic_array(data, self.get_clock().now().to_msg()))
+        sensors = self._sensor_reporter.report(self._pipeline.status.sensors,
+                                               {c.sensor: c.last_input for c in self._channels}, time.monotonic())
+        self._diagnostics_pub.publish(diagnostic_array(data, self.get_clock().now().to_msg(), *sensors))
         self._write_log(self._throttle.due(time.monotonic()))
 
     def destroy_node(self) -> None:

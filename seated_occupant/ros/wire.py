@@ -28,7 +28,8 @@ from geometry_msgs.msg import AccelStamped
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu
 
-from seated_occupant.codec.acceleration import AccelerationDecoder, Sample
+from seated_occupant.codec import cdr
+from seated_occupant.codec.acceleration import AccelerationDecoder, AngularSample, Sample
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -47,13 +48,25 @@ class InputDecoder(AccelerationDecoder):
     (:class:`~seated_occupant.codec.acceleration.AccelerationDecoder`, the one the bag reader uses), with
     rclpy's deserializer for other encodings."""
 
-    def __init__(self, msg_type: Any) -> None:  # Any: rclpy and ROS message objects are untyped
+    def __init__(self, msg_type: Any, *, angular: bool = False) -> None:  # Any: rclpy message classes are untyped
         msgtype = _INPUT_TYPES.get(msg_type)
         if msgtype is None:
             raise TypeError(f"input decoder: no layout for {msg_type!r} (sensor_msgs/Imu or "
                             "geometry_msgs/AccelStamped)")
-        super().__init__(msgtype)
+        super().__init__(msgtype, angular=angular)
         self._type = msg_type
+        self._message: Any = None  # the last message rclpy deserialised (another encoding)
+
+    def with_angular(self, raw: bytes) -> AngularSample | None:
+        """:meth:`__call__` and the angular vector (an Imu's angular velocity, an AccelStamped's angular
+        acceleration); another encoding through rclpy's deserializer too."""
+        if raw[:2] == cdr.CDR_LE_KIND:
+            return super().with_angular(raw)
+        sample = self.other_encoding(raw)
+        if sample is None:
+            return None
+        w = self._message.angular_velocity if self._type is Imu else self._message.accel.angular
+        return (*sample, w.x, w.y, w.z)
 
     def other_encoding(self, raw: bytes) -> Sample | None:
         """Another encoding than little-endian XCDR1 (or none): rclpy's deserializer reads it or says why not."""
@@ -62,6 +75,7 @@ class InputDecoder(AccelerationDecoder):
         except Exception as error:  # noqa: BLE001 (rclpy raises RMWError, ValueError, MemoryError... for bad bytes)
             self.error = f"{type(error).__name__}: {_SOURCE_LOCATION.sub('', ' '.join(str(error).split()))}"
             return None
+        self._message = msg
         a = msg.linear_acceleration if self._type is Imu else msg.accel.linear
         stamp = msg.header.stamp
         return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec), a.x, a.y, a.z

@@ -1,0 +1,72 @@
+"""``processing_period_s`` > 0 gives the same messages as per-message processing: a road bag replayed into
+``occupant_node -p processing_period_s:=0.02`` and recorded equals ``process`` of the same bag (the
+per-message path is held to that by ``test_replay_node_process.py``) on every topic the pipeline lists for
+these settings, taken from ``LivePipeline.topics`` so that a topic added to the pipeline is covered too.
+
+Compared with ``process --compare``'s own comparison (:func:`~seated_occupant.offline.compare.compare_output_bags`):
+the same stamps, and no number different. Independent reader: rosbags, through the package's bag reader.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from seated_occupant.live.parameters import LiveSettings
+from seated_occupant.live.pipeline import LivePipeline
+from seated_occupant.live.topics import DIAGNOSTICS
+from seated_occupant.offline.compare import compare_output_bags
+
+BIN = Path(sys.executable).parent
+PARAMS = {"sth_window_s": 10.0, "sth_resolution_hz": 0.5, "sth_update_s": 2.0}
+PERIOD_S = 0.02
+
+
+@pytest.mark.skipif(not (BIN / "occupant_node").exists(), reason="occupant_node is not installed in this venv")
+def test_a_processing_period_gives_the_messages_of_offline_processing(kit, replay_exe, tmp_path: Path) -> None:
+    topics = [t.name for t in LivePipeline(LiveSettings(**PARAMS, processing_period_s=PERIOD_S)).topics
+              if t is not DIAGNOSTICS]
+    bag = tmp_path / "road"
+    made = kit.run([BIN / "make_bag", bag, "--signal", "road", "--class", "C", "--speed", "15", "--duration", "15",
+                    "--quiet"])
+    assert made.returncode == 0, made.stderr
+    deep = [a for t in topics for a in ("-p", f"qos_overrides./{t}.publisher.depth:=20000")]
+    node = subprocess.Popen([str(BIN / "occupant_node"), "--ros-args", "-p", f"processing_period_s:={PERIOD_S}",
+                             "-p", "qos_overrides./imu.subscription.reliability:=reliable",
+                             "-p", "qos_overrides./imu.subscription.depth:=20000", *deep,
+                             *[a for k, v in PARAMS.items() for a in ("-p", f"{k}:={v}")]],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        qos = tmp_path / "qos.yaml"
+        qos.write_text("/imu:\n  reliability: reliable\n  depth: 1000\n")
+        recorded = tmp_path / "recorded"
+        played = kit.run([replay_exe, bag, "--topics", "/imu", "--qos-profile-overrides-path", qos,
+                          "--wait-timeout", "180", "--record", *["/" + t for t in topics],
+                          "--record-output", recorded], timeout=400)
+        assert node.poll() is None, f"the node ended early: {node.communicate(timeout=10)[1]}"
+        assert played.returncode == 0, played.stderr
+    finally:
+        node.send_signal(signal.SIGINT)
+        _, node_err = node.communicate(timeout=60)
+    assert node.returncode == 0, node_err
+    processed = tmp_path / "processed"
+    done = kit.run([BIN / "process", bag, "--out", processed, "--no-plots",
+                    *[a for k, v in PARAMS.items() for a in ("--param", f"{k}={v}")]], timeout=400)
+    assert done.returncode == 0, done.stderr
+    offline_bag = processed / "road" / "outputs"
+    offline_topics = {name.lstrip("/") for name in kit.read_bag(offline_bag)}  # those with messages
+    live_topics = {name.lstrip("/") for name in kit.read_bag(recorded)}
+    expected = sorted(set(topics) & offline_topics)
+    assert "occupant/joint_states" in expected and "comfort/floor/rms" in expected and len(expected) >= 15, expected
+    assert sorted(live_topics) == expected, f"live: {sorted(live_topics)}; offline: {expected}"
+    results = {r.topic.lstrip("/"): r for r in compare_output_bags(recorded, offline_bag)}
+    assert sorted(results) == expected
+    for topic, r in results.items():
+        assert r.live == r.offline and r.same_stamps, f"{topic}: {r.live} live, {r.offline} offline messages"
+        assert r.relative_difference == 0.0, f"{topic}: differs by {r.relative_difference:.3g} x r.m.s."
