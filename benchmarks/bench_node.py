@@ -206,6 +206,16 @@ def run_echo(out: str) -> None:
                                          "published": {"occupant/joint_states": counts[1]}}))
 
 
+def _typed(text: str) -> int | float | str:
+    """A NAME=VALUE parameter's value: an integer, a number, or the text (a node double takes an integer)."""
+    for kind in (int, float):
+        try:
+            return kind(text)  # type: ignore[no-any-return]
+        except ValueError:
+            pass
+    return text
+
+
 def run_node(out: str, extra: list[str]) -> None:
     """The real node; hooks count its input callbacks (time and samples each) and its publishes."""
     import rclpy
@@ -218,7 +228,7 @@ def run_node(out: str, extra: list[str]) -> None:
                  Parameter("qos_overrides./imu.subscription.depth", value=RELIABLE_DEPTH)]
     for item in extra:
         name, value = item.split("=", 1)
-        overrides.append(Parameter(name, value=float(value)))
+        overrides.append(Parameter(name, value=_typed(value)))
     node = OccupantNode(parameter_overrides=overrides)
     published: Counter[str] = Counter()
     for pub in node.publishers:
@@ -266,7 +276,9 @@ def run_node(out: str, extra: list[str]) -> None:
         if profile is not None:
             profile.disable()
             profile.dump_stats(os.environ["BENCH_PROFILE"])
-        stats: dict[str, Any] = {"node_received": status.received, "node_used": status.used,
+        stats: dict[str, Any] = {"sensors_received": {s.value: c.received for s, c in status.sensors.items()},
+                                 "sensors_used": {s.value: c.used for s, c in status.sensors.items()},
+                                 "node_received": status.received, "node_used": status.used,
                                  "node_dropped": status.dropped, "published": dict(published),
                                  "callbacks": callbacks[0], "batches": len(calls)}
         if calls:
