@@ -39,8 +39,8 @@ from bench_node import IDLE_END_S, RELIABLE_DEPTH, _loadavg, _wait_ready  # noqa
 
 SENSORS = ("seat", "backrest", "feet", "head")
 INPUTS = ("/imu", *(f"/{s}_imu" for s in SENSORS))
-SENSOR_PARAMS = [f"{s}_input_type=imu" for s in SENSORS] + [
-    f"qos_overrides./{s}_imu.subscription.{k}" for s in SENSORS for k in ("reliability=reliable", "depth=20000")]
+SENSOR_PARAMS = [f"{s}_input_type=imu" for s in SENSORS] + [  # 20 s of every input's queue, the floor's too
+    f"qos_overrides.{t}.subscription.{k}" for t in INPUTS for k in ("reliability=reliable", "depth=20000")]
 
 
 def _node_topics() -> list[Any]:

@@ -49,7 +49,7 @@ from seated_occupant.live.parameters import PARAMETER_TABLE, PARAMETERS, LiveSet
 from seated_occupant.live.pipeline import LivePipeline, warm_up
 from seated_occupant.live.topics import DIAGNOSTICS, QosKind, TopicSpec
 from seated_occupant.ros._rclpy_private import parameter_overrides
-from seated_occupant.ros.inputs import BURST_MAX, BURST_MIN, InputPaths
+from seated_occupant.ros.inputs import BURST_MAX, BURST_MIN, HOLD_S, InputPaths
 from seated_occupant.ros.messages import Converter, diagnostic_array, message_class, qos_profile
 from seated_occupant.ros.sensor_diagnostics import SensorDiagnostics
 from seated_occupant.ros.wire import WireEncoder
@@ -59,7 +59,7 @@ if TYPE_CHECKING:
 
     from rclpy.publisher import Publisher
 
-__all__ = ["BURST_MAX", "BURST_MIN", "INPUT_QOS", "OccupantNode", "parameter_descriptor"]
+__all__ = ["BURST_MAX", "BURST_MIN", "HOLD_S", "INPUT_QOS", "OccupantNode", "parameter_descriptor"]
 
 #: The input's QoS: sensor data with a queue of 100 (:data:`~seated_occupant.live.topics.QOS`).
 INPUT_QOS = qos_profile(QosKind.SENSOR_DATA)

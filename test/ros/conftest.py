@@ -190,7 +190,30 @@ def relay(tmp_path: Path) -> Callable[..., subprocess.Popen[str]]:
             proc.stdout.close()
 
 
+def replay_into_node(replay_exe: Path, bag: Path, node_args: Sequence[str], record: Sequence[str], recorded: Path,
+                     *, rate: float = 1.0) -> None:
+    """Starts ``occupant_node`` with a reliable deep ``/imu`` input and ``node_args`` (``-p NAME:=VALUE`` ...),
+    replays the bag's ``/imu`` into it reliably at ``rate``, recording the topics ``record`` into ``recorded``,
+    then stops the node with SIGINT; asserts that all of it ran and the node exited 0."""
+    node = subprocess.Popen([str(BIN / "occupant_node"), "--ros-args",
+                             "-p", "qos_overrides./imu.subscription.reliability:=reliable",
+                             "-p", "qos_overrides./imu.subscription.depth:=20000", *node_args],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        qos = recorded.parent / f"{recorded.name}_qos.yaml"
+        qos.write_text("/imu:\n  reliability: reliable\n  depth: 1000\n")
+        played = run([replay_exe, bag, "--topics", "/imu", "--rate", str(rate), "--qos-profile-overrides-path", qos,
+                      "--wait-timeout", "180", "--record", *record, "--record-output", recorded], timeout=400)
+        assert node.poll() is None, f"the node ended early: {node.communicate(timeout=10)[1]}"
+        assert played.returncode == 0, played.stderr
+    finally:
+        node.send_signal(signal.SIGINT)
+        _, node_err = node.communicate(timeout=60)
+    assert node.returncode == 0, node_err
+
+
 @pytest.fixture
 def kit() -> SimpleNamespace:
     """The helpers above, for test modules (importlib mode cannot import conftest by name)."""
-    return SimpleNamespace(read_bag=read_bag, run=run, stamp_ns=stamp_ns, write_imu_bag=write_imu_bag)
+    return SimpleNamespace(read_bag=read_bag, run=run, stamp_ns=stamp_ns, write_imu_bag=write_imu_bag,
+                           replay_into_node=replay_into_node)

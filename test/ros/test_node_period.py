@@ -9,8 +9,6 @@ the same stamps, and no number different. Independent reader: rosbags, through t
 
 from __future__ import annotations
 
-import signal
-import subprocess
 import sys
 from pathlib import Path
 
@@ -37,24 +35,10 @@ def test_a_processing_period_gives_the_messages_of_offline_processing(kit, repla
                     "--quiet"])
     assert made.returncode == 0, made.stderr
     deep = [a for t in topics for a in ("-p", f"qos_overrides./{t}.publisher.depth:=20000")]
-    node = subprocess.Popen([str(BIN / "occupant_node"), "--ros-args", "-p", f"processing_period_s:={PERIOD_S}",
-                             "-p", "qos_overrides./imu.subscription.reliability:=reliable",
-                             "-p", "qos_overrides./imu.subscription.depth:=20000", *deep,
-                             *[a for k, v in PARAMS.items() for a in ("-p", f"{k}:={v}")]],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    try:
-        qos = tmp_path / "qos.yaml"
-        qos.write_text("/imu:\n  reliability: reliable\n  depth: 1000\n")
-        recorded = tmp_path / "recorded"
-        played = kit.run([replay_exe, bag, "--topics", "/imu", "--qos-profile-overrides-path", qos,
-                          "--wait-timeout", "180", "--record", *["/" + t for t in topics],
-                          "--record-output", recorded], timeout=400)
-        assert node.poll() is None, f"the node ended early: {node.communicate(timeout=10)[1]}"
-        assert played.returncode == 0, played.stderr
-    finally:
-        node.send_signal(signal.SIGINT)
-        _, node_err = node.communicate(timeout=60)
-    assert node.returncode == 0, node_err
+    recorded = tmp_path / "recorded"
+    kit.replay_into_node(replay_exe, bag, ["-p", f"processing_period_s:={PERIOD_S}", *deep,
+                                           *[a for k, v in PARAMS.items() for a in ("-p", f"{k}:={v}")]],
+                         ["/" + t for t in topics], recorded)
     processed = tmp_path / "processed"
     done = kit.run([BIN / "process", bag, "--out", processed, "--no-plots",
                     *[a for k, v in PARAMS.items() for a in ("--param", f"{k}={v}")]], timeout=400)

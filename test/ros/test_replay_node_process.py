@@ -7,8 +7,6 @@ lost on a loaded machine; everything else is the node's default. Independent rea
 
 from __future__ import annotations
 
-import signal
-import subprocess
 import sys
 from pathlib import Path
 
@@ -59,24 +57,9 @@ def test_replay_into_the_node_equals_offline_process(kit, replay_exe, tmp_path: 
     made = kit.run([BIN / "make_bag", bag, "--signal", "road", "--class", "C", "--speed", "15", "--duration", "15",
                     "--quiet"])
     assert made.returncode == 0, made.stderr
-    node = subprocess.Popen([str(BIN / "occupant_node"), "--ros-args",
-                             "-p", "qos_overrides./imu.subscription.reliability:=reliable",
-                             "-p", "qos_overrides./imu.subscription.depth:=20000",
-                             *[a for k, v in PARAMS.items() for a in ("-p", f"{k}:={v}")]],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    try:
-        qos = tmp_path / "qos.yaml"
-        qos.write_text("/imu:\n  reliability: reliable\n  depth: 1000\n")
-        recorded = tmp_path / "recorded"
-        played = kit.run([replay_exe, bag, "--topics", "/imu", "--rate", "0.5", "--qos-profile-overrides-path", qos,
-                          "--wait-timeout", "180", "--record", *["/" + t for t in TOPICS],
-                          "--record-output", recorded], timeout=400)
-        assert node.poll() is None, f"the node ended early: {node.communicate(timeout=10)[1]}"
-        assert played.returncode == 0, played.stderr
-    finally:
-        node.send_signal(signal.SIGINT)
-        _, node_err = node.communicate(timeout=60)
-    assert node.returncode == 0, node_err
+    recorded = tmp_path / "recorded"
+    kit.replay_into_node(replay_exe, bag, [a for k, v in PARAMS.items() for a in ("-p", f"{k}:={v}")],
+                         ["/" + t for t in TOPICS], recorded, rate=0.5)
     processed = tmp_path / "processed"
     done = kit.run([BIN / "process", bag, "--out", processed, "--no-plots",
                     *[a for k, v in PARAMS.items() for a in ("--param", f"{k}={v}")]], timeout=400)
