@@ -359,11 +359,23 @@ def _wait_ready(proc: subprocess.Popen[str]) -> None:
     raise RuntimeError(f"process {proc.args!r} ended before it was ready (exit {proc.wait()})")
 
 
+def stop_target(target: subprocess.Popen[str]) -> bool:
+    """SIGINT to the target's process group; whether it stopped within 30 s (else it is killed)."""
+    import signal
+
+    os.killpg(target.pid, signal.SIGINT)
+    try:
+        target.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        os.killpg(target.pid, signal.SIGKILL)
+        target.wait()
+        return False
+    return True
+
+
 def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None = None,
           executor: str = "single", all_outputs: bool = False) -> dict[str, Any]:
     """One run: the target (node or echo), the receiver, a paced publisher. Returns the three counts."""
-    import signal
-
     with tempfile.TemporaryDirectory() as tmp:
         node_out, receiver_out = os.path.join(tmp, "node.json"), os.path.join(tmp, "receiver.json")
         os.environ["BENCH_EXECUTOR"] = executor
@@ -375,14 +387,7 @@ def trial(kind: str, rate: float, seconds: float, node_params: list[str] | None 
         publisher = _start(["publisher", str(rate), str(seconds)])
         publisher_out, _ = publisher.communicate(timeout=seconds * 5 + 120)
         receiver.wait(timeout=seconds * 5 + 180)
-        os.killpg(target.pid, signal.SIGINT)
-        try:
-            target.wait(timeout=30)
-            stopped = True
-        except subprocess.TimeoutExpired:
-            stopped = False
-            os.killpg(target.pid, signal.SIGKILL)
-            target.wait()
+        stopped = stop_target(target)
         got = json.loads(Path(receiver_out).read_text())
         node_data = json.loads(Path(node_out).read_text()) if stopped else {}
     sent = json.loads(publisher_out.strip().splitlines()[-1])

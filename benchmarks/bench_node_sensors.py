@@ -7,13 +7,13 @@
 A five-sensor bag (``make_bag --sensors seat,backrest,feet,head --sensor-rate head=200``: floor, seat,
 backrest and feet at 1 kHz, head at 200 Hz, a class C road) is replayed at 1 x with reliable QoS overrides
 (``replay --qos-profile-overrides-path``, depth 20000) into the target: the real OccupantNode with every
-sensor configured, reliable deep inputs (``benchmarks/bench_node.py``'s node mode, which counts its
-publishes and its CPU), or the bare echo (``/imu`` to ``occupant/joint_states``). One receiver subscribes
-raw to every input topic and every output topic the pipeline lists, counts them, and takes the latency of
-each joint state as its arrival minus the arrival of the ``/imu`` message of the same stamp (the bag's
-stamps are not the wall clock). Runs alternate node and echo. Each run reports received == sent on every
-input (the node's counts against the bag's) and every output (the receiver's against the node's publishes),
-the node's CPU per floor sample, and the latency p50 / p99 beside the echo's.
+sensor configured, reliable deep inputs and per-sample outputs (``benchmarks/bench_node.py``'s node mode,
+which counts its publishes and its CPU), or the bare echo (``/imu`` to ``occupant/joint_states``). One
+receiver subscribes raw to every input topic and every output topic the pipeline lists, counts them, and takes
+the latency of each joint state as its arrival minus the arrival of the ``/imu`` message of the same stamp
+(the bag's stamps are not the wall clock). Runs alternate node and echo. Each run reports received == sent on
+every input (the node's counts against the bag's) and every output (the receiver's against the node's
+publishes), the node's CPU per floor sample, and the latency p50 / p99 beside the echo's.
 """
 
 from __future__ import annotations
@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import signal
 import statistics
 import struct
 import subprocess
@@ -35,13 +34,14 @@ from typing import Any
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from bench_node import IDLE_END_S, RELIABLE_DEPTH, _loadavg, _wait_ready  # noqa: E402
+from bench_node import IDLE_END_S, RELIABLE_DEPTH, _loadavg, _wait_ready, stop_target  # noqa: E402
 
 SENSORS = ("seat", "backrest", "feet", "head")
 REPLAY_DEPTH = 20000
 INPUTS = ("/imu", *(f"/{s}_imu" for s in SENSORS))
 SENSOR_PARAMS = [f"{s}_input_type=imu" for s in SENSORS] + [  # 20 s of every input's queue, the floor's too
-    f"qos_overrides.{t}.subscription.{k}" for t in INPUTS for k in ("reliability=reliable", "depth=20000")]
+    f"qos_overrides.{t}.subscription.{k}" for t in INPUTS for k in ("reliability=reliable", "depth=20000")] + [
+    f"qos_overrides./occupant/{t}.publisher.depth=20000" for t in ("joint_states", "head/accel", "trunk/accel")]
 
 
 def _node_topics() -> list[Any]:
@@ -132,14 +132,7 @@ def trial(kind: str, bag: Path, sent: dict[str, int], seconds: float, period: fl
                                  "--qos-profile-overrides-path", str(qos), "--wait-for-subscribers",
                                  "--wait-timeout", "120"], capture_output=True, text=True, timeout=seconds * 5 + 180)
         receiver.wait(timeout=seconds * 5 + 180)
-        os.killpg(target.pid, signal.SIGINT)
-        try:
-            target.wait(timeout=30)
-            stopped = True
-        except subprocess.TimeoutExpired:
-            stopped = False
-            os.killpg(target.pid, signal.SIGKILL)
-            target.wait()
+        stopped = stop_target(target)
         got = json.loads(Path(receiver_out).read_text())
         node_data = json.loads(Path(node_out).read_text()) if stopped else {}
     received: dict[str, int] = got["received"]

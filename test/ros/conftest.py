@@ -11,6 +11,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any
@@ -212,8 +213,19 @@ def replay_into_node(replay_exe: Path, bag: Path, node_args: Sequence[str], reco
     assert node.returncode == 0, node_err
 
 
+def spin_node_until(executor: Any, node: subprocess.Popen[Any], log: Path, done: Callable[[], bool], what: str, *,
+                    guard_s: float = 180.0) -> None:
+    """Spins the peer's ``executor`` until ``done()``; fails, with the node's ``log``, if the node process
+    exits first or ``guard_s`` (a hang guard, no timing assertion) passes."""
+    deadline = time.monotonic() + guard_s
+    while not done():
+        assert node.poll() is None, f"the node exited {node.returncode}:\n{log.read_text()}"
+        assert time.monotonic() < deadline, f"hang guard: {what}:\n{log.read_text()}"
+        executor.spin_once(timeout_sec=0.05)
+
+
 @pytest.fixture
 def kit() -> SimpleNamespace:
     """The helpers above, for test modules (importlib mode cannot import conftest by name)."""
     return SimpleNamespace(read_bag=read_bag, run=run, stamp_ns=stamp_ns, write_imu_bag=write_imu_bag,
-                           replay_into_node=replay_into_node)
+                           replay_into_node=replay_into_node, spin_node_until=spin_node_until)

@@ -17,7 +17,6 @@ import signal
 import struct
 import subprocess
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -92,7 +91,7 @@ def _settled(spin_until: Any, diagnostics: list[DiagnosticArray]) -> dict[str, s
 
 
 @pytest.mark.skipif(not (BIN / "occupant_node").exists(), reason="occupant_node is not installed in this venv")
-def test_the_node_survives_every_message_and_keeps_its_timeline(tmp_path: Path) -> None:
+def test_the_node_survives_every_message_and_keeps_its_timeline(kit: Any, tmp_path: Path) -> None:
     bag = _patched_bag(tmp_path)
     log = tmp_path / "node.log"
     with log.open("w") as out:
@@ -113,11 +112,7 @@ def test_the_node_survives_every_message_and_keeps_its_timeline(tmp_path: Path) 
     imu = peer.create_publisher(Imu, "/imu", DEEP)
 
     def spin_until(done: Any, what: str) -> None:
-        deadline = time.monotonic() + HANG_GUARD_S
-        while not done():
-            assert node.poll() is None, f"the node exited {node.returncode}:\n{log.read_text()}"
-            assert time.monotonic() < deadline, f"hang guard: {what}:\n{log.read_text()}"
-            executor.spin_once(timeout_sec=0.05)
+        kit.spin_node_until(executor, node, log, done, what, guard_s=HANG_GUARD_S)
 
     def counted(total: int) -> dict[str, str]:
         spin_until(lambda: bool(diagnostics) and int(_values(diagnostics[-1])["received"]) >= total,

@@ -13,7 +13,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -46,7 +45,7 @@ def _values(status: Any) -> dict[str, str]:
 
 @pytest.mark.skipif(not (BIN / "occupant_node").exists(), reason="occupant_node is not installed in this venv")
 @pytest.mark.parametrize("period_s", [0.0, 0.02])
-def test_seat_and_head_sensors_are_subscribed_counted_and_reported(tmp_path: Path, period_s: float) -> None:
+def test_seat_and_head_sensors_are_subscribed_counted_and_reported(kit: Any, tmp_path: Path, period_s: float) -> None:
     log = tmp_path / "node.log"
     reliable = [a for t in ("imu", "seat_imu", "head_imu") for a in (
         "-p", f"qos_overrides./{t}.subscription.reliability:=reliable",
@@ -67,11 +66,7 @@ def test_seat_and_head_sensors_are_subscribed_counted_and_reported(tmp_path: Pat
     head = peer.create_publisher(AccelStamped, "/head_imu", DEEP)
 
     def spin_until(done: Any, what: str) -> None:
-        deadline = time.monotonic() + HANG_GUARD_S
-        while not done():
-            assert node.poll() is None, f"the node exited {node.returncode}:\n{log.read_text()}"
-            assert time.monotonic() < deadline, f"hang guard: {what}:\n{log.read_text()}"
-            executor.spin_once(timeout_sec=0.05)
+        kit.spin_node_until(executor, node, log, done, what, guard_s=HANG_GUARD_S)
 
     def reported(sensor: str, key: str, total: int) -> dict[str, Any]:
         spin_until(lambda: bool(diagnostics) and sensor in _statuses(diagnostics[-1]) and int(_values(
