@@ -1,7 +1,8 @@
 """Compare a live node's recorded outputs with the offline ``process`` outputs of the same input bag.
 
 For each topic present in both bags: the stamps must be the same, and the largest difference of any
-number in the messages is reported relative to the r.m.s. of that topic's numbers. Live and offline
+number in the messages is reported relative to the r.m.s. of that topic's finite numbers (a NaN, a published
+"no reading", must be a NaN in the same place). Live and offline
 run the same pipeline, so the differences should be at rounding level (``process --compare``, and
 ``scripts/demo.sh`` prints them).
 """
@@ -61,6 +62,15 @@ def _decoded(bag: Path, topic: str) -> Iterator[tuple[int, np.ndarray]]:
         yield _stamp(decoded, k), _numbers(decoded)
 
 
+def _largest_difference(live: np.ndarray, offline: np.ndarray) -> float:
+    """max |live - offline| over one message's numbers; a NaN (a published "no reading", e.g. SEAT on a quiet
+    axis) equals a NaN in the same place and nothing else (inf)."""
+    both_nan = np.isnan(live) & np.isnan(offline)
+    if np.any(np.isnan(live) != np.isnan(offline)):
+        return float("inf")
+    return float(np.max(np.abs(live[~both_nan] - offline[~both_nan]), initial=0.0))
+
+
 def compare_output_bags(live: Path, offline: Path) -> list[TopicComparison]:
     """Every topic of ``live`` that ``offline`` also holds, compared (see the module docstring)."""
     offline_topics = {t.name for t in open_bag(offline).topics}
@@ -74,8 +84,9 @@ def compare_output_bags(live: Path, offline: Path) -> list[TopicComparison]:
         worst = 0.0
         if common:
             values = np.concatenate([b[s] for s in common])
+            values = values[np.isfinite(values)]
             rms = float(np.sqrt(np.mean(values ** 2))) if values.size else 0.0
-            diffs = [np.max(np.abs(a[s] - b[s])) for s in common if a[s].shape == b[s].shape and a[s].size]
+            diffs = [_largest_difference(a[s], b[s]) for s in common if a[s].shape == b[s].shape and a[s].size]
             shape_ok = all(a[s].shape == b[s].shape for s in common)
             worst = (max(diffs, default=0.0) / rms if rms > 0 else float(max(diffs, default=0.0))) if shape_ok \
                 else float("inf")

@@ -192,19 +192,21 @@ def relay(tmp_path: Path) -> Callable[..., subprocess.Popen[str]]:
 
 
 def replay_into_node(replay_exe: Path, bag: Path, node_args: Sequence[str], record: Sequence[str], recorded: Path,
-                     *, rate: float = 1.0) -> None:
-    """Starts ``occupant_node`` with a reliable deep ``/imu`` input and ``node_args`` (``-p NAME:=VALUE`` ...),
-    replays the bag's ``/imu`` into it reliably at ``rate``, recording the topics ``record`` into ``recorded``,
-    then stops the node with SIGINT; asserts that all of it ran and the node exited 0."""
-    node = subprocess.Popen([str(BIN / "occupant_node"), "--ros-args",
-                             "-p", "qos_overrides./imu.subscription.reliability:=reliable",
-                             "-p", "qos_overrides./imu.subscription.depth:=20000", *node_args],
+                     *, rate: float = 1.0, inputs: Sequence[str] = ("/imu",)) -> None:
+    """Starts ``occupant_node`` with reliable deep ``inputs`` (the floor's ``/imu``; the extra sensors' topics
+    too where ``node_args`` configure them) and ``node_args`` (``-p NAME:=VALUE`` ...), replays the bag's
+    ``inputs`` into it reliably at ``rate`` once each has its subscriber, recording the topics ``record`` into
+    ``recorded``, then stops the node with SIGINT; asserts that all of it ran and the node exited 0."""
+    deep = [a for t in inputs for a in ("-p", f"qos_overrides.{t}.subscription.reliability:=reliable",
+                                        "-p", f"qos_overrides.{t}.subscription.depth:=20000")]
+    node = subprocess.Popen([str(BIN / "occupant_node"), "--ros-args", *deep, *node_args],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
         qos = recorded.parent / f"{recorded.name}_qos.yaml"
-        qos.write_text("/imu:\n  reliability: reliable\n  depth: 1000\n")
-        played = run([replay_exe, bag, "--topics", "/imu", "--rate", str(rate), "--qos-profile-overrides-path", qos,
-                      "--wait-timeout", "180", "--record", *record, "--record-output", recorded], timeout=400)
+        qos.write_text("".join(f"{t}:\n  reliability: reliable\n  depth: 1000\n" for t in inputs))
+        played = run([replay_exe, bag, "--topics", *inputs, "--rate", str(rate), "--qos-profile-overrides-path", qos,
+                      "--wait-for-subscribers", "--wait-timeout", "180", "--record", *record, "--record-output",
+                      recorded], timeout=400)
         assert node.poll() is None, f"the node ended early: {node.communicate(timeout=10)[1]}"
         assert played.returncode == 0, played.stderr
     finally:
