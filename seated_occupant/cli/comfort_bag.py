@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from seated_occupant.cli._comfort_measured import measured_lines
 from seated_occupant.cli._comfort_spinal import settings_changes, spinal_lines
 from seated_occupant.cli._common import EXIT_USAGE, cell, emit, occupant_argument, to_json
 from seated_occupant.cli._sensor_option import add_sensor_option
@@ -64,14 +65,15 @@ def _table(report: ProcessReport, axes: str) -> str:
     out += [f"  damage: {line}" for line in report.damage]
     note = claims_note(report)
     out += [] if note is None else [f"  {note.split(': ', 1)[1]}"]
-    out += ["", f"{'location':<9}{'axis':<5}{'a_w':>10}{'MTVV':>10}{'VDV':>10}{'peak':>10}{'CF':>7}{'MSDV':>10}",
-            f"{'':<14}{'m/s^2':>10}{'m/s^2':>10}{'m/s^1.75':>10}{'m/s^2':>10}{'':>7}{'m/s^1.5':>10}"]
+    wide = max(9, *(len(name) + 1 for name in report.locations))  # head_measured with extra sensors
+    out += ["", f"{'location':<{wide}}{'axis':<5}{'a_w':>10}{'MTVV':>10}{'VDV':>10}{'peak':>10}{'CF':>7}{'MSDV':>10}",
+            f"{'':<{wide + 5}}{'m/s^2':>10}{'m/s^2':>10}{'m/s^1.75':>10}{'m/s^2':>10}{'':>7}{'m/s^1.5':>10}"]
     for location, entry in report.locations.items():
         for axis, a in entry.axes.items():
             if location in ("floor", "seat") and axis.value not in axes:
                 continue
             msdv = cell(entry.msdv if axis is Axis.Z else None)
-            out.append(f"{location:<9}{axis.value:<5}{cell(a.rms):>10}{cell(a.mtvv):>10}{cell(a.vdv):>10}"
+            out.append(f"{location:<{wide}}{axis.value:<5}{cell(a.rms):>10}{cell(a.mtvv):>10}{cell(a.vdv):>10}"
                        f"{cell(a.peak):>10}{cell(a.crest_factor, 3):>7}{msdv:>10}")
     out.append("")
     sensor = report.sensor_location()
@@ -88,6 +90,7 @@ def _table(report: ProcessReport, axes: str) -> str:
     peak = report.sth_peak()
     if peak is not None:
         out.append(f"STH peak (model head / floor): {peak.gain:.3g} at {peak.frequency_hz:.3g} Hz")
+    out += measured_lines(report)
     out.append("head and trunk: the occupant model's prediction (Wk on x and z; not ISO total values)")
     return "\n".join(out)
 
@@ -97,6 +100,8 @@ def main_bag(args: argparse.Namespace) -> int:
     from seated_occupant import __version__
     from seated_occupant.errors import SeatedOccupantError
     from seated_occupant.offline.bag_process import ProcessOptions, live_settings, process_bag
+    from seated_occupant.offline.measured_outputs import add_measured_outputs
+    from seated_occupant.offline.recording import head_topic
     from seated_occupant.offline.report import ProcessReport
 
     axes = "".join(a for a in "xyz" if a in str(args.axes).lower())
@@ -112,7 +117,8 @@ def main_bag(args: argparse.Namespace) -> int:
         result = process_bag(args.file, None, ProcessOptions(topic=args.topic, settings=settings,
                                                              salvage=args.salvage, sensors=tuple(args.sensor)),
                              provenance={"seated_occupant.version": __version__})
-        report = ProcessReport.from_result(result, options=options, tool="comfort")
+        report = add_measured_outputs(ProcessReport.from_result(result, options=options, tool="comfort"), None,
+                                      model_check=result.model_checks, head_topic=head_topic(result))
         if (note := report.sensors_note()) is not None:
             print(f"comfort: {note}", file=sys.stderr)
     except SeatedOccupantError as error:  # SIGINT: the comfort command's run() makes it one line and 130

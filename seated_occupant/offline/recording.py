@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from seated_occupant.comfort.transfer_paths import MeasuredPath
     from seated_occupant.offline.bag_process import ProcessResult
 
-__all__ = ["process_recording"]
+__all__ = ["head_topic", "process_recording"]
 
 
 def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: str | None = None,
@@ -67,7 +67,7 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
     if out_dir is None:
         result = process_bag(bag, None, process_options, provenance=provenance, progress=report_progress)
         return add_measured_outputs(ProcessReport.from_result(result, options=options, tool=tool), None,
-                                    model_check=result.model_checks, head_topic=_head_topic(result))
+                                    model_check=result.model_checks, head_topic=head_topic(result))
     out_dir = Path(out_dir)
     with OutputFolder(out_dir, tool=tool, version=__version__, force=force, own_needs_force=True,
                       owned_names=owned_names(write_bag=write_bag, plots=plots)) as staging:
@@ -76,7 +76,7 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
         drawn = tuple(str(out_dir / p.name) for p in write_plots(result, staging)) if plots else None
         report = ProcessReport.from_result(result, options=options, tool=tool, output_dir=out_dir, plots=drawn)
         report = add_measured_outputs(report, staging if plots else None, model_check=result.model_checks,
-                                      head_topic=_head_topic(result), seat_factor=result.seat_factor,
+                                      head_topic=head_topic(result), seat_factor=result.seat_factor,
                                       transmissibilities=result.transmissibilities,
                                       references=_model_reference(result), start_ns=result.start_ns,
                                       shown_dir=out_dir)  # nothing without the sensors
@@ -86,7 +86,7 @@ def process_recording(bag: str | Path, *, out_dir: Path | None = None, topic: st
     return report
 
 
-def _head_topic(result: ProcessResult) -> str | None:
+def head_topic(result: ProcessResult) -> str | None:
     """The head sensor's topic as read (the identify command names it), or None without one."""
     head = result.sensors.get("head")
     topic = None if head is None else head.get("topic")
