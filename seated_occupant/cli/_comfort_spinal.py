@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 from seated_occupant.cli._common import cell
 from seated_occupant.live.parameters import PARAMETERS
+from seated_occupant.live.spinal_notes import spinal_location_note
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -99,7 +100,7 @@ def spinal_lines(values: SpinalDoseValues | None, missing: str | None) -> list[s
     if values is None:
         return [] if missing is None else [f"ISO 2631-5 spinal dose: none ({missing})"]
 
-    where = "seat surface" if values.location == "seat" else "seat floor: outside the standard's seat surface"
+    where = spinal_location_note(values.location)
     lines = [f"ISO 2631-5 spinal dose ({where}; {values.method}): D_z {cell(values.dose)} m/s^2, "
              f"{values.peak_count} peaks; D_zd {cell(values.daily_dose)} m/s^2; S_d "
              f"{cell(values.compressive_stress_mpa)} MPa; R {cell(values.risk_factor, 3)}, "

@@ -15,6 +15,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pytest
 
+from seated_occupant.live.spinal_notes import SPINAL_LOCATION_NOTES
+
 if TYPE_CHECKING:
     from pathlib import Path
 
@@ -85,7 +87,7 @@ def test_comfort_on_a_bag_prints_the_dose(processed: dict, capsys: pytest.Captur
     _hand_checks(block)
     assert comfort.main([str(bag)]) == 0
     text = capsys.readouterr().out
-    assert "ISO 2631-5 spinal dose (seat floor: outside the standard's seat surface; Formula 2" in text
+    assert f"ISO 2631-5 spinal dose ({SPINAL_LOCATION_NOTES['floor']}; Formula 2" in text
     assert "recursive path (the live node's)" in text
 
 
