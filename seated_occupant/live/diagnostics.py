@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from seated_occupant.live.drops import Dropped
+from seated_occupant.live.measured_snapshots import MeasuredComfortSnapshot
 from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
 from seated_occupant.live.status import LOW_RATE_WARN_HZ, STATUS_COUNTS, PipelineStatus
 
@@ -115,6 +116,12 @@ class DiagnosticsReporter:
                        seconds_since_input) else f"{seconds_since_input:.3f}"),
                    ("comfort", status.comfort or "not yet measured"), ("health", status.health or "not yet measured"),
                    ("spinal_dose", status.spinal_dose)]
+        measured = status.latest.get(MeasuredComfortSnapshot)  # every instrumented point, with extra sensors
+        if isinstance(measured, MeasuredComfortSnapshot) and measured.overall is not None:
+            overall = measured.overall
+            values.append(("overall_comfort", f"a_v {overall.total_value:.4g} m/s^2 (ISO 2631-1 8.2, points "
+                           f"{', '.join(p.point.value for p in overall.points)}): "
+                           f"{', '.join(r.label for r in overall.reactions)}"))
         if isinstance(check, ModelCheckSnapshot):
             values.append(("model_check", check.status_text))
         return DiagnosticData(level, self.name, message, self.hardware_id, tuple(values))

@@ -79,3 +79,15 @@ def test_floor_to_seat_from_a_bag_is_the_cushion(run) -> None:
     floor = pipeline.metrics()
     assert floor is not None
     assert comfort.metrics["feet"].rms[2] == pytest.approx(floor["floor"].rms[2], rel=0.02)
+
+
+def test_diagnostics_say_the_overall_comfort(run) -> None:
+    from seated_occupant.live.diagnostics import DiagnosticsReporter
+
+    pipeline, _ = run
+    measured = pipeline.latest(MeasuredComfortSnapshot)
+    assert measured is not None and measured.overall is not None
+    values = dict(DiagnosticsReporter("occupant_node", "imu").report(pipeline.status, 0.1).values)
+    text = values["overall_comfort"]
+    assert text.startswith(f"a_v {measured.overall.total_value:.4g} m/s^2") and "seat" in text and "feet" in text
+    assert all(r.label in text for r in measured.overall.reactions)
