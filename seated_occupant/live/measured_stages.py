@@ -27,7 +27,7 @@ if TYPE_CHECKING:
     from seated_occupant.live.parameters import LiveSettings
     from seated_occupant.occupant.model import OccupantModel
 
-__all__ = ["MEASURED_STAGES", "MeasuredContext", "MeasuredStageSpec"]
+__all__ = ["MEASURED_STAGES", "MeasuredContext", "MeasuredStageSpec", "markdown_table"]
 
 
 class MeasuredContext(NamedTuple):
@@ -85,3 +85,15 @@ MEASURED_STAGES: tuple[MeasuredStageSpec, ...] = (
                       (MeasuredTransferSnapshot,), _transfer),
     MeasuredStageSpec("model_check", frozenset({_HEAD}), frozenset(), (ModelCheckSnapshot,), _model_check),
 )
+
+
+def markdown_table() -> str:
+    """The measured-stage table (docs/architecture.md)."""
+    rows = ["| stage | needs (sensors) | and one of | produces |", "| --- | --- | --- | --- |"]
+    for spec in MEASURED_STAGES:
+        names = [", ".join(f"`{s.value}`" for s in sorted(group, key=list(Sensor).index)) or "-"
+                 for group in (spec.needs, spec.any_of)]
+        produces = ", ".join(f"`{kind.__name__}`" for kind in spec.produces)
+        rows.append(f"| `{spec.name}` | {names[0]} | {names[1]} | {produces} |")
+    return "\n".join(rows)
+

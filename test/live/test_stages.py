@@ -21,6 +21,13 @@ def test_docs_stage_table_equals_the_table() -> None:
     assert stages.markdown_table() in (REPO / "docs" / "architecture.md").read_text(encoding="utf-8")
 
 
+def test_the_measured_stage_table_in_the_docs_is_the_code_s() -> None:
+    from seated_occupant.live import measured_stages
+
+    # Regenerate with: python -c "from seated_occupant.live.measured_stages import markdown_table as t; print(t())"
+    assert measured_stages.markdown_table() in (REPO / "docs" / "architecture.md").read_text(encoding="utf-8")
+
+
 def test_every_scheduled_stage_has_a_schedule_and_its_snapshots_have_messages() -> None:
     emitter = emission.Emitter(LiveSettings())
     for spec in stages.STAGES:
