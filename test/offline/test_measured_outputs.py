@@ -4,6 +4,7 @@ with merged blocks of the bag's floor and head and the live pipeline's predicted
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from typing import TYPE_CHECKING
 
@@ -105,9 +106,15 @@ def results(bag: Path):
 
 def test_the_plots_are_written_and_the_model_check_is_reported(bag: Path, results, tmp_path: Path) -> None:
     series, estimates, references, checks, start_ns = results
+    processed = tmp_path / "processed"
+    report = process_recording(bag, out_dir=processed, params=["sth_window_s=20.0"], write_bag=False)
+    for name in MEASURED_PLOT_FILES:  # process draws them from its own measured stages
+        assert (processed / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and str(processed / name) in report.plots
+    assert report.model_check is not None and report.model_check["in_range"] is True
+    # The same outputs from the library results computed here, into a folder of their own.
     out = tmp_path / "seat_head"
-    report = process_recording(bag, out_dir=out, params=["sth_window_s=20.0"], write_bag=False)
-    assert "model_check" not in report.to_dict()  # this branch's pipeline does not feed the stage yet
+    out.mkdir()
+    report = dataclasses.replace(report, model_check=None, plots=())
     measured = add_measured_outputs(report, out, head_topic="/head_imu", seat_factor=series,
                                     transmissibilities=estimates, references=references, model_check=checks,
                                     start_ns=start_ns)

@@ -226,8 +226,24 @@ def spin_node_until(executor: Any, node: subprocess.Popen[Any], log: Path, done:
         executor.spin_once(timeout_sec=0.05)
 
 
+def assert_live_equals_offline(recorded: Path, offline_bag: Path, expected: Sequence[str]) -> None:
+    """The live recording holds exactly the ``expected`` topics (those offline processing gave messages on), and
+    each equals the offline one (``process --compare``'s comparison): same counts and stamps, no number
+    different."""
+    from seated_occupant.offline.compare import compare_output_bags
+
+    live_topics = {name.lstrip("/") for name in read_bag(recorded)}
+    assert sorted(live_topics) == sorted(expected), f"live: {sorted(live_topics)}; offline: {sorted(expected)}"
+    results = {r.topic.lstrip("/"): r for r in compare_output_bags(recorded, offline_bag)}
+    assert sorted(results) == sorted(expected)
+    for topic, r in results.items():
+        assert r.live == r.offline and r.same_stamps, f"{topic}: {r.live} live, {r.offline} offline messages"
+        assert r.relative_difference == 0.0, f"{topic}: differs by {r.relative_difference:.3g} x r.m.s."
+
+
 @pytest.fixture
 def kit() -> SimpleNamespace:
     """The helpers above, for test modules (importlib mode cannot import conftest by name)."""
     return SimpleNamespace(read_bag=read_bag, run=run, stamp_ns=stamp_ns, write_imu_bag=write_imu_bag,
-                           replay_into_node=replay_into_node, spin_node_until=spin_node_until)
+                           replay_into_node=replay_into_node, spin_node_until=spin_node_until,
+                           assert_live_equals_offline=assert_live_equals_offline)

@@ -19,7 +19,6 @@ pytest.importorskip("rclpy")
 from seated_occupant.live.parameters import LiveSettings
 from seated_occupant.live.pipeline import LivePipeline
 from seated_occupant.live.topics import DIAGNOSTICS
-from seated_occupant.offline.compare import compare_output_bags
 
 BIN = Path(sys.executable).parent
 PARAMS = {"sth_window_s": 10.0, "sth_resolution_hz": 0.5, "sth_update_s": 2.0}
@@ -45,12 +44,6 @@ def test_a_processing_period_gives_the_messages_of_offline_processing(kit, repla
     assert done.returncode == 0, done.stderr
     offline_bag = processed / "road" / "outputs"
     offline_topics = {name.lstrip("/") for name in kit.read_bag(offline_bag)}  # those with messages
-    live_topics = {name.lstrip("/") for name in kit.read_bag(recorded)}
     expected = sorted(set(topics) & offline_topics)
     assert "occupant/joint_states" in expected and "comfort/floor/rms" in expected and len(expected) >= 15, expected
-    assert sorted(live_topics) == expected, f"live: {sorted(live_topics)}; offline: {expected}"
-    results = {r.topic.lstrip("/"): r for r in compare_output_bags(recorded, offline_bag)}
-    assert sorted(results) == expected
-    for topic, r in results.items():
-        assert r.live == r.offline and r.same_stamps, f"{topic}: {r.live} live, {r.offline} offline messages"
-        assert r.relative_difference == 0.0, f"{topic}: differs by {r.relative_difference:.3g} x r.m.s."
+    kit.assert_live_equals_offline(recorded, offline_bag, expected)
