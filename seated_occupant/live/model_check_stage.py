@@ -153,6 +153,11 @@ class ModelCheckStage:
         self._sth_rate = 0.0
         self._origin_ns: int | None = None
         self._curves: dict[int, np.ndarray] = {}  # the linear model's STH per bin count
+        # The last comparisons, live window and whole record, with the estimator state they came from: the
+        # estimates change only when a Welch segment completes (every sth step), the snapshots come every
+        # metrics period, so a snapshot between reuses them (the same values, not recomputed).
+        # Cleared whenever an estimator starts again.
+        self._compared: dict[str, tuple[int, ModelSthComparison | None]] = {}
         self._in_range: bool | None = None
         self._present = False  # the last block had the measured head and the prediction (else the outputs pause)
 
@@ -175,6 +180,7 @@ class ModelCheckStage:
             self._aligner.reset()
             if self._sth is not None:
                 self._sth.reset()
+                self._compared.pop("live", None)
             if floor is None:
                 return
         self._push_sth(floor, head)
@@ -187,6 +193,7 @@ class ModelCheckStage:
             self._record = RecordTransmissibility(head.rate_hz, settings=self._sth_settings) \
                 if self._keep_record else None
             self._aligner.reset()
+            self._compared.clear()
         assert self._origin_ns is not None
         floor_z, head_z = self._aligner.pairs(self._origin_ns, floor, head)
         if floor_z.size:
@@ -220,7 +227,26 @@ class ModelCheckStage:
         changed = in_range is not None and in_range != (True if self._in_range is None else self._in_range)
         if in_range is not None:
             self._in_range = in_range
-        live = None if self._sth is None else self._sth.current()
-        return ModelCheckSnapshot(stamp_ns, window, cumulative, self._compare(None if live is None else live.estimate),
-                                  self._compare(None if self._record is None else self._record.estimate()),
+        return ModelCheckSnapshot(stamp_ns, window, cumulative, self._live_comparison(), self._record_comparison(),
                                   limit, in_range, changed)
+
+    def _live_comparison(self) -> ModelSthComparison | None:
+        sth = self._sth
+        if sth is None:
+            return None
+        key = sth.samples_received - sth.buffered_samples  # grows by a step with every completed segment
+        cached = self._compared.get("live")
+        if cached is None or cached[0] != key:
+            live = sth.current()
+            cached = self._compared["live"] = (key, self._compare(None if live is None else live.estimate))
+        return cached[1]
+
+    def _record_comparison(self) -> ModelSthComparison | None:
+        record = self._record
+        if record is None:
+            return None
+        key = record.n_averages
+        cached = self._compared.get("record")
+        if cached is None or cached[0] != key:
+            cached = self._compared["record"] = (key, self._compare(record.estimate()))
+        return cached[1]
