@@ -122,10 +122,14 @@ class _ChunkedEstimator:
         """Samples fed since construction (or the last reset)."""
         return self._samples_received
 
-    def _take(self, seat_chunk: ArrayLike, head_chunk: ArrayLike, *,
-              newest: int | None = None) -> tuple[int, _Spectra | None]:
-        """Check and cut a chunk (:meth:`_SegmentStream.push`); a chunk failing a check is not taken in."""
-        seat, head = _checked_chunks(seat_chunk, head_chunk, self._samples_received)
+    def _take(self, seat_chunk: ArrayLike, head_chunk: ArrayLike, *, newest: int | None = None,
+              checked: bool = False) -> tuple[int, _Spectra | None]:
+        """Check (unless ``checked``: finite (k,) float64 arrays of one length already) and cut a chunk
+        (:meth:`_SegmentStream.push`); a chunk failing a check is not taken in."""
+        if checked:
+            seat, head = np.asarray(seat_chunk, np.float64), np.asarray(head_chunk, np.float64)
+        else:
+            seat, head = _checked_chunks(seat_chunk, head_chunk, self._samples_received)
         completed = self._segments.push(seat, head, newest=newest)
         self._samples_received += seat.size
         return completed
@@ -227,8 +231,16 @@ class StreamingTransmissibility(_ChunkedEstimator):
         If several updates fell due within one chunk, only the latest window is estimated. A chunk that
         fails a check raises InputSignalError and is not taken in.
         """
+        return self._push(seat_chunk, head_chunk, checked=False)
+
+    def push_finite(self, seat: NDArray[np.float64], head: NDArray[np.float64]) -> WindowedEstimate | None:
+        """:meth:`push` of samples the caller has checked already: (k,) float64 each, finite, one length (the
+        live pipeline's merged blocks, whose input stages check every sample); not checked again."""
+        return self._push(seat, head, checked=True)
+
+    def _push(self, seat_chunk: ArrayLike, head_chunk: ArrayLike, *, checked: bool) -> WindowedEstimate | None:
         # Segments that would leave the window within this same chunk are not transformed at all.
-        available, spectra = self._take(seat_chunk, head_chunk, newest=self._capacity)
+        available, spectra = self._take(seat_chunk, head_chunk, newest=self._capacity, checked=checked)
         if spectra is not None:
             slots = (self._segments_done + np.arange(available - spectra[0].shape[0], available)) % self._capacity
             self._seat_power[slots], self._head_power[slots], self._cross[slots] = spectra
@@ -288,7 +300,14 @@ class RecordTransmissibility(_ChunkedEstimator):
     def push(self, seat_chunk: ArrayLike, head_chunk: ArrayLike) -> None:
         """Add (k,) seat and (k,) head samples (k may be 0). A chunk that fails a check raises
         InputSignalError and is not taken in."""
-        completed, spectra = self._take(seat_chunk, head_chunk)
+        self._add(*self._take(seat_chunk, head_chunk))
+
+    def push_finite(self, seat: NDArray[np.float64], head: NDArray[np.float64]) -> None:
+        """:meth:`push` of samples the caller has checked already (as :meth:`StreamingTransmissibility.push_finite`);
+        not checked again."""
+        self._add(*self._take(seat, head, checked=True))
+
+    def _add(self, completed: int, spectra: _Spectra | None) -> None:
         if spectra is not None:
             for total, part in zip(self._sums, spectra, strict=True):
                 total += part.sum(axis=0)

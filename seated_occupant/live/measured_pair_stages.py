@@ -114,10 +114,10 @@ class _Path:
             self.window.reset()
             if self.record is not None:
                 self.record.restart()
-        if rows.first.shape[0]:
-            self.window.push(rows.first[:, _Z], rows.second[:, _Z])
+        if rows.first.shape[0]:  # the merge's rows are finite (the input stages checked them): not again
+            self.window.push_finite(rows.first[:, _Z], rows.second[:, _Z])
             if self.record is not None:
-                self.record.push(rows.first[:, _Z], rows.second[:, _Z])
+                self.record.push_finite(rows.first[:, _Z], rows.second[:, _Z])
 
     def transfer(self, settings: LiveSettings) -> PathTransfer | None:
         if self.window is None or self.grid.rate_hz is None:

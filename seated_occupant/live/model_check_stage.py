@@ -196,10 +196,10 @@ class ModelCheckStage:
             self._compared.clear()
         assert self._origin_ns is not None
         floor_z, head_z = self._aligner.pairs(self._origin_ns, floor, head)
-        if floor_z.size:
-            self._sth.push(floor_z, head_z)
+        if floor_z.size:  # the merge's rows are finite (the input stages checked them): not again
+            self._sth.push_finite(floor_z, head_z)
             if self._record is not None:
-                self._record.push(floor_z, head_z)
+                self._record.push_finite(floor_z, head_z)
 
     def _compare(self, estimate: TransmissibilityEstimate | None) -> ModelSthComparison | None:
         if estimate is None or self._model is None:

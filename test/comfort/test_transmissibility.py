@@ -482,3 +482,20 @@ def test_h1_of_simulated_occupant_recovers_its_linear_sth() -> None:
     check_h1_recovers_response(
         expected, floor, response["head_vertical_accel"], rate_hz,
         settings=TransmissibilitySettings(resolution_hz=0.1), rel_tol=0.02, min_bins=150)
+
+
+def test_push_finite_gives_the_bits_of_push() -> None:
+    # The live pipeline's trusted path (samples checked by its input stages) skips the checks, nothing else.
+    seat, head, _ = noise_record(80.0, 19, output_noise=0.2)
+    checked, trusted = RecordTransmissibility(RATE_HZ), RecordTransmissibility(RATE_HZ)
+    window, window_trusted = (StreamingTransmissibility(RATE_HZ, window_s=30.0) for _ in range(2))
+    for i in range(0, seat.size, 137):
+        checked.push(seat[i : i + 137], head[i : i + 137])
+        trusted.push_finite(seat[i : i + 137], head[i : i + 137])
+        window.push(seat[i : i + 137], head[i : i + 137])
+        window_trusted.push_finite(seat[i : i + 137], head[i : i + 137])
+    a, b, c, d = checked.estimate(), trusted.estimate(), window.current(), window_trusted.current()
+    assert a is not None and b is not None and c is not None and d is not None
+    np.testing.assert_array_equal(a.h1, b.h1)
+    np.testing.assert_array_equal(c.estimate.h1, d.estimate.h1)
+    assert trusted.samples_received == window_trusted.samples_received == seat.size
