@@ -31,7 +31,7 @@ from seated_occupant.errors import ParameterError
 if TYPE_CHECKING:
     from seated_occupant.live.measured_block import MeasuredBlock, Sensor, SensorBlock
 
-__all__ = ["DELAY_SAMPLES", "RATE_TOLERANCE", "PairedRows", "PathGrid"]
+__all__ = ["DELAY_SAMPLES", "RATE_TOLERANCE", "PairedRows", "PathGrid", "fir_filter"]
 
 DELAY_SAMPLES = 24
 """D: the anti-alias filter's delay in common-grid samples (its length is 2 D M + 1 fast samples)."""
@@ -50,6 +50,18 @@ class PairedRows(NamedTuple):
     restarted: bool
 
 
+def fir_filter(taps: np.ndarray, rows: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``scipy.signal.lfilter(taps, [1.0], rows, axis=0, zi=state)`` of (n, c) rows, the same arithmetic (a
+    full convolution per column, the state added to its head) without its per-call overhead: the filtered
+    rows (n, c) and the next state (len(taps) - 1, c)."""
+    n = rows.shape[0]
+    full = np.empty((n + taps.shape[0] - 1, rows.shape[1]))
+    for c in range(rows.shape[1]):
+        full[:, c] = np.convolve(taps, rows[:, c])
+    full[: state.shape[0]] += state
+    return full[:n], full[n:]
+
+
 class _Decimator:
     """Streaming anti-alias FIR and keep-every-M-th of one sensor's (n, 3) rows."""
 
@@ -66,7 +78,7 @@ class _Decimator:
     def push(self, rows: np.ndarray) -> np.ndarray:
         if self.factor == 1 or rows.shape[0] == 0:
             return rows
-        filtered, self._zi = signal.lfilter(self._h, [1.0], rows, axis=0, zi=self._zi)
+        filtered, self._zi = fir_filter(self._h, rows, self._zi)
         delay = DELAY_SAMPLES * self.factor
         index = self._seen + np.arange(rows.shape[0])
         keep = (index >= delay) & ((index - delay) % self.factor == 0)

@@ -20,6 +20,7 @@ from seated_occupant.live.measured_block import MERGE_BLOCK_NS, MeasuredBlock, S
 from seated_occupant.live.measured_comfort_stage import MeasuredComfortStage
 from seated_occupant.live.measured_emission import MeasuredEmitter
 from seated_occupant.live.measured_pair_stages import MeasuredTransferStage, SeatFactorStage
+from seated_occupant.live.measured_pairs import fir_filter
 from seated_occupant.live.measured_stages import MEASURED_STAGES, MeasuredContext
 from seated_occupant.live.parameters import PARAMETERS, LiveSettings
 from seated_occupant.synthetic import signals
@@ -314,3 +315,17 @@ def test_rates_not_in_an_integer_ratio_give_no_path_and_say_why() -> None:
     assert stage.snapshot(0, SETTINGS) is None and stage.snapshot(10**12, SETTINGS) is None
     (note,) = stage_notes([stage])
     assert "floor to head" in note and "integer ratio" in note and "1000" in note and "300" in note
+
+
+def test_the_decimators_fir_is_scipys_lfilter_bit_for_bit() -> None:
+    import scipy.signal
+
+    taps = scipy.signal.firwin(241, 80.0, fs=1000.0, window=("kaiser", 5.65))
+    rng = np.random.default_rng(3)
+    state = expected_state = np.zeros((240, 3))
+    for n in (100, 1, 7, 300, 100, 250):  # blocks shorter and longer than the filter
+        rows = rng.standard_normal((n, 3))
+        expected, expected_state = scipy.signal.lfilter(taps, [1.0], rows, axis=0, zi=expected_state)
+        got, state = fir_filter(taps, rows, state)
+        np.testing.assert_array_equal(got, expected)
+        np.testing.assert_array_equal(state, expected_state)
