@@ -59,7 +59,7 @@ if TYPE_CHECKING:
     from seated_occupant.comfort.transfer_paths import MeasuredPath
     from seated_occupant.comfort.transmissibility import TransmissibilityEstimate
     from seated_occupant.io.accel_reader import AccelChunk, AccelerationReader
-    from seated_occupant.io.bag_reader import TopicInfo
+    from seated_occupant.io.bag_reader import BagInfo, TopicInfo
     from seated_occupant.live.model_check_snapshot import ModelCheckSnapshot
     from seated_occupant.live.outputs import ColumnarOutput
     from seated_occupant.live.spinal_stage import SpinalResult
@@ -151,11 +151,11 @@ class ProcessResult:
 
 
 def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False,
-                 exclude: Sequence[str] = ()) -> tuple[str, str]:
+                 exclude: Sequence[str] = (), info: BagInfo | None = None) -> tuple[str, str]:
     """The acceleration topic to read (given; else the only IMU; else /imu where every IMU topic has a standard
     sensor name, :data:`FLOOR_TOPIC` and :data:`SENSOR_TOPICS`; else the only one of a supported type), leaving
-    out the topics of ``exclude`` (the other sensors')."""
-    info = open_bag(bag, salvage=salvage)
+    out the topics of ``exclude`` (the other sensors'); ``info``: the bag opened already."""
+    info = info if info is not None else open_bag(bag, salvage=salvage)
     if topic is not None:
         chosen = info.topic(topic)
         if chosen.msgtype not in ACCELERATION_FIELDS:
@@ -178,11 +178,12 @@ def choose_topic(bag: Path, topic: str | None, *, salvage: bool = False,
     return candidates[0].name, candidates[0].msgtype
 
 
-def sensors_not_used(bag: Path, topics: str | Sequence[str], *, salvage: bool = False) -> tuple[str, ...]:
+def sensors_not_used(bag: Path, topics: str | Sequence[str], *, salvage: bool = False,
+                     info: BagInfo | None = None) -> tuple[str, ...]:
     """The standard sensor topics of ``bag`` (:data:`FLOOR_TOPIC` and :data:`SENSOR_TOPICS`, of an acceleration
     type) other than the ``topics`` read: measured motion that is present but not processed (the run says so,
-    never silently)."""
-    info = open_bag(bag, salvage=salvage)
+    never silently); ``info``: the bag opened already."""
+    info = info if info is not None else open_bag(bag, salvage=salvage)
     standard = (FLOOR_TOPIC, *SENSOR_TOPICS)
     read = {topics} if isinstance(topics, str) else set(topics)
     return tuple(t.name for t in info.topics
@@ -205,11 +206,12 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
     started = time.perf_counter()
     bag = Path(bag)
     floor_topic, explicit = sensor_mapping(options.sensors, options.topic)
-    topic, msgtype = choose_topic(bag, floor_topic, salvage=options.salvage, exclude=tuple(explicit.values()))
+    opened = open_bag(bag, salvage=options.salvage)  # read once, for the topic choice and every topic's reader
+    topic, msgtype = choose_topic(bag, floor_topic, salvage=options.salvage, exclude=tuple(explicit.values()),
+                                  info=opened)
     settings = options.settings
     if settings.input_type != ("imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped"):
         settings = settings.replace(input_type="imu" if msgtype == "sensor_msgs/msg/Imu" else "accel_stamped")
-    opened = open_bag(bag, salvage=options.salvage)  # read once for every topic's reader
     chosen = choose_sensors(opened, topic, explicit, settings)
     settings = with_sensors(settings, chosen)
     # The inputs' recorded bytes go to the output bag unchanged: the readers give them with the values. With
@@ -303,7 +305,8 @@ def process_bag(bag: str | Path, output_bag: Path | None, options: ProcessOption
                      series.items()},
         sth_whole_record=None if whole_record is None else whole_record.estimate(), sth_peak=sth_peak,
         linear_sth=linear_sth, claimed=claimed, start_ns=info.start_ns, spinal=pipeline.spinal_dose(),
-        sensors_not_used=sensors_not_used(bag, (topic, *(t.name for t in chosen.values())), salvage=options.salvage),
+        sensors_not_used=sensors_not_used(bag, (topic, *(t.name for t in chosen.values())), salvage=options.salvage,
+                                          info=opened),
         sensors={s.value: _sensor_read(t, order.readers[s], pipeline.status.sensors[s]) for s, t in chosen.items()},
         measured_locations=location_entries(pipeline.measured_stages, settings.daily_exposure_h * 3600.0),
         measured_blocks=report_blocks(pipeline.latest, notes=stage_notes(pipeline.measured_stages)),
