@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -165,3 +167,30 @@ def test_the_docs_table_equals_the_topics():
     assert markdown_table(MODEL_CHECK_TOPICS) in docs
     assert all(not t.name.startswith("/") and t.ros_type.split("/")[0] in ("geometry_msgs", "std_msgs")
                for t in MODEL_CHECK_TOPICS)
+
+
+def test_a_snapshot_every_block_gives_the_sth_comparison_of_a_fresh_stage_across_a_floor_restart() -> None:
+    # The stage reuses its STH comparison while no Welch segment completes: a snapshot every block gives what a
+    # stage read only now and then computes afresh, before and after a floor restart starts the live estimate again.
+    floor, predicted, measured = _record(60.0, seed=5)
+    blocks = list(_blocks(floor, predicted, measured))
+    restart = 250  # 25 s: the live window fills again before the end
+    restarted = dataclasses.replace(blocks[restart].sensors[Sensor.FLOOR], restarted=True)
+    blocks[restart] = dataclasses.replace(blocks[restart], sensors={**blocks[restart].sensors, Sensor.FLOOR: restarted})
+    every_block, rare = ModelCheckStage(SETTINGS, MODEL, keep_record=True), ModelCheckStage(SETTINGS, MODEL,
+                                                                                           keep_record=True)
+    checked = 0
+    for k, block in enumerate(blocks):
+        every_block.push_block(block)
+        rare.push_block(block)
+        often = every_block.snapshot(block.end_ns, SETTINGS)
+        if k % 37 == 36:
+            fresh = rare.snapshot(block.end_ns, SETTINGS)
+            assert often is not None and fresh is not None
+            for a, b in ((often.sth_window, fresh.sth_window), (often.sth_record, fresh.sth_record)):
+                assert (a is None) == (b is None)
+                if a is not None and b is not None:
+                    np.testing.assert_array_equal(a.estimate.h1, b.estimate.h1)
+                    assert a.band_errors == b.band_errors
+                    checked += 1
+    assert checked > 10
