@@ -6,7 +6,9 @@
 Two bags of the same road-like floor signal, written with the package's BagWriter: ``one`` holds ``/imu``
 (1 kHz) only; ``five`` holds the same ``/imu`` and ``/seat_imu``, ``/backrest_imu``, ``/feet_imu`` at
 1 kHz and ``/head_imu`` at 200 Hz (scaled, noisy copies of the floor: the content does not change the cost
-of the arithmetic). ``process`` runs as a user types it, on each bag in turn (one, five, one, five, ...
+of the arithmetic), interleaved in 5 s pieces as a recorder interleaves them: ``process`` reads the topics
+together in log-time order, so a bag whose chunks each span minutes of one topic would hold those minutes of
+every topic at once. ``process`` runs as a user types it, on each bag in turn (one, five, one, five, ...
 on this noisy machine); printed: the best wall time of each and their ratio, and each run's peak RSS.
 """
 
@@ -40,7 +42,7 @@ def write_bag(path: Path, seconds: float, *, five: bool) -> int:
     with BagWriter(path, force=True) as bag:
         for topic, _, _ in topics:
             bag.add_topic(TopicSpec(topic, "sensor_msgs/msg/Imu", offered_qos=(SENSOR_DATA_QOS,)))
-        step_s = 300.0
+        step_s = 5.0  # the topics interleaved in time, as a recorder writes them (each chunk spans seconds)
         for piece in range(int(np.ceil(seconds / step_s))):
             for index, (topic, rate, gain) in enumerate(topics):
                 rng = np.random.default_rng(100 * piece + index)

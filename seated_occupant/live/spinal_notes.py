@@ -16,6 +16,7 @@ SPINAL_LOCATION_NOTES = {
 }
 
 
-def spinal_location_note(location: str) -> str:
-    """The note of :data:`SPINAL_LOCATION_NOTES` for a sensor location (``seat``; anything else is the floor)."""
+def spinal_location_note(location: str | None) -> str:
+    """The note of :data:`SPINAL_LOCATION_NOTES` for a sensor location (``seat``; anything else, or none
+    recorded, is the floor)."""
     return SPINAL_LOCATION_NOTES["seat" if location == "seat" else "floor"]

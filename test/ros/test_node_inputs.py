@@ -141,7 +141,9 @@ def test_the_node_survives_every_message_and_keeps_its_timeline(kit: Any, tmp_pa
         passes = -(-published // N)
         last = published - (passes - 1) * N  # messages of the last, perhaps partial, pass
         assert values["dropped_undecodable"] == str(passes)
-        assert values["dropped_ahead"] == str(2 * (passes - 1) + (last > 100) + (last > 200))
+        # An ahead sample is dropped when the next one continues the stream: one received last is still held.
+        held_ahead = int(values["held"]) if last > K else 0  # after K samples of a pass no loop start is held
+        assert int(values["dropped_ahead"]) + held_ahead == 2 * (passes - 1) + (last > 100) + (last > 200)
         confirmed = passes - 1 if last > K else passes - 2  # a loop restarts once K samples continue it
         assert values["backward_restarts"] == str(confirmed) and values["dropped_backwards"] == "0"
         assert int(values["used"]) + int(values["dropped_total"]) + int(values["held"]) == published
